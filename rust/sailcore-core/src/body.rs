@@ -1,0 +1,531 @@
+//! The modal body: lumped-mass modal data of one flexible body, immutable once built.
+//!
+//! Everything is given in the body frame Oxyz (the floating frame of reference attached at
+//! the reference point O, Li, Ma & Wang 2011, Fig. 1), in SI units.  The body is the
+//! *model*: it is validated once here and never changes; simulators share it.
+
+use std::collections::BTreeMap;
+
+use nalgebra::{Matrix3, SymmetricEigen, Vector3};
+
+use crate::error::CoreError;
+
+/// Relative tolerance on `M_f = Φᵀ M Φ = I` (Eq. 47) accepted without normalisation.
+pub const MASS_NORMALISATION_TOLERANCE: f64 = 1e-6;
+
+/// The raw arrays a modal body is built from; shapes in the field docs.
+///
+/// `modes` and `rotations` are flattened row-major `(n_nodes, 3, n_modes)` arrays: entry
+/// `(i, a, k)` sits at `(i * 3 + a) * n_modes + k`.
+#[derive(Clone, Debug, Default)]
+pub struct BodyData {
+    /// Undeformed nodal positions r_f (n_nodes), body frame, m, relative to O.
+    pub nodes: Vec<[f64; 3]>,
+    /// Lumped nodal masses (n_nodes), kg, all ≥ 0.
+    pub mass: Vec<f64>,
+    /// Translational mode shapes Φ (n_nodes × 3 × n_modes), body frame, m per unit q.
+    pub modes: Vec<f64>,
+    /// Modal angular frequencies Ω (n_modes), rad/s, ≥ 0.
+    pub omega: Vec<f64>,
+    /// Nodal rotation vectors per unit q (n_nodes × 3 × n_modes), rad; for a deflection w
+    /// along z, θx = ∂w/∂y and θy = −∂w/∂x.  Needed by follower forces.
+    pub rotations: Option<Vec<f64>>,
+    /// Area carried by each node for pressure loads (n_nodes), m²; zero when absent.
+    pub area: Option<Vec<f64>>,
+    /// Unit outward normal at each node (n_nodes), body frame; +z when absent.
+    pub normals: Option<Vec<[f64; 3]>>,
+    /// Named nodes ("hub", "tip1", ...).
+    pub probes: Vec<(String, usize)>,
+    /// Foreshortening path tree: `parents[i]` is the node before `i` on its path from the
+    /// reference point, `None` for a root (a node where the foreshortening is zero).
+    /// When absent, [`default_parents`] builds one.
+    pub parents: Option<Vec<Option<usize>>>,
+    /// Scale every mode to unit modal mass instead of rejecting a body whose modes are not
+    /// mass-normalised (off-diagonal terms must still vanish within tolerance).
+    pub normalize: bool,
+}
+
+/// A validated lumped-mass modal body (see [`BodyData`] for the meaning of each array).
+#[derive(Clone, Debug)]
+pub struct ModalBody {
+    n_nodes: usize,
+    n_modes: usize,
+    nodes: Vec<Vector3<f64>>,
+    mass: Vec<f64>,
+    modes: Vec<f64>,
+    rotations: Option<Vec<f64>>,
+    omega: Vec<f64>,
+    area: Vec<f64>,
+    normals: Vec<Vector3<f64>>,
+    probes: BTreeMap<String, usize>,
+    parents: Vec<Option<usize>>,
+}
+
+/// Rigid-body mass properties of a body, from its lumped masses.
+#[derive(Clone, Copy, Debug, PartialEq)]
+pub struct MassProperties {
+    /// Total mass m_tot, kg.
+    pub total_mass: f64,
+    /// Centre of mass in Oxyz, m.
+    pub center_of_mass: Vector3<f64>,
+    /// Inertia tensor about O in Oxyz, kg m² (Eq. 34, undeformed part).
+    pub inertia: Matrix3<f64>,
+}
+
+fn field_error(field: &str, expected: impl Into<String>, got: impl Into<String>) -> CoreError {
+    CoreError::InvalidInput { field: field.to_string(), expected: expected.into(), got: got.into() }
+}
+
+impl ModalBody {
+    /// Validate `data` and build the body.
+    ///
+    /// Rejects: empty or mis-sized arrays, non-finite values, negative masses or
+    /// frequencies, a zero total mass, a singular rigid-body inertia (all masses on one
+    /// line), modes that are not mass-normalised (unless `normalize`), probes or parents
+    /// that name no node, and parent cycles.
+    pub fn new(data: BodyData) -> Result<Self, CoreError> {
+        let n_nodes = data.nodes.len();
+        if n_nodes == 0 {
+            return Err(field_error("nodes", "at least one node, shape (N, 3)", "0 nodes"));
+        }
+        if data.mass.len() != n_nodes {
+            return Err(field_error("mass", format!("shape ({n_nodes},)"), format!("shape ({},)", data.mass.len())));
+        }
+        let n_modes = data.omega.len();
+        if data.modes.len() != n_nodes * 3 * n_modes {
+            return Err(field_error(
+                "modes",
+                format!("shape ({n_nodes}, 3, {n_modes}) = {} values", n_nodes * 3 * n_modes),
+                format!("{} values", data.modes.len()),
+            ));
+        }
+        for (i, p) in data.nodes.iter().enumerate() {
+            if p.iter().any(|v| !v.is_finite()) {
+                return Err(field_error("nodes", "finite coordinates", format!("{p:?} at node {i}")));
+            }
+        }
+        for (i, &m) in data.mass.iter().enumerate() {
+            if !(m.is_finite() && m >= 0.0) {
+                return Err(field_error("mass", "finite masses >= 0 kg", format!("{m} at node {i}")));
+            }
+        }
+        for (k, &w) in data.omega.iter().enumerate() {
+            if !(w.is_finite() && w >= 0.0) {
+                return Err(field_error("omega", "finite frequencies >= 0 rad/s", format!("{w} for mode {k}")));
+            }
+        }
+        if let Some(i) = data.modes.iter().position(|v| !v.is_finite()) {
+            return Err(field_error("modes", "finite values", format!("non-finite at node {}", i / (3 * n_modes.max(1)))));
+        }
+        let rotations = match data.rotations {
+            None => None,
+            Some(r) => {
+                if r.len() != n_nodes * 3 * n_modes {
+                    return Err(field_error(
+                        "rotations",
+                        format!("shape ({n_nodes}, 3, {n_modes})"),
+                        format!("{} values", r.len()),
+                    ));
+                }
+                if r.iter().any(|v| !v.is_finite()) {
+                    return Err(field_error("rotations", "finite values", "a non-finite value"));
+                }
+                Some(r)
+            }
+        };
+        let area = match data.area {
+            None => vec![0.0; n_nodes],
+            Some(a) => {
+                if a.len() != n_nodes {
+                    return Err(field_error("area", format!("shape ({n_nodes},)"), format!("shape ({},)", a.len())));
+                }
+                if let Some(i) = a.iter().position(|v| !(v.is_finite() && *v >= 0.0)) {
+                    return Err(field_error("area", "finite areas >= 0 m^2", format!("{} at node {i}", a[i])));
+                }
+                a
+            }
+        };
+        let normals = match data.normals {
+            None => vec![Vector3::z(); n_nodes],
+            Some(ns) => {
+                if ns.len() != n_nodes {
+                    return Err(field_error("normals", format!("shape ({n_nodes}, 3)"), format!("shape ({}, 3)", ns.len())));
+                }
+                let mut out = Vec::with_capacity(n_nodes);
+                for (i, n) in ns.iter().enumerate() {
+                    let v = Vector3::from(*n);
+                    let norm = v.norm();
+                    if !(norm.is_finite() && norm > 0.0) {
+                        return Err(field_error("normals", "non-zero finite vectors", format!("{n:?} at node {i}")));
+                    }
+                    out.push(v / norm);
+                }
+                out
+            }
+        };
+        let mut probes = BTreeMap::new();
+        for (name, idx) in data.probes {
+            if idx >= n_nodes {
+                return Err(field_error(&format!("probes[{name:?}]"), format!("a node index < {n_nodes}"), idx.to_string()));
+            }
+            probes.insert(name, idx);
+        }
+        let nodes: Vec<Vector3<f64>> = data.nodes.iter().map(|p| Vector3::from(*p)).collect();
+
+        let mut body = ModalBody {
+            n_nodes,
+            n_modes,
+            nodes,
+            mass: data.mass,
+            modes: data.modes,
+            rotations,
+            omega: data.omega,
+            area,
+            normals,
+            probes,
+            parents: Vec::new(),
+        };
+        let props = body.mass_properties();
+        if !(props.total_mass > 0.0) {
+            return Err(field_error("mass", "a positive total mass", format!("{}", props.total_mass)));
+        }
+        check_inertia(&props)?;
+        body.check_mass_normalisation(data.normalize)?;
+        body.parents = match data.parents {
+            Some(p) => {
+                validate_parents(&p, n_nodes)?;
+                p
+            }
+            None => default_parents(&body.nodes, body.probes.get("hub").copied()),
+        };
+        Ok(body)
+    }
+
+    /// Number of nodes N.
+    pub fn n_nodes(&self) -> usize {
+        self.n_nodes
+    }
+    /// Number of modes n.
+    pub fn n_modes(&self) -> usize {
+        self.n_modes
+    }
+    /// Undeformed position r_f of node `i`, body frame, m.
+    pub fn node(&self, i: usize) -> Vector3<f64> {
+        self.nodes[i]
+    }
+    /// All undeformed nodal positions (n_nodes).
+    pub fn nodes(&self) -> &[Vector3<f64>] {
+        &self.nodes
+    }
+    /// Lumped masses (n_nodes), kg.
+    pub fn mass(&self) -> &[f64] {
+        &self.mass
+    }
+    /// Modal angular frequencies Ω (n_modes), rad/s.
+    pub fn omega(&self) -> &[f64] {
+        &self.omega
+    }
+    /// Nodal areas (n_nodes), m².
+    pub fn area(&self) -> &[f64] {
+        &self.area
+    }
+    /// Unit nodal normals (n_nodes), body frame.
+    pub fn normals(&self) -> &[Vector3<f64>] {
+        &self.normals
+    }
+    /// Named nodes.
+    pub fn probes(&self) -> &BTreeMap<String, usize> {
+        &self.probes
+    }
+    /// Index of a named node.
+    pub fn probe(&self, name: &str) -> Option<usize> {
+        self.probes.get(name).copied()
+    }
+    /// Foreshortening path tree (n_nodes): parent of each node, `None` at a root.
+    pub fn parents(&self) -> &[Option<usize>] {
+        &self.parents
+    }
+    /// Whether nodal rotations were given.
+    pub fn has_rotations(&self) -> bool {
+        self.rotations.is_some()
+    }
+    /// Flattened translational modes (n_nodes × 3 × n_modes).
+    pub fn modes_flat(&self) -> &[f64] {
+        &self.modes
+    }
+    /// Flattened nodal rotations (n_nodes × 3 × n_modes), if given.
+    pub fn rotations_flat(&self) -> Option<&[f64]> {
+        self.rotations.as_deref()
+    }
+
+    /// Translational mode shape of mode `k` at node `i`: φ_k(r_i), body frame, m per unit q.
+    #[inline]
+    pub fn mode(&self, i: usize, k: usize) -> Vector3<f64> {
+        let n = self.n_modes;
+        let b = i * 3 * n + k;
+        Vector3::new(self.modes[b], self.modes[b + n], self.modes[b + 2 * n])
+    }
+
+    /// Rotation of mode `k` at node `i` (zero when the body has no rotations).
+    #[inline]
+    pub fn rotation(&self, i: usize, k: usize) -> Vector3<f64> {
+        match &self.rotations {
+            None => Vector3::zeros(),
+            Some(r) => {
+                let n = self.n_modes;
+                let b = i * 3 * n + k;
+                Vector3::new(r[b], r[b + n], r[b + 2 * n])
+            }
+        }
+    }
+
+    /// Rigid-body mass properties from the lumped masses.
+    pub fn mass_properties(&self) -> MassProperties {
+        let mut m = 0.0;
+        let mut s = Vector3::zeros();
+        let mut j = Matrix3::zeros();
+        for (r, &mi) in self.nodes.iter().zip(&self.mass) {
+            m += mi;
+            s += mi * r;
+            j += mi * (r.norm_squared() * Matrix3::identity() - r * r.transpose());
+        }
+        let c = if m > 0.0 { s / m } else { Vector3::zeros() };
+        MassProperties { total_mass: m, center_of_mass: c, inertia: j }
+    }
+
+    /// Modal mass matrix M_f = Σ m_i Φ_iᵀ Φ_i (Eq. 47), row-major n × n.
+    pub fn modal_mass(&self) -> Vec<f64> {
+        let n = self.n_modes;
+        let mut mf = vec![0.0; n * n];
+        for i in 0..self.n_nodes {
+            let mi = self.mass[i];
+            if mi == 0.0 {
+                continue;
+            }
+            for k in 0..n {
+                let pk = self.mode(i, k);
+                for l in k..n {
+                    let v = mi * pk.dot(&self.mode(i, l));
+                    mf[k * n + l] += v;
+                    if l != k {
+                        mf[l * n + k] += v;
+                    }
+                }
+            }
+        }
+        mf
+    }
+
+    fn check_mass_normalisation(&mut self, normalize: bool) -> Result<(), CoreError> {
+        let n = self.n_modes;
+        if n == 0 {
+            return Ok(());
+        }
+        let mf = self.modal_mass();
+        for k in 0..n {
+            if !(mf[k * n + k] > 0.0) {
+                return Err(field_error("modes", "modes with a positive modal mass", format!("zero modal mass for mode {k}")));
+            }
+        }
+        if normalize {
+            let scale: Vec<f64> = (0..n).map(|k| 1.0 / mf[k * n + k].sqrt()).collect();
+            for (idx, v) in self.modes.iter_mut().enumerate() {
+                *v *= scale[idx % n];
+            }
+            if let Some(r) = self.rotations.as_mut() {
+                for (idx, v) in r.iter_mut().enumerate() {
+                    *v *= scale[idx % n];
+                }
+            }
+        }
+        let mf = self.modal_mass();
+        let mut worst = (0.0_f64, 0, 0);
+        for k in 0..n {
+            for l in 0..n {
+                let target = if k == l { 1.0 } else { 0.0 };
+                let dev = (mf[k * n + l] - target).abs();
+                if dev > worst.0 {
+                    worst = (dev, k, l);
+                }
+            }
+        }
+        if worst.0 > MASS_NORMALISATION_TOLERANCE {
+            let hint = if normalize || worst.1 != worst.2 {
+                "the modes are not mass-orthogonal"
+            } else {
+                "pass normalize=True to scale each mode to unit modal mass"
+            };
+            return Err(field_error(
+                "modes",
+                format!("mass-normalised modes, Φᵀ M Φ = I within {MASS_NORMALISATION_TOLERANCE:e} (Eq. 47)"),
+                format!("M_f[{}, {}] off by {:.3e}; {hint}", worst.1, worst.2, worst.0),
+            ));
+        }
+        Ok(())
+    }
+}
+
+fn check_inertia(props: &MassProperties) -> Result<(), CoreError> {
+    let c = props.center_of_mass;
+    let m = props.total_mass;
+    // Inertia about the centre of mass (parallel-axis theorem).
+    let jc = props.inertia - m * (c.norm_squared() * Matrix3::identity() - c * c.transpose());
+    let eig = SymmetricEigen::new(jc).eigenvalues;
+    let max = eig.max();
+    let min = eig.min();
+    if !(max > 0.0) || min <= 1e-10 * max {
+        return Err(field_error(
+            "mass",
+            "masses that do not all lie on one line (a non-singular rigid-body inertia)",
+            format!(
+                "principal moments about the centre of mass {:.3e}, {:.3e}, {:.3e} kg m^2; add off-axis or rotary masses",
+                eig[0], eig[1], eig[2]
+            ),
+        ));
+    }
+    Ok(())
+}
+
+fn validate_parents(parents: &[Option<usize>], n_nodes: usize) -> Result<(), CoreError> {
+    if parents.len() != n_nodes {
+        return Err(field_error("parents", format!("shape ({n_nodes},)"), format!("shape ({},)", parents.len())));
+    }
+    for (i, p) in parents.iter().enumerate() {
+        if let Some(p) = *p {
+            if p >= n_nodes || p == i {
+                return Err(field_error("parents", format!("a node index < {n_nodes} other than the node itself, or -1"), format!("{p} at node {i}")));
+            }
+        }
+    }
+    // Cycle detection: walk up from every node, with memo of nodes known to reach a root.
+    let mut state = vec![0u8; n_nodes]; // 0 unknown, 1 on current walk, 2 reaches a root
+    let mut walk = Vec::new();
+    for start in 0..n_nodes {
+        let mut i = start;
+        walk.clear();
+        loop {
+            match state[i] {
+                2 => break,
+                1 => {
+                    return Err(field_error("parents", "a forest (no cycles)", format!("a cycle through node {i}")));
+                }
+                _ => {}
+            }
+            state[i] = 1;
+            walk.push(i);
+            match parents[i] {
+                None => break,
+                Some(p) => i = p,
+            }
+        }
+        for &w in &walk {
+            state[w] = 2;
+        }
+    }
+    Ok(())
+}
+
+/// The default foreshortening path tree: the root is `root` (the "hub" probe) or the node
+/// nearest to O; every other node's parent is the nearest node strictly closer to the root.
+/// Nodes at the root's distance from it (coincident with it) are roots themselves.
+///
+/// This walks each node back to the reference point through its neighbours, so that the
+/// foreshortening integrals (Eqs. 11-12) run along the structure.  An FE model should pass
+/// the paths along its element connectivity instead.
+pub fn default_parents(nodes: &[Vector3<f64>], root: Option<usize>) -> Vec<Option<usize>> {
+    let n = nodes.len();
+    let root = root.unwrap_or_else(|| {
+        (0..n)
+            .min_by(|&a, &b| nodes[a].norm_squared().total_cmp(&nodes[b].norm_squared()))
+            .unwrap_or(0)
+    });
+    let r0 = nodes[root];
+    let dist: Vec<f64> = nodes.iter().map(|p| (p - r0).norm()).collect();
+    let mut order: Vec<usize> = (0..n).collect();
+    order.sort_by(|&a, &b| dist[a].total_cmp(&dist[b]));
+    let mut parents = vec![None; n];
+    let tol = 1e-12 * dist.iter().cloned().fold(0.0, f64::max).max(1.0);
+    for (pos, &i) in order.iter().enumerate() {
+        if i == root || dist[i] <= tol {
+            continue;
+        }
+        let mut best: Option<(f64, usize)> = None;
+        for &j in &order[..pos] {
+            if dist[j] >= dist[i] - tol {
+                break;
+            }
+            let d = (nodes[i] - nodes[j]).norm_squared();
+            if best.is_none_or(|(bd, _)| d < bd) {
+                best = Some((d, j));
+            }
+        }
+        parents[i] = best.map(|(_, j)| j).or(Some(root));
+    }
+    parents
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    fn cross_body() -> BodyData {
+        // Four point masses on the axes plus one off-plane: a valid rigid body, no modes.
+        BodyData {
+            nodes: vec![[0.0, 0.0, 0.0], [1.0, 0.0, 0.0], [0.0, 1.0, 0.0], [-1.0, 0.0, 0.0], [0.0, -1.0, 0.0], [0.0, 0.0, 2.0]],
+            mass: vec![1.0, 2.0, 2.0, 2.0, 2.0, 3.0],
+            ..Default::default()
+        }
+    }
+
+    #[test]
+    fn mass_properties_of_a_cross() {
+        let body = ModalBody::new(cross_body()).unwrap();
+        let p = body.mass_properties();
+        assert_eq!(p.total_mass, 12.0);
+        assert!((p.center_of_mass - Vector3::new(0.0, 0.0, 0.5)).norm() < 1e-15);
+        // Ixx = 2*1 (y=±1) + 3*4 (z=2) = 16, Izz = 4*2*1 = 8.
+        assert!((p.inertia[(0, 0)] - 16.0).abs() < 1e-12);
+        assert!((p.inertia[(1, 1)] - 16.0).abs() < 1e-12);
+        assert!((p.inertia[(2, 2)] - 8.0).abs() < 1e-12);
+    }
+
+    #[test]
+    fn masses_on_a_line_are_rejected() {
+        let data = BodyData { nodes: vec![[0.0; 3], [1.0, 0.0, 0.0], [2.0, 0.0, 0.0]], mass: vec![1.0; 3], ..Default::default() };
+        let err = ModalBody::new(data).unwrap_err().to_string();
+        assert!(err.contains("mass") && err.contains("one line"), "{err}");
+    }
+
+    #[test]
+    fn unnormalised_modes_are_rejected_or_scaled() {
+        let mut data = cross_body();
+        data.omega = vec![1.0];
+        // Mode: unit z-displacement of node 1 (mass 2): modal mass 2.
+        let mut modes = vec![0.0; 6 * 3];
+        modes[3 + 2] = 1.0;
+        data.modes = modes;
+        let err = ModalBody::new(data.clone()).unwrap_err().to_string();
+        assert!(err.contains("modes") && err.contains("normalize"), "{err}");
+        data.normalize = true;
+        let body = ModalBody::new(data).unwrap();
+        assert!((body.modal_mass()[0] - 1.0).abs() < 1e-15);
+        assert!((body.mode(1, 0).z - 1.0 / 2f64.sqrt()).abs() < 1e-15);
+    }
+
+    #[test]
+    fn bad_probe_and_parent_cycles_are_rejected() {
+        let mut data = cross_body();
+        data.probes = vec![("tip".into(), 9)];
+        assert!(ModalBody::new(data).unwrap_err().to_string().contains("probes"));
+        let mut data = cross_body();
+        data.parents = Some(vec![None, Some(2), Some(1), Some(0), Some(0), Some(0)]);
+        assert!(ModalBody::new(data).unwrap_err().to_string().contains("cycle"));
+    }
+
+    #[test]
+    fn default_parents_walk_back_along_a_chain() {
+        let nodes: Vec<Vector3<f64>> = (0..5).map(|i| Vector3::new(i as f64, 0.0, 0.0)).collect();
+        let p = default_parents(&nodes, None);
+        assert_eq!(p, vec![None, Some(0), Some(1), Some(2), Some(3)]);
+    }
+}

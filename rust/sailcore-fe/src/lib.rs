@@ -1,0 +1,1 @@
+//! FE crate root (under construction).

@@ -1,0 +1,1 @@
+//! Placeholder module root; the integrator is written in `dopri5.rs`.
