@@ -1,0 +1,487 @@
+//! Modal integral constants (Eqs. 31-47), computed once from the lumped-mass body.
+//!
+//! The reduced model never touches the nodes during a simulation: every quantity of the
+//! mass system M(q) (Eq. 28) and of the load vectors is a polynomial in q whose
+//! coefficients are sums over the nodes, computed here once.  `docs/formulation.md` §3
+//! derives each coefficient; the names below follow it.
+//!
+//! Index conventions: `k, l` run over modes (n_modes = n), `a` over the body axes x, y, z.
+//! Arrays "n × n" are row-major `[k * n + l]`.
+
+use nalgebra::{Matrix3, Vector3};
+
+use crate::body::ModalBody;
+
+/// Which displacement field the reduced model uses (Sec. II.A).
+#[derive(Clone, Copy, Debug, PartialEq, Eq, Hash)]
+pub enum Formulation {
+    /// u_f = Φ q (linear modal displacement; no geometric stiffening).
+    Conventional,
+    /// u_f = Φ q − ½ qᵀ H q (Eqs. 4-12: second-order foreshortening).
+    Foreshortening,
+}
+
+impl Formulation {
+    /// Parse "conventional" | "foreshortening".
+    pub fn from_name(name: &str) -> Option<Self> {
+        match name {
+            "conventional" => Some(Self::Conventional),
+            "foreshortening" => Some(Self::Foreshortening),
+            _ => None,
+        }
+    }
+    /// The name used in the APIs.
+    pub fn name(self) -> &'static str {
+        match self {
+            Self::Conventional => "conventional",
+            Self::Foreshortening => "foreshortening",
+        }
+    }
+}
+
+/// The immutable modal integral constants of one body and one formulation.
+#[derive(Clone, Debug)]
+pub struct ModalIntegrals {
+    pub(crate) n: usize,
+    pub(crate) formulation: Formulation,
+    /// m_tot = Σ m_i, kg.
+    pub(crate) mass: f64,
+    /// S_0 = Σ m_i r_i (Eq. 31, undeformed part), kg m.
+    pub(crate) s0: Vector3<f64>,
+    /// G[k] = Σ m_i φ_ik (Eq. 40 generalised to 3-D modes), (n), kg m.
+    pub(crate) g: Vec<Vector3<f64>>,
+    /// C_a = Σ m_i H_i^a (Eqs. 38-39), (3 × n × n) as `[a][k * n + l]`, kg m.
+    pub(crate) c: [Vec<f64>; 3],
+    /// J_0 = Σ m_i (r_i·r_i I − r_i r_iᵀ) (Eq. 34, undeformed part), kg m².
+    pub(crate) j0: Matrix3<f64>,
+    /// J1[k] = ∂J/∂q_k at q = 0 (n), kg m.
+    pub(crate) j1: Vec<Matrix3<f64>>,
+    /// J2[k * n + l]: J(q) = J_0 + Σ q_k J1[k] + Σ q_k q_l J2[k n + l] (n × n), kg.
+    pub(crate) j2: Vec<Matrix3<f64>>,
+    /// C_r0[k] = Σ m_i r_i × φ_ik (Eq. 33, constant part; U_y, −U_x for a plate), (n).
+    pub(crate) cr0: Vec<Vector3<f64>>,
+    /// X[k * n + l] = ∂C_r[:, k]/∂q_l (Eq. 33, linear part), (n × n).
+    pub(crate) x: Vec<Vector3<f64>>,
+    /// W[k * n + l] = Σ m_i φ_ik × φ_il (antisymmetric; Coriolis coupling of modes), (n × n).
+    pub(crate) w: Vec<Vector3<f64>>,
+    /// Pressure constants (Eqs. 19-21 with uniform pressure on fixed nodal normals):
+    /// a0 = Σ A_i n_i (m²), ar = Σ A_i r_i × n_i (m³), aphi[k] = Σ A_i φ_ik × n_i (n),
+    /// aquad[k n + l]: quadratic torque coefficient (n × n), bq[k] = Σ A_i φ_ik · n_i (n),
+    /// bh[k n + l] = Σ_a Σ_i A_i n_ia H_i^a (n × n).
+    pub(crate) a0: Vector3<f64>,
+    pub(crate) ar: Vector3<f64>,
+    pub(crate) aphi: Vec<Vector3<f64>>,
+    pub(crate) aquad: Vec<Vector3<f64>>,
+    pub(crate) bq: Vec<f64>,
+    pub(crate) bh: Vec<f64>,
+}
+
+/// Kinematic data of one node, for probes and point forces: ρ(q) = r + Φ q − ½ h(q).
+#[derive(Clone, Debug)]
+pub struct NodeTerms {
+    /// Undeformed position r (body frame), m.
+    pub r: Vector3<f64>,
+    /// φ_k at the node (n), m per unit q.
+    pub phi: Vec<Vector3<f64>>,
+    /// θ_k at the node (n), rad per unit q (zero when the body has no rotations).
+    pub theta: Vec<Vector3<f64>>,
+    /// H^a at the node (3 × n × n), zero in the conventional formulation.
+    pub h: [Vec<f64>; 3],
+}
+
+impl NodeTerms {
+    /// Elastic displacement u_f = Φ q − ½ [qᵀ H^a q]_a (Eq. 10), body frame, m.
+    pub fn displacement(&self, q: &[f64]) -> Vector3<f64> {
+        let n = q.len();
+        let mut u = Vector3::zeros();
+        for k in 0..n {
+            u += self.phi[k] * q[k];
+        }
+        for a in 0..3 {
+            let h = &self.h[a];
+            let mut s = 0.0;
+            for k in 0..n {
+                let mut row = 0.0;
+                for l in 0..n {
+                    row += h[k * n + l] * q[l];
+                }
+                s += q[k] * row;
+            }
+            u[a] -= 0.5 * s;
+        }
+        u
+    }
+}
+
+/// One segment of the foreshortening path tree: child node, unit direction e, and the
+/// matrix L gᵀg (n × n) with g = (I − e eᵀ)(Φ_child − Φ_parent)/L the chord slope of the
+/// transverse relative displacement (docs/formulation.md §2).
+struct Segment {
+    child: usize,
+    e: Vector3<f64>,
+    b: Vec<f64>,
+}
+
+fn segments(body: &ModalBody) -> Vec<Segment> {
+    let n = body.n_modes();
+    let mut out = Vec::new();
+    let span = body.nodes().iter().map(|r| r.norm()).fold(0.0, f64::max).max(1.0);
+    for (i, parent) in body.parents().iter().enumerate() {
+        let Some(p) = *parent else { continue };
+        let d = body.node(i) - body.node(p);
+        let len = d.norm();
+        if len <= 1e-12 * span {
+            continue;
+        }
+        let e = d / len;
+        let proj = Matrix3::identity() - e * e.transpose();
+        let g: Vec<Vector3<f64>> = (0..n).map(|k| proj * (body.mode(i, k) - body.mode(p, k)) / len).collect();
+        let mut b = vec![0.0; n * n];
+        for k in 0..n {
+            for l in 0..n {
+                b[k * n + l] = len * g[k].dot(&g[l]);
+            }
+        }
+        out.push(Segment { child: i, e, b });
+    }
+    out
+}
+
+/// Nodes in an order where every node comes after its parent.
+fn topological_order(parents: &[Option<usize>]) -> Vec<usize> {
+    let n = parents.len();
+    let mut depth = vec![usize::MAX; n];
+    let mut stack = Vec::new();
+    for start in 0..n {
+        let mut i = start;
+        while depth[i] == usize::MAX {
+            stack.push(i);
+            match parents[i] {
+                None => break,
+                Some(p) => i = p,
+            }
+        }
+        let mut d = match stack.last().and_then(|&top| parents[top]) {
+            Some(p) if depth[p] != usize::MAX => depth[p] + 1,
+            _ => 0,
+        };
+        while let Some(j) = stack.pop() {
+            depth[j] = d;
+            d += 1;
+        }
+    }
+    let mut order: Vec<usize> = (0..n).collect();
+    order.sort_by_key(|&i| depth[i]);
+    order
+}
+
+impl ModalIntegrals {
+    /// Compute all integral constants of `body` for `formulation`: O(N n²) time, O(n²) memory.
+    pub fn new(body: &ModalBody, formulation: Formulation) -> Self {
+        let n = body.n_modes();
+        let nn = n * n;
+        let mut mass = 0.0;
+        let mut s0 = Vector3::zeros();
+        let mut g = vec![Vector3::zeros(); n];
+        let mut j0 = Matrix3::zeros();
+        let mut j1 = vec![Matrix3::zeros(); n];
+        let mut j2 = vec![Matrix3::zeros(); nn];
+        let mut cr0 = vec![Vector3::zeros(); n];
+        let mut w = vec![Vector3::zeros(); nn];
+        let mut a0 = Vector3::zeros();
+        let mut ar = Vector3::zeros();
+        let mut aphi = vec![Vector3::zeros(); n];
+        let mut bq = vec![0.0; n];
+        let eye = Matrix3::identity();
+        let mut phi = vec![Vector3::zeros(); n];
+
+        for i in 0..body.n_nodes() {
+            let m = body.mass()[i];
+            let r = body.node(i);
+            let area = body.area()[i];
+            let nrm = body.normals()[i];
+            for (k, p) in phi.iter_mut().enumerate() {
+                *p = body.mode(i, k);
+            }
+            if m != 0.0 {
+                mass += m;
+                s0 += m * r;
+                j0 += m * (r.norm_squared() * eye - r * r.transpose());
+                for k in 0..n {
+                    let pk = phi[k];
+                    g[k] += m * pk;
+                    j1[k] += m * (2.0 * r.dot(&pk) * eye - r * pk.transpose() - pk * r.transpose());
+                    cr0[k] += m * r.cross(&pk);
+                    for l in k..n {
+                        let pl = phi[l];
+                        let sym = pk.dot(&pl) * eye - 0.5 * (pk * pl.transpose() + pl * pk.transpose());
+                        j2[k * n + l] += m * sym;
+                        let cx = m * pk.cross(&pl);
+                        w[k * n + l] += cx;
+                        if l != k {
+                            j2[l * n + k] += m * sym;
+                            w[l * n + k] -= cx;
+                        }
+                    }
+                }
+            }
+            if area != 0.0 {
+                a0 += area * nrm;
+                ar += area * r.cross(&nrm);
+                for k in 0..n {
+                    aphi[k] += area * phi[k].cross(&nrm);
+                    bq[k] += area * phi[k].dot(&nrm);
+                }
+            }
+        }
+
+        // Foreshortening sums by subtree accumulation: H_i = Σ_{segments above i} e_a B_seg, so
+        // Σ_i w_i H_i^a = Σ_seg e_a B_seg · (Σ_{i in subtree(child)} w_i).
+        let mut c = [vec![0.0; nn], vec![0.0; nn], vec![0.0; nn]];
+        // d^a[kl] = Σ_i m_i r_i H^a_i,kl and nvec^a[kl] = Σ_i A_i n_i H^a_i,kl (vectors).
+        let mut dvec = [vec![Vector3::zeros(); nn], vec![Vector3::zeros(); nn], vec![Vector3::zeros(); nn]];
+        let mut nvec = [vec![Vector3::zeros(); nn], vec![Vector3::zeros(); nn], vec![Vector3::zeros(); nn]];
+        if formulation == Formulation::Foreshortening && n > 0 {
+            let nodes = body.n_nodes();
+            let mut sub_m = body.mass().to_vec();
+            let mut sub_mr: Vec<Vector3<f64>> = (0..nodes).map(|i| body.mass()[i] * body.node(i)).collect();
+            let mut sub_an: Vec<Vector3<f64>> = (0..nodes).map(|i| body.area()[i] * body.normals()[i]).collect();
+            let order = topological_order(body.parents());
+            for &i in order.iter().rev() {
+                if let Some(p) = body.parents()[i] {
+                    sub_m[p] += sub_m[i];
+                    let (mr, an) = (sub_mr[i], sub_an[i]);
+                    sub_mr[p] += mr;
+                    sub_an[p] += an;
+                }
+            }
+            for seg in segments(body) {
+                let (sm, smr, san) = (sub_m[seg.child], sub_mr[seg.child], sub_an[seg.child]);
+                for a in 0..3 {
+                    let ea = seg.e[a];
+                    if ea == 0.0 {
+                        continue;
+                    }
+                    for kl in 0..nn {
+                        let v = ea * seg.b[kl];
+                        c[a][kl] += sm * v;
+                        dvec[a][kl] += smr * v;
+                        nvec[a][kl] += san * v;
+                    }
+                }
+            }
+        }
+
+        // Assemble the foreshortening parts of J2, X and the pressure constants.
+        let mut x = vec![Vector3::zeros(); nn];
+        let mut aquad = vec![Vector3::zeros(); nn];
+        let mut bh = vec![0.0; nn];
+        for k in 0..n {
+            for l in 0..n {
+                let kl = k * n + l;
+                // X[k][l] = ∂C_r[:,k]/∂q_l = Σ m φ_l × φ_k − Σ_a d^a_kl × e_a.
+                let mut xv = w[l * n + k];
+                let mut jfs = Matrix3::zeros();
+                let mut tq = Vector3::zeros();
+                for a in 0..3 {
+                    let ea = Vector3::ith(a, 1.0);
+                    let d = dvec[a][kl];
+                    xv -= d.cross(&ea);
+                    // J from ρ = r + u_s: −½ Σ_a h_a (2 r_a I − r e_aᵀ − e_a rᵀ).
+                    jfs += -0.5 * (2.0 * d[a] * eye - d * ea.transpose() - ea * d.transpose());
+                    // Torque of the pressure: −½ Σ_a e_a × Σ_i A_i H^a_i n_i.
+                    tq += -0.5 * ea.cross(&nvec[a][kl]);
+                    bh[kl] += nvec[a][kl][a];
+                }
+                x[kl] = xv;
+                j2[kl] += jfs;
+                aquad[kl] = tq;
+            }
+        }
+
+        ModalIntegrals { n, formulation, mass, s0, g, c, j0, j1, j2, cr0, x, w, a0, ar, aphi, aquad, bq, bh }
+    }
+
+    /// Number of modes n.
+    pub fn n_modes(&self) -> usize {
+        self.n
+    }
+    /// The formulation these constants were computed for.
+    pub fn formulation(&self) -> Formulation {
+        self.formulation
+    }
+    /// Total mass m_tot, kg.
+    pub fn total_mass(&self) -> f64 {
+        self.mass
+    }
+    /// C_a = Σ m H^a (3 × n × n), kg m (Eqs. 38-39 and the z analogue).
+    pub fn foreshortening_mass(&self, axis: usize) -> &[f64] {
+        &self.c[axis]
+    }
+    /// J_0, the undeformed inertia about O.
+    pub fn inertia0(&self) -> Matrix3<f64> {
+        self.j0
+    }
+    /// The quadratic inertia coefficient J2[k][l].
+    pub fn inertia2(&self, k: usize, l: usize) -> Matrix3<f64> {
+        self.j2[k * self.n + l]
+    }
+    /// The first-order inertia coefficient J1[k].
+    pub fn inertia1(&self, k: usize) -> Matrix3<f64> {
+        self.j1[k]
+    }
+    /// G[k] = Σ m φ_k.
+    pub fn modal_momentum(&self, k: usize) -> Vector3<f64> {
+        self.g[k]
+    }
+
+    /// Kinematic terms of one node: r, Φ, Θ and (foreshortening) H along its path.
+    pub fn node_terms(&self, body: &ModalBody, node: usize) -> NodeTerms {
+        let n = self.n;
+        let phi = (0..n).map(|k| body.mode(node, k)).collect();
+        let theta = (0..n).map(|k| body.rotation(node, k)).collect();
+        let mut h = [vec![0.0; n * n], vec![0.0; n * n], vec![0.0; n * n]];
+        if self.formulation == Formulation::Foreshortening {
+            let segs = segments(body);
+            let mut by_child = vec![usize::MAX; body.n_nodes()];
+            for (s, seg) in segs.iter().enumerate() {
+                by_child[seg.child] = s;
+            }
+            let mut i = node;
+            let mut guard = 0;
+            while let Some(p) = body.parents()[i] {
+                let s = by_child[i];
+                if s != usize::MAX {
+                    let seg = &segs[s];
+                    for a in 0..3 {
+                        for kl in 0..n * n {
+                            h[a][kl] += seg.e[a] * seg.b[kl];
+                        }
+                    }
+                }
+                i = p;
+                guard += 1;
+                if guard > body.n_nodes() {
+                    break;
+                }
+            }
+        }
+        NodeTerms { r: body.node(node), phi, theta, h }
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+    use crate::body::BodyData;
+
+    /// A uniform cantilever along x (N nodes, hub at 0) with the exact first bending mode
+    /// in z, plus an off-axis rigid cross-piece at the root so that the inertia is regular.
+    pub(crate) fn cantilever(nodes: usize) -> (ModalBody, f64) {
+        let len: f64 = 10.0;
+        let mu = 2.0; // kg/m
+        let beta = 1.875_104_068_711_961 / len;
+        let sigma = (beta * len).cosh() + (beta * len).cos();
+        let sigma = sigma / ((beta * len).sinh() + (beta * len).sin());
+        let shape = |x: f64| {
+            let b = beta * x;
+            (b.cosh() - b.cos()) - sigma * (b.sinh() - b.sin())
+        };
+        let dx = len / (nodes - 1) as f64;
+        let mut pos = Vec::new();
+        let mut mass = Vec::new();
+        let mut modes = Vec::new();
+        for i in 0..nodes {
+            let x = i as f64 * dx;
+            pos.push([x, 0.0, 0.0]);
+            let w = if i == 0 || i == nodes - 1 { 0.5 } else { 1.0 };
+            mass.push(mu * dx * w);
+            modes.extend([0.0, 0.0, shape(x)]);
+        }
+        // Rigid cross-piece: two masses at the root off the axis (they do not move).
+        for y in [-1.0, 1.0] {
+            pos.push([0.0, y, 0.0]);
+            mass.push(5.0);
+            modes.extend([0.0, 0.0, 0.0]);
+        }
+        let data = BodyData { nodes: pos, mass, modes, omega: vec![1.0], normalize: true, ..Default::default() };
+        let mut parents: Vec<Option<usize>> = (0..nodes).map(|i| if i == 0 { None } else { Some(i - 1) }).collect();
+        parents.extend([Some(0), Some(0)]);
+        let data = BodyData { parents: Some(parents), ..data };
+        let body = ModalBody::new(data).unwrap();
+        // Mode scale after normalisation: tip value of the normalised mode over shape(L).
+        let scale = body.mode(nodes - 1, 0).z / shape(len);
+        (body, scale)
+    }
+
+    #[test]
+    fn cantilever_foreshortening_matches_the_squared_slope_integral() {
+        // H_x at the tip = ∫_0^L (φ')² dx; C_x = Σ m H_x = ∫ μ ∫_0^x (φ')² dξ dx.
+        let len = 10.0_f64;
+        let mu = 2.0;
+        let beta = 1.875_104_068_711_961 / len;
+        let bl = beta * len;
+        let sigma = (bl.cosh() + bl.cos()) / (bl.sinh() + bl.sin());
+        let slope = |x: f64| {
+            let b = beta * x;
+            beta * ((b.sinh() + b.sin()) - sigma * (b.cosh() - b.cos()))
+        };
+        // Reference integrals by composite Simpson on a fine grid.
+        let m = 20_000;
+        let h = len / m as f64;
+        let mut inner = vec![0.0; m + 1];
+        for i in 1..=m {
+            let (a, b) = ((i - 1) as f64 * h, i as f64 * h);
+            let mid = 0.5 * (a + b);
+            inner[i] = inner[i - 1] + h / 6.0 * (slope(a).powi(2) + 4.0 * slope(mid).powi(2) + slope(b).powi(2));
+        }
+        let tip_exact = inner[m];
+        let mut cx_exact = 0.0;
+        for i in 0..m {
+            cx_exact += mu * h * 0.5 * (inner[i] + inner[i + 1]);
+        }
+        for (nodes, tol) in [(41, 2e-3), (161, 1.5e-4)] {
+            let (body, scale) = cantilever(nodes);
+            let ints = ModalIntegrals::new(&body, Formulation::Foreshortening);
+            let tip = ints.node_terms(&body, nodes - 1);
+            let hx = tip.h[0][0] / (scale * scale);
+            assert!((hx / tip_exact - 1.0).abs() < tol, "tip H_x {hx} vs {tip_exact} at {nodes} nodes");
+            let cx = ints.c[0][0] / (scale * scale);
+            assert!((cx / cx_exact - 1.0).abs() < 2.0 * tol, "C_x {cx} vs {cx_exact}");
+            assert_eq!(ints.c[1][0], 0.0);
+            assert_eq!(ints.c[2][0], 0.0);
+        }
+    }
+
+    #[test]
+    fn rigid_constants_match_the_mass_properties() {
+        let (body, _) = cantilever(21);
+        let ints = ModalIntegrals::new(&body, Formulation::Conventional);
+        let p = body.mass_properties();
+        assert!((ints.mass - p.total_mass).abs() < 1e-12);
+        assert!((ints.s0 - p.total_mass * p.center_of_mass).norm() < 1e-12);
+        assert!((ints.j0 - p.inertia).norm() < 1e-9);
+        // Conventional: no foreshortening at all.
+        assert!(ints.c.iter().all(|c| c.iter().all(|&v| v == 0.0)));
+        // A z-mode on an x-beam: U_x = Σ m x φ enters C_r0 as −U_x in y (Eq. 33).
+        let ux: f64 = (0..body.n_nodes()).map(|i| body.mass()[i] * body.node(i).x * body.mode(i, 0).z).sum();
+        assert!((ints.cr0[0].y + ux).abs() < 1e-12 * ux.abs());
+        assert!(ints.cr0[0].x.abs() < 1e-15 && ints.cr0[0].z.abs() < 1e-15);
+    }
+
+    #[test]
+    fn inertia_expansion_matches_the_deformed_nodal_sum() {
+        // J(q) = J0 + J1 q + J2 q q must equal Σ m (ρ·ρ I − ρ ρᵀ) with ρ = r + Φ q
+        // exactly for the conventional formulation (it is quadratic in q).
+        let (body, _) = cantilever(11);
+        let ints = ModalIntegrals::new(&body, Formulation::Conventional);
+        let q = 0.37;
+        let mut exact = Matrix3::zeros();
+        for i in 0..body.n_nodes() {
+            let rho = body.node(i) + body.mode(i, 0) * q;
+            exact += body.mass()[i] * (rho.norm_squared() * Matrix3::identity() - rho * rho.transpose());
+        }
+        let model = ints.j0 + ints.j1[0] * q + ints.j2[0] * q * q;
+        assert!((model - exact).norm() < 1e-10 * exact.norm());
+    }
+}
