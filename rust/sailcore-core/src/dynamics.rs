@@ -289,6 +289,34 @@ fn solve_mass_system(
     Ok((Vector3::new(x[0], x[1], x[2]), Vector3::new(x[3], x[4], x[5])))
 }
 
+/// The (6+n) × (6+n) mass matrix M(q) of Eq. 28, row-major, for diagnostics and tests
+/// (the right-hand side never forms it).
+pub fn mass_matrix(model: &Model, ws: &mut Workspace, q: &[f64]) -> Vec<f64> {
+    let n = model.ints.n;
+    let d = 6 + n;
+    let MassTerms { s, j } = mass_terms(model, ws, q);
+    let st = s.cross_matrix();
+    let mut m = vec![0.0; d * d];
+    for r in 0..3 {
+        m[r * d + r] = model.ints.mass;
+        for c in 0..3 {
+            m[r * d + 3 + c] = -st[(r, c)];
+            m[(3 + r) * d + c] = st[(r, c)];
+            m[(3 + r) * d + 3 + c] = j[(r, c)];
+        }
+    }
+    for k in 0..n {
+        for r in 0..3 {
+            m[r * d + 6 + k] = ws.ct[k][r];
+            m[(6 + k) * d + r] = ws.ct[k][r];
+            m[(3 + r) * d + 6 + k] = ws.cr[k][r];
+            m[(6 + k) * d + 3 + r] = ws.cr[k][r];
+        }
+        m[(6 + k) * d + 6 + k] = 1.0;
+    }
+    m
+}
+
 /// Conserved quantities of a state: energy T̃ + ½ qᵀ K q (J), linear momentum (N s) and
 /// angular momentum about the inertial origin (N m s), both inertial.
 #[derive(Clone, Copy, Debug, PartialEq)]

@@ -9,6 +9,8 @@
 pub mod body;
 pub mod dynamics;
 pub mod error;
+#[doc(hidden)]
+pub mod fixtures;
 pub mod integrals;
 pub mod loads;
 pub mod model;
