@@ -93,3 +93,69 @@ pub fn boom_cross(n_modes: usize, per_boom: usize, length: f64) -> ModalBody {
     })
     .expect("the fixture body is valid")
 }
+
+/// A uniform cantilever along +x (length `length` m, 2 kg/m, `nodes` equally spaced lumped
+/// nodes, root at O) with its exact first bending mode along `bending_axis` (1 = y, 2 = z),
+/// frequency `omega` rad/s, plus two 5 kg root masses at y = ±1 m that do not move (a bare
+/// beam has its masses on one line and no rigid inertia about its axis).  Probe "tip".
+pub fn cantilever(nodes: usize, length: f64, omega: f64, bending_axis: usize) -> ModalBody {
+    let mu = 2.0;
+    let bl = 1.875_104_068_711_961_f64;
+    let beta = bl / length;
+    let sigma = (bl.cosh() + bl.cos()) / (bl.sinh() + bl.sin());
+    let shape = |x: f64| {
+        let b = beta * x;
+        (b.cosh() - b.cos()) - sigma * (b.sinh() - b.sin())
+    };
+    let slope = |x: f64| {
+        let b = beta * x;
+        beta * ((b.sinh() + b.sin()) - sigma * (b.cosh() - b.cos()))
+    };
+    let dx = length / (nodes - 1) as f64;
+    let (mut pos, mut mass, mut modes, mut rots) = (Vec::new(), Vec::new(), Vec::new(), Vec::new());
+    for i in 0..nodes {
+        let x = i as f64 * dx;
+        pos.push([x, 0.0, 0.0]);
+        mass.push(mu * dx * if i == 0 || i == nodes - 1 { 0.5 } else { 1.0 });
+        let mut u = [0.0; 3];
+        u[bending_axis] = shape(x);
+        modes.extend(u);
+        // θ_z = ∂v/∂x for bending along y; θ_y = −∂w/∂x for bending along z.
+        let th = if bending_axis == 1 { [0.0, 0.0, slope(x)] } else { [0.0, -slope(x), 0.0] };
+        rots.extend(th);
+    }
+    let mut parents: Vec<Option<usize>> = (0..nodes).map(|i| i.checked_sub(1)).collect();
+    for y in [-1.0, 1.0] {
+        pos.push([0.0, y, 0.0]);
+        mass.push(5.0);
+        modes.extend([0.0; 3]);
+        rots.extend([0.0; 3]);
+        parents.push(Some(0));
+    }
+    ModalBody::new(BodyData {
+        nodes: pos,
+        mass,
+        modes,
+        omega: vec![omega],
+        rotations: Some(rots),
+        probes: vec![("hub".into(), 0), ("tip".into(), nodes - 1)],
+        parents: Some(parents),
+        normalize: true,
+        ..Default::default()
+    })
+    .expect("the cantilever fixture is valid")
+}
+
+/// A rigid body (no modes) of point masses with principal moments about O = its centre of
+/// mass of (i_t, i_t, i_a) kg m² and total mass `mass`, built from six masses on the axes.
+pub fn rigid_axisymmetric(mass: f64, i_t: f64, i_a: f64) -> ModalBody {
+    // Masses m_x at ±a x̂, m_y at ±a ŷ, m_z at ±a ẑ with a = 1:
+    // Ixx = 2(m_y + m_z), Iyy = 2(m_x + m_z), Izz = 2(m_x + m_y).
+    let mz = (2.0 * i_t - i_a) / 4.0;
+    let mx = i_a / 4.0;
+    let my = mx;
+    let m_centre = mass - 2.0 * (mx + my + mz);
+    assert!(mz > 0.0 && m_centre >= 0.0, "inertias not realisable");
+    let nodes = vec![[0.0; 3], [1.0, 0.0, 0.0], [-1.0, 0.0, 0.0], [0.0, 1.0, 0.0], [0.0, -1.0, 0.0], [0.0, 0.0, 1.0], [0.0, 0.0, -1.0]];
+    ModalBody::new(BodyData { nodes, mass: vec![m_centre, mx, mx, my, my, mz, mz], ..Default::default() }).expect("valid rigid body")
+}

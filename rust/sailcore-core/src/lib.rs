@@ -14,6 +14,7 @@ pub mod fixtures;
 pub mod integrals;
 pub mod loads;
 pub mod model;
+pub mod simulator;
 
 pub use body::{BodyData, MassProperties, ModalBody};
 pub use dynamics::{Controls, Invariants, Layout, Workspace};
@@ -21,3 +22,4 @@ pub use error::CoreError;
 pub use integrals::{Formulation, ModalIntegrals, NodeTerms};
 pub use loads::{LoadSpec, PressureLaw, StiffnessTable};
 pub use model::{Model, PrescribedMotion};
+pub use simulator::{RunOptions, RunOutcome, Simulator, State, Trajectory};

@@ -1,0 +1,362 @@
+//! The simulator: a shared immutable [`Model`], the mutable [`State`] and private scratch,
+//! advanced by the adaptive Dormand-Prince 5(4) integrator of `sailcore-ode` (`run`) or by
+//! fixed steps for control loops (`step`).
+
+use std::ops::ControlFlow;
+use std::sync::Arc;
+
+use nalgebra::Vector3;
+use sailcore_ode::{Dopri5, OdeError, OdeSystem, Options, RhsError};
+
+use crate::dynamics::{self, invariants, Controls, Layout, Workspace};
+use crate::error::CoreError;
+use crate::model::Model;
+
+/// The state of a simulation: a plain value, cheap to copy, save and compare.
+#[derive(Clone, Debug, PartialEq)]
+pub struct State {
+    /// Time t, s.
+    pub t: f64,
+    /// State vector (13 + 2n), layout of [`Layout`] (Eq. 52).
+    pub y: Vec<f64>,
+    /// Inputs held constant until changed.
+    pub controls: Controls,
+}
+
+/// Integrator settings of one `run` (scipy's names).
+#[derive(Clone, Debug, PartialEq)]
+pub struct RunOptions {
+    pub rtol: f64,
+    pub atol: f64,
+    pub first_step: Option<f64>,
+    pub max_step: f64,
+    /// Largest number of accepted steps of one run.
+    pub max_steps: usize,
+}
+
+impl Default for RunOptions {
+    fn default() -> Self {
+        RunOptions { rtol: 1e-6, atol: 1e-9, first_step: None, max_step: f64::INFINITY, max_steps: 10_000_000 }
+    }
+}
+
+/// Samples of a run: shapes with T samples, n modes, P probes.
+#[derive(Clone, Debug, Default)]
+pub struct Trajectory {
+    /// Times (T), s.
+    pub t: Vec<f64>,
+    /// States (T × (13 + 2n)), row-major; quaternions normalised.
+    pub y: Vec<f64>,
+    /// Energy T̃ + ½ qᵀKq (T), J.
+    pub energy: Vec<f64>,
+    /// Linear momentum (T × 3), inertial, N s.
+    pub linear_momentum: Vec<f64>,
+    /// Angular momentum about the inertial origin (T × 3), inertial, N m s.
+    pub angular_momentum: Vec<f64>,
+    /// Elastic displacement u_f of every probe (T × P × 3), body frame, m.
+    pub probes: Vec<f64>,
+    /// Right-hand side evaluations, accepted steps, rejected steps of the run.
+    pub nfev: usize,
+    pub nsteps: usize,
+    pub nrejected: usize,
+}
+
+/// How a run ended: `error` is `None` when `t_end` was reached; otherwise the trajectory
+/// holds every sample up to the time reached and the simulator stands there.
+#[derive(Debug)]
+pub struct RunOutcome {
+    pub trajectory: Trajectory,
+    pub error: Option<CoreError>,
+}
+
+/// The ODE system handed to the integrator: model + workspace + held controls.
+struct System<'a> {
+    model: &'a Model,
+    ws: &'a mut Workspace,
+    controls: &'a Controls,
+    failure: Option<CoreError>,
+}
+
+impl OdeSystem for System<'_> {
+    fn dim(&self) -> usize {
+        self.model.state_dim()
+    }
+    #[inline]
+    fn rhs(&mut self, t: f64, y: &[f64], dydt: &mut [f64]) -> Result<(), RhsError> {
+        dynamics::rhs(self.model, self.ws, t, y, self.controls, dydt).map_err(|e| {
+            let msg = e.to_string();
+            self.failure = Some(e);
+            RhsError::new(msg)
+        })
+    }
+}
+
+/// A simulator of one model.  Cheap to clone; clones share the model.
+#[derive(Clone, Debug)]
+pub struct Simulator {
+    model: Arc<Model>,
+    state: State,
+    ws: Workspace,
+    /// Scratch for output samples (13 + 2n).
+    sample: Vec<f64>,
+    fixed: Dopri5,
+}
+
+fn normalise_quaternion(y: &mut [f64]) {
+    let q = &mut y[Layout::QUATERNION..Layout::QUATERNION + 4];
+    let norm = q.iter().map(|v| v * v).sum::<f64>().sqrt();
+    if norm > 0.0 {
+        q.iter_mut().for_each(|v| *v /= norm);
+    }
+}
+
+fn map_ode_error(e: OdeError, failure: Option<CoreError>) -> CoreError {
+    if let Some(f) = failure {
+        return f;
+    }
+    match e.time_reached() {
+        Some(t) => CoreError::Integration { t, reason: e.to_string() },
+        None => match e {
+            OdeError::InvalidOption { field, expected, got } => CoreError::InvalidInput { field: field.to_string(), expected, got },
+            other => CoreError::Integration { t: f64::NAN, reason: other.to_string() },
+        },
+    }
+}
+
+impl Simulator {
+    /// A simulator at rest at t = 0: identity attitude, undeformed, O at the origin.
+    pub fn new(model: Arc<Model>) -> Self {
+        let dim = model.state_dim();
+        let mut y = vec![0.0; dim];
+        y[Layout::QUATERNION] = 1.0;
+        let n = model.n_modes();
+        let ws = Workspace::new(&model);
+        let fixed = Dopri5::new(dim, Options::default()).expect("default options are valid");
+        let mut sim = Simulator {
+            state: State { t: 0.0, y, controls: Controls { modal_force: vec![0.0; n], ..Default::default() } },
+            model,
+            ws,
+            sample: vec![0.0; dim],
+            fixed,
+        };
+        sim.sync_prescribed().ok();
+        sim
+    }
+
+    /// The shared model.
+    pub fn model(&self) -> &Arc<Model> {
+        &self.model
+    }
+    /// The current state.
+    pub fn state(&self) -> &State {
+        &self.state
+    }
+
+    /// Replace the state (validated: length, finiteness, a non-zero quaternion, which is
+    /// normalised).  With a prescribed motion, ω is overwritten by the prescribed value.
+    pub fn set_state(&mut self, state: State) -> Result<(), CoreError> {
+        let dim = self.model.state_dim();
+        if state.y.len() != dim {
+            return Err(CoreError::InvalidInput { field: "state".into(), expected: format!("{dim} values"), got: format!("{}", state.y.len()) });
+        }
+        if let Some(i) = state.y.iter().position(|v| !v.is_finite()) {
+            return Err(CoreError::InvalidInput { field: "state".into(), expected: "finite values".into(), got: format!("{} at index {i}", state.y[i]) });
+        }
+        if !state.t.is_finite() {
+            return Err(CoreError::InvalidInput { field: "t".into(), expected: "a finite time".into(), got: state.t.to_string() });
+        }
+        let qn: f64 = state.y[3..7].iter().map(|v| v * v).sum();
+        if !(qn > 0.0) {
+            return Err(CoreError::InvalidInput { field: "quaternion".into(), expected: "a non-zero quaternion".into(), got: "zero".into() });
+        }
+        self.set_controls(state.controls.clone())?;
+        let previous = std::mem::replace(&mut self.state.y, state.y);
+        let previous_t = std::mem::replace(&mut self.state.t, state.t);
+        normalise_quaternion(&mut self.state.y);
+        if let Err(e) = self.sync_prescribed() {
+            self.state.y = previous;
+            self.state.t = previous_t;
+            return Err(e);
+        }
+        Ok(())
+    }
+
+    /// Set the held inputs (force and torque at O, body frame; modal forces (n)).
+    pub fn set_controls(&mut self, controls: Controls) -> Result<(), CoreError> {
+        let n = self.model.n_modes();
+        let modal = if controls.modal_force.is_empty() { vec![0.0; n] } else { controls.modal_force };
+        if modal.len() != n {
+            return Err(CoreError::InvalidInput { field: "modal_force".into(), expected: format!("{n} values"), got: format!("{}", modal.len()) });
+        }
+        if controls.force.iter().chain(controls.torque.iter()).chain(modal.iter()).any(|v| !v.is_finite()) {
+            return Err(CoreError::InvalidInput { field: "controls".into(), expected: "finite values".into(), got: "a non-finite value".into() });
+        }
+        self.state.controls = Controls { force: controls.force, torque: controls.torque, modal_force: modal };
+        Ok(())
+    }
+
+    fn sync_prescribed(&mut self) -> Result<(), CoreError> {
+        if let Some(p) = self.model.prescribed() {
+            let (w, _) = p.angular(self.state.t)?;
+            let o = Layout { n: self.model.n_modes() }.omega();
+            self.state.y[o..o + 3].copy_from_slice(w.as_slice());
+        }
+        Ok(())
+    }
+
+    fn record(&mut self, traj: &mut Trajectory, t: f64, y: &[f64]) -> Result<(), CoreError> {
+        self.sample.copy_from_slice(y);
+        normalise_quaternion(&mut self.sample);
+        let inv = invariants(&self.model, &mut self.ws, t, &self.sample, None)?;
+        traj.t.push(t);
+        traj.y.extend_from_slice(&self.sample);
+        traj.energy.push(inv.energy);
+        traj.linear_momentum.extend_from_slice(inv.linear_momentum.as_slice());
+        traj.angular_momentum.extend_from_slice(inv.angular_momentum.as_slice());
+        let n = self.model.n_modes();
+        let q = &self.sample[Layout::Q..Layout::Q + n];
+        for (_, node) in &self.model.probes {
+            let u: Vector3<f64> = node.displacement(q);
+            traj.probes.extend_from_slice(u.as_slice());
+        }
+        Ok(())
+    }
+
+    /// Integrate adaptively from the current state to exactly `t_end` (≥ t), with output at
+    /// `t_eval` (sorted, within [t, t_end]) or, when `None`, at the start and at every
+    /// accepted step.  The simulator is left at the final state (or at the time reached).
+    pub fn run(&mut self, t_end: f64, options: &RunOptions, t_eval: Option<&[f64]>) -> Result<RunOutcome, CoreError> {
+        let t0 = self.state.t;
+        if !(t_end.is_finite() && t_end >= t0) {
+            return Err(CoreError::InvalidInput { field: "t_end".into(), expected: format!("a finite time >= t = {t0}"), got: t_end.to_string() });
+        }
+        if let Some(te) = t_eval {
+            if te.windows(2).any(|w| w[1] < w[0]) {
+                return Err(CoreError::InvalidInput { field: "t_eval".into(), expected: "non-decreasing times".into(), got: "an unsorted array".into() });
+            }
+            if let (Some(&a), Some(&b)) = (te.first(), te.last()) {
+                if a < t0 || b > t_end || !a.is_finite() || !b.is_finite() {
+                    return Err(CoreError::InvalidInput { field: "t_eval".into(), expected: format!("times within [{t0}, {t_end}]"), got: format!("[{a}, {b}]") });
+                }
+            }
+        }
+        let dim = self.model.state_dim();
+        let opts = Options {
+            rtol: options.rtol,
+            atol: options.atol.into(),
+            first_step: options.first_step,
+            max_step: options.max_step,
+            max_num_steps: options.max_steps.max(1),
+        };
+        let mut rk = Dopri5::new(dim, opts).map_err(|e| map_ode_error(e, None))?;
+        let mut traj = Trajectory::default();
+        let y0 = self.state.y.clone();
+        rk.init(t0, &y0).map_err(|e| map_ode_error(e, None))?;
+        let model = self.model.clone();
+        let controls = self.state.controls.clone();
+        let mut ws = self.ws.clone();
+        let mut sys = System { model: &model, ws: &mut ws, controls: &controls, failure: None };
+        let mut error = None;
+        match t_eval {
+            Some(te) => {
+                let mut samples: Vec<(f64, Vec<f64>)> = Vec::new();
+                let mut record_err = None;
+                let result = rk.integrate(&mut sys, t_end, te, |_, t, y| {
+                    samples.push((t, y.to_vec()));
+                    ControlFlow::Continue(())
+                });
+                let failure = sys.failure.take();
+                for (t, y) in samples {
+                    if let Err(e) = self.record(&mut traj, t, &y) {
+                        record_err = Some(e);
+                        break;
+                    }
+                }
+                match result {
+                    Ok(out) => {
+                        traj.nfev = out.stats.nfev;
+                        traj.nsteps = out.stats.nsteps;
+                        traj.nrejected = out.stats.nrejected;
+                    }
+                    Err(e) => {
+                        traj.nfev = e.stats.nfev;
+                        traj.nsteps = e.stats.nsteps;
+                        traj.nrejected = e.stats.nrejected;
+                        error = Some(map_ode_error(e.source, failure));
+                    }
+                }
+                if error.is_none() {
+                    error = record_err;
+                }
+            }
+            None => {
+                self.record(&mut traj, t0, &y0)?;
+                if t_end > t0 {
+                    rk.set_stop_time(t_end).map_err(|e| map_ode_error(e, None))?;
+                }
+                let mut t = t0;
+                let mut steps = 0usize;
+                while t < t_end {
+                    if steps >= options.max_steps {
+                        error = Some(CoreError::Integration { t, reason: format!("too many steps: {steps} taken") });
+                        break;
+                    }
+                    match rk.step(&mut sys) {
+                        Ok(rep) => {
+                            t = rep.t_new;
+                            steps += 1;
+                            let y = rk.y().to_vec();
+                            self.record(&mut traj, t, &y)?;
+                            if rep.stop_reached {
+                                break;
+                            }
+                        }
+                        Err(e) => {
+                            error = Some(map_ode_error(e, sys.failure.take()));
+                            break;
+                        }
+                    }
+                }
+                let st = rk.stats();
+                traj.nfev = st.nfev;
+                traj.nsteps = st.nsteps;
+                traj.nrejected = st.nrejected;
+            }
+        }
+        self.state.t = rk.t();
+        self.state.y.copy_from_slice(rk.y());
+        normalise_quaternion(&mut self.state.y);
+        if let Err(e) = self.sync_prescribed() {
+            error.get_or_insert(e);
+        }
+        Ok(RunOutcome { trajectory: traj, error })
+    }
+
+    /// Advance exactly `dt` with `substeps` fixed Dormand-Prince 5 steps (no error control),
+    /// the controls held.  On failure the state is left unchanged.
+    pub fn step(&mut self, dt: f64, substeps: usize) -> Result<(), CoreError> {
+        if !(dt.is_finite() && dt > 0.0) {
+            return Err(CoreError::InvalidInput { field: "dt".into(), expected: "a finite step > 0 s".into(), got: dt.to_string() });
+        }
+        self.sample.copy_from_slice(&self.state.y);
+        let mut sys = System { model: &self.model, ws: &mut self.ws, controls: &self.state.controls, failure: None };
+        let t = self.state.t;
+        let res = self.fixed.step_fixed_substeps(&mut sys, t, &mut self.sample, dt, substeps.max(1));
+        if let Err(e) = res {
+            return Err(map_ode_error(e, sys.failure.take()));
+        }
+        if self.sample.iter().any(|v| !v.is_finite()) {
+            return Err(CoreError::Integration { t, reason: "non-finite state after the step".into() });
+        }
+        self.state.y.copy_from_slice(&self.sample);
+        normalise_quaternion(&mut self.state.y);
+        self.state.t = t + dt;
+        self.sync_prescribed()
+    }
+
+    /// Energy and momenta of the current state.
+    pub fn invariants(&mut self) -> Result<dynamics::Invariants, CoreError> {
+        let y = self.state.y.clone();
+        invariants(&self.model, &mut self.ws, self.state.t, &y, None)
+    }
+}

@@ -1,0 +1,220 @@
+//! Closed-form limits and conservation over long runs.
+
+use std::sync::Arc;
+
+use nalgebra::Vector3;
+use sailcore_core::fixtures::{boom_cross, cantilever, rigid_axisymmetric};
+use sailcore_core::{Controls, CoreError, Formulation, Layout, Model, PrescribedMotion, RunOptions, Simulator, State};
+
+fn free_spinning_state(sim: &Simulator) -> State {
+    let n = sim.model().n_modes();
+    let lay = Layout { n };
+    let mut st = sim.state().clone();
+    st.y[lay.omega()..lay.omega() + 3].copy_from_slice(&[0.01, -0.02, 0.05]);
+    st.y[lay.velocity()..lay.velocity() + 3].copy_from_slice(&[0.1, 0.0, -0.05]);
+    for k in 0..n {
+        st.y[7 + k] = 0.2 / (1.0 + k as f64);
+        st.y[lay.qdot() + k] = 0.01 * (k as f64 + 1.0);
+    }
+    st
+}
+
+fn drift(formulation: Formulation, rtol: f64, t_end: f64) -> (f64, f64, f64, usize) {
+    let body = Arc::new(boom_cross(4, 6, 20.0));
+    let model = Arc::new(Model::new(body, formulation, &[], None, None).unwrap());
+    let mut sim = Simulator::new(model);
+    let st = free_spinning_state(&sim);
+    sim.set_state(st).unwrap();
+    let t_eval: Vec<f64> = (0..=100).map(|i| t_end * i as f64 / 100.0).collect();
+    let out = sim.run(t_end, &RunOptions { rtol, atol: rtol * 1e-2, ..Default::default() }, Some(&t_eval)).unwrap();
+    assert!(out.error.is_none());
+    let tr = out.trajectory;
+    let rel = |v: &[f64]| {
+        let v0 = v[0];
+        v.iter().map(|x| ((x - v0) / v0).abs()).fold(0.0, f64::max)
+    };
+    let norm3 = |v: &[f64]| -> Vec<f64> { v.chunks(3).map(|c| (c[0] * c[0] + c[1] * c[1] + c[2] * c[2]).sqrt()).collect() };
+    let comp_drift = |v: &[f64]| {
+        let n0 = norm3(&v[0..3])[0];
+        v.chunks(3).map(|c| ((c[0] - v[0]).powi(2) + (c[1] - v[1]).powi(2) + (c[2] - v[2]).powi(2)).sqrt() / n0).fold(0.0, f64::max)
+    };
+    (rel(&tr.energy), comp_drift(&tr.linear_momentum), comp_drift(&tr.angular_momentum), tr.nsteps)
+}
+
+#[test]
+fn conventional_free_body_conserves_energy_and_momenta_over_1000_s() {
+    let (e, p, h, steps) = drift(Formulation::Conventional, 1e-10, 1000.0);
+    println!("conventional: energy {e:e}, momentum {p:e}, angular momentum {h:e}, {steps} steps");
+    assert!(e < 1e-9 && p < 1e-9 && h < 1e-9, "drift {e:e} {p:e} {h:e}");
+}
+
+#[test]
+fn foreshortening_free_body_conserves_energy_and_momenta_over_1000_s() {
+    // The truncated model is the Lagrangian of the truncated kinetic energy, so it conserves
+    // its own energy and momenta to integrator accuracy (docs/formulation.md §5).
+    let (e, p, h, steps) = drift(Formulation::Foreshortening, 1e-10, 1000.0);
+    println!("foreshortening: energy {e:e}, momentum {p:e}, angular momentum {h:e}, {steps} steps");
+    assert!(e < 1e-9 && p < 1e-9 && h < 1e-9, "drift {e:e} {p:e} {h:e}");
+    // And the drift shrinks with the tolerance (it is the integrator's, not the model's).
+    let (e_loose, ..) = drift(Formulation::Foreshortening, 1e-7, 1000.0);
+    assert!(e_loose > 10.0 * e, "{e_loose:e} vs {e:e}");
+}
+
+#[test]
+fn rigid_body_under_a_constant_force_moves_as_f_t2_over_2m() {
+    let body = Arc::new(rigid_axisymmetric(100.0, 20.0, 30.0));
+    let model = Arc::new(Model::new(body, Formulation::Conventional, &[], None, None).unwrap());
+    let mut sim = Simulator::new(model);
+    sim.set_controls(Controls { force: Vector3::new(0.0, 0.0, 0.5), ..Default::default() }).unwrap();
+    let out = sim.run(100.0, &RunOptions { rtol: 1e-10, atol: 1e-12, ..Default::default() }, Some(&[50.0, 100.0])).unwrap();
+    let tr = out.trajectory;
+    let dim = 13;
+    for (i, &t) in tr.t.iter().enumerate() {
+        let z = tr.y[i * dim + 2];
+        let exact = 0.5 * 0.5 / 100.0 * t * t;
+        assert!((z - exact).abs() < 1e-9 * exact, "z({t}) = {z} vs {exact}");
+    }
+}
+
+#[test]
+fn torque_free_axisymmetric_body_precesses_as_the_closed_form() {
+    let (it, ia) = (20.0, 30.0);
+    let body = Arc::new(rigid_axisymmetric(100.0, it, ia));
+    let model = Arc::new(Model::new(body, Formulation::Conventional, &[], None, None).unwrap());
+    let mut sim = Simulator::new(model);
+    let mut st = sim.state().clone();
+    let (w0, w3) = (0.03, 0.2);
+    st.y[10..13].copy_from_slice(&[w0, 0.0, w3]);
+    sim.set_state(st).unwrap();
+    let t_eval: Vec<f64> = (0..=50).map(|i| 10.0 * i as f64).collect();
+    let tr = sim.run(500.0, &RunOptions { rtol: 1e-11, atol: 1e-13, ..Default::default() }, Some(&t_eval)).unwrap().trajectory;
+    let lam = (ia - it) / it * w3; // body-frame precession rate: ω̇1 = −λω2, ω̇2 = λω1
+    for (i, &t) in tr.t.iter().enumerate() {
+        let w = &tr.y[i * 13 + 10..i * 13 + 13];
+        let (ex, ey) = (w0 * (lam * t).cos(), w0 * (lam * t).sin());
+        assert!((w[0] - ex).abs() < 1e-9 && (w[1] - ey).abs() < 1e-9 && (w[2] - w3).abs() < 1e-12, "t = {t}: {w:?} vs ({ex}, {ey}, {w3})");
+    }
+}
+
+#[derive(Debug)]
+struct Spin {
+    rate: f64,
+    ramp: f64,
+}
+
+impl PrescribedMotion for Spin {
+    /// Kane's spin-up: Ω(t) = Ω_s/T (t − T/(2π) sin(2πt/T)) for t < T, then Ω_s.
+    fn angular(&self, t: f64) -> Result<(Vector3<f64>, Vector3<f64>), CoreError> {
+        let (w, wd) = if t < self.ramp {
+            let a = 2.0 * std::f64::consts::PI / self.ramp;
+            (self.rate / self.ramp * (t - (a * t).sin() / a), self.rate / self.ramp * (1.0 - (a * t).cos()))
+        } else {
+            (self.rate, 0.0)
+        };
+        Ok((Vector3::new(0.0, 0.0, w), Vector3::new(0.0, 0.0, wd)))
+    }
+}
+
+#[test]
+fn single_mode_with_the_frame_at_rest_is_a_harmonic_oscillator() {
+    let omega = 0.7;
+    let body = Arc::new(cantilever(31, 10.0, omega, 2));
+    for formulation in [Formulation::Conventional, Formulation::Foreshortening] {
+        let prescribed: Arc<dyn PrescribedMotion> = Arc::new(Spin { rate: 0.0, ramp: 1.0 });
+        let model = Arc::new(Model::new(body.clone(), formulation, &[], None, Some(prescribed)).unwrap());
+        let mut sim = Simulator::new(model);
+        let mut st = sim.state().clone();
+        st.y[7] = 0.3;
+        sim.set_state(st).unwrap();
+        let t_eval: Vec<f64> = (0..=40).map(|i| 2.5 * i as f64).collect();
+        let tr = sim.run(100.0, &RunOptions { rtol: 1e-10, atol: 1e-12, ..Default::default() }, Some(&t_eval)).unwrap().trajectory;
+        let dim = 15;
+        for (i, &t) in tr.t.iter().enumerate() {
+            let q = tr.y[i * dim + 7];
+            assert!((q - 0.3 * (omega * t).cos()).abs() < 1e-8, "{formulation:?} q({t}) = {q}");
+        }
+    }
+}
+
+#[test]
+fn spin_up_diverges_without_foreshortening_and_stiffens_with_it() {
+    // Beam along x bending along y, spun about z (normal to the bending plane) to twice its
+    // first frequency: the conventional model loses stiffness, Ω² − ω² < 0, and diverges;
+    // the foreshortening model gains ω² D_xx and, after the ramp, oscillates freely at
+    // sqrt(Ω² + (κ − 1) ω²) with Southwell's coefficient κ = 1.19301 of the uniform
+    // cantilever's first mode (in-plane bending: the centrifugal softening −ω² remains).
+    let omega = 1.0;
+    let rate = 2.0 * omega;
+    let body = Arc::new(cantilever(61, 10.0, omega, 1));
+    let t_eval: Vec<f64> = (0..=1200).map(|i| 0.05 * i as f64).collect();
+    let mut peaks = Vec::new();
+    let mut q_fs = Vec::new();
+    for formulation in [Formulation::Conventional, Formulation::Foreshortening] {
+        let prescribed: Arc<dyn PrescribedMotion> = Arc::new(Spin { rate, ramp: 15.0 });
+        let model = Arc::new(Model::new(body.clone(), formulation, &[], None, Some(prescribed)).unwrap());
+        let mut sim = Simulator::new(model);
+        let out = sim.run(60.0, &RunOptions { rtol: 1e-10, atol: 1e-13, ..Default::default() }, Some(&t_eval)).unwrap();
+        assert!(out.error.is_none());
+        let tr = out.trajectory;
+        let tip = &tr.probes; // probes in name order: hub, tip
+        peaks.push(tip.chunks(6).map(|c| c[4].abs()).fold(0.0, f64::max));
+        q_fs = tr.y.chunks(15).map(|y| y[7]).collect();
+    }
+    println!("tip deflection peaks: conventional {:e} m, foreshortening {:e} m", peaks[0], peaks[1]);
+    assert!(peaks[0] > 1e6 * peaks[1], "{peaks:?}");
+    assert!(peaks[1] < 0.5 * 10.0, "bounded: {peaks:?}");
+    // Zero crossings of q after the ramp give the stiffened frequency.
+    let mut crossings = Vec::new();
+    for i in 1..t_eval.len() {
+        if t_eval[i] > 16.0 && q_fs[i - 1] * q_fs[i] < 0.0 {
+            crossings.push(t_eval[i - 1] + 0.05 * q_fs[i - 1] / (q_fs[i - 1] - q_fs[i]));
+        }
+    }
+    let half_period = (crossings.last().unwrap() - crossings[0]) / (crossings.len() - 1) as f64;
+    let measured = std::f64::consts::PI / half_period;
+    let expected = (omega * omega + (1.19301 - 1.0) * rate * rate).sqrt();
+    println!("stiffened frequency {measured} rad/s, Southwell {expected} rad/s");
+    assert!((measured / expected - 1.0).abs() < 3e-3, "{measured} vs {expected}");
+}
+
+#[test]
+fn fixed_steps_converge_at_fifth_order_and_land_on_time() {
+    let body = Arc::new(boom_cross(3, 6, 20.0));
+    let model = Arc::new(Model::new(body, Formulation::Foreshortening, &[], None, None).unwrap());
+    let mut reference = Simulator::new(model.clone());
+    let st = free_spinning_state(&reference);
+    reference.set_state(st.clone()).unwrap();
+    reference.run(20.0, &RunOptions { rtol: 1e-12, atol: 1e-14, ..Default::default() }, Some(&[20.0])).unwrap();
+    let mut errs = Vec::new();
+    for steps in [10usize, 20] {
+        let mut sim = Simulator::new(model.clone());
+        sim.set_state(st.clone()).unwrap();
+        for _ in 0..steps {
+            sim.step(20.0 / steps as f64, 1).unwrap();
+        }
+        assert!((sim.state().t - 20.0).abs() < 1e-12);
+        let e = sim.state().y.iter().zip(&reference.state().y).map(|(a, b)| (a - b).abs()).fold(0.0, f64::max);
+        errs.push(e);
+    }
+    let ratio = errs[0] / errs[1];
+    assert!(ratio > 20.0 && ratio < 50.0, "fifth order: error ratio {ratio} ({errs:?})");
+}
+
+#[test]
+fn a_failed_run_keeps_the_samples_and_the_time_reached() {
+    let body = Arc::new(boom_cross(3, 6, 20.0));
+    let model = Arc::new(Model::new(body, Formulation::Conventional, &[], None, None).unwrap());
+    let mut sim = Simulator::new(model);
+    let st = free_spinning_state(&sim);
+    sim.set_state(st).unwrap();
+    let out = sim.run(100.0, &RunOptions { max_steps: 5, ..Default::default() }, None).unwrap();
+    let err = out.error.expect("too many steps");
+    match err {
+        CoreError::Integration { t, .. } => {
+            assert!(t > 0.0 && t < 100.0);
+            assert_eq!(sim.state().t, t);
+            assert_eq!(*out.trajectory.t.last().unwrap(), t);
+        }
+        other => panic!("{other:?}"),
+    }
+}
