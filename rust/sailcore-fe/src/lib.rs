@@ -1,1 +1,16 @@
-//! FE crate root (under construction).
+//! Finite element model of the five-point connected square solar sail of Li, Ma & Wang
+//! (2011), Sec. III: booms and mast as 3D beams, films as tension-field membrane triangles,
+//! cables as prestressed trusses, point masses; geometrically nonlinear statics with the hub
+//! fixed; prestressed modes by sparse shift-invert Lanczos; export as a
+//! [`sailcore_core::ModalBody`].  Derivations and validation: `docs/structure.md`.
+
+pub mod elements;
+pub mod error;
+pub mod mesh;
+pub mod model;
+pub mod params;
+pub mod sail;
+
+pub use error::{FeError, Result};
+pub use model::Model;
+pub use params::{CornerPlacement, FilmLaw, FilmTiling, Material, SailParams, WrinkleTangent};

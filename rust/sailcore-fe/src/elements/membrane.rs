@@ -1,0 +1,314 @@
+//! 3-node constant-strain membrane triangle (CST), total Lagrangian, Green–Lagrange strain.
+//!
+//! With reference basis `g1, g2` of the flat triangle and constant gradients `∇N_a`,
+//! `F = [f1 f2] = Σ_a x_a ∇N_aᵀ`, `Ê = [E11, E22, 2E12]`,
+//! `B_a = [N_a,1 f1ᵀ; N_a,2 f2ᵀ; N_a,2 f1ᵀ + N_a,1 f2ᵀ]`,
+//! `f_a = t A0 B_aᵀ Ŝ`, `K_ab = t A0 (B_aᵀ D_t B_b + (∇N_aᵀ S ∇N_b) I3)`.
+
+use super::wrinkling::{self, FilmState};
+use crate::mesh::v3;
+use crate::params::{FilmLaw, WrinkleTangent};
+
+/// Film material data shared by all membrane elements.
+#[derive(Clone, Copy, Debug)]
+pub struct MembraneMaterial {
+    /// Plane-stress stiffness D (3×3), Pa.
+    pub d: [[f64; 3]; 3],
+    /// Young's modulus, Pa.
+    pub young: f64,
+    /// Law (tension field or linear).
+    pub law: FilmLaw,
+    /// Wrinkled tangent.
+    pub tangent: WrinkleTangent,
+    /// Residual stiffness factor η.
+    pub eta: f64,
+    /// Thickness, m.
+    pub thickness: f64,
+    /// Density, kg/m³.
+    pub density: f64,
+}
+
+/// One membrane triangle, reference geometry precomputed.
+#[derive(Clone, Copy, Debug)]
+pub struct Membrane {
+    /// Node indices.
+    pub nodes: [usize; 3],
+    /// Reference in-plane orthonormal basis `g1, g2` (3D unit vectors).
+    pub basis: [[f64; 3]; 2],
+    /// Shape-function gradients `∇N_a` in the `g1, g2` frame, 1/m.
+    pub grad: [[f64; 2]; 3],
+    /// Reference area A0, m².
+    pub area: f64,
+}
+
+/// Internal force and tangent of one membrane element.
+#[derive(Clone, Copy, Debug)]
+pub struct MembraneOut {
+    /// Internal force (9: node a, component i at 3a+i), N.
+    pub force: [f64; 9],
+    /// Tangent stiffness (9×9), N/m.
+    pub stiffness: [[f64; 9]; 9],
+    /// 2nd Piola–Kirchhoff stress `[S11, S22, S12]`, Pa.
+    pub stress: [f64; 3],
+    /// Green–Lagrange strain `[E11, E22, 2E12]`.
+    pub strain: [f64; 3],
+    /// Law state.
+    pub state: FilmState,
+}
+
+impl Membrane {
+    /// Precompute the reference geometry of the triangle `x` (counter-clockwise).
+    pub fn new(nodes: [usize; 3], x: [[f64; 3]; 3]) -> Self {
+        let e1 = v3::sub(x[1], x[0]);
+        let e2 = v3::sub(x[2], x[0]);
+        let g1 = v3::unit(e1);
+        let n = v3::unit(v3::cross(e1, e2));
+        let g2 = v3::cross(n, g1);
+        let loc: Vec<[f64; 2]> = x.iter().map(|p| {
+            let r = v3::sub(*p, x[0]);
+            [v3::dot(r, g1), v3::dot(r, g2)]
+        }).collect();
+        let two_a = (loc[1][0] - loc[0][0]) * (loc[2][1] - loc[0][1]) - (loc[2][0] - loc[0][0]) * (loc[1][1] - loc[0][1]);
+        let grad = [
+            [(loc[1][1] - loc[2][1]) / two_a, (loc[2][0] - loc[1][0]) / two_a],
+            [(loc[2][1] - loc[0][1]) / two_a, (loc[0][0] - loc[2][0]) / two_a],
+            [(loc[0][1] - loc[1][1]) / two_a, (loc[1][0] - loc[0][0]) / two_a],
+        ];
+        Membrane { nodes, basis: [g1, g2], grad, area: 0.5 * two_a }
+    }
+
+    /// Deformation gradient columns `f1, f2` from nodal displacements `u` (m).
+    pub fn deformation(&self, u: &[[f64; 3]; 3]) -> [[f64; 3]; 2] {
+        let mut h = [[0.0; 3]; 2];
+        for a in 0..3 {
+            for k in 0..2 {
+                h[k] = v3::add(h[k], v3::scale(self.grad[a][k], u[a]));
+            }
+        }
+        [v3::add(self.basis[0], h[0]), v3::add(self.basis[1], h[1])]
+    }
+
+    /// Green–Lagrange strain `[E11, E22, 2E12]` from displacements (cancellation-free form).
+    pub fn strain(&self, u: &[[f64; 3]; 3]) -> [f64; 3] {
+        let mut h = [[0.0; 3]; 2];
+        for a in 0..3 {
+            for k in 0..2 {
+                h[k] = v3::add(h[k], v3::scale(self.grad[a][k], u[a]));
+            }
+        }
+        let [g1, g2] = self.basis;
+        [
+            v3::dot(h[0], g1) + 0.5 * v3::dot(h[0], h[0]),
+            v3::dot(h[1], g2) + 0.5 * v3::dot(h[1], h[1]),
+            v3::dot(h[0], g2) + v3::dot(h[1], g1) + v3::dot(h[0], h[1]),
+        ]
+    }
+
+    /// Internal force, tangent and stress at nodal displacements `u` (m).
+    pub fn evaluate(&self, mat: &MembraneMaterial, u: &[[f64; 3]; 3]) -> MembraneOut {
+        let f = self.deformation(u);
+        let e = self.strain(u);
+        let law = wrinkling::evaluate(&mat.d, mat.young, mat.law, mat.tangent, mat.eta, e);
+        let s = law.stress;
+        let ta = mat.thickness * self.area;
+        // B_a rows (3×3 per node)
+        let mut b = [[[0.0; 3]; 3]; 3];
+        for a in 0..3 {
+            let [n1, n2] = self.grad[a];
+            for i in 0..3 {
+                b[a][0][i] = n1 * f[0][i];
+                b[a][1][i] = n2 * f[1][i];
+                b[a][2][i] = n2 * f[0][i] + n1 * f[1][i];
+            }
+        }
+        let mut force = [0.0; 9];
+        for a in 0..3 {
+            for i in 0..3 {
+                force[3 * a + i] = ta * (b[a][0][i] * s[0] + b[a][1][i] * s[1] + b[a][2][i] * s[2]);
+            }
+        }
+        let mut k = [[0.0; 9]; 9];
+        // D_t B_b
+        let mut db = [[[0.0; 3]; 3]; 3];
+        for bb in 0..3 {
+            for r in 0..3 {
+                for j in 0..3 {
+                    db[bb][r][j] = law.tangent[r][0] * b[bb][0][j] + law.tangent[r][1] * b[bb][1][j] + law.tangent[r][2] * b[bb][2][j];
+                }
+            }
+        }
+        for a in 0..3 {
+            for bb in 0..3 {
+                let ga = self.grad[a];
+                let gb = self.grad[bb];
+                let geo = ga[0] * (s[0] * gb[0] + s[2] * gb[1]) + ga[1] * (s[2] * gb[0] + s[1] * gb[1]);
+                for i in 0..3 {
+                    for j in 0..3 {
+                        let mat_part = b[a][0][i] * db[bb][0][j] + b[a][1][i] * db[bb][1][j] + b[a][2][i] * db[bb][2][j];
+                        k[3 * a + i][3 * bb + j] = ta * (mat_part + if i == j { geo } else { 0.0 });
+                    }
+                }
+            }
+        }
+        MembraneOut { force, stiffness: k, stress: s, strain: e, state: law.state }
+    }
+
+    /// Principal Cauchy stresses `(σ1 ≥ σ2)` for 2nd PK stress `s` at displacements `u`:
+    /// the non-zero eigenvalues of `F S Fᵀ / J` are those of `S C / J`.
+    pub fn cauchy_principal(&self, s: [f64; 3], u: &[[f64; 3]; 3]) -> (f64, f64) {
+        let f = self.deformation(u);
+        let c = [v3::dot(f[0], f[0]), v3::dot(f[1], f[1]), v3::dot(f[0], f[1])];
+        let j = (c[0] * c[1] - c[2] * c[2]).sqrt();
+        // S C = [[s0 c0 + s2 c2, s0 c2 + s2 c1], [s2 c0 + s1 c2, s2 c2 + s1 c1]]
+        let m00 = s[0] * c[0] + s[2] * c[2];
+        let m01 = s[0] * c[2] + s[2] * c[1];
+        let m10 = s[2] * c[0] + s[1] * c[2];
+        let m11 = s[2] * c[2] + s[1] * c[1];
+        let tr = 0.5 * (m00 + m11);
+        let disc = (0.25 * (m00 - m11) * (m00 - m11) + m01 * m10).max(0.0).sqrt();
+        ((tr + disc) / j, (tr - disc) / j)
+    }
+}
+
+/// Von Mises stress of a plane stress state with principal values `s1, s2`.
+pub fn von_mises(s1: f64, s2: f64) -> f64 {
+    (s1 * s1 - s1 * s2 + s2 * s2).max(0.0).sqrt()
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+    use crate::elements::wrinkling::plane_stress;
+
+    fn material(law: FilmLaw) -> MembraneMaterial {
+        MembraneMaterial {
+            d: plane_stress(2.48e9, 0.34),
+            young: 2.48e9,
+            law,
+            tangent: WrinkleTangent::Spectral,
+            eta: 0.0,
+            thickness: 2.5e-6,
+            density: 1572.0,
+        }
+    }
+
+    fn element() -> (Membrane, [[f64; 3]; 3]) {
+        let x = [[0.1, 0.2, 0.0], [3.1, 0.5, 0.1], [0.9, 2.7, -0.2]];
+        (Membrane::new([0, 1, 2], x), x)
+    }
+
+    fn rotation(axis: [f64; 3], angle: f64) -> [[f64; 3]; 3] {
+        let k = v3::unit(axis);
+        let (s, c) = angle.sin_cos();
+        let mut r = [[0.0; 3]; 3];
+        for i in 0..3 {
+            for j in 0..3 {
+                let kk = k[i] * k[j] * (1.0 - c);
+                let cross = match (i, j) {
+                    (0, 1) => -k[2], (1, 0) => k[2], (0, 2) => k[1], (2, 0) => -k[1], (1, 2) => -k[0], (2, 1) => k[0],
+                    _ => 0.0,
+                };
+                r[i][j] = kk + if i == j { c } else { s * cross };
+            }
+        }
+        r
+    }
+
+    #[test]
+    fn large_rigid_rotation_gives_no_force() {
+        let (m, x) = element();
+        let r = rotation([0.3, -1.0, 0.5], 0.9);
+        let mut u = [[0.0; 3]; 3];
+        for a in 0..3 {
+            for i in 0..3 {
+                u[a][i] = (0..3).map(|j| r[i][j] * x[a][j]).sum::<f64>() + 0.7 - x[a][i];
+            }
+        }
+        let out = m.evaluate(&material(FilmLaw::Linear), &u);
+        // force scale E t h ≈ 2e4 N per unit strain: rounding (1e-16) gives ~1e-12 N
+        let scale = 2.48e9 * 2.5e-6 * 3.0;
+        assert!(out.force.iter().all(|f| f.abs() < 1e-14 * scale), "{:?}", out.force);
+    }
+
+    /// Patch test: a homogeneous strain field imposed on a patch of four elements gives the
+    /// exact constant stress in every element and zero net force at the interior node.
+    #[test]
+    fn patch_test_constant_strain() {
+        let xs = [[0.0, 0.0, 0.0], [2.0, 0.0, 0.0], [2.2, 1.7, 0.0], [-0.3, 2.0, 0.0], [0.9, 0.8, 0.0]];
+        let tris = [[0, 1, 4], [1, 2, 4], [2, 3, 4], [3, 0, 4]];
+        let grad_u = [[1e-4, 3e-5], [-2e-5, 2e-4]]; // small in-plane displacement gradient
+        let u: Vec<[f64; 3]> = xs.iter().map(|p| [grad_u[0][0] * p[0] + grad_u[0][1] * p[1], grad_u[1][0] * p[0] + grad_u[1][1] * p[1], 0.0]).collect();
+        let mat = material(FilmLaw::Linear);
+        let mut interior = [0.0; 3];
+        let mut first: Option<[f64; 3]> = None;
+        for t in tris {
+            let m = Membrane::new(t, [xs[t[0]], xs[t[1]], xs[t[2]]]);
+            let ue = [u[t[0]], u[t[1]], u[t[2]]];
+            let out = m.evaluate(&mat, &ue);
+            // all elements share one global frame up to the rotation of g1: compare invariants
+            let (s1, s2) = wrinkling::principal(out.stress[0], out.stress[2], out.stress[1]);
+            if let Some(f) = first {
+                assert!((f[0] - s1).abs() < 1e-9 * s1.abs() && (f[1] - s2).abs() < 1e-9 * s1.abs());
+            } else {
+                first = Some([s1, s2, 0.0]);
+            }
+            let k = t.iter().position(|&n| n == 4).unwrap();
+            for i in 0..3 {
+                interior[i] += out.force[3 * k + i];
+            }
+        }
+        let scale = first.unwrap()[0] * 2.5e-6 * 2.0;
+        assert!(interior.iter().all(|f| f.abs() < 1e-9 * scale), "{interior:?}");
+    }
+
+    /// Uniaxial membrane stretch: exact stress `E/(1−ν²)` times strain in the stretch direction.
+    #[test]
+    fn biaxial_stretch_gives_the_plane_stress_law() {
+        let (m, x) = element();
+        let eps = 1e-4;
+        let u: [[f64; 3]; 3] = std::array::from_fn(|a| [eps * x[a][0], eps * x[a][1], eps * x[a][2]]);
+        let out = m.evaluate(&material(FilmLaw::TensionField), &u);
+        let g = eps + 0.5 * eps * eps;
+        let expect = 2.48e9 / (1.0 - 0.34) * g;
+        assert_eq!(out.state, FilmState::Taut);
+        assert!((out.stress[0] - expect).abs() < 1e-9 * expect && (out.stress[1] - expect).abs() < 1e-9 * expect);
+        assert!(out.stress[2].abs() < 1e-9 * expect);
+    }
+
+    /// K_M + K_G equals the central difference of the internal force, in taut, wrinkled and
+    /// out-of-plane (geometric stiffness only) states.
+    #[test]
+    fn tangent_matches_finite_differences() {
+        let (m, _) = element();
+        let states = [
+            [[0.0, 0.0, 0.0], [3e-4, 1e-5, 0.02], [1e-5, 4e-4, -0.01]],
+            [[0.0, 0.0, 0.0], [5e-4, 0.0, 0.01], [2e-5, -3e-4, 0.0]],
+            [[0.0, 0.0, 0.0], [3e-4, 1e-4, 0.0], [-1e-4, 2e-4, 0.0]],
+        ];
+        for law in [FilmLaw::Linear, FilmLaw::TensionField] {
+            for u in states {
+                let out = m.evaluate(&material(law), &u);
+                let h = 1e-8;
+                let kzz = (0..3).flat_map(|a| (0..3).map(move |b| (a, b)))
+                    .fold(0.0f64, |acc, (a, b)| acc.max(out.stiffness[3 * a + 2][3 * b + 2].abs()));
+                for b in 0..9 {
+                    let mut up = u;
+                    let mut um = u;
+                    up[b / 3][b % 3] += h;
+                    um[b / 3][b % 3] -= h;
+                    let fp = m.evaluate(&material(law), &up).force;
+                    let fm = m.evaluate(&material(law), &um).force;
+                    let kmax = out.stiffness.iter().flatten().fold(0.0f64, |a, v| a.max(v.abs()));
+                    for a in 0..9 {
+                        let fd = (fp[a] - fm[a]) / (2.0 * h);
+                        assert!((fd - out.stiffness[a][b]).abs() < 1e-6 * kmax, "{law:?} ({a},{b}) fd {fd} k {}", out.stiffness[a][b]);
+                        if a % 3 == 2 && b % 3 == 2 && u[1][2] == 0.0 {
+                            // flat prestretched state: the z block is pure geometric stiffness
+                            assert!(kzz > 0.0 && (fd - out.stiffness[a][b]).abs() < 1e-5 * kzz, "K_G ({a},{b})");
+                        }
+                    }
+                }
+            }
+        }
+    }
+}
