@@ -4,12 +4,16 @@
 //! fixed; prestressed modes by sparse shift-invert Lanczos; export as a
 //! [`sailcore_core::ModalBody`].  Derivations and validation: `docs/structure.md`.
 
+pub mod assembly;
 pub mod elements;
 pub mod error;
+pub mod loads;
 pub mod mesh;
 pub mod model;
 pub mod params;
 pub mod sail;
+pub mod statics;
+pub mod stress;
 
 pub use error::{FeError, Result};
 pub use model::Model;
