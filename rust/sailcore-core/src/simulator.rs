@@ -207,6 +207,12 @@ impl Simulator {
     fn record(&mut self, traj: &mut Trajectory, t: f64, y: &[f64]) -> Result<(), CoreError> {
         self.sample.copy_from_slice(y);
         normalise_quaternion(&mut self.sample);
+        if let Some(p) = self.model.prescribed() {
+            // The prescribed ω is the truth; the integrated copy only carries ω̇.
+            let (w, _) = p.angular(t)?;
+            let o = Layout { n: self.model.n_modes() }.omega();
+            self.sample[o..o + 3].copy_from_slice(w.as_slice());
+        }
         let inv = invariants(&self.model, &mut self.ws, t, &self.sample, None)?;
         traj.t.push(t);
         traj.y.extend_from_slice(&self.sample);

@@ -1,6 +1,17 @@
+//! `sailcore._core`: the thin pyo3 layer over sailcore-core (and sailcore-fe).  It converts
+//! arrays, maps errors onto one exception tree and releases the GIL; nothing else.
+
 use pyo3::prelude::*;
 
+mod body;
+mod convert;
+mod errors;
+mod simulator;
+
 #[pymodule]
-fn _core(_m: &Bound<'_, PyModule>) -> PyResult<()> {
+fn _core(m: &Bound<'_, PyModule>) -> PyResult<()> {
+    errors::register(m)?;
+    m.add_class::<body::PyModalBody>()?;
+    m.add_class::<simulator::PySimulator>()?;
     Ok(())
 }

@@ -1,0 +1,17 @@
+"""sailcore: fast reduced floating-frame dynamics of flexible solar sails.
+
+After Li, Ma & Wang, "Reduced Model for Flexible Solar Sail Dynamics", J. Spacecraft and
+Rockets 48(4), 2011.  The numerical core is Rust (``sailcore._core``); this package holds the
+configuration, the command line and the plots.
+"""
+
+from ._core import IntegrationError, SailcoreError, SingularMassError
+from .body import ModalBody
+from .loads import PointForce, SolarPressure
+from .simulator import Result, Simulator, StiffnessTable
+
+__all__ = [
+    "ModalBody", "Simulator", "Result", "StiffnessTable", "SolarPressure", "PointForce",
+    "SailcoreError", "IntegrationError", "SingularMassError",
+]
+__version__ = "0.1.0"
