@@ -1,0 +1,127 @@
+"""The Python Simulator API: state, controls, errors, results, files."""
+
+import numpy as np
+import pytest
+
+import sailcore
+from sailcore import examples
+
+
+@pytest.fixture(scope="module")
+def body():
+    return examples.to_modal_body(examples.boom_cross(n_elements=4, n_modes=3))
+
+
+def test_state_round_trip_and_partial_updates(body):
+    sim = sailcore.Simulator(body)
+    st = sim.state
+    assert st["t"] == 0.0 and np.allclose(st["quaternion"], [1, 0, 0, 0]) and not np.any(st["q"])
+    sim.set_state(omega=[0.0, 0.0, 0.01], q=[0.1, 0.0, 0.0], quaternion=[2.0, 0.0, 0.0, 0.0])
+    st = sim.state
+    assert np.allclose(st["omega"], [0, 0, 0.01]) and st["q"][0] == 0.1
+    assert np.allclose(st["quaternion"], [1, 0, 0, 0]), "quaternion normalised"
+    assert np.allclose(st["position"], 0.0), "untouched fields keep their values"
+
+
+def test_bad_input_names_the_field(body):
+    sim = sailcore.Simulator(body)
+    with pytest.raises(ValueError, match="q"):
+        sim.set_state(q=[1.0])
+    with pytest.raises(TypeError, match="spin"):
+        sim.set_state(spin=1.0)
+    with pytest.raises(ValueError, match="rtol"):
+        sim.run(1.0, rtol=-1.0)
+    with pytest.raises(ValueError, match="formulation"):
+        sailcore.Simulator(body, formulation="linear")
+    with pytest.raises(ValueError, match="probe"):
+        sailcore.Simulator(body, loads=[sailcore.PointForce("tip9", (0, 0, 1))])
+    with pytest.raises(ValueError, match="t_eval"):
+        sim.run(1.0, t_eval=[0.5, 2.0])
+    assert sim.state["t"] == 0.0, "a rejected call loses nothing"
+
+
+def test_run_lands_on_t_end_and_continues_from_the_final_state(body):
+    sim = sailcore.Simulator(body, loads=[sailcore.SolarPressure()])
+    a = sim.run(50.0, t_eval=[0.0, 25.0, 50.0])
+    assert a.t.tolist() == [0.0, 25.0, 50.0] and sim.state["t"] == 50.0
+    b = sim.run(100.0)
+    assert b.t[0] == 50.0 and b.t[-1] == 100.0
+    one = sailcore.Simulator(body, loads=[sailcore.SolarPressure()]).run(100.0, t_eval=[100.0])
+    assert np.allclose(b.position[-1], one.position[-1], rtol=1e-5, atol=1e-9)
+    assert b.nfev > 0 and b.nsteps > 0 and len(b) == len(b.t)
+
+
+def test_modal_body_validation_and_file_round_trip(body, tmp_path):
+    d = examples.boom_cross(n_elements=4, n_modes=2)
+    bad = dict(d, mass=d["mass"][:-1])
+    with pytest.raises(ValueError, match="mass"):
+        examples.to_modal_body(bad)
+    with pytest.raises(ValueError, match="modes"):
+        sailcore.ModalBody(d["nodes"], d["mass"], 2.0 * d["modes"], d["omega"])
+    scaled = sailcore.ModalBody(d["nodes"], d["mass"], 2.0 * d["modes"], d["omega"], normalize=True)
+    assert np.allclose(scaled.modal_mass, np.eye(2), atol=1e-12)
+    line = np.column_stack([np.arange(5.0), np.zeros(5), np.zeros(5)])
+    with pytest.raises(ValueError, match="one line"):
+        sailcore.ModalBody(line, np.ones(5), np.zeros((5, 3, 0)), np.zeros(0))
+    path = tmp_path / "body.npz"
+    body.save(path)
+    again = sailcore.ModalBody.load(path)
+    assert again.probes == body.probes
+    assert np.array_equal(again.modes, body.modes) and np.array_equal(again.parents, body.parents)
+    assert np.isclose(again.total_mass, body.total_mass)
+
+
+def test_result_files(body, tmp_path):
+    r = sailcore.Simulator(body, loads=[sailcore.SolarPressure()]).run(10.0, t_eval=np.linspace(0, 10, 11))
+    r.save(tmp_path / "r.npz")
+    back = sailcore.Result.load(tmp_path / "r.npz")
+    assert np.array_equal(back["probe_tip1"], r.probe("tip1"))
+    r.save(tmp_path / "r.csv")
+    table = np.loadtxt(tmp_path / "r.csv", delimiter=",", skiprows=1)
+    assert table.shape[0] == 11 and np.allclose(table[:, 0], r.t)
+    with pytest.raises(ValueError, match="probe"):
+        r.probe("nope")
+
+
+def test_mass_properties(body):
+    m = body.mass[:, None]
+    assert np.isclose(body.total_mass, body.mass.sum())
+    assert np.allclose(body.center_of_mass, (m * body.nodes).sum(0) / body.mass.sum())
+    r = body.nodes
+    j = sum(mi * (ri @ ri * np.eye(3) - np.outer(ri, ri)) for mi, ri in zip(body.mass, r))
+    assert np.allclose(body.inertia, j)
+
+
+def test_integration_failure_keeps_the_partial_result(body):
+    sim = sailcore.Simulator(body, loads=[sailcore.SolarPressure()])
+    with pytest.raises(sailcore.IntegrationError) as info:
+        sim.run(1000.0, max_steps=3)
+    err = info.value
+    assert 0.0 < err.t < 1000.0 and sim.state["t"] == err.t
+    assert err.result.t[-1] == err.t and len(err.result) >= 2
+
+
+def test_prescribed_omega_drives_only_q(body):
+    # Spin about x excites the out-of-plane modes through the Coriolis/centrifugal terms.
+    sim = sailcore.Simulator(body, prescribed_omega=lambda t: (0.01 * min(t, 10.0) / 10.0, 0.0, 0.0))
+    r = sim.run(40.0, t_eval=np.linspace(0, 40, 41))
+    assert np.allclose(r.position, 0.0) and np.allclose(r.velocity, 0.0)
+    assert np.allclose(r.omega[-1], [0.01, 0, 0])
+    assert np.max(np.abs(r.q)) > 0.0
+
+    def broken(t):
+        raise RuntimeError("boom")
+
+    with pytest.raises(RuntimeError, match="boom"):
+        sailcore.Simulator(body, prescribed_omega=broken)
+
+
+def test_step_is_fixed_and_holds_controls(body):
+    sim = sailcore.Simulator(body)
+    for _ in range(10):
+        sim.step(0.5, force=(0.0, 0.0, 1.0))
+    st = sim.state
+    assert np.isclose(st["t"], 5.0)
+    # A force at O along z: the centre of mass moves rigidly, p = F t.
+    inv = sim.invariants()
+    assert np.allclose(inv["linear_momentum"], [0, 0, 5.0], rtol=1e-9, atol=1e-9)
