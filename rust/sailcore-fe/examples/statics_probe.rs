@@ -32,5 +32,17 @@ fn main() {
     println!("stress {:?}", stress::film_stress(&model, &u));
     let zmax = (0..model.n_nodes()).map(|n| u[model.dof(n, 2)]).fold(0.0f64, f64::max);
     let tip = model.probe("tip1").unwrap();
+    let t1 = std::time::Instant::now();
+    let mut modes = sailcore_fe::modes::prestressed_modes(&model, &mut solver, &u, 10, &Default::default()).unwrap();
+    let tips: Vec<usize> = (1..=4).map(|i| model.probe(&format!("tip{i}")).unwrap()).collect();
+    sailcore_fe::modes::align(&model, &mut modes, &tips, 1e-6);
+    println!("modes in {:?}: {:?}", t1.elapsed(), modes.frequencies_hz());
+    for k in 0..modes.n_modes() {
+        let s = modes.shape(k);
+        let tz: Vec<String> = tips.iter().map(|&t| format!("{:+.3}", s[model.dof(t, 2)])).collect();
+        let tx: Vec<String> = tips.iter().map(|&t| format!("{:+.3}/{:+.3}", s[model.dof(t, 0)], s[model.dof(t, 1)])).collect();
+        println!("  mode {k}: tips z {tz:?} xy {tx:?}");
+    }
     println!("max uz {zmax} tip1 uz {} ux {}", u[model.dof(tip, 2)], u[model.dof(tip, 0)]);
 }
+

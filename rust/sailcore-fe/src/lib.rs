@@ -10,6 +10,7 @@ pub mod error;
 pub mod loads;
 pub mod mesh;
 pub mod model;
+pub mod modes;
 pub mod params;
 pub mod sail;
 pub mod statics;

@@ -156,7 +156,7 @@ impl<'m> Solver<'m> {
             // ‖R‖ itself is a poor merit here, where in-plane stiffness exceeds the
             // out-of-plane one by 1e8
             let s0: f64 = (0..n_free).map(|i| r[i] * du[(i, 0)]).sum();
-            let mut eval = |alpha: f64, this: &mut Self, u_trial: &mut Vec<f64>, r_trial: &mut Vec<f64>| {
+            let eval = |alpha: f64, this: &mut Self, u_trial: &mut Vec<f64>, r_trial: &mut Vec<f64>| {
                 u_trial.copy_from_slice(u);
                 for (i, &d) in this.asm.free_dofs.iter().enumerate() {
                     u_trial[d] += alpha * du[(i, 0)];
