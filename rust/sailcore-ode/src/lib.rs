@@ -1,1 +1,59 @@
-//! Placeholder module root; the integrator is written in `dopri5.rs`.
+//! Explicit adaptive Runge-Kutta integrators for `dy/dt = f(t, y)` on plain `&[f64]`
+//! states: Dormand-Prince 5(4) ([`Dopri5`], scipy's `RK45`), with dense output, exact stop
+//! times and a per-step report, plus fixed-step steps for control loops.
+//!
+//! Design (after diffsol's stepper and nyx's propagator/instance split):
+//!
+//! * [`OdeSystem`]: the system, `rhs(t, y, dydt)`, which may fail ([`RhsError`]).
+//! * [`ExplicitRk<M>`]: the integrator instance for a method `M: `[`RkMethod`]; it owns its
+//!   state and scratch, sized once by [`new`](ExplicitRk::new); nothing is allocated after
+//!   that, and the system is a generic parameter (no dynamic dispatch).
+//! * Stepping: [`init`](ExplicitRk::init), [`set_stop_time`](ExplicitRk::set_stop_time),
+//!   [`step`](ExplicitRk::step) → [`StepReport`],
+//!   [`interpolate_into`](ExplicitRk::interpolate_into).
+//! * Driver: [`integrate`](ExplicitRk::integrate) to an end time with output at `t_eval`.
+//! * Fixed step: [`step_fixed`](ExplicitRk::step_fixed),
+//!   [`step_fixed_substeps`](ExplicitRk::step_fixed_substeps).
+//!
+//! The algorithm follows `scipy.integrate.RK45` step for step (same tableau, error norm,
+//! controller, first-step selection and interpolant), so step counts and `nfev` agree with
+//! scipy's; see [`controller`] and [`tableau`].
+//!
+//! ```
+//! use std::ops::ControlFlow;
+//! use sailcore_ode::{Dopri5, FnSystem, Options};
+//!
+//! // y' = -y, y(0) = 1
+//! let mut sys = FnSystem::new(1, |_t, y: &[f64], dy: &mut [f64]| dy[0] = -y[0]);
+//! let mut rk = Dopri5::new(1, Options::with_tol(1e-8, 1e-10)).unwrap();
+//! rk.init(0.0, &[1.0]).unwrap();
+//! let mut ys = Vec::new();
+//! let out = rk
+//!     .integrate(&mut sys, 2.0, &[0.5, 1.0, 2.0], |_i, _t, y| {
+//!         ys.push(y[0]);
+//!         ControlFlow::Continue(())
+//!     })
+//!     .unwrap();
+//! assert_eq!(rk.t(), 2.0);
+//! assert!((ys[1] - (-1.0f64).exp()).abs() < 1e-8);
+//! assert_eq!(out.stats.nfev, 2 + 6 * (out.stats.nsteps + out.stats.nrejected));
+//! ```
+
+pub mod controller;
+mod dense;
+mod driver;
+mod error;
+mod fixed;
+mod options;
+mod solver;
+mod stats;
+mod system;
+pub mod tableau;
+
+pub use driver::{IntegrateOutcome, IntegrateStatus};
+pub use error::{IntegrateError, OdeError, RhsError};
+pub use options::{Atol, Options};
+pub use solver::{Dopri5, ExplicitRk, StepReport};
+pub use stats::Stats;
+pub use system::{FnSystem, OdeSystem};
+pub use tableau::{DormandPrince54, RkMethod};
