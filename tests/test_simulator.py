@@ -125,3 +125,14 @@ def test_step_is_fixed_and_holds_controls(body):
     # A force at O along z: the centre of mass moves rigidly, p = F t.
     inv = sim.invariants()
     assert np.allclose(inv["linear_momentum"], [0, 0, 5.0], rtol=1e-9, atol=1e-9)
+
+
+def test_prescribed_translation_moves_o_and_loads_the_modes(body):
+    acc = (0.0, 0.0, 1e-3)
+    sim = sailcore.Simulator(body, prescribed_omega=lambda t: (0.0, 0.0, 0.0), prescribed_acceleration=lambda t: acc)
+    r = sim.run(100.0, t_eval=[0.0, 50.0, 100.0], rtol=1e-10, atol=1e-12)
+    assert np.allclose(r.position[:, 2], 0.5e-3 * r.t**2, rtol=1e-9, atol=1e-12)
+    # The inertial load −m a on the hub-fixed modes deflects the tips (against +z).
+    assert r.probe("tip1")[-1, 2] < 0.0
+    with pytest.raises(ValueError, match="prescribed_omega"):
+        sailcore.Simulator(body, prescribed_acceleration=lambda t: acc)

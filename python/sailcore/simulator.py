@@ -115,6 +115,8 @@ class Simulator:
     prescribed_omega : callable t -> (3,) body-frame angular velocity driving the frame;
         O stays at rest and only q responds.  ``prescribed_omega_dot`` gives its derivative,
         else it is differentiated by a fourth-order central difference.
+        ``prescribed_acceleration`` (t -> (3,), inertial, m/s²) moves O as well; the
+        velocity and position of O then integrate it.
     """
 
     def __init__(
@@ -126,6 +128,7 @@ class Simulator:
         stiffness_table=None,
         prescribed_omega: Callable | None = None,
         prescribed_omega_dot: Callable | None = None,
+        prescribed_acceleration: Callable | None = None,
     ):
         if not isinstance(body, ModalBody):
             raise TypeError(f"invalid body: expected a sailcore.ModalBody, got {type(body).__name__}")
@@ -137,8 +140,9 @@ class Simulator:
                 raise TypeError(f"invalid loads[{i}]: expected SolarPressure or PointForce, got {type(load).__name__}")
         if prescribed_omega is not None and not callable(prescribed_omega):
             raise TypeError("invalid prescribed_omega: expected a callable t -> (3,)")
-        if prescribed_omega_dot is not None and not callable(prescribed_omega_dot):
-            raise TypeError("invalid prescribed_omega_dot: expected a callable t -> (3,)")
+        for name, f in (("prescribed_omega_dot", prescribed_omega_dot), ("prescribed_acceleration", prescribed_acceleration)):
+            if f is not None and not callable(f):
+                raise TypeError(f"invalid {name}: expected a callable t -> (3,)")
         table = None
         if stiffness_table is not None:
             if not isinstance(stiffness_table, StiffnessTable):
@@ -154,7 +158,7 @@ class Simulator:
         self.formulation = formulation
         self._core = _core.Simulator(
             body._core, formulation, [load._spec(body) for load in loads], table,
-            prescribed_omega, prescribed_omega_dot,
+            prescribed_omega, prescribed_omega_dot, prescribed_acceleration,
         )
         self._n = body.n_modes
 

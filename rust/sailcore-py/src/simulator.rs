@@ -22,6 +22,8 @@ use crate::errors::{time_of, to_py, SailcoreError};
 struct PyPrescribed {
     omega: Py<PyAny>,
     omega_dot: Option<Py<PyAny>>,
+    /// Inertial acceleration of O, t -> (3,); O at rest when absent.
+    acceleration: Option<Py<PyAny>>,
     /// The first Python exception raised by a callback, re-raised after the run.
     error: Mutex<Option<PyErr>>,
 }
@@ -56,6 +58,13 @@ impl PrescribedMotion for PyPrescribed {
             }
         };
         Ok((w, wd))
+    }
+
+    fn acceleration(&self, t: f64) -> Result<Vector3<f64>, CoreError> {
+        match &self.acceleration {
+            Some(f) => self.call(f, t, "prescribed_acceleration"),
+            None => Ok(Vector3::zeros()),
+        }
     }
 }
 
@@ -99,7 +108,7 @@ impl PySimulator {
     /// `loads`: list of ("pressure", p, varying, luminosity, c) or ("point", node, (fx, fy, fz), follower).
     /// `stiffness_table`: (loads (L,), frequencies_hz (L, m), reference_pressure) or None.
     #[new]
-    #[pyo3(signature = (body, formulation, loads, stiffness_table=None, prescribed_omega=None, prescribed_omega_dot=None))]
+    #[pyo3(signature = (body, formulation, loads, stiffness_table=None, prescribed_omega=None, prescribed_omega_dot=None, prescribed_acceleration=None))]
     fn new(
         body: &PyModalBody,
         formulation: &str,
@@ -107,7 +116,13 @@ impl PySimulator {
         stiffness_table: Option<(PyReadonlyArrayDyn<'_, f64>, PyReadonlyArrayDyn<'_, f64>, f64)>,
         prescribed_omega: Option<Py<PyAny>>,
         prescribed_omega_dot: Option<Py<PyAny>>,
+        prescribed_acceleration: Option<Py<PyAny>>,
     ) -> PyResult<Self> {
+        if prescribed_omega.is_none() && (prescribed_omega_dot.is_some() || prescribed_acceleration.is_some()) {
+            return Err(PyValueError::new_err(
+                "invalid prescribed_omega: expected a callable when prescribed_omega_dot or prescribed_acceleration is given, got None",
+            ));
+        }
         let formulation = Formulation::from_name(formulation).ok_or_else(|| {
             PyValueError::new_err(format!("invalid formulation: expected \"foreshortening\" or \"conventional\", got {formulation:?}"))
         })?;
@@ -135,7 +150,12 @@ impl PySimulator {
                 Some(StiffnessTable { loads, frequencies_hz, n_columns: fshape[1], reference_pressure })
             }
         };
-        let prescribed = prescribed_omega.map(|omega| Arc::new(PyPrescribed { omega, omega_dot: prescribed_omega_dot, error: Mutex::new(None) }));
+        let prescribed = prescribed_omega.map(|omega| Arc::new(PyPrescribed {
+            omega,
+            omega_dot: prescribed_omega_dot,
+            acceleration: prescribed_acceleration,
+            error: Mutex::new(None),
+        }));
         let dyn_prescribed = prescribed.clone().map(|p| p as Arc<dyn PrescribedMotion>);
         let model = Model::new(body.inner.clone(), formulation, &specs, table, dyn_prescribed).map_err(to_py)?;
         let mut out = PySimulator { sim: Simulator::new(Arc::new(model)), prescribed };
