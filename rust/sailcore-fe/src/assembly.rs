@@ -54,13 +54,12 @@ pub struct Counts {
 }
 
 impl Assembly {
-    /// Build the pattern of `model` with the hub fixed.
+    /// Build the pattern of `model` without its fixed dofs.
     pub fn new(model: &Model) -> Self {
         let mut free_index = vec![usize::MAX; model.n_dof];
         let mut free_dofs = Vec::new();
-        let hub_dofs = model.dof_start[model.hub]..model.dof_start[model.hub] + 6;
         for d in 0..model.n_dof {
-            if !hub_dofs.contains(&d) {
+            if model.fixed_dofs.binary_search(&d).is_err() {
                 free_index[d] = free_dofs.len();
                 free_dofs.push(d);
             }

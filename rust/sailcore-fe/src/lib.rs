@@ -4,9 +4,11 @@
 //! fixed; prestressed modes by sparse shift-invert Lanczos; export as a
 //! [`sailcore_core::ModalBody`].  Derivations and validation: `docs/structure.md`.
 
+pub mod analysis;
 pub mod assembly;
 pub mod elements;
 pub mod error;
+pub mod export;
 pub mod loads;
 pub mod mesh;
 pub mod model;
@@ -16,6 +18,7 @@ pub mod sail;
 pub mod statics;
 pub mod stress;
 
+pub use analysis::{analyze, frequency_table, Analysis, AnalysisOptions, PAPER_PRESSURE};
 pub use error::{FeError, Result};
 pub use model::Model;
 pub use params::{CornerPlacement, FilmLaw, FilmTiling, Material, SailParams, WrinkleTangent};

@@ -64,13 +64,100 @@ pub struct Model {
     pub mass: Vec<f64>,
     /// Reference film area carried by each node, A0/3 per element (n_nodes), m².
     pub film_area: Vec<f64>,
-    /// The fixed node (the hub, index 0).
+    /// The reference node O (the hub, index 0).
     pub hub: usize,
+    /// Fixed (eliminated) global dofs: the hub's six for the sail.
+    pub fixed_dofs: Vec<usize>,
     /// Named nodes: "hub", "tip1".."tip4", "mast".
     pub probes: Vec<(String, usize)>,
 }
 
+/// Element and node lists a [`Model`] is made of.
+#[derive(Clone, Debug)]
+pub struct Parts {
+    /// Reference nodal positions (n_nodes), m.
+    pub nodes: Vec<[f64; 3]>,
+    /// Node kinds (n_nodes).
+    pub node_kind: Vec<NodeKind>,
+    /// Rotation dofs per node (n_nodes).
+    pub has_rotation: Vec<bool>,
+    /// Membranes and their quadrant.
+    pub membranes: Vec<(Membrane, u8)>,
+    /// Film material.
+    pub film: MembraneMaterial,
+    /// Cables with their kind and density (kg/m³).
+    pub cables: Vec<(Truss, CableKind, f64)>,
+    /// Beams with their kind.
+    pub beams: Vec<(Beam, BeamKind)>,
+    /// Point masses (node, kg).
+    pub point_masses: Vec<(usize, f64)>,
+    /// Fixed nodes (all their dofs removed).
+    pub fixed_nodes: Vec<usize>,
+    /// Reference node O.
+    pub hub: usize,
+    /// Named nodes.
+    pub probes: Vec<(String, usize)>,
+}
+
 impl Model {
+    /// Number the dofs and lump the masses (film `ρtA/3`, cables and beams `ρAL/2` per node,
+    /// translations only, plus the point masses).
+    pub fn new(p: Parts) -> Self {
+        let n_nodes = p.nodes.len();
+        let mut dof_start = Vec::with_capacity(n_nodes);
+        let mut n_dof = 0;
+        for &r in &p.has_rotation {
+            dof_start.push(n_dof);
+            n_dof += if r { 6 } else { 3 };
+        }
+        let mut mass = vec![0.0; n_nodes];
+        let mut film_area = vec![0.0; n_nodes];
+        for (m, _) in &p.membranes {
+            for &n in &m.nodes {
+                mass[n] += p.film.density * p.film.thickness * m.area / 3.0;
+                film_area[n] += m.area / 3.0;
+            }
+        }
+        for (c, _, rho) in &p.cables {
+            for &n in &c.nodes {
+                mass[n] += rho * c.area * c.length / 2.0;
+            }
+        }
+        for (e, _) in &p.beams {
+            for &n in &e.nodes {
+                mass[n] += e.section.density * e.section.area * e.length / 2.0;
+            }
+        }
+        for &(n, m) in &p.point_masses {
+            mass[n] += m;
+        }
+        let mut fixed_dofs = Vec::new();
+        for &n in &p.fixed_nodes {
+            let k = if p.has_rotation[n] { 6 } else { 3 };
+            fixed_dofs.extend((0..k).map(|i| dof_start[n] + i));
+        }
+        fixed_dofs.sort_unstable();
+        Model {
+            nodes: p.nodes,
+            node_kind: p.node_kind,
+            dof_start,
+            has_rotation: p.has_rotation,
+            n_dof,
+            membrane_quadrant: p.membranes.iter().map(|m| m.1).collect(),
+            membranes: p.membranes.into_iter().map(|m| m.0).collect(),
+            film: p.film,
+            cable_kind: p.cables.iter().map(|c| c.1).collect(),
+            cables: p.cables.into_iter().map(|c| c.0).collect(),
+            beam_kind: p.beams.iter().map(|b| b.1).collect(),
+            beams: p.beams.into_iter().map(|b| b.0).collect(),
+            mass,
+            film_area,
+            hub: p.hub,
+            fixed_dofs,
+            probes: p.probes,
+        }
+    }
+
     /// Number of nodes.
     pub fn n_nodes(&self) -> usize {
         self.nodes.len()

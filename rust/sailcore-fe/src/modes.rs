@@ -10,7 +10,6 @@ use faer::dyn_stack::{MemBuffer, MemStack, StackReq};
 use faer::linalg::solvers::Solve;
 use faer::matrix_free::eigen::{partial_self_adjoint_eigen, partial_self_adjoint_eigen_scratch, PartialEigenParams};
 use faer::matrix_free::LinOp;
-use faer::prelude::Reborrow;
 use faer::sparse::linalg::solvers::Llt;
 use faer::{Col, Mat, MatMut, MatRef, Par};
 

@@ -135,7 +135,7 @@ impl Default for SailParams {
             tip_cable_length: 0.67,
             hub_cable_stress: 0.19e9,
             tip_cable_stress: 0.12e9,
-            corner_placement: CornerPlacement::Bisector,
+            corner_placement: CornerPlacement::Centroid,
             mast_length: 2.0,
             mast_radius: 0.01705,
             mast_thickness: 0.005,

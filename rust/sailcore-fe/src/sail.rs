@@ -9,7 +9,7 @@ use crate::elements::wrinkling::plane_stress;
 use crate::elements::{Beam, BeamSection, Membrane, MembraneMaterial, Truss};
 use crate::error::Result;
 use crate::mesh::{tile_triangle, v3};
-use crate::model::{BeamKind, CableKind, Model, NodeKind};
+use crate::model::{BeamKind, CableKind, Model, NodeKind, Parts};
 use crate::params::{CornerPlacement, SailParams};
 
 /// Exact rotation by `q` quarter turns about z.
@@ -116,59 +116,27 @@ pub fn build(p: &SailParams) -> Result<Model> {
         }
     }
 
-    let n_nodes = b.nodes.len();
-    let mut dof_start = Vec::with_capacity(n_nodes);
-    let mut n_dof = 0;
-    for &r in &b.rot {
-        dof_start.push(n_dof);
-        n_dof += if r { 6 } else { 3 };
-    }
-    let mut mass = vec![0.0; n_nodes];
-    let mut film_area = vec![0.0; n_nodes];
-    for m in &membranes {
-        for &n in &m.nodes {
-            mass[n] += film.density * film.thickness * m.area / 3.0;
-            film_area[n] += m.area / 3.0;
-        }
-    }
-    for c in &cables {
-        for &n in &c.nodes {
-            mass[n] += p.cable_material.density * c.area * c.length / 2.0;
-        }
-    }
-    for e in &beams {
-        for &n in &e.nodes {
-            mass[n] += e.section.density * e.section.area * e.length / 2.0;
-        }
-    }
-    mass[hub] += p.hub_mass;
-    mass[mast_top] += p.payload_mass;
-    for &t in &tips {
-        mass[t] += p.tip_mass;
-    }
     let mut probes = vec![("hub".to_string(), hub)];
     for (q, &t) in tips.iter().enumerate() {
         probes.push((format!("tip{}", q + 1), t));
     }
     probes.push(("mast".to_string(), mast_top));
-    Ok(Model {
+    let mut point_masses = vec![(hub, p.hub_mass), (mast_top, p.payload_mass)];
+    point_masses.extend(tips.iter().map(|&t| (t, p.tip_mass)));
+    let rho_c = p.cable_material.density;
+    Ok(Model::new(Parts {
         nodes: b.nodes,
         node_kind: b.kind,
-        dof_start,
         has_rotation: b.rot,
-        n_dof,
-        membranes,
-        membrane_quadrant,
+        membranes: membranes.into_iter().zip(membrane_quadrant).collect(),
         film,
-        cables,
-        cable_kind,
-        beams,
-        beam_kind,
-        mass,
-        film_area,
+        cables: cables.into_iter().zip(cable_kind).map(|(c, k)| (c, k, rho_c)).collect(),
+        beams: beams.into_iter().zip(beam_kind).collect(),
+        point_masses,
+        fixed_nodes: vec![hub],
         hub,
         probes,
-    })
+    }))
 }
 
 #[cfg(test)]

@@ -1,0 +1,273 @@
+//! The whole pipeline: build, pretension, pressure, prestressed modes, export; and the
+//! Table 3 procedure (frequencies against the pressure load, with pseudo inertia relief).
+
+use std::time::Instant;
+
+use sailcore_core::ModalBody;
+
+use crate::assembly::Assembly;
+use crate::error::{invalid, Result};
+use crate::export;
+use crate::loads;
+use crate::model::{Model, NodeKind};
+use crate::modes::{align, prestressed_modes, ModeOptions, Modes};
+use crate::params::SailParams;
+use crate::sail;
+use crate::statics::{Progress, Solver, StaticOptions, StaticReport};
+use crate::stress::{film_stress, FilmStress};
+
+/// The paper's solar pressure at 1.5254e11 m, Pa.
+pub const PAPER_PRESSURE: f64 = 9.12e-6;
+
+/// Settings of one analysis.
+#[derive(Clone, Copy, Debug)]
+pub struct AnalysisOptions {
+    /// Pressure on the film along +z, Pa.
+    pub pressure: f64,
+    /// Modes to compute.
+    pub n_modes: usize,
+    /// Apply the free sail's rigid-body acceleration as a body load (pseudo inertia relief).
+    pub inertia_relief: bool,
+    /// Solver of the pretension step.
+    pub pretension: StaticOptions,
+    /// Solver of the pressure step.
+    pub loading: StaticOptions,
+    /// Eigensolver.
+    pub modes: ModeOptions,
+}
+
+impl Default for AnalysisOptions {
+    fn default() -> Self {
+        AnalysisOptions {
+            pressure: PAPER_PRESSURE,
+            n_modes: 10,
+            inertia_relief: false,
+            pretension: StaticOptions { increments: 1, initial_regularization: 1.0, ..Default::default() },
+            loading: StaticOptions { increments: 10, initial_regularization: 1e-5, ..Default::default() },
+            modes: ModeOptions::default(),
+        }
+    }
+}
+
+/// Rigid-body mass properties from lumped masses.
+#[derive(Clone, Copy, Debug, PartialEq)]
+pub struct MassProperties {
+    /// Total mass, kg.
+    pub total_mass: f64,
+    /// Centre of mass in Oxyz, m.
+    pub center_of_mass: [f64; 3],
+    /// Inertia tensor about O (3×3, row-major), kg m².
+    pub inertia: [[f64; 3]; 3],
+}
+
+/// Mass properties of masses `mass` at `nodes`.
+pub fn mass_properties(nodes: &[[f64; 3]], mass: &[f64]) -> MassProperties {
+    let mut m = 0.0;
+    let mut s = [0.0; 3];
+    let mut j = [[0.0; 3]; 3];
+    for (r, &mi) in nodes.iter().zip(mass) {
+        m += mi;
+        let r2 = r[0] * r[0] + r[1] * r[1] + r[2] * r[2];
+        for a in 0..3 {
+            s[a] += mi * r[a];
+            for b in 0..3 {
+                j[a][b] += mi * (if a == b { r2 } else { 0.0 } - r[a] * r[b]);
+            }
+        }
+    }
+    MassProperties { total_mass: m, center_of_mass: s.map(|v| v / m), inertia: j }
+}
+
+/// Wall-clock split of an analysis, s.
+#[derive(Clone, Copy, Debug, Default)]
+pub struct Timings {
+    /// Model and pattern build.
+    pub build: f64,
+    /// Pretension step.
+    pub pretension: f64,
+    /// Pressure step.
+    pub pressure: f64,
+    /// Modal step.
+    pub modes: f64,
+    /// Export and validation of the modal body.
+    pub export: f64,
+}
+
+/// Everything one analysis produces.
+#[derive(Clone, Debug)]
+pub struct Analysis {
+    /// The model.
+    pub model: Model,
+    /// Displacements after pretension (n_dof).
+    pub u_pretension: Vec<f64>,
+    /// Displacements at the final equilibrium (n_dof).
+    pub u: Vec<f64>,
+    /// Pretension step report.
+    pub pretension: StaticReport,
+    /// Pressure step report.
+    pub loading: StaticReport,
+    /// Film stress after pretension.
+    pub stress_pretension: FilmStress,
+    /// Film stress at the final state.
+    pub stress_loaded: FilmStress,
+    /// Largest film displacement along z, m.
+    pub max_deflection: f64,
+    /// Rigid-body acceleration applied as inertia relief (0 without), m/s².
+    pub acceleration: f64,
+    /// Modes (aligned, mass-normalised).
+    pub modes: Modes,
+    /// Mass properties in the reference (flat) configuration.
+    pub mass_properties: MassProperties,
+    /// The exported, validated modal body.
+    pub body: ModalBody,
+    /// Time split.
+    pub timings: Timings,
+}
+
+fn tips(model: &Model) -> Vec<usize> {
+    (1..=4).filter_map(|i| model.probe(&format!("tip{i}"))).collect()
+}
+
+/// Largest film displacement along z, m.
+pub fn max_film_deflection(model: &Model, u: &[f64]) -> f64 {
+    (0..model.n_nodes())
+        .filter(|&n| model.node_kind[n] == NodeKind::Film)
+        .map(|n| u[model.dof(n, 2)])
+        .fold(0.0f64, |a, v| if v.abs() > a.abs() { v } else { a })
+}
+
+/// Total external load at `pressure` (n_dof) and the inertia-relief acceleration.
+fn load_at(model: &Model, pressure: f64, inertia_relief: bool) -> (Vec<f64>, f64) {
+    let mut f = loads::pressure(model, pressure);
+    let mut a = 0.0;
+    if inertia_relief {
+        a = loads::rigid_acceleration(model, &f);
+        for (fi, gi) in f.iter_mut().zip(loads::inertia_relief(model, a)) {
+            *fi += gi;
+        }
+    }
+    (f, a)
+}
+
+/// Run the whole pipeline for `params`.
+pub fn analyze(params: &SailParams, opts: &AnalysisOptions, progress: Progress<'_>) -> Result<Analysis> {
+    if !(opts.pressure.is_finite() && opts.pressure >= 0.0) {
+        return Err(invalid("pressure", "a finite pressure >= 0 Pa", opts.pressure));
+    }
+    if opts.n_modes == 0 {
+        return Err(invalid("n_modes", "at least 1", 0));
+    }
+    let mut timings = Timings::default();
+    let t = Instant::now();
+    let model = sail::build(params)?;
+    let asm = Assembly::new(&model);
+    let mut solver = Solver::new(&model, &asm)?;
+    timings.build = t.elapsed().as_secs_f64();
+    if let Some(p) = progress {
+        p(&format!("model: {} nodes, {} free dofs, {} film elements", model.n_nodes(), asm.n_free(), model.membranes.len()));
+    }
+
+    let t = Instant::now();
+    let zero = vec![0.0; model.n_dof];
+    let mut u = vec![0.0; model.n_dof];
+    let pretension = solver.solve_step("pretension", &mut u, &zero, &zero, 0.0, &opts.pretension, progress)?;
+    let u_pretension = u.clone();
+    timings.pretension = t.elapsed().as_secs_f64();
+
+    let t = Instant::now();
+    let (f, acceleration) = load_at(&model, opts.pressure, opts.inertia_relief);
+    let loading = if opts.pressure > 0.0 {
+        solver.solve_step("pressure", &mut u, &zero, &f, 0.0, &opts.loading, progress)?
+    } else {
+        pretension.clone()
+    };
+    timings.pressure = t.elapsed().as_secs_f64();
+
+    let t = Instant::now();
+    let mut modes = prestressed_modes(&model, &mut solver, &u, opts.n_modes, &opts.modes)?;
+    align(&model, &mut modes, &tips(&model), 1e-6);
+    timings.modes = t.elapsed().as_secs_f64();
+    if let Some(p) = progress {
+        p(&format!("modes: {:?} Hz", modes.frequencies_hz()));
+    }
+
+    let t = Instant::now();
+    let body = ModalBody::new(export::body_data(&model, &u, &modes))?;
+    timings.export = t.elapsed().as_secs_f64();
+    let stress_pretension = film_stress(&model, &u_pretension);
+    let stress_loaded = film_stress(&model, &u);
+    let max_deflection = max_film_deflection(&model, &u);
+    let mass_properties = mass_properties(&model.nodes, &model.mass);
+    Ok(Analysis {
+        model,
+        u_pretension,
+        u,
+        pretension,
+        loading,
+        stress_pretension,
+        stress_loaded,
+        max_deflection,
+        acceleration,
+        modes,
+        mass_properties,
+        body,
+        timings,
+    })
+}
+
+/// One row of the frequency table.
+#[derive(Clone, Debug)]
+pub struct TableRow {
+    /// Load as a multiple of the base pressure.
+    pub load: f64,
+    /// Frequencies, Hz (n_modes).
+    pub frequencies_hz: Vec<f64>,
+    /// Largest film deflection, m.
+    pub max_deflection: f64,
+    /// Residual of the equilibrium, N.
+    pub residual_norm: f64,
+}
+
+/// The Table 3 procedure: for each load factor (ascending, ≥ 0), the equilibrium under
+/// `load × pressure` (plus, with `inertia_relief`, the body force `−m a` of the free sail's
+/// rigid-body acceleration), then the prestressed modes.  Each load continues from the
+/// previous equilibrium.
+pub fn frequency_table(
+    params: &SailParams,
+    loads_: &[f64],
+    pressure: f64,
+    n_modes: usize,
+    inertia_relief: bool,
+    progress: Progress<'_>,
+) -> Result<Vec<TableRow>> {
+    if loads_.iter().any(|l| !(l.is_finite() && *l >= 0.0)) || loads_.windows(2).any(|w| w[1] < w[0]) {
+        return Err(invalid("loads", "finite, non-negative, ascending load factors", format!("{loads_:?}")));
+    }
+    let opts = AnalysisOptions::default();
+    let model = sail::build(params)?;
+    let asm = Assembly::new(&model);
+    let mut solver = Solver::new(&model, &asm)?;
+    let zero = vec![0.0; model.n_dof];
+    let mut u = vec![0.0; model.n_dof];
+    let pre = solver.solve_step("pretension", &mut u, &zero, &zero, 0.0, &opts.pretension, progress)?;
+    let mut f_prev = zero.clone();
+    let mut rows = Vec::with_capacity(loads_.len());
+    for &load in loads_ {
+        let (f, _) = load_at(&model, load * pressure, inertia_relief);
+        let residual_norm = if f.iter().zip(&f_prev).any(|(a, b)| a != b) {
+            let df: Vec<f64> = f.iter().zip(&f_prev).map(|(a, b)| a - b).collect();
+            let r = solver.solve_step(&format!("load {load}"), &mut u, &f_prev, &df, 0.0, &opts.loading, progress)?;
+            r.residual_norm
+        } else {
+            pre.residual_norm
+        };
+        f_prev = f;
+        let mut modes = prestressed_modes(&model, &mut solver, &u, n_modes, &opts.modes)?;
+        align(&model, &mut modes, &tips(&model), 1e-6);
+        if let Some(p) = progress {
+            p(&format!("load {load}: {:?} Hz", modes.frequencies_hz()));
+        }
+        rows.push(TableRow { load, frequencies_hz: modes.frequencies_hz(), max_deflection: max_film_deflection(&model, &u), residual_norm });
+    }
+    Ok(rows)
+}
