@@ -1,0 +1,75 @@
+"""Type stubs of the Rust extension module (rust/sailcore-py)."""
+
+from typing import Any, Callable, Optional, Sequence
+
+import numpy as np
+import numpy.typing as npt
+
+class SailcoreError(Exception): ...
+class IntegrationError(SailcoreError): ...
+class SingularMassError(IntegrationError): ...
+
+class ModalBody:
+    def __new__(
+        cls,
+        nodes: npt.ArrayLike,
+        mass: npt.ArrayLike,
+        modes: npt.ArrayLike,
+        omega: npt.ArrayLike,
+        *,
+        rotations: Optional[npt.ArrayLike] = None,
+        area: Optional[npt.ArrayLike] = None,
+        normals: Optional[npt.ArrayLike] = None,
+        probes: Optional[dict[str, int]] = None,
+        parents: Optional[Sequence[int]] = None,
+        normalize: bool = False,
+    ) -> "ModalBody": ...
+    @property
+    def n_modes(self) -> int: ...
+    @property
+    def n_nodes(self) -> int: ...
+    def modes(self) -> np.ndarray: ...
+    def rotations(self) -> Optional[np.ndarray]: ...
+    def parents(self) -> list[int]: ...
+    def mass_properties(self) -> tuple[float, np.ndarray, np.ndarray]: ...
+    def modal_mass(self) -> np.ndarray: ...
+
+class Simulator:
+    def __new__(
+        cls,
+        body: ModalBody,
+        formulation: str,
+        loads: Sequence[tuple[Any, ...]],
+        stiffness_table: Optional[tuple[npt.ArrayLike, npt.ArrayLike, float]] = None,
+        prescribed_omega: Optional[Callable[[float], Sequence[float]]] = None,
+        prescribed_omega_dot: Optional[Callable[[float], Sequence[float]]] = None,
+        prescribed_acceleration: Optional[Callable[[float], Sequence[float]]] = None,
+    ) -> "Simulator": ...
+    @property
+    def n_modes(self) -> int: ...
+    @property
+    def formulation(self) -> str: ...
+    @property
+    def probe_names(self) -> list[str]: ...
+    @property
+    def prescribed(self) -> bool: ...
+    def get_state(self) -> tuple[float, np.ndarray]: ...
+    def set_state(self, t: float, y: Sequence[float]) -> None: ...
+    def set_controls(
+        self,
+        force: Optional[Sequence[float]] = None,
+        torque: Optional[Sequence[float]] = None,
+        modal_force: Optional[Sequence[float]] = None,
+    ) -> None: ...
+    def run(
+        self,
+        t_end: float,
+        rtol: float,
+        atol: float,
+        t_eval: Optional[Sequence[float]] = None,
+        max_step: Optional[float] = None,
+        first_step: Optional[float] = None,
+        max_steps: Optional[int] = None,
+    ) -> tuple[dict[str, Any], Optional[BaseException]]: ...
+    def step(self, dt: float, substeps: int = 1) -> None: ...
+    def invariants(self) -> tuple[float, np.ndarray, np.ndarray]: ...
