@@ -1,0 +1,235 @@
+"""The ``sailcore`` command line: run a maneuver, plot it, list the sail's modes.
+
+    sailcore run [SCENARIO] [--out results.npz|.csv] [--plot figure.png]
+    sailcore modes [--out FILE.npz]
+
+With no scenario, ``run`` runs the translational maneuver (Fig. 4) on ``default_sail()``.
+Errors in the input end the program with status 2 and one line on stderr.
+"""
+
+from __future__ import annotations
+
+import argparse
+import sys
+import threading
+import time
+from pathlib import Path
+
+import numpy as np
+
+from .scenario import EXAMPLES_DIR, ScenarioError, load_scenario, parse_scenario
+
+__all__ = ["main"]
+
+#: The scenario ``sailcore run`` runs without one: maneuver 1 on the built-in sail
+#: (``examples/translational.toml`` is the same scenario, commented).
+DEFAULT_SCENARIO = {
+    "name": "translational",
+    "description": "translational maneuver (Fig. 4): 9.12e-6 Pa along body z",
+    "body": {"kind": "default_sail", "n_modes": 3},
+    "model": {"formulations": ["foreshortening", "conventional"], "stiffness": ["original"]},
+    "loads": [{"type": "solar_pressure", "pressure": 9.12e-6, "varying": False}],
+    "integrator": {"t_end": 400.0, "rtol": 1e-8, "atol": 1e-10},
+    "output": {"dt": 0.5, "probes": ["tip1", "tip2", "tip3", "tip4"], "kind": "translational"},
+}
+
+
+class _Progress:
+    """A progress bar on stderr that appears only once a task has taken more than a second
+    (and only on a terminal, unless forced)."""
+
+    def __init__(self, label: str, enabled: bool):
+        self.label, self.enabled = label, enabled
+        self.start = time.perf_counter()
+        self.fraction = None
+        self.shown = False
+        self._stop = threading.Event()
+        self._thread = None
+
+    def __enter__(self):
+        if self.enabled:
+            self._thread = threading.Thread(target=self._tick, daemon=True)
+            self._thread.start()
+        return self
+
+    def update(self, fraction: float) -> None:
+        self.fraction = fraction
+
+    def _draw(self) -> None:
+        elapsed = time.perf_counter() - self.start
+        if self.fraction is None:
+            bar = f"{self.label} ... {elapsed:5.1f} s"
+        else:
+            n = int(30 * min(self.fraction, 1.0))
+            bar = f"{self.label} [{'#' * n}{'.' * (30 - n)}] {100 * self.fraction:3.0f}% {elapsed:5.1f} s"
+        sys.stderr.write("\r" + bar)
+        sys.stderr.flush()
+        self.shown = True
+
+    def _tick(self) -> None:
+        while not self._stop.wait(0.2):
+            if time.perf_counter() - self.start > 1.0:
+                self._draw()
+
+    def __exit__(self, *exc):
+        self._stop.set()
+        if self._thread is not None:
+            self._thread.join()
+        if self.shown:
+            if exc[0] is None:
+                self._draw()
+            sys.stderr.write("\n")
+            sys.stderr.flush()
+        return False
+
+
+def _resolve_scenario(arg: str | None):
+    if arg is None:
+        return parse_scenario(DEFAULT_SCENARIO)
+    path = Path(arg)
+    if not path.exists() and path.suffix == "" and (EXAMPLES_DIR / f"{arg}.toml").exists():
+        path = EXAMPLES_DIR / f"{arg}.toml"
+    if not path.exists():
+        raise ScenarioError(f"{arg}: no such scenario file")
+    return load_scenario(path)
+
+
+def _cmd_run(args) -> int:
+    scenario = _resolve_scenario(args.scenario)
+    if args.t_end is not None and not args.t_end > 0:
+        raise ScenarioError(f"--t-end: expected a number > 0 (s), got {args.t_end}")
+    for opt, value, suffixes in (("--out", args.out, (".npz", ".csv")), ("--plot", args.plot, (".png", ".pdf", ".svg"))):
+        if value is not None and Path(value).suffix not in suffixes:
+            raise ScenarioError(f"{opt}: expected a {' or '.join(suffixes)} file, got {value!r}")
+    show = args.progress or (sys.stderr.isatty() and not args.quiet)
+    cpu0 = time.process_time()
+    if args.body is not None:
+        from .body import ModalBody
+
+        try:
+            body = ModalBody.load(args.body)
+        except (OSError, KeyError, ValueError) as exc:
+            raise ScenarioError(f"--body: cannot read a ModalBody from {args.body!r} ({exc})") from None
+        body_label = f"body {Path(args.body).name}"
+    else:
+        with _Progress(f"building the body ({scenario.body['kind']})", show):
+            body = scenario.build_body()
+        body_label = scenario.body_label()
+    cpu_body = time.process_time() - cpu0
+    with _Progress(f"running {scenario.name}", show) as bar:
+        runs = scenario.run(body, t_end=args.t_end, progress=bar.update if show else None)
+    probe = scenario.output["probes"][0] if scenario.output["probes"] else "tip1"
+    if args.out:
+        runs.save(args.out)
+    if args.plot:
+        from .plotting import maneuver_figure
+
+        maneuver_figure(runs.results, kind=scenario.kind, probe=probe, angle_axis=scenario.output["angle_axis"],
+                        title=f"{scenario.description or scenario.name}\n{body_label}", path=args.plot)
+    if not args.quiet:
+        _summary(scenario, runs, body_label, cpu_body, probe, args)
+    return 0
+
+
+def _summary(scenario, runs, body_label, cpu_body, probe, args) -> None:
+    from .plotting import hub_angle, hub_displacement
+
+    print(f"sailcore: {scenario.name}: {scenario.description or scenario.kind} — {body_label} "
+          f"({runs.body.n_modes} modes, {runs.body.total_mass:.2f} kg), {runs.t_end:g} s simulated")
+    for note in scenario.notes:
+        print(f"  note: {note}")
+    if cpu_body > 0.05:
+        print(f"  body built in {cpu_body:.2f} s CPU")
+    for label, res in runs.results.items():
+        u = res.probe(probe)
+        if scenario.kind == "rotational":
+            hub = f"hub angle {np.degrees(hub_angle(res, scenario.output['angle_axis'])[-1]):.4g} deg"
+        else:
+            hub = f"hub displacement {hub_displacement(res)[-1]:.5g} m"
+        print(f"  {label:<28s} CPU {runs.cpu[label]:.3f} s, {res.nsteps} steps; {hub}; "
+              f"peak {probe} deflection {np.max(np.abs(u[:, 2])):.4g} m, stretching {np.max(np.abs(u[:, 0])):.3g} m")
+    for opt, value in (("results", args.out), ("figure", args.plot)):
+        if value:
+            print(f"  {opt}: {value}")
+
+
+def _cmd_modes(args) -> int:
+    import sailcore
+
+    show = args.progress or (sys.stderr.isatty() and not args.quiet)
+    note = ""
+    with _Progress("building default_sail", show):
+        if hasattr(sailcore, "default_sail"):
+            body = sailcore.default_sail(n_modes=args.n_modes)
+        else:
+            from . import examples
+
+            body = examples.to_modal_body(examples.boom_cross(n_modes=args.n_modes))
+            note = " (default_sail() not available yet: the shipped example boom cross)"
+    if args.out:
+        if Path(args.out).suffix != ".npz":
+            raise ScenarioError(f"--out: expected a .npz file, got {args.out!r}")
+        body.save(args.out)
+    if not args.quiet:
+        print(f"sailcore: {body!r}{note}")
+        c = body.center_of_mass
+        j = body.inertia
+        print(f"  centre of mass ({c[0]:.5g}, {c[1]:.5g}, {c[2]:.5g}) m; "
+              f"Ixx {j[0, 0]:.6g}, Iyy {j[1, 1]:.6g}, Izz {j[2, 2]:.6g} kg m^2 about O")
+        for k, f in enumerate(body.frequencies_hz):
+            print(f"  mode {k + 1}: {f:.6g} Hz (period {1 / f:.4g} s)")
+        if args.out:
+            print(f"  body: {args.out}")
+    return 0
+
+
+def _parser() -> argparse.ArgumentParser:
+    p = argparse.ArgumentParser(
+        prog="sailcore",
+        description="Reduced flexible solar-sail dynamics (Li, Ma & Wang 2011): run the paper's maneuvers.",
+        epilog=f"Example scenarios: {EXAMPLES_DIR} (translational, rotational, long_term, boom_cross).",
+    )
+    sub = p.add_subparsers(dest="command", metavar="COMMAND")
+    run = sub.add_parser("run", help="run a maneuver scenario (default: maneuver 1 on default_sail())",
+                         description="Run a scenario (TOML) and print a summary; with no scenario, the "
+                                     "translational maneuver (Fig. 4) on default_sail().")
+    run.add_argument("scenario", nargs="?", metavar="SCENARIO",
+                     help="scenario file (.toml) or the name of a shipped example")
+    run.add_argument("--out", metavar="FILE", help="write the results (.npz or .csv)")
+    run.add_argument("--plot", metavar="FILE.png", help="write the four-panel figure (needs matplotlib)")
+    run.add_argument("--body", metavar="FILE.npz", help="use this saved ModalBody instead of the scenario's body")
+    run.add_argument("--t-end", type=float, metavar="S", help="override integrator.t_end (s)")
+    run.add_argument("--progress", action="store_true", help="show the progress bar even when not on a terminal")
+    run.add_argument("-q", "--quiet", action="store_true", help="print nothing on success")
+    run.set_defaults(func=_cmd_run)
+    modes = sub.add_parser("modes", help="build default_sail() and list its modes",
+                           description="Build the built-in sail, print its mass properties and modes.")
+    modes.add_argument("--out", metavar="FILE.npz", help="save the ModalBody (.npz)")
+    modes.add_argument("--n-modes", type=int, default=3, metavar="N", help="number of modes (default 3)")
+    modes.add_argument("--progress", action="store_true", help="show the progress indicator even when not on a terminal")
+    modes.add_argument("-q", "--quiet", action="store_true", help="print nothing on success")
+    modes.set_defaults(func=_cmd_modes)
+    return p
+
+
+def main(argv=None) -> int:
+    parser = _parser()
+    args = parser.parse_args(argv)
+    if args.command is None:
+        parser.print_help()
+        return 0
+    import sailcore
+
+    try:
+        return args.func(args)
+    except (ScenarioError, sailcore.SailcoreError, ValueError, TypeError, OSError, ImportError) as exc:
+        msg = " ".join(str(exc).split()) or type(exc).__name__
+        print(f"sailcore: error: {msg}", file=sys.stderr)
+        return 2
+    except KeyboardInterrupt:
+        print("sailcore: interrupted", file=sys.stderr)
+        return 130
+
+
+if __name__ == "__main__":  # pragma: no cover
+    sys.exit(main())

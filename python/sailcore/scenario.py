@@ -1,0 +1,592 @@
+"""Scenario files: a maneuver described in TOML, validated field by field, and run.
+
+A scenario names the body, the formulations (and stiffness variants) to overlay, the loads,
+the initial state, the integrator settings and the outputs.  Every field is checked; an error
+is a :class:`ScenarioError` (a ``ValueError``) whose message starts with the field's dotted
+name, e.g. ``integrator.t_end: expected a number > 0 (s), got -5``.  Unknown keys are
+rejected.  Units: SI throughout (m, s, kg, N, Pa, rad); ``docs/maneuvers.md`` lists the
+fields.
+
+Layout (all tables optional except ``integrator.t_end``)::
+
+    name = "translational"                # label of the scenario
+    description = "..."
+    [body]        kind = "default_sail" | "npz" | "square_sail" | "boom_cross"
+                  n_modes = 3             # default_sail, square_sail, boom_cross
+                  path = "sail.npz"       # npz (relative to the scenario file)
+                  pressure = 9.12e-6      # square_sail: Pa of the prestressed analysis
+                  [body.parameters]       # square_sail / boom_cross keyword arguments
+    [model]       formulations = ["foreshortening", "conventional"]
+                  stiffness = ["original", "revised"]
+                  stiffness_table = "paper_table_3_relative" | "paper_table_3" | "fe"
+                                    | { loads = [...], frequencies_hz = [[...], ...] }
+    [[loads]]     type = "solar_pressure"; pressure = 9.12e-6 (Pa); varying = false
+    [[loads]]     type = "point_force"; probe = "tip3"; force = [0, 0, 0.01] (N, body);
+                  follower = true; varying = false
+    [initial]     position (m, inertial), velocity (m/s, inertial), quaternion (λ0..λ3),
+                  omega (rad/s, body), q (m), qdot (m/s)
+    [integrator]  t_end (s), rtol, atol, max_step (s), first_step (s), max_steps
+    [output]      dt (s), probes = ["tip1", ...], kind = "auto" | "translational" |
+                  "rotational", angle_axis = "x" | "y" | "z"
+
+A point force with ``varying = true`` scales by Eq. 54 like the pressure: it is realised as
+solar pressure on an extra area ``|f| / p(R_O(0))`` at its node, which the varying solar
+pressure load of the scenario then acts on (the force must lie along the node's normal and
+cannot also be a follower).
+"""
+
+from __future__ import annotations
+
+import inspect
+import itertools
+import math
+import sys
+import time
+from dataclasses import dataclass, field
+from pathlib import Path
+from typing import Any, Callable
+
+import numpy as np
+
+from .body import ModalBody
+from .loads import SPEED_OF_LIGHT, SOLAR_LUMINOSITY, PointForce, SolarPressure
+from .simulator import Result, Simulator, StiffnessTable
+
+if sys.version_info >= (3, 11):
+    import tomllib
+else:  # pragma: no cover - exercised on 3.9/3.10 only
+    import tomli as tomllib
+
+__all__ = ["ScenarioError", "Scenario", "Variant", "load_scenario", "parse_scenario", "EXAMPLES_DIR"]
+
+#: The shipped example scenarios (``examples/`` at the top of the source tree).
+EXAMPLES_DIR = Path(__file__).resolve().parents[2] / "examples"
+
+_BODY_KINDS = ("default_sail", "npz", "square_sail", "boom_cross")
+_FORMULATIONS = ("foreshortening", "conventional")
+_STIFFNESS = ("original", "revised")
+_TABLES = ("paper_table_3_relative", "paper_table_3", "fe")
+_KINDS = ("auto", "translational", "rotational")
+_STATE_SIZES = {"position": 3, "velocity": 3, "quaternion": 4, "omega": 3}
+
+
+class ScenarioError(ValueError):
+    """A scenario field is missing, of the wrong type or out of range; the message names it."""
+
+
+# -- field readers ----------------------------------------------------------------------------
+def _fail(where: str, expected: str, got: Any) -> None:
+    raise ScenarioError(f"{where}: expected {expected}, got {got!r}")
+
+
+def _table(data: dict, where: str, allowed: tuple, required: tuple = ()) -> dict:
+    if not isinstance(data, dict):
+        _fail(where, "a table", data)
+    prefix = f"{where}." if where else ""
+    for key in data:
+        if key not in allowed:
+            raise ScenarioError(f"{prefix}{key}: unknown key (expected one of {', '.join(allowed)})")
+    for key in required:
+        if key not in data:
+            raise ScenarioError(f"{prefix}{key}: missing (required)")
+    return data
+
+
+def _number(value, where: str, unit: str = "", *, positive=False, nonneg=False) -> float:
+    if isinstance(value, bool) or not isinstance(value, (int, float)) or not math.isfinite(value):
+        _fail(where, f"a finite number{unit and f' ({unit})'}", value)
+    if positive and value <= 0:
+        _fail(where, f"a number > 0{unit and f' ({unit})'}", value)
+    if nonneg and value < 0:
+        _fail(where, f"a number >= 0{unit and f' ({unit})'}", value)
+    return float(value)
+
+
+def _integer(value, where: str, minimum: int) -> int:
+    if isinstance(value, bool) or not isinstance(value, int) or value < minimum:
+        _fail(where, f"an integer >= {minimum}", value)
+    return int(value)
+
+
+def _bool(value, where: str) -> bool:
+    if not isinstance(value, bool):
+        _fail(where, "true or false", value)
+    return value
+
+
+def _string(value, where: str, choices: tuple | None = None) -> str:
+    if not isinstance(value, str) or (choices is not None and value not in choices):
+        _fail(where, "one of " + ", ".join(repr(c) for c in choices) if choices else "a string", value)
+    return value
+
+
+def _vector(value, where: str, size: int, unit: str = "") -> np.ndarray:
+    if not isinstance(value, list) or len(value) != size:
+        _fail(where, f"a list of {size} numbers{unit and f' ({unit})'}", value)
+    return np.array([_number(v, f"{where}[{i}]", unit) for i, v in enumerate(value)])
+
+
+def _string_list(value, where: str, choices: tuple | None = None) -> list:
+    values = [value] if isinstance(value, str) else value
+    if not isinstance(values, list) or not values:
+        _fail(where, "a string or a non-empty list of strings", value)
+    out = [_string(v, f"{where}[{i}]", choices) for i, v in enumerate(values)]
+    if len(set(out)) != len(out):
+        _fail(where, "distinct entries", value)
+    return out
+
+
+# -- the scenario -----------------------------------------------------------------------------
+@dataclass(frozen=True)
+class Variant:
+    """One overlaid run: a formulation and a stiffness choice."""
+
+    formulation: str
+    stiffness: str
+
+    @property
+    def label(self) -> str:
+        return self.formulation if self.stiffness == "original" else f"{self.formulation}, revised"
+
+
+@dataclass
+class Scenario:
+    """A validated scenario.  Build the body with :meth:`build_body`, run with :meth:`run`."""
+
+    name: str
+    description: str
+    body: dict
+    variants: list
+    stiffness_table: Any
+    loads: list
+    initial: dict
+    integrator: dict
+    output: dict
+    source: Path | None = None
+    notes: list = field(default_factory=list)
+
+    # -- body --------------------------------------------------------------------------
+    def build_body(self) -> ModalBody:
+        """The ModalBody the scenario names (a shipped example body stands in for
+        ``default_sail`` until the FE model exists; :attr:`notes` says so)."""
+        spec = self.body
+        kind = spec["kind"]
+        if kind == "npz":
+            try:
+                return ModalBody.load(spec["path"])
+            except (OSError, KeyError, ValueError) as exc:
+                raise ScenarioError(f"body.path: cannot read a ModalBody from {str(spec['path'])!r} ({exc})") from None
+        if kind == "boom_cross":
+            from . import examples
+
+            return examples.to_modal_body(examples.boom_cross(n_modes=spec["n_modes"], **spec["parameters"]))
+        import sailcore
+
+        if kind == "default_sail":
+            if hasattr(sailcore, "default_sail"):
+                return sailcore.default_sail(n_modes=spec["n_modes"])
+            from . import examples
+
+            self.notes.append("default_sail() not available yet: ran the shipped example boom cross")
+            return examples.to_modal_body(examples.boom_cross(n_modes=spec["n_modes"]))
+        if not hasattr(sailcore, "SquareSail"):
+            raise ScenarioError("body.kind: 'square_sail' needs sailcore.SquareSail, not available in this build")
+        return self._square_sail().analyze(pressure=spec["pressure"], n_modes=spec["n_modes"]).body
+
+    def _square_sail(self):
+        import sailcore
+
+        try:
+            return sailcore.SquareSail(**self.body["parameters"])
+        except TypeError as exc:
+            raise ScenarioError(f"body.parameters: {exc}") from None
+
+    def body_label(self) -> str:
+        kind = self.body["kind"]
+        if kind == "npz":
+            return f"body {Path(self.body['path']).name}"
+        if kind == "default_sail" and any("boom cross" in n for n in self.notes):
+            return f"example boom cross (stand-in for default_sail), {self.body['n_modes']} modes"
+        return f"{kind}, {self.body['n_modes']} modes"
+
+    # -- loads and variants ------------------------------------------------------------
+    def _stiffness_table(self, body: ModalBody) -> StiffnessTable:
+        table = self.stiffness_table
+        if isinstance(table, StiffnessTable):
+            return table
+        paper = StiffnessTable.paper_table_3()
+        if table == "paper_table_3":
+            return paper
+        if table == "paper_table_3_relative":
+            f = np.asarray(paper.frequencies_hz)
+            m = min(body.n_modes, f.shape[1])
+            scaled = f[:, :m] / f[-1, :m] * body.frequencies_hz[:m]
+            return StiffnessTable(paper.loads, scaled, paper.reference_pressure)
+        # "fe": the FE model's own Table 3 procedure
+        import sailcore
+
+        if not hasattr(sailcore, "SquareSail"):
+            raise ScenarioError("model.stiffness_table: 'fe' needs sailcore.SquareSail, not available in this build")
+        ft = self._square_sail().frequency_table(list(paper.loads), inertia_relief=True)
+        return StiffnessTable(list(paper.loads), np.asarray(ft.frequencies_hz)[:, : body.n_modes], paper.reference_pressure)
+
+    def resolve_loads(self, body: ModalBody):
+        """(body, loads): the loads as sailcore objects; a varying point force becomes an area
+        at its node, so the body returned may differ from the one given."""
+        loads, extra_area = [], np.zeros(body.n_nodes)
+        varying_pressure = [l for l in self.loads if l["type"] == "solar_pressure" and l["varying"]]
+        for i, spec in enumerate(self.loads):
+            where = f"loads[{i}]"
+            if spec["type"] == "solar_pressure":
+                loads.append(SolarPressure(spec["pressure"], varying=spec["varying"]))
+                continue
+            try:
+                node = body.probe_index(spec["probe"])
+            except ValueError:
+                raise ScenarioError(f"{where}.probe: expected one of {sorted(body.probes)}, got {spec['probe']!r}") from None
+            if spec["follower"] and body.rotations is None:
+                raise ScenarioError(f"{where}.follower: the body has no nodal rotations")
+            if not spec["varying"]:
+                loads.append(PointForce(spec["probe"], tuple(spec["force"]), follower=spec["follower"]))
+                continue
+            if not varying_pressure:
+                raise ScenarioError(f"{where}.varying: needs a solar_pressure load with varying = true")
+            if spec["follower"]:
+                raise ScenarioError(f"{where}.varying: a varying point force cannot be a follower")
+            f, n = np.asarray(spec["force"]), body.normals[node]
+            if np.linalg.norm(np.cross(f, n)) > 1e-9 * np.linalg.norm(f) or f @ n < 0:
+                raise ScenarioError(f"{where}.force: a varying point force must lie along the node's normal {n.tolist()}")
+            r0 = np.linalg.norm(self.initial.get("position", np.zeros(3)))
+            if r0 == 0:
+                raise ScenarioError("initial.position: a varying point force needs |R_O| > 0")
+            p0 = 2 * SOLAR_LUMINOSITY / (4 * math.pi * SPEED_OF_LIGHT * r0**2)  # Eq. 55
+            cos_a = self._initial_cos_alpha()
+            if cos_a <= 0:
+                raise ScenarioError("initial.quaternion: a varying point force needs the sail facing the sun")
+            extra_area[node] += np.linalg.norm(f) / (p0 * cos_a)
+        if extra_area.any():
+            body = ModalBody(
+                body.nodes, body.mass, body.modes, body.omega, rotations=body.rotations,
+                area=body.area + extra_area, normals=body.normals, probes=body.probes, parents=body.parents,
+            )
+        return body, loads
+
+    def _initial_cos_alpha(self) -> float:
+        pos = self.initial.get("position", np.zeros(3))
+        lam = self.initial.get("quaternion", np.array([1.0, 0, 0, 0]))
+        lam = lam / np.linalg.norm(lam)
+        l0, lv = lam[0], lam[1:]
+        a = (l0 * l0 - lv @ lv) * np.eye(3) + 2 * np.outer(lv, lv) + 2 * l0 * np.array(
+            [[0, -lv[2], lv[1]], [lv[2], 0, -lv[0]], [-lv[1], lv[0], 0]])
+        return float(a[:, 2] @ pos / np.linalg.norm(pos))
+
+    def simulator(self, body: ModalBody, loads, variant: Variant) -> Simulator:
+        """A Simulator of one variant, at the scenario's initial state."""
+        table = self._stiffness_table(body) if variant.stiffness == "revised" else None
+        sim = Simulator(body, formulation=variant.formulation, loads=loads, stiffness_table=table)
+        state = dict(self.initial)
+        for key in ("q", "qdot"):
+            if key in state and len(state[key]) != body.n_modes:
+                raise ScenarioError(f"initial.{key}: expected {body.n_modes} values (one per mode), got {len(state[key])}")
+        sim.set_state(**state)
+        return sim
+
+    @property
+    def kind(self) -> str:
+        """'translational' or 'rotational' (auto: rotational when a point force acts)."""
+        kind = self.output["kind"]
+        if kind == "auto":
+            return "rotational" if any(l["type"] == "point_force" for l in self.loads) else "translational"
+        return kind
+
+    def check_probes(self, body: ModalBody) -> None:
+        for i, name in enumerate(self.output["probes"]):
+            if name not in body.probes:
+                raise ScenarioError(f"output.probes[{i}]: expected one of {sorted(body.probes)}, got {name!r}")
+
+    def sample_times(self, t_end: float | None = None) -> np.ndarray:
+        t_end = self.integrator["t_end"] if t_end is None else t_end
+        dt = min(self.output["dt"], t_end)
+        t = np.arange(0.0, t_end + 0.5 * dt, dt)
+        t[-1] = min(t[-1], t_end)
+        if t[-1] < t_end:
+            t = np.append(t, t_end)
+        return t
+
+    def run(self, body: ModalBody | None = None, *, t_end: float | None = None,
+            progress: Callable[[float], None] | None = None) -> "RunSet":
+        """Run every variant; ``progress(fraction)`` is called as the runs advance."""
+        body = self.build_body() if body is None else body
+        self.check_probes(body)
+        run_body, loads = self.resolve_loads(body)
+        t_end = self.integrator["t_end"] if t_end is None else t_end
+        t_eval = self.sample_times(t_end)
+        opts = {k: v for k, v in self.integrator.items() if k != "t_end"}
+        results, cpu = {}, {}
+        n_chunks = 20
+        edges = np.linspace(0.0, t_end, n_chunks + 1)
+        for v, variant in enumerate(self.variants):
+            sim = self.simulator(run_body, loads, variant)
+            t0 = time.process_time()
+            if progress is None:
+                res = sim.run(t_end, t_eval=t_eval, **opts)
+            else:
+                parts = []
+                for c in range(n_chunks):
+                    a, b = edges[c], edges[c + 1]
+                    te = t_eval[(t_eval > a) | (c == 0) & (t_eval >= a)]
+                    te = te[te <= b] if c < n_chunks - 1 else te
+                    parts.append(sim.run(b, t_eval=te, **opts))
+                    progress((v + (c + 1) / n_chunks) / len(self.variants))
+                res = _concat(parts)
+            cpu[variant.label] = time.process_time() - t0
+            results[variant.label] = res
+        return RunSet(self, run_body, results, cpu, t_end)
+
+
+class _Joined:
+    """Results of consecutive runs joined into one Result-like object."""
+
+    def __init__(self, parts):
+        first = parts[0]
+        for key in ("t", "position", "velocity", "quaternion", "omega", "q", "qdot", "energy",
+                    "linear_momentum", "angular_momentum"):
+            setattr(self, key, np.concatenate([getattr(p, key) for p in parts]))
+        self._probes = np.concatenate([p._probes for p in parts])
+        self.probe_names = first.probe_names
+        self.formulation = first.formulation
+        self.nfev = sum(p.nfev for p in parts)
+        self.nsteps = sum(p.nsteps for p in parts)
+        self.nrejected = sum(p.nrejected for p in parts)
+
+    __len__ = Result.__len__
+    probe = Result.probe
+    arrays = Result.arrays
+    save = Result.save
+
+
+def _concat(parts):
+    return parts[0] if len(parts) == 1 else _Joined(parts)
+
+
+@dataclass
+class RunSet:
+    """The results of all variants of a scenario: ``results`` label -> Result, ``cpu`` label
+    -> CPU seconds of the run."""
+
+    scenario: Scenario
+    body: ModalBody
+    results: dict
+    cpu: dict
+    t_end: float
+
+    def save(self, path) -> None:
+        """Write every variant to one ``.npz`` (keys ``<label>/<array>``, plus ``variants``)
+        or one ``.csv`` (columns ``<label>:<array>_<i>`` after a shared ``t``)."""
+        path = Path(path)
+        if path.suffix == ".npz":
+            arrays = {"variants": np.array(list(self.results), dtype=str), "scenario": np.array(self.scenario.name)}
+            for label, res in self.results.items():
+                arrays[f"{label}/nsteps"] = np.array(res.nsteps)
+                arrays[f"{label}/nfev"] = np.array(res.nfev)
+                arrays[f"{label}/cpu_seconds"] = np.array(self.cpu[label])
+                for key, value in res.arrays().items():
+                    arrays[f"{label}/{key}"] = value
+            np.savez_compressed(path, **arrays)
+        elif path.suffix == ".csv":
+            first = next(iter(self.results.values()))
+            cols, names = [first.t[:, None]], ["t"]
+            for label, res in self.results.items():
+                for key, value in res.arrays().items():
+                    if key == "t":
+                        continue
+                    value = value.reshape(len(res.t), -1)
+                    cols.append(value)
+                    names += [f"{label}:{key}"] if value.shape[1] == 1 else [f"{label}:{key}_{i}" for i in range(value.shape[1])]
+            np.savetxt(path, np.hstack(cols), delimiter=",", header=",".join(names), comments="")
+        else:
+            raise ScenarioError(f"--out: expected a .npz or .csv file, got {str(path)!r}")
+
+    def peak_deflection(self, probe: str | None = None) -> dict:
+        """label -> max |u_z| (m) of ``probe`` (default: the first output probe)."""
+        probe = probe or (self.scenario.output["probes"] or ["tip1"])[0]
+        return {label: float(np.max(np.abs(r.probe(probe)[:, 2]))) for label, r in self.results.items()}
+
+
+# -- parsing ---------------------------------------------------------------------------------
+def load_scenario(path) -> Scenario:
+    """Read and validate a scenario file (TOML)."""
+    path = Path(path)
+    try:
+        text = path.read_bytes().decode("utf-8")
+    except OSError as exc:
+        raise ScenarioError(f"{path}: cannot read ({exc.strerror})") from None
+    except UnicodeDecodeError:
+        raise ScenarioError(f"{path}: not UTF-8 text") from None
+    try:
+        data = tomllib.loads(text)
+    except tomllib.TOMLDecodeError as exc:
+        raise ScenarioError(f"{path.name}: invalid TOML ({exc})") from None
+    return parse_scenario(data, base=path.parent, source=path)
+
+
+def parse_scenario(data: dict, *, base=None, source=None) -> Scenario:
+    """Validate a scenario given as a dict (as TOML reads it)."""
+    base = Path(".") if base is None else Path(base)
+    _table(data, "", ("name", "description", "body", "model", "loads", "initial", "integrator", "output"),
+           required=("integrator",))
+    name = _string(data.get("name", source.stem if source else "scenario"), "name")
+    description = _string(data.get("description", ""), "description")
+    return Scenario(
+        name=name,
+        description=description,
+        body=_parse_body(data.get("body", {}), base),
+        variants=_parse_variants(data.get("model", {})),
+        stiffness_table=_parse_table(data.get("model", {})),
+        loads=_parse_loads(data.get("loads", [])),
+        initial=_parse_initial(data.get("initial", {})),
+        integrator=_parse_integrator(data["integrator"]),
+        output=_parse_output(data.get("output", {})),
+        source=source,
+    )
+
+
+def _parse_body(d, base: Path) -> dict:
+    _table(d, "body", ("kind", "n_modes", "path", "pressure", "parameters"))
+    kind = _string(d.get("kind", "default_sail"), "body.kind", _BODY_KINDS)
+    out = {"kind": kind, "n_modes": _integer(d.get("n_modes", 3), "body.n_modes", 1), "parameters": {}}
+    if kind == "npz":
+        if "path" not in d:
+            raise ScenarioError("body.path: missing (required for kind = 'npz')")
+        p = Path(_string(d["path"], "body.path"))
+        out["path"] = p if p.is_absolute() else base / p
+        for key in ("n_modes", "pressure", "parameters"):
+            if key in d:
+                raise ScenarioError(f"body.{key}: not used with kind = 'npz' (the file fixes the body)")
+        return out
+    if "path" in d:
+        raise ScenarioError(f"body.path: only used with kind = 'npz', not {kind!r}")
+    if "pressure" in d and kind != "square_sail":
+        raise ScenarioError(f"body.pressure: only used with kind = 'square_sail', not {kind!r}")
+    out["pressure"] = _number(d.get("pressure", 9.12e-6), "body.pressure", "Pa", nonneg=True)
+    params = d.get("parameters", {})
+    if not isinstance(params, dict):
+        _fail("body.parameters", "a table", params)
+    if params and kind == "default_sail":
+        raise ScenarioError("body.parameters: not used with kind = 'default_sail' (use 'square_sail')")
+    if kind == "boom_cross":
+        from . import examples
+
+        allowed = tuple(k for k in inspect.signature(examples.boom_cross).parameters if k != "n_modes")
+        _table(params, "body.parameters", allowed)
+        for key, value in params.items():
+            if isinstance(value, bool) and key == "in_plane":
+                continue
+            _number(value, f"body.parameters.{key}")
+        if "n_elements" in params:
+            _integer(params["n_elements"], "body.parameters.n_elements", 1)
+    elif kind == "square_sail":
+        try:
+            import sailcore
+
+            allowed = tuple(inspect.signature(sailcore.SquareSail).parameters)
+        except (AttributeError, ValueError, TypeError):
+            allowed = None
+        if allowed and not any(p == "kwargs" for p in allowed):
+            _table(params, "body.parameters", allowed)
+    out["parameters"] = dict(params)
+    return out
+
+
+def _parse_variants(d) -> list:
+    _table(d, "model", ("formulations", "stiffness", "stiffness_table"))
+    forms = _string_list(d.get("formulations", ["foreshortening"]), "model.formulations", _FORMULATIONS)
+    stiff = _string_list(d.get("stiffness", ["original"]), "model.stiffness", _STIFFNESS)
+    return [Variant(f, s) for f, s in itertools.product(forms, stiff)]
+
+
+def _parse_table(d):
+    table = d.get("stiffness_table", "paper_table_3_relative")
+    if isinstance(table, str):
+        return _string(table, "model.stiffness_table", _TABLES)
+    _table(table, "model.stiffness_table", ("loads", "frequencies_hz", "reference_pressure"), ("loads", "frequencies_hz"))
+    loads = table["loads"]
+    if not isinstance(loads, list) or len(loads) < 2:
+        _fail("model.stiffness_table.loads", "a list of at least 2 load factors", loads)
+    loads = [_number(v, f"model.stiffness_table.loads[{i}]", nonneg=True) for i, v in enumerate(loads)]
+    if any(b <= a for a, b in zip(loads, loads[1:])):
+        _fail("model.stiffness_table.loads", "strictly increasing load factors", loads)
+    rows = table["frequencies_hz"]
+    if not isinstance(rows, list) or len(rows) != len(loads) or not all(isinstance(r, list) and r for r in rows) \
+            or len({len(r) for r in rows}) != 1:
+        _fail("model.stiffness_table.frequencies_hz", f"{len(loads)} rows (one per load) of equal length", rows)
+    freqs = [[_number(v, f"model.stiffness_table.frequencies_hz[{i}][{j}]", "Hz", positive=True) for j, v in enumerate(r)]
+             for i, r in enumerate(rows)]
+    ref = table.get("reference_pressure", 9.12e-6)
+    return StiffnessTable(loads, np.array(freqs), _number(ref, "model.stiffness_table.reference_pressure", "Pa", positive=True))
+
+
+def _parse_loads(items) -> list:
+    if not isinstance(items, list):
+        _fail("loads", "an array of tables ([[loads]])", items)
+    out = []
+    for i, d in enumerate(items):
+        where = f"loads[{i}]"
+        if not isinstance(d, dict):
+            _fail(where, "a table", d)
+        kind = _string(d.get("type"), f"{where}.type", ("solar_pressure", "point_force"))
+        if kind == "solar_pressure":
+            _table(d, where, ("type", "pressure", "varying"))
+            out.append({"type": kind,
+                        "pressure": _number(d.get("pressure", 9.12e-6), f"{where}.pressure", "Pa", nonneg=True),
+                        "varying": _bool(d.get("varying", False), f"{where}.varying")})
+        else:
+            _table(d, where, ("type", "probe", "force", "follower", "varying"), ("probe", "force"))
+            probe = d["probe"]
+            if isinstance(probe, bool) or not isinstance(probe, (str, int)):
+                _fail(f"{where}.probe", "a probe name or a node index", probe)
+            out.append({"type": kind, "probe": probe, "force": _vector(d["force"], f"{where}.force", 3, "N"),
+                        "follower": _bool(d.get("follower", False), f"{where}.follower"),
+                        "varying": _bool(d.get("varying", False), f"{where}.varying")})
+    return out
+
+
+def _parse_initial(d) -> dict:
+    _table(d, "initial", ("position", "velocity", "quaternion", "omega", "q", "qdot"))
+    units = {"position": "m", "velocity": "m/s", "quaternion": "", "omega": "rad/s"}
+    out = {}
+    for key, size in _STATE_SIZES.items():
+        if key in d:
+            out[key] = _vector(d[key], f"initial.{key}", size, units[key])
+    if "quaternion" in out and np.linalg.norm(out["quaternion"]) == 0:
+        _fail("initial.quaternion", "a non-zero quaternion (λ0, λ1, λ2, λ3)", d["quaternion"])
+    for key, unit in (("q", "m"), ("qdot", "m/s")):
+        if key in d:
+            if not isinstance(d[key], list) or not d[key]:
+                _fail(f"initial.{key}", f"a list of numbers ({unit}), one per mode", d[key])
+            out[key] = np.array([_number(v, f"initial.{key}[{i}]", unit) for i, v in enumerate(d[key])])
+    return out
+
+
+def _parse_integrator(d) -> dict:
+    _table(d, "integrator", ("t_end", "rtol", "atol", "max_step", "first_step", "max_steps"), ("t_end",))
+    out = {"t_end": _number(d["t_end"], "integrator.t_end", "s", positive=True),
+           "rtol": _number(d.get("rtol", 1e-6), "integrator.rtol", positive=True),
+           "atol": _number(d.get("atol", 1e-9), "integrator.atol", positive=True)}
+    for key in ("max_step", "first_step"):
+        if key in d:
+            out[key] = _number(d[key], f"integrator.{key}", "s", positive=True)
+    if "max_steps" in d:
+        out["max_steps"] = _integer(d["max_steps"], "integrator.max_steps", 1)
+    return out
+
+
+def _parse_output(d) -> dict:
+    _table(d, "output", ("dt", "probes", "kind", "angle_axis"))
+    probes = d.get("probes", ["tip1"])
+    if not isinstance(probes, list) or not all(isinstance(p, str) for p in probes):
+        _fail("output.probes", "a list of probe names", probes)
+    return {"dt": _number(d.get("dt", 1.0), "output.dt", "s", positive=True),
+            "probes": list(probes),
+            "kind": _string(d.get("kind", "auto"), "output.kind", _KINDS),
+            "angle_axis": _string(d.get("angle_axis", "y"), "output.angle_axis", ("x", "y", "z"))}
