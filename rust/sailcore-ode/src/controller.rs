@@ -1,5 +1,5 @@
 //! Step-size control, as scipy's `RungeKutta._step_impl` (Hairer, Nørsett & Wanner,
-//! *Solving ODEs I*, II.4, eq. (4.13)).
+//! *Solving ODEs I*, II.4, "Automatic step size control").
 //!
 //! With `‖err‖` the scaled RMS error of a step of size `h` and `q` the order of the error
 //! estimator (4 for Dormand-Prince 5(4), 7 for DOP853), the next step is

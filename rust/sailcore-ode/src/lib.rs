@@ -1,5 +1,6 @@
 //! Explicit adaptive Runge-Kutta integrators for `dy/dt = f(t, y)` on plain `&[f64]`
-//! states: Dormand-Prince 5(4) ([`Dopri5`], scipy's `RK45`), with dense output, exact stop
+//! states: Dormand-Prince 5(4) ([`Dopri5`], scipy's `RK45`) and Dormand-Prince 8(5,3)
+//! ([`Dop853`], scipy's `DOP853`, for tight tolerances), with dense output, exact stop
 //! times and a per-step report, plus fixed-step steps for control loops.
 //!
 //! Design (after diffsol's stepper and nyx's propagator/instance split):
@@ -15,9 +16,12 @@
 //! * Fixed step: [`step_fixed`](ExplicitRk::step_fixed),
 //!   [`step_fixed_substeps`](ExplicitRk::step_fixed_substeps).
 //!
-//! The algorithm follows `scipy.integrate.RK45` step for step (same tableau, error norm,
-//! controller, first-step selection and interpolant), so step counts and `nfev` agree with
-//! scipy's; see [`controller`] and [`tableau`].
+//! The algorithms follow `scipy.integrate.RK45` and `DOP853` step for step (same tableaus,
+//! error norms, controller, first-step selection and interpolants), so step counts and
+//! `nfev` agree with scipy's (tests/scipy_counts.rs, tests/dop853.rs); see [`controller`],
+//! [`tableau`] and [`dop853`]. For DOP853 the dense output costs three more evaluations per
+//! step, paid only when asked for ([`prepare_dense`](ExplicitRk::prepare_dense), which
+//! `integrate` calls for the steps that hold an output time, as scipy's `solve_ivp` does).
 //!
 //! ```
 //! use std::ops::ControlFlow;
@@ -41,6 +45,8 @@
 
 pub mod controller;
 mod dense;
+pub mod dop853;
+pub mod dop853_coefficients;
 mod driver;
 mod error;
 mod fixed;
@@ -50,6 +56,7 @@ mod stats;
 mod system;
 pub mod tableau;
 
+pub use dop853::{Dop853, DormandPrince853};
 pub use driver::{IntegrateOutcome, IntegrateStatus};
 pub use error::{IntegrateError, OdeError, RhsError};
 pub use options::{Atol, Options};

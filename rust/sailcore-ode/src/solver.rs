@@ -275,7 +275,7 @@ impl<M: RkMethod> ExplicitRk<M> {
         Ok(())
     }
 
-    /// Hairer, Nørsett & Wanner, *Solving ODEs I*, II.4 (p. 169), as scipy's
+    /// Hairer, Nørsett & Wanner, *Solving ODEs I*, II.4 ("Starting step size"), as scipy's
     /// `select_initial_step`: `k` row 0 holds `f(t, y)`; uses `y_new` and row 1 as scratch.
     fn select_initial_step<S: OdeSystem>(&mut self, sys: &mut S) -> Result<f64, OdeError> {
         let n = self.n;

@@ -210,7 +210,7 @@ impl RkMethod for DormandPrince54 {
 }
 
 #[cfg(test)]
-mod tests {
+pub(crate) mod tests {
     use super::*;
 
     pub(crate) fn check_consistency<M: RkMethod>(tol: f64) {

@@ -14,9 +14,7 @@ fn global_error(n_steps: usize) -> f64 {
         rk.step_fixed(&mut Harmonic { omega: w }, i as f64 * h, &mut y, h)
             .unwrap();
     }
-    (y[0] - (w * t_end).cos())
-        .abs()
-        .max((y[1] + w * (w * t_end).sin()).abs())
+    harmonic_error(&y, w, t_end)
 }
 
 #[test]

@@ -1,90 +1,29 @@
 //! Step counts and values against `scipy.integrate.solve_ivp(method="RK45")`.
 //!
-//! The expected numbers were produced by `scripts/scipy_reference.py` with scipy 1.17.1 and
-//! numpy 2.4.6 (stepping `scipy.integrate.RK45` to count accepted steps; rejected attempts
-//! = (nfev − 2)/6 − nsteps; values from `solve_ivp(..., t_eval=...)`). Counts must agree
-//! exactly; values to round-off (the summation order of numpy's dot products differs).
+//! The `Case` figures were printed by `python3 scripts/scipy_reference.py --rust RK45`
+//! (scipy 1.17.1, numpy 2.4.6): accepted steps and `nfev` from stepping
+//! `scipy.integrate.RK45` to the end (rejected attempts = (nfev − 2)/6 − nsteps), values from
+//! `solve_ivp(..., t_eval=...)`. Counts and the first step must agree exactly; values to
+//! `value_tol`, 1000 times the largest change of scipy's own result under round-off-sized
+//! perturbations (the summation order of numpy's dot products differs from ours; the
+//! Arenstorf orbit amplifies round-off enormously near its close approach at the end).
 
 mod common;
 
+use common::scipy::{check, Case};
 use common::*;
-use sailcore_ode::{Dopri5, DormandPrince54, OdeSystem, Options, Stats};
-
-struct Case {
-    rtol: f64,
-    atol: f64,
-    nsteps: usize,
-    nrejected: usize,
-    nfev: usize,
-    h_first: f64,
-    y_end: &'static [f64],
-    y_eval: &'static [&'static [f64]],
-    /// Largest relative difference allowed in the values: round-off amplified by the
-    /// problem (for Arenstorf, scipy's own result moves by as much when `y0[0]` moves by
-    /// one ulp: 2.8e-6 at rtol=1e-3, 2.7e-10 at rtol=1e-6, 6.2e-10 at rtol=1e-10).
-    value_tol: f64,
-}
-
-fn check<S: OdeSystem>(mut sys: S, t_end: f64, y0: &[f64], t_eval: &[f64], case: &Case) {
-    let value_tol = case.value_tol;
-    let (out, stats, y_end) = solve::<DormandPrince54, _>(
-        &mut sys,
-        0.0,
-        y0,
-        t_end,
-        t_eval,
-        Options::with_tol(case.rtol, case.atol),
-    );
-    assert_eq!(
-        stats,
-        Stats {
-            nfev: case.nfev,
-            nsteps: case.nsteps,
-            nrejected: case.nrejected
-        },
-        "counts at rtol={}, atol={}",
-        case.rtol,
-        case.atol
-    );
-    let mut rk = Dopri5::new(y0.len(), Options::with_tol(case.rtol, case.atol)).unwrap();
-    rk.init(0.0, y0).unwrap();
-    rk.set_stop_time(t_end).unwrap();
-    let first = rk.step(&mut sys).unwrap();
-    assert!(
-        (first.h - case.h_first).abs() <= 1e-14 * case.h_first,
-        "h_first {} vs {}",
-        first.h,
-        case.h_first
-    );
-    let mut worst = 0.0f64;
-    for (a, b) in y_end.iter().zip(case.y_end) {
-        worst = worst.max((a - b).abs() / (1.0 + b.abs()));
-    }
-    assert_eq!(out.len(), case.y_eval.len());
-    for (row, exp) in out.iter().zip(case.y_eval) {
-        for (a, b) in row.iter().zip(exp.iter()) {
-            worst = worst.max((a - b).abs() / (1.0 + b.abs()));
-        }
-    }
-    eprintln!(
-        "rtol={:e}: worst relative difference to scipy {worst:e}",
-        case.rtol
-    );
-    assert!(
-        worst <= value_tol,
-        "values differ from scipy by {worst:e} > {value_tol:e}"
-    );
-}
+use sailcore_ode::DormandPrince54;
 
 #[test]
 fn decay_matches_scipy_rk45() {
     let cases = [
         Case {
-            rtol: 1e-6,
-            atol: 1e-9,
+            rtol: 1e-06,
+            atol: 1e-09,
             nsteps: 41,
             nrejected: 0,
             nfev: 248,
+            nfev_t_eval: 248,
             h_first: 0.025123886079654528,
             y_end: &[4.5400222013949006e-05],
             y_eval: &[
@@ -93,14 +32,15 @@ fn decay_matches_scipy_rk45() {
                 &[0.00673795399986199],
                 &[4.540022201394901e-05],
             ],
-            value_tol: 1e-13,
+            value_tol: 1.7e-12,
         },
         Case {
-            rtol: 1e-3,
-            atol: 1e-6,
+            rtol: 0.001,
+            atol: 1e-06,
             nsteps: 12,
             nrejected: 0,
             nfev: 74,
+            nfev_t_eval: 74,
             h_first: 0.10001999200479661,
             y_end: &[4.572313833818495e-05],
             y_eval: &[
@@ -109,7 +49,7 @@ fn decay_matches_scipy_rk45() {
                 &[0.006752204527440452],
                 &[4.5723138338184904e-05],
             ],
-            value_tol: 1e-13,
+            value_tol: 4.0e-11,
         },
         Case {
             rtol: 1e-10,
@@ -117,6 +57,7 @@ fn decay_matches_scipy_rk45() {
             nsteps: 208,
             nrejected: 0,
             nfev: 1250,
+            nfev_t_eval: 1250,
             h_first: 0.003989002190136284,
             y_end: &[4.539992997058929e-05],
             y_eval: &[
@@ -125,11 +66,11 @@ fn decay_matches_scipy_rk45() {
                 &[0.006737946999668968],
                 &[4.539992997058929e-05],
             ],
-            value_tol: 1e-13,
+            value_tol: 2.8e-13,
         },
     ];
     for case in &cases {
-        check(Decay, 10.0, &[1.0], &[0.5, 1.0, 5.0, 10.0], case);
+        check::<DormandPrince54, _>(Decay, 10.0, &[1.0], &[0.5, 1.0, 5.0, 10.0], case);
     }
 }
 
@@ -137,11 +78,12 @@ fn decay_matches_scipy_rk45() {
 fn van_der_pol_matches_scipy_rk45() {
     let cases = [
         Case {
-            rtol: 1e-6,
-            atol: 1e-9,
+            rtol: 1e-06,
+            atol: 1e-09,
             nsteps: 312,
             nrejected: 38,
             nfev: 2102,
+            nfev_t_eval: 2102,
             h_first: 0.0004997501249375313,
             y_end: &[-1.6012957307373856, 0.19832702665878968],
             y_eval: &[
@@ -149,14 +91,15 @@ fn van_der_pol_matches_scipy_rk45() {
                 &[-1.7611213728728095, 0.16489734801707395],
                 &[-1.6012957307373856, 0.19832702665878968],
             ],
-            value_tol: 1e-13,
+            value_tol: 1.3e-12,
         },
         Case {
-            rtol: 1e-3,
-            atol: 1e-6,
+            rtol: 0.001,
+            atol: 1e-06,
             nsteps: 96,
             nrejected: 21,
             nfev: 704,
+            nfev_t_eval: 704,
             h_first: 0.0004997501249375312,
             y_end: &[-1.5948219926178886, 0.20003222384533714],
             y_eval: &[
@@ -164,7 +107,7 @@ fn van_der_pol_matches_scipy_rk45() {
                 &[-1.7563187613253788, 0.16579115101204703],
                 &[-1.5948219926178886, 0.20003222384533714],
             ],
-            value_tol: 1e-9,
+            value_tol: 9.5e-08,
         },
         Case {
             rtol: 1e-10,
@@ -172,6 +115,7 @@ fn van_der_pol_matches_scipy_rk45() {
             nsteps: 1835,
             nrejected: 20,
             nfev: 11132,
+            nfev_t_eval: 11132,
             h_first: 0.0008603570937049058,
             y_end: &[-1.6012968794462603, 0.19832667637017456],
             y_eval: &[
@@ -179,11 +123,11 @@ fn van_der_pol_matches_scipy_rk45() {
                 &[-1.761121692154841, 0.1648972055991082],
                 &[-1.6012968794462603, 0.19832667637017456],
             ],
-            value_tol: 1e-13,
+            value_tol: 3.3e-12,
         },
     ];
     for case in &cases {
-        check(
+        check::<DormandPrince54, _>(
             VanDerPol { mu: 5.0 },
             20.0,
             &[2.0, 0.0],
@@ -197,11 +141,12 @@ fn van_der_pol_matches_scipy_rk45() {
 fn arenstorf_matches_scipy_rk45() {
     let cases = [
         Case {
-            rtol: 1e-6,
-            atol: 1e-9,
+            rtol: 1e-06,
+            atol: 1e-09,
             nsteps: 179,
             nrejected: 39,
             nfev: 1310,
+            nfev_t_eval: 1310,
             h_first: 4.4783795406436325e-06,
             y_end: &[
                 0.9940357806347659,
@@ -229,14 +174,15 @@ fn arenstorf_matches_scipy_rk45() {
                     -0.14969284447670694,
                 ],
             ],
-            value_tol: 2e-9,
+            value_tol: 3.0e-07,
         },
         Case {
-            rtol: 1e-3,
-            atol: 1e-6,
+            rtol: 0.001,
+            atol: 1e-06,
             nsteps: 76,
             nrejected: 31,
             nfev: 644,
+            nfev_t_eval: 644,
             h_first: 4.478379540643632e-06,
             y_end: &[
                 0.9740004991974325,
@@ -264,7 +210,7 @@ fn arenstorf_matches_scipy_rk45() {
                     -0.15324521145761455,
                 ],
             ],
-            value_tol: 2e-5,
+            value_tol: 3.5e-03,
         },
         Case {
             rtol: 1e-10,
@@ -272,6 +218,7 @@ fn arenstorf_matches_scipy_rk45() {
             nsteps: 1095,
             nrejected: 5,
             nfev: 6602,
+            nfev_t_eval: 6602,
             h_first: 4.44830525015589e-05,
             y_end: &[
                 0.9939999985151851,
@@ -299,11 +246,11 @@ fn arenstorf_matches_scipy_rk45() {
                     -0.14966964355350804,
                 ],
             ],
-            value_tol: 2e-9,
+            value_tol: 5.0e-07,
         },
     ];
     for case in &cases {
-        check(
+        check::<DormandPrince54, _>(
             Arenstorf,
             T_ARENSTORF,
             &Y0_ARENSTORF,

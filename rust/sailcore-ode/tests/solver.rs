@@ -25,11 +25,7 @@ fn error_scales_with_tolerance() {
             &[],
             opts,
         );
-        osc_err.push(
-            (y[0] - (w * 10.0).cos())
-                .abs()
-                .max((y[1] + w * (w * 10.0).sin()).abs()),
-        );
+        osc_err.push(harmonic_error(&y, w, 10.0));
     }
     for (errs, name) in [(&decay_err, "decay"), (&osc_err, "oscillator")] {
         for (i, (&e, &rtol)) in errs.iter().zip(&tols).enumerate() {

@@ -1,6 +1,8 @@
 //! Test problems shared by the integration tests.
 #![allow(dead_code, clippy::excessive_precision)]
 
+pub mod scipy;
+
 use std::ops::ControlFlow;
 
 use sailcore_ode::{ExplicitRk, OdeSystem, Options, RhsError, RkMethod, Stats};
@@ -83,6 +85,13 @@ impl OdeSystem for Kepler {
         dy[3] = -y[1] / r3;
         Ok(())
     }
+}
+
+/// Largest error of the state `(x, v)` of [`Harmonic`] started at `(1, 0)`, at time `t`.
+pub fn harmonic_error(y: &[f64], omega: f64, t: f64) -> f64 {
+    (y[0] - (omega * t).cos())
+        .abs()
+        .max((y[1] + omega * (omega * t).sin()).abs())
 }
 
 /// Kepler energy `|v|²/2 − 1/|r|`.
