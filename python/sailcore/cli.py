@@ -10,6 +10,7 @@ Errors in the input end the program with status 2 and one line on stderr.
 from __future__ import annotations
 
 import argparse
+import os
 import sys
 import threading
 import time
@@ -229,6 +230,13 @@ def main(argv=None) -> int:
     except KeyboardInterrupt:
         print("sailcore: interrupted", file=sys.stderr)
         return 130
+    except Exception as exc:  # a bug: one line unless SAILCORE_DEBUG asks for the traceback
+        if os.environ.get("SAILCORE_DEBUG"):
+            raise
+        msg = " ".join(str(exc).split())
+        print(f"sailcore: internal error: {type(exc).__name__}: {msg} (SAILCORE_DEBUG=1 shows the traceback)",
+              file=sys.stderr)
+        return 1
 
 
 if __name__ == "__main__":  # pragma: no cover

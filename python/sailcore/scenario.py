@@ -146,7 +146,13 @@ class Variant:
 
     @property
     def label(self) -> str:
+        """For legends and summaries: "foreshortening", "foreshortening, revised"."""
         return self.formulation if self.stiffness == "original" else f"{self.formulation}, revised"
+
+    @property
+    def key(self) -> str:
+        """For files: "foreshortening", "foreshortening_revised"."""
+        return self.formulation if self.stiffness == "original" else f"{self.formulation}_revised"
 
 
 @dataclass
@@ -381,17 +387,21 @@ class RunSet:
     t_end: float
 
     def save(self, path) -> None:
-        """Write every variant to one ``.npz`` (keys ``<label>/<array>``, plus ``variants``)
-        or one ``.csv`` (columns ``<label>:<array>_<i>`` after a shared ``t``)."""
+        """Write every variant to one ``.npz`` (keys ``<key>/<array>``, plus ``variants``, the
+        keys, and ``labels``) or one ``.csv`` (columns ``<key>_<array>_<i>`` after a shared
+        ``t``); ``<key>`` is :attr:`Variant.key`, e.g. ``foreshortening_revised``."""
         path = Path(path)
+        keys = {v.label: v.key for v in self.scenario.variants}
         if path.suffix == ".npz":
-            arrays = {"variants": np.array(list(self.results), dtype=str), "scenario": np.array(self.scenario.name)}
+            arrays = {"variants": np.array([keys[k] for k in self.results], dtype=str),
+                      "labels": np.array(list(self.results), dtype=str), "scenario": np.array(self.scenario.name)}
             for label, res in self.results.items():
-                arrays[f"{label}/nsteps"] = np.array(res.nsteps)
-                arrays[f"{label}/nfev"] = np.array(res.nfev)
-                arrays[f"{label}/cpu_seconds"] = np.array(self.cpu[label])
+                k = keys[label]
+                arrays[f"{k}/nsteps"] = np.array(res.nsteps)
+                arrays[f"{k}/nfev"] = np.array(res.nfev)
+                arrays[f"{k}/cpu_seconds"] = np.array(self.cpu[label])
                 for key, value in res.arrays().items():
-                    arrays[f"{label}/{key}"] = value
+                    arrays[f"{k}/{key}"] = value
             np.savez_compressed(path, **arrays)
         elif path.suffix == ".csv":
             first = next(iter(self.results.values()))
@@ -402,7 +412,8 @@ class RunSet:
                         continue
                     value = value.reshape(len(res.t), -1)
                     cols.append(value)
-                    names += [f"{label}:{key}"] if value.shape[1] == 1 else [f"{label}:{key}_{i}" for i in range(value.shape[1])]
+                    name = f"{keys[label]}_{key}"
+                    names += [name] if value.shape[1] == 1 else [f"{name}_{i}" for i in range(value.shape[1])]
             np.savetxt(path, np.hstack(cols), delimiter=",", header=",".join(names), comments="")
         else:
             raise ScenarioError(f"--out: expected a .npz or .csv file, got {str(path)!r}")
@@ -433,8 +444,7 @@ def load_scenario(path) -> Scenario:
 def parse_scenario(data: dict, *, base=None, source=None) -> Scenario:
     """Validate a scenario given as a dict (as TOML reads it)."""
     base = Path(".") if base is None else Path(base)
-    _table(data, "", ("name", "description", "body", "model", "loads", "initial", "integrator", "output"),
-           required=("integrator",))
+    _table(data, "", ("name", "description", "body", "model", "loads", "initial", "integrator", "output"))
     name = _string(data.get("name", source.stem if source else "scenario"), "name")
     description = _string(data.get("description", ""), "description")
     return Scenario(
@@ -445,7 +455,7 @@ def parse_scenario(data: dict, *, base=None, source=None) -> Scenario:
         stiffness_table=_parse_table(data.get("model", {})),
         loads=_parse_loads(data.get("loads", [])),
         initial=_parse_initial(data.get("initial", {})),
-        integrator=_parse_integrator(data["integrator"]),
+        integrator=_parse_integrator(data.get("integrator", {})),
         output=_parse_output(data.get("output", {})),
         source=source,
     )
