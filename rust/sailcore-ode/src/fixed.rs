@@ -16,6 +16,17 @@ impl<M: RkMethod> ExplicitRk<M> {
     /// Independent of `init` and of the adaptive state (`t()`, `y()` are untouched), but it
     /// uses the stage scratch, so the dense output of the last adaptive step is lost.
     /// Counts in [`stats`](Self::stats)`.nfev`.
+    ///
+    /// ```
+    /// use sailcore_ode::{Dopri5, FnSystem, Options};
+    ///
+    /// let mut sys = FnSystem::new(1, |_t, y: &[f64], dy: &mut [f64]| dy[0] = -y[0]);
+    /// let mut rk = Dopri5::new(1, Options::default())?;
+    /// let mut y = [1.0];
+    /// rk.step_fixed(&mut sys, 0.0, &mut y, 0.1)?; // one 5th-order step, 6 evaluations
+    /// assert!((y[0] - (-0.1f64).exp()).abs() < 1e-9);
+    /// # Ok::<(), sailcore_ode::OdeError>(())
+    /// ```
     pub fn step_fixed<S: OdeSystem>(
         &mut self,
         sys: &mut S,

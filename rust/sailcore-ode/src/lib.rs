@@ -42,6 +42,47 @@
 //! assert!((ys[1] - (-1.0f64).exp()).abs() < 1e-8);
 //! assert_eq!(out.stats.nfev, 2 + 6 * (out.stats.nsteps + out.stats.nrejected));
 //! ```
+//!
+//! Stepping, with control updates as stop times (the right-hand side jumps there):
+//!
+//! ```
+//! use sailcore_ode::{Dopri5, OdeSystem, Options, RhsError};
+//!
+//! /// x'' = u, state (x, v), with a held control u.
+//! struct Thrust {
+//!     u: f64,
+//! }
+//! impl OdeSystem for Thrust {
+//!     fn dim(&self) -> usize {
+//!         2
+//!     }
+//!     fn rhs(&mut self, _t: f64, y: &[f64], dy: &mut [f64]) -> Result<(), RhsError> {
+//!         dy[0] = y[1];
+//!         dy[1] = self.u;
+//!         Ok(())
+//!     }
+//! }
+//!
+//! let mut sys = Thrust { u: 0.0 };
+//! let mut rk = Dopri5::new(2, Options::with_tol(1e-9, 1e-12))?;
+//! rk.init(0.0, &[0.0, 0.0])?;
+//! let mut mid = [0.0; 2];
+//! for k in 0..4 {
+//!     sys.u = if k % 2 == 0 { 1.0 } else { -1.0 }; // bang-bang, updated every 0.5 s
+//!     rk.set_stop_time(0.5 * (k + 1) as f64)?;
+//!     loop {
+//!         let report = rk.step(&mut sys)?;
+//!         // Dense output anywhere in the step just taken, no allocation.
+//!         rk.interpolate_into(0.5 * (report.t_old + report.t_new), &mut mid)?;
+//!         if report.stop_reached {
+//!             break;
+//!         }
+//!     }
+//! }
+//! assert_eq!(rk.t(), 2.0); // bit for bit
+//! assert!((rk.y()[0] - 0.5).abs() < 1e-12 && rk.y()[1].abs() < 1e-12);
+//! # Ok::<(), sailcore_ode::OdeError>(())
+//! ```
 
 pub mod controller;
 mod dense;

@@ -151,7 +151,9 @@ impl<M: RkMethod> ExplicitRk<M> {
     /// Makes the next steps land exactly on `t_stop` (bit for bit) and never cross it; the
     /// step that reaches it reports `stop_reached` and clears it. The next step then starts
     /// afresh from a re-evaluated derivative, so the right-hand side may jump at `t_stop`
-    /// (a control update). Requires `t_stop > t`.
+    /// (a control update). A step shortened to land on `t_stop` does not shrink the next
+    /// one: the next attempt uses the larger of the controller's proposal and the size the
+    /// shortened step would have had. Requires `t_stop > t`.
     pub fn set_stop_time(&mut self, t_stop: f64) -> Result<(), OdeError> {
         if !self.initialised {
             return Err(OdeError::NotInitialised);
@@ -367,6 +369,7 @@ impl<M: RkMethod> ExplicitRk<M> {
                     OdeError::StepSizeTooSmall { t, h: h_abs }
                 });
             }
+            let h_unclipped = h_abs;
             let mut t_new = t + h_abs;
             let mut stop_reached = false;
             if let Some(ts) = self.stop_time {
@@ -403,6 +406,11 @@ impl<M: RkMethod> ExplicitRk<M> {
                     return self.fail(OdeError::NonFiniteState { t });
                 }
                 h_abs *= accept_factor(error_norm, self.error_exponent, n_rejected > 0);
+                if stop_reached {
+                    // A step shortened to land on the stop time says little about the
+                    // next one: do not let a sliver step shrink it.
+                    h_abs = h_abs.max(h_unclipped);
+                }
                 std::mem::swap(&mut self.y_old, &mut self.y);
                 std::mem::swap(&mut self.y, &mut self.y_new);
                 self.t_old = t;

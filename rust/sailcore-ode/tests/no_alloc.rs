@@ -8,7 +8,7 @@ use std::cell::Cell;
 use std::ops::ControlFlow;
 
 use common::*;
-use sailcore_ode::{Dopri5, Options};
+use sailcore_ode::{Dop853, Dopri5, Options};
 
 struct Counting;
 
@@ -66,6 +66,29 @@ fn no_allocation_after_construction() {
     rk.step_fixed_substeps(&mut sys, 0.0, &mut y, 0.1, 10)
         .unwrap();
 
+    assert_eq!(
+        allocations() - before,
+        0,
+        "allocations in the integration loop"
+    );
+    assert!(sum.is_finite());
+}
+
+#[test]
+fn dop853_allocates_nothing_after_construction() {
+    let mut rk = Dop853::new(4, Options::with_tol(1e-11, 1e-12)).unwrap();
+    let mut sys = Arenstorf;
+    let t_eval: Vec<f64> = (0..170).map(|i| i as f64 * 0.1).collect();
+    let mut sum = 0.0;
+    let before = allocations();
+    rk.init(0.0, &Y0_ARENSTORF).unwrap();
+    rk.integrate(&mut sys, T_ARENSTORF, &t_eval, |_, _, y| {
+        sum += y[0];
+        ControlFlow::Continue(())
+    })
+    .unwrap();
+    let mut y = Y0_ARENSTORF;
+    rk.step_fixed(&mut sys, 0.0, &mut y, 0.01).unwrap();
     assert_eq!(
         allocations() - before,
         0,

@@ -199,3 +199,25 @@ fn init_restarts_counters_and_state() {
     assert_eq!(r.t_old, 5.0);
     assert_eq!(r.nfev, 2 + 6 * (1 + r.n_rejected));
 }
+
+#[test]
+fn a_sliver_step_to_a_stop_time_does_not_shrink_the_next_step() {
+    let mut rk = Dopri5::new(2, Options::with_tol(1e-6, 1e-9)).unwrap();
+    let mut sys = Harmonic { omega: 1.0 };
+    rk.init(0.0, &[1.0, 0.0]).unwrap();
+    for _ in 0..5 {
+        rk.step(&mut sys).unwrap();
+    }
+    let h_natural = rk.next_step_size().unwrap();
+    let sliver = rk.t() + 1e-9 * h_natural;
+    rk.set_stop_time(sliver).unwrap();
+    let r = rk.step(&mut sys).unwrap();
+    assert!(r.stop_reached && r.t_new == sliver);
+    assert!(
+        rk.next_step_size().unwrap() >= h_natural,
+        "{:?} < {h_natural}",
+        rk.next_step_size()
+    );
+    let r = rk.step(&mut sys).unwrap();
+    assert!(r.h > 0.5 * h_natural, "{} vs {h_natural}", r.h);
+}
