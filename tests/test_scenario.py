@@ -163,3 +163,12 @@ def test_varying_point_force_needs_varying_pressure(body):
              {"type": "point_force", "probe": "tip3", "force": [0.01, 0, 0], "varying": True}]
     with pytest.raises(ScenarioError, match=r"^loads\[1\].force"):
         parse_scenario(minimal(loads=loads, initial={"position": [0, 0, 1e11]})).run(body)
+
+
+def test_progress_reports_and_keeps_the_samples(body):
+    sc = parse_scenario(minimal(loads=[{"type": "solar_pressure"}], output={"dt": 0.5}))
+    seen = []
+    a = sc.run(body, progress=seen.append).results["foreshortening"]
+    b = sc.run(body).results["foreshortening"]
+    assert seen[-1] == 1.0 and all(x <= y for x, y in zip(seen, seen[1:]))
+    assert np.array_equal(a.t, b.t) and np.allclose(a.probe("tip1"), b.probe("tip1"), atol=1e-9)

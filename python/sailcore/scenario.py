@@ -329,25 +329,34 @@ class Scenario:
         t_eval = self.sample_times(t_end)
         opts = {k: v for k, v in self.integrator.items() if k != "t_end"}
         results, cpu = {}, {}
-        n_chunks = 20
-        edges = np.linspace(0.0, t_end, n_chunks + 1)
         for v, variant in enumerate(self.variants):
             sim = self.simulator(run_body, loads, variant)
             t0 = time.process_time()
             if progress is None:
                 res = sim.run(t_end, t_eval=t_eval, **opts)
             else:
-                parts = []
-                for c in range(n_chunks):
-                    a, b = edges[c], edges[c + 1]
-                    te = t_eval[(t_eval > a) | (c == 0) & (t_eval >= a)]
-                    te = te[te <= b] if c < n_chunks - 1 else te
-                    parts.append(sim.run(b, t_eval=te, **opts))
-                    progress((v + (c + 1) / n_chunks) / len(self.variants))
-                res = _concat(parts)
+                done = lambda f, v=v: progress((v + f) / len(self.variants))  # noqa: E731
+                res = _run_in_pieces(sim, t_end, t_eval, opts, done)
             cpu[variant.label] = time.process_time() - t0
             results[variant.label] = res
         return RunSet(self, run_body, results, cpu, t_end)
+
+
+def _run_in_pieces(sim: Simulator, t_end: float, t_eval: np.ndarray, opts: dict, done, n_pieces: int = 20):
+    """Run to ``t_end`` reporting ``done(fraction)``: the first 1/n_pieces alone, then, if
+    that says the whole run takes more than a second, piece by piece, else in one go."""
+    stops = np.linspace(0.0, t_end, n_pieces + 1)[1:]
+    parts, a = [], -1.0
+    wall = time.perf_counter()
+    for i, b in enumerate(stops):
+        if i == 1 and (time.perf_counter() - wall) * n_pieces < 1.0:
+            b = t_end
+        parts.append(sim.run(b, t_eval=t_eval[(t_eval > a) & (t_eval <= b)], **opts))
+        done(b / t_end)
+        a = b
+        if b == t_end:
+            break
+    return _concat(parts)
 
 
 class _Joined:
