@@ -346,11 +346,13 @@ impl<M: RkMethod> ExplicitRk<M> {
         self.dense_ready = false;
         let mut h_abs = match self.h_abs {
             Some(h) => h,
-            None => {
-                let h = self.select_initial_step(sys)?;
-                self.h_abs = Some(h);
-                h
-            }
+            None => match self.select_initial_step(sys) {
+                Ok(h) => {
+                    self.h_abs = Some(h);
+                    h
+                }
+                Err(e) => return self.fail(e),
+            },
         };
         let max_step = self.options.max_step;
         let min_step = min_step(t);

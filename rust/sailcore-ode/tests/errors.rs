@@ -280,3 +280,52 @@ fn per_component_atol_is_used() {
     let loose = run(Atol::PerComponent(vec![1e-12, 1e3]));
     assert!(loose.nsteps < tight.nsteps, "{loose:?} vs {tight:?}");
 }
+
+/// `y' = -y`, failing on its `fail_at`-th call only.
+struct FailsOnce {
+    calls: usize,
+    fail_at: usize,
+}
+impl OdeSystem for FailsOnce {
+    fn dim(&self) -> usize {
+        1
+    }
+    fn rhs(&mut self, _t: f64, y: &[f64], dy: &mut [f64]) -> Result<(), RhsError> {
+        self.calls += 1;
+        if self.calls == self.fail_at {
+            return Err(RhsError::new("transient"));
+        }
+        dy[0] = -y[0];
+        Ok(())
+    }
+}
+
+#[test]
+fn a_step_can_be_retried_after_an_rhs_failure() {
+    // Fail in the first-step selection (call 2) and inside a later step (call 40): the
+    // retry starts from the held state and derivative and gives the undisturbed result.
+    for fail_at in [2, 40] {
+        let mut rk = Dopri5::new(1, Options::with_tol(1e-8, 1e-10)).unwrap();
+        rk.init(0.0, &[1.0]).unwrap();
+        rk.set_stop_time(1.0).unwrap();
+        let mut sys = FailsOnce { calls: 0, fail_at };
+        let mut failures = 0;
+        loop {
+            match rk.step(&mut sys) {
+                Ok(r) if r.stop_reached => break,
+                Ok(_) => {}
+                Err(OdeError::RhsFailure { t, .. }) => {
+                    assert_eq!(t, rk.t());
+                    failures += 1;
+                }
+                Err(e) => panic!("{e}"),
+            }
+        }
+        assert_eq!(failures, 1);
+        assert!(
+            (rk.y()[0] - (-1.0f64).exp()).abs() < 1e-8,
+            "fail_at {fail_at}: {}",
+            rk.y()[0]
+        );
+    }
+}
