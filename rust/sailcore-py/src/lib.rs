@@ -6,6 +6,7 @@ use pyo3::prelude::*;
 mod body;
 mod convert;
 mod errors;
+mod fe;
 mod simulator;
 
 #[pymodule]
@@ -13,5 +14,6 @@ fn _core(m: &Bound<'_, PyModule>) -> PyResult<()> {
     errors::register(m)?;
     m.add_class::<body::PyModalBody>()?;
     m.add_class::<simulator::PySimulator>()?;
+    fe::register(m)?;
     Ok(())
 }
