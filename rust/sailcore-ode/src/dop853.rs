@@ -19,7 +19,7 @@
 
 use crate::dop853_coefficients as coef;
 use crate::solver::ExplicitRk;
-use crate::tableau::RkMethod;
+use crate::tableau::{combine, RkMethod};
 
 /// Adaptive Dormand-Prince 8(5,3), scipy's `DOP853`, for tight tolerances.
 pub type Dop853 = ExplicitRk<DormandPrince853>;
@@ -41,15 +41,12 @@ impl RkMethod for DormandPrince853 {
     const A_EXTRA: &'static [&'static [f64]] = &coef::A_EXTRA;
 
     #[inline]
-    fn error_norm(k: &[f64], n: usize, h: f64, scale: &[f64]) -> f64 {
+    fn error_norm(k: &[f64], n: usize, h: f64, scale: &[f64], scratch: &mut [f64]) -> f64 {
+        let (err5, err3) = scratch.split_at_mut(n);
+        combine(k, n, &coef::E5, err5);
+        combine(k, n, &coef::E3, &mut err3[..n]);
         let (mut e5_2, mut e3_2) = (0.0, 0.0);
-        for (i, s) in scale.iter().enumerate() {
-            let (mut e5, mut e3) = (0.0, 0.0);
-            for j in 0..13 {
-                let kj = k[j * n + i];
-                e5 += coef::E5[j] * kj;
-                e3 += coef::E3[j] * kj;
-            }
+        for ((e5, e3), s) in err5.iter().zip(err3.iter()).zip(scale) {
             let (e5, e3) = (e5 / s, e3 / s);
             e5_2 += e5 * e5;
             e3_2 += e3 * e3;

@@ -73,6 +73,8 @@ pub struct ExplicitRk<M: RkMethod> {
     pub(crate) y_new: Vec<f64>,
     /// Error scale `atol + rtol max(|y|, |y_new|)`, shape `(n,)`.
     pub(crate) scale: Vec<f64>,
+    /// Error-estimate scratch, shape `(2, n)`.
+    pub(crate) err: Vec<f64>,
 
     pub(crate) initialised: bool,
     /// The derivative at `(t, y)` must be evaluated (start, or after a stop time).
@@ -108,6 +110,7 @@ impl<M: RkMethod> ExplicitRk<M> {
             y_stage: vec![0.0; n],
             y_new: vec![0.0; n],
             scale: vec![0.0; n],
+            err: vec![0.0; 2 * n],
             initialised: false,
             need_f: true,
             has_step: false,
@@ -401,7 +404,7 @@ impl<M: RkMethod> ExplicitRk<M> {
             {
                 *s = a + y.abs().max(yn.abs()) * self.rtol;
             }
-            let error_norm = M::error_norm(&self.k, n, h, &self.scale);
+            let error_norm = M::error_norm(&self.k, n, h, &self.scale, &mut self.err);
 
             if error_norm < 1.0 {
                 if self.y_new.iter().any(|v| !v.is_finite()) {

@@ -39,7 +39,8 @@ pub trait RkMethod {
     ///
     /// * `k`: stages, shape `(N_STAGES_EXTENDED, n)`, rows `0 ..= S` filled.
     /// * `scale`: `atol_i + rtol · max(|y_i|, |y_new_i|)`, shape `(n,)`.
-    fn error_norm(k: &[f64], n: usize, h: f64, scale: &[f64]) -> f64;
+    /// * `scratch`: free space, shape `(2, n)`.
+    fn error_norm(k: &[f64], n: usize, h: f64, scale: &[f64], scratch: &mut [f64]) -> f64;
 
     /// Dense output at `t_old + x·h`, `x ∈ [0, 1]`, written into `out` (shape `(n,)`).
     ///
@@ -56,17 +57,22 @@ pub trait RkMethod {
     );
 }
 
-/// `out_i = Σ_j w_j k_{j,i}` over the rows `j` of `k` with weight `w_j ≠ 0`
-/// (`k`: shape `(≥ w.len(), n)`; `out`: shape `(n,)`).
+/// `out_i = Σ_j w_j k_{j,i}` over the rows `j` of `k` with weight `w_j ≠ 0`, summed in
+/// order of `j` (`k`: shape `(≥ w.len(), n)`; `out`: shape `(n,)`).
 #[inline]
 pub(crate) fn combine(k: &[f64], n: usize, w: &[f64], out: &mut [f64]) {
-    out.fill(0.0);
-    for (j, &wj) in w.iter().enumerate() {
-        if wj != 0.0 {
-            let row = &k[j * n..(j + 1) * n];
-            for (o, kj) in out.iter_mut().zip(row) {
-                *o += wj * kj;
+    let mut rows = w.iter().enumerate().filter(|(_, wj)| **wj != 0.0);
+    match rows.next() {
+        Some((j, &wj)) => {
+            for (o, kj) in out.iter_mut().zip(&k[j * n..(j + 1) * n]) {
+                *o = wj * kj;
             }
+        }
+        None => out.fill(0.0),
+    }
+    for (j, &wj) in rows {
+        for (o, kj) in out.iter_mut().zip(&k[j * n..(j + 1) * n]) {
+            *o += wj * kj;
         }
     }
 }
@@ -174,13 +180,11 @@ impl RkMethod for DormandPrince54 {
     ];
 
     #[inline]
-    fn error_norm(k: &[f64], n: usize, h: f64, scale: &[f64]) -> f64 {
+    fn error_norm(k: &[f64], n: usize, h: f64, scale: &[f64], scratch: &mut [f64]) -> f64 {
+        let err = &mut scratch[..n];
+        combine(k, n, &Self::E, err);
         let mut sum = 0.0;
-        for (i, s) in scale.iter().enumerate() {
-            let mut e = 0.0;
-            for (j, ej) in Self::E.iter().enumerate() {
-                e += ej * k[j * n + i];
-            }
+        for (e, s) in err.iter().zip(scale) {
             let r = e * h / s;
             sum += r * r;
         }
