@@ -1,0 +1,164 @@
+//! The paper's sail (Li, Ma & Wang 2011, Sec. III): equilibrium quality, mass properties,
+//! the published figures within honest tolerances, and regressions of the values reached.
+
+use std::sync::OnceLock;
+
+use faer::linalg::solvers::Solve;
+use sailcore_fe::assembly::Assembly;
+use sailcore_fe::modes::{prestressed_modes, ModeOptions};
+use sailcore_fe::statics::{Solver, StaticOptions};
+use sailcore_fe::{analyze, frequency_table, sail, Analysis, AnalysisOptions, SailParams};
+
+fn paper() -> &'static Analysis {
+    static A: OnceLock<Analysis> = OnceLock::new();
+    A.get_or_init(|| analyze(&SailParams::default(), &AnalysisOptions::default(), None).unwrap())
+}
+
+fn rel(a: f64, b: f64) -> f64 {
+    (a - b).abs() / b.abs()
+}
+
+#[test]
+fn both_static_steps_are_true_equilibria() {
+    let a = paper();
+    for r in [&a.pretension, &a.loading] {
+        // ‖R‖ of the true internal forces; film nodal loads are ~1e-4 N
+        assert!(r.residual_norm < 1e-9, "{}: ‖R‖ = {:e}", r.step, r.residual_norm);
+        assert_eq!(r.counts.slack_cables, 0);
+    }
+    assert!(a.loading.load_norm > 1e-3);
+    // tension field: no compressive principal stress, no slack film (the paper's min vM > 0)
+    for s in [&a.stress_pretension, &a.stress_loaded] {
+        assert!(s.min_principal > -1e-6, "{}", s.min_principal);
+        assert_eq!(s.states[2], 0, "slack elements");
+    }
+}
+
+#[test]
+fn mass_properties_match_table_2() {
+    let m = paper().mass_properties;
+    assert!(rel(m.total_mass, 387.72) < 1e-3, "{}", m.total_mass);
+    assert!(rel(m.center_of_mass[2], 1.19416) < 1e-3, "{:?}", m.center_of_mass);
+    assert!(m.center_of_mass[0].abs() < 1e-9 && m.center_of_mass[1].abs() < 1e-9);
+    assert!(rel(m.inertia[0][0], 1.92267e5) < 1e-3 && rel(m.inertia[1][1], 1.92267e5) < 1e-3, "{:?}", m.inertia);
+    assert!(rel(m.inertia[2][2], 3.82635e5) < 1e-3, "{:?}", m.inertia);
+    for (i, j) in [(0, 1), (0, 2), (1, 2)] {
+        assert!(m.inertia[i][j].abs() < 1e-6);
+    }
+}
+
+/// Paper: f1 = 0.009245 Hz, max deflection 0.8658 m (within 5%).  Not reached: f2 = f3 =
+/// 0.012877 Hz (we get 14% less) and min von Mises 6854/10,030 Pa (31% and 11% less); see
+/// docs/structure.md.  All values reached are pinned to 0.5% so that a regression fails.
+#[test]
+fn published_figures_and_regressions() {
+    let a = paper();
+    let f = a.modes.frequencies_hz();
+    assert!(rel(f[0], 0.009245) < 0.05, "f1 {}", f[0]);
+    assert!(rel(a.max_deflection, 0.8658) < 0.05, "deflection {}", a.max_deflection);
+    assert!(rel(f[1], f[2]) < 1e-8, "C4 symmetry: f2 = f3");
+    let pinned = [
+        (f[0], 0.0093100, "f1"),
+        (f[1], 0.0110266, "f2"),
+        (f[3], 0.0139312, "f4"),
+        (a.max_deflection, 0.8773, "max deflection"),
+        (a.stress_pretension.min_von_mises, 4694.6, "min vM pretension"),
+        (a.stress_loaded.min_von_mises, 8964.2, "min vM pressure"),
+    ];
+    for (got, want, what) in pinned {
+        assert!(rel(got, want) < 5e-3, "{what}: {got} vs pinned {want}");
+    }
+}
+
+#[test]
+fn exported_body_is_mass_normalised_and_well_formed() {
+    let a = paper();
+    let b = &a.body;
+    let n = b.n_modes();
+    let mf = b.modal_mass();
+    for i in 0..n {
+        for j in 0..n {
+            let e = if i == j { 1.0 } else { 0.0 };
+            assert!((mf[i * n + j] - e).abs() < 1e-8, "M_f[{i},{j}] = {}", mf[i * n + j]);
+        }
+    }
+    let hub = b.probe("hub").unwrap();
+    assert_eq!(b.node(hub).norm(), 0.0);
+    assert_eq!(b.parents().iter().filter(|p| p.is_none()).count(), 1);
+    assert!(b.parents()[hub].is_none());
+    // tips 1..4 = +x, +y, −x, −y boom ends
+    for (k, dir) in [(1, [1.0, 0.0]), (2, [0.0, 1.0]), (3, [-1.0, 0.0]), (4, [0.0, -1.0])] {
+        let r = b.node(b.probe(&format!("tip{k}")).unwrap());
+        assert!((r.x / 106.0 - dir[0]).abs() < 1e-2 && (r.y / 106.0 - dir[1]).abs() < 1e-2, "tip{k} at {r:?}");
+    }
+    let area: f64 = b.area().iter().sum();
+    assert!(rel(area, 4.0 * 5523.40) < 1e-4, "film area {area}");
+    // mode 1 is the symmetric "umbrella" mode: all four tips rise together
+    let z: Vec<f64> = (1..=4).map(|k| b.mode(b.probe(&format!("tip{k}")).unwrap(), 0).z).collect();
+    assert!(z.iter().all(|v| rel(*v, z[0]) < 1e-6 && *v > 0.0), "{z:?}");
+    // modes 2/3 tilt about y and x: aligned with the booms
+    let t2: Vec<f64> = (1..=4).map(|k| b.mode(b.probe(&format!("tip{k}")).unwrap(), 1).z).collect();
+    assert!(t2[0] > 0.0 && rel(-t2[2], t2[0]) < 1e-6 && t2[1].abs() < 1e-9 * t2[0], "{t2:?}");
+}
+
+/// The sparse shift-invert solution agrees with a dense eigensolution (massless rotations
+/// condensed statically, which is exact) on a coarse mesh.
+#[test]
+fn sparse_modes_agree_with_dense_eigensolution() {
+    let p = SailParams { film_divisions: 2, ..Default::default() };
+    let model = sail::build(&p).unwrap();
+    let asm = Assembly::new(&model);
+    let mut solver = Solver::new(&model, &asm).unwrap();
+    let zero = vec![0.0; model.n_dof];
+    let mut u = zero.clone();
+    let pre = StaticOptions { increments: 1, initial_regularization: 1.0, ..Default::default() };
+    solver.solve_step("pretension", &mut u, &zero, &zero, 0.0, &pre, None).unwrap();
+    let fp = sailcore_fe::loads::pressure(&model, 9.12e-6);
+    let st = StaticOptions { initial_regularization: 1e-5, ..Default::default() };
+    solver.solve_step("pressure", &mut u, &zero, &fp, 0.0, &st, None).unwrap();
+    let sparse = prestressed_modes(&model, &mut solver, &u, 8, &ModeOptions::default()).unwrap();
+
+    let (k, _) = solver.tangent(&u, 0.0);
+    let n = asm.n_free();
+    let mut kd = faer::Mat::<f64>::zeros(n, n);
+    for c in 0..n {
+        let range = asm.symbolic.col_range(c);
+        for (pos, &r) in range.clone().zip(&asm.symbolic.row_idx()[range]) {
+            kd[(r, c)] = k.val()[pos];
+            kd[(c, r)] = k.val()[pos];
+        }
+    }
+    let dm = model.dof_mass();
+    let mass: Vec<f64> = asm.free_dofs.iter().map(|&d| dm[d]).collect();
+    let t: Vec<usize> = (0..n).filter(|&i| mass[i] > 0.0).collect();
+    let r: Vec<usize> = (0..n).filter(|&i| mass[i] == 0.0).collect();
+    let ktt = faer::Mat::from_fn(t.len(), t.len(), |i, j| kd[(t[i], t[j])]);
+    let ktr = faer::Mat::from_fn(t.len(), r.len(), |i, j| kd[(t[i], r[j])]);
+    let krr = faer::Mat::from_fn(r.len(), r.len(), |i, j| kd[(r[i], r[j])]);
+    let x = krr.llt(faer::Side::Lower).unwrap().solve(ktr.transpose().to_owned());
+    let kc = &ktt - &ktr * &x;
+    let a = faer::Mat::from_fn(t.len(), t.len(), |i, j| kc[(i, j)] / (mass[t[i]] * mass[t[j]]).sqrt());
+    let eig = a.self_adjoint_eigen(faer::Side::Lower).unwrap();
+    let s = eig.S();
+    for k in 0..8 {
+        let dense = s[k].max(0.0).sqrt();
+        assert!(rel(sparse.omega[k], dense) < 1e-7, "mode {k}: sparse {} dense {}", sparse.omega[k], dense);
+    }
+}
+
+/// Table 3 procedure (pseudo inertia relief): the frequencies rise with the load, as in the
+/// paper (mode 1 8.98e-3 → 9.25e-3 Hz, modes 2-3 1.055e-2 → 1.116e-2 Hz); values pinned.
+#[test]
+fn table_3_trend() {
+    let loads = [0.0, 0.2, 0.4, 0.6, 0.8, 1.0];
+    let rows = frequency_table(&SailParams::default(), &loads, 9.12e-6, 3, true, None).unwrap();
+    for w in rows.windows(2) {
+        assert!(w[1].frequencies_hz[0] > w[0].frequencies_hz[0], "mode 1 rises");
+        assert!(w[1].frequencies_hz[1] > w[0].frequencies_hz[1], "modes 2-3 rise");
+    }
+    let last = &rows[5].frequencies_hz;
+    assert!(rel(last[0], 9.24898e-3) < 0.05 && rel(last[1], 1.11625e-2) < 0.05, "{last:?}");
+    assert!(rel(rows[0].frequencies_hz[0], 8.4786e-3) < 5e-3 && rel(rows[0].frequencies_hz[1], 9.5520e-3) < 5e-3, "{:?}", rows[0]);
+    assert!(rel(last[0], 9.3303e-3) < 5e-3 && rel(last[1], 1.08129e-2) < 5e-3, "{last:?}");
+    assert!(rows.iter().all(|r| r.residual_norm < 1e-9));
+}
