@@ -146,3 +146,50 @@ pub fn body_data(model: &Model, u: &[f64], modes: &Modes) -> BodyData {
         normalize: false,
     }
 }
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+    use crate::model::NodeKind;
+    use crate::params::SailParams;
+
+    /// A linear out-of-plane field `w = a x + b y` plus an in-plane rotation `c` gives the
+    /// nodal rotation `(b, −a, c)` at every film node (θx = ∂w/∂y, θy = −∂w/∂x).
+    #[test]
+    fn film_rotations_follow_the_fe_convention() {
+        let model = crate::sail::build(&SailParams { film_divisions: 3, ..Default::default() }).unwrap();
+        let (a, b, c) = (0.3, -0.7, 0.2);
+        let mut shape = vec![0.0; model.n_dof];
+        for (n, x) in model.nodes.iter().enumerate() {
+            shape[model.dof(n, 0)] = -c * x[1];
+            shape[model.dof(n, 1)] = c * x[0];
+            shape[model.dof(n, 2)] = a * x[0] + b * x[1];
+        }
+        let rot = rotations(&model, &model.nodes, &shape);
+        for n in 0..model.n_nodes() {
+            if model.node_kind[n] == NodeKind::Film {
+                for (got, want) in rot[n].iter().zip([b, -a, c]) {
+                    assert!((got - want).abs() < 1e-12, "node {n}: {:?}", rot[n]);
+                }
+            }
+        }
+    }
+
+    #[test]
+    fn path_tree_reaches_every_node_from_the_hub() {
+        let model = crate::sail::build(&SailParams { film_divisions: 3, ..Default::default() }).unwrap();
+        let parents = path_tree(&model, &model.nodes);
+        for start in 0..model.n_nodes() {
+            let mut n = start;
+            let mut steps = 0;
+            while let Some(p) = parents[n] {
+                n = p;
+                steps += 1;
+                assert!(steps <= model.n_nodes());
+            }
+            assert_eq!(n, model.hub, "node {start} does not reach the hub");
+        }
+        let tip = model.probe("tip1").unwrap();
+        assert_eq!(parents[tip], Some(tip - 1), "the tip's path runs along its boom");
+    }
+}
