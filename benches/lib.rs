@@ -1,1 +1,197 @@
-//! Shared fixtures of the criterion benches.
+//! Shared, seeded fixtures of the criterion benches (`benches/benches/*.rs`) and of the
+//! callgrind profiles (`examples/profile.rs`).
+//!
+//! Every input is deterministic: the bodies are `sailcore_core::fixtures::boom_cross`, the
+//! states come from a fixed linear-congruential sequence, so instruction counts are
+//! reproducible run to run.
+
+use std::sync::Arc;
+
+use sailcore_core::fixtures::boom_cross;
+use sailcore_core::{BodyData, Controls, Formulation, ModalBody, LoadSpec, Model, PressureLaw, RunOptions, Simulator, State};
+
+/// The paper's solar pressure at 1 AU-ish, 1.5254e11 m (Pa).
+pub const PAPER_PRESSURE: f64 = 9.12e-6;
+
+/// Boom length of the fixture cross, m (the paper's booms).
+pub const BOOM_LENGTH: f64 = 106.0;
+
+/// Nodes per boom of the fixture cross (the paper's 24 beam elements).
+pub const NODES_PER_BOOM: usize = 24;
+
+/// Mode counts of the right-hand-side benches.
+pub const MODE_COUNTS: [usize; 4] = [3, 10, 30, 100];
+
+/// The fixture body of the maneuver benches: `sailcore_core::fixtures::boom_cross`, four
+/// 106 m booms of 24 nodes, `n_modes` smooth 3-D modes (valid up to about 10 modes; its
+/// candidate shapes become dependent beyond).
+pub fn body(n_modes: usize) -> Arc<ModalBody> {
+    Arc::new(boom_cross(n_modes, NODES_PER_BOOM, BOOM_LENGTH))
+}
+
+/// A body for any mode count (the right-hand-side and precomputation benches): the same
+/// cross geometry with `max(24, n_modes)` nodes per boom, a hub, a 2 m mast with a 200 kg
+/// payload, and seeded random 3-D mode shapes on the boom nodes, mass-orthonormalised by
+/// Gram-Schmidt applied twice; rotations are seeded too.  The right-hand side's cost depends
+/// only on n, not on the shapes, so one generator serves n = 3 … 100 alike.
+pub fn random_body(n_modes: usize, seed: u64) -> Arc<ModalBody> {
+    let per_boom = NODES_PER_BOOM.max(n_modes);
+    let mut nodes = vec![[0.0, 0.0, 0.0], [0.0, 0.0, 2.0]];
+    let mut mass = vec![50.0, 200.0];
+    let mut probes = vec![("hub".to_string(), 0)];
+    for (b, d) in [[1.0, 0.0], [0.0, 1.0], [-1.0, 0.0], [0.0, -1.0]].iter().enumerate() {
+        for j in 1..=per_boom {
+            let s = BOOM_LENGTH * j as f64 / per_boom as f64;
+            nodes.push([d[0] * s, d[1] * s, 0.03 * s]);
+            mass.push(if j == per_boom { 1.0 } else { 0.5 });
+        }
+        probes.push((format!("tip{}", b + 1), nodes.len() - 1));
+    }
+    let n_nodes = nodes.len();
+    let n = n_modes;
+    let mut rng = Lcg::new(seed);
+    let mut modes = vec![0.0; n_nodes * 3 * n];
+    let mut rots = vec![0.0; n_nodes * 3 * n];
+    for i in 2..n_nodes {
+        for idx in i * 3 * n..(i + 1) * 3 * n {
+            modes[idx] = rng.next();
+            rots[idx] = 0.01 * rng.next();
+        }
+    }
+    let dot = |m: &[f64], k: usize, l: usize| -> f64 {
+        (0..n_nodes).map(|i| mass[i] * (0..3).map(|a| m[(i * 3 + a) * n + k] * m[(i * 3 + a) * n + l]).sum::<f64>()).sum()
+    };
+    for _pass in 0..2 {
+        for k in 0..n {
+            for l in 0..k {
+                let c = dot(&modes, k, l);
+                for idx in 0..n_nodes * 3 {
+                    modes[idx * n + k] -= c * modes[idx * n + l];
+                }
+            }
+            let norm = dot(&modes, k, k).sqrt();
+            for idx in 0..n_nodes * 3 {
+                modes[idx * n + k] /= norm;
+            }
+        }
+    }
+    let omega = (0..n).map(|k| 0.05 * (1.0 + k as f64)).collect();
+    let area = (0..n_nodes).map(|i| if i < 2 { 0.0 } else { 1.0 }).collect();
+    let data = BodyData { nodes, mass, modes, omega, rotations: Some(rots), area: Some(area), probes, ..Default::default() };
+    Arc::new(ModalBody::new(data).expect("the random bench body is valid"))
+}
+
+/// Maneuver-1 loads on [`random_body`] (for the right-hand-side benches at any n).
+pub fn rhs_model(n_modes: usize, formulation: Formulation) -> Arc<Model> {
+    let loads = [LoadSpec::SolarPressure(PressureLaw::Constant(PAPER_PRESSURE))];
+    Arc::new(Model::new(random_body(n_modes, 7), formulation, &loads, None, None).expect("valid model"))
+}
+
+/// Model of maneuver 1 (translational): constant solar pressure along the body normals.
+pub fn maneuver_model(n_modes: usize, formulation: Formulation) -> Arc<Model> {
+    let loads = [LoadSpec::SolarPressure(PressureLaw::Constant(PAPER_PRESSURE))];
+    Arc::new(Model::new(body(n_modes), formulation, &loads, None, None).expect("valid model"))
+}
+
+/// Model of maneuver 2 (rotational): pressure plus 0.01 N at tip 3 along z, following.
+pub fn rotational_model(n_modes: usize) -> Arc<Model> {
+    let b = body(n_modes);
+    let tip3 = b.probe("tip3").expect("fixture has tip3");
+    let loads = [
+        LoadSpec::SolarPressure(PressureLaw::Constant(PAPER_PRESSURE)),
+        LoadSpec::PointForce { node: tip3, force: nalgebra::Vector3::new(0.0, 0.0, 0.01), follower: true },
+    ];
+    Arc::new(Model::new(b, Formulation::Foreshortening, &loads, None, None).expect("valid model"))
+}
+
+/// Deterministic numbers in [-1, 1) (Knuth's MMIX LCG), seeded.
+pub struct Lcg(u64);
+
+impl Lcg {
+    pub fn new(seed: u64) -> Self {
+        Lcg(seed.wrapping_mul(0x9E37_79B9_7F4A_7C15) | 1)
+    }
+    pub fn next(&mut self) -> f64 {
+        self.0 = self.0.wrapping_mul(6_364_136_223_846_793_005).wrapping_add(1_442_695_040_888_963_407);
+        ((self.0 >> 11) as f64 / (1u64 << 53) as f64) * 2.0 - 1.0
+    }
+}
+
+/// A generic, seeded state of a moving, deforming, spinning sail (13 + 2n): every term of the
+/// right-hand side is non-zero.  Modal amplitudes 0.1 m, rates 1e-3 m/s, spin 1e-3 rad/s.
+pub fn generic_state(model: &Model, seed: u64) -> Vec<f64> {
+    let n = model.n_modes();
+    let mut rng = Lcg::new(seed);
+    let mut y = vec![0.0; model.state_dim()];
+    for v in &mut y[0..3] {
+        *v = 100.0 * rng.next();
+    }
+    let mut quat = [1.0, 0.1 * rng.next(), 0.1 * rng.next(), 0.1 * rng.next()];
+    let norm = quat.iter().map(|v| v * v).sum::<f64>().sqrt();
+    quat.iter_mut().for_each(|v| *v /= norm);
+    y[3..7].copy_from_slice(&quat);
+    for k in 0..n {
+        y[7 + k] = 0.1 * rng.next();
+        y[7 + n + 6 + k] = 1e-3 * rng.next();
+    }
+    for i in 0..3 {
+        y[7 + n + i] = 1e-2 * rng.next();
+        y[10 + n + i] = 1e-3 * rng.next();
+    }
+    y
+}
+
+/// Integrator settings of the maneuver benchmark: rtol 1e-8, atol 1e-10.
+pub fn maneuver_options() -> RunOptions {
+    RunOptions { rtol: 1e-8, atol: 1e-10, ..RunOptions::default() }
+}
+
+/// Maneuver 1: from rest, 1000 s under the paper's pressure, output only at the end
+/// (t_eval = [1000]).  Returns the simulator at the final state and (nfev, nsteps).
+pub fn run_maneuver(model: &Arc<Model>, t_end: f64) -> (Simulator, usize, usize) {
+    let mut sim = Simulator::new(model.clone());
+    let out = sim.run(t_end, &maneuver_options(), Some(&[t_end])).expect("valid run");
+    assert!(out.error.is_none(), "maneuver failed: {:?}", out.error);
+    let (nfev, nsteps) = (out.trajectory.nfev, out.trajectory.nsteps);
+    (sim, nfev, nsteps)
+}
+
+/// A simulator at the generic state with a control input held.
+pub fn control_simulator(model: &Arc<Model>, seed: u64) -> Simulator {
+    let mut sim = Simulator::new(model.clone());
+    let n = model.n_modes();
+    let y = generic_state(model, seed);
+    let controls = Controls {
+        force: nalgebra::Vector3::new(1e-3, -2e-3, 5e-4),
+        torque: nalgebra::Vector3::new(1e-2, 0.0, -1e-2),
+        modal_force: vec![0.0; n],
+    };
+    sim.set_state(State { t: 0.0, y, controls }).expect("valid state");
+    sim
+}
+
+/// The model as an [`sailcore_ode::OdeSystem`] (what `Simulator::run` hands the integrator),
+/// for benching the integrator on the real right-hand side.
+pub struct ModelSystem {
+    pub model: Arc<Model>,
+    pub ws: sailcore_core::Workspace,
+    pub controls: Controls,
+}
+
+impl ModelSystem {
+    pub fn new(model: &Arc<Model>) -> Self {
+        let controls = Controls { modal_force: vec![0.0; model.n_modes()], ..Controls::default() };
+        ModelSystem { model: model.clone(), ws: sailcore_core::Workspace::new(model), controls }
+    }
+}
+
+impl sailcore_ode::OdeSystem for ModelSystem {
+    fn dim(&self) -> usize {
+        self.model.state_dim()
+    }
+    #[inline]
+    fn rhs(&mut self, t: f64, y: &[f64], dydt: &mut [f64]) -> Result<(), sailcore_ode::RhsError> {
+        sailcore_core::dynamics::rhs(&self.model, &mut self.ws, t, y, &self.controls, dydt)
+            .map_err(|e| sailcore_ode::RhsError::new(e.to_string()))
+    }
+}

@@ -1,0 +1,47 @@
+//! Right-hand side of the reduced model (`sailcore_core::dynamics`): assemble M(q) and Q,
+//! solve by the 6 × 6 Schur complement, Euler-parameter kinematics.  Foreshortening
+//! formulation, the paper's pressure load, a generic seeded state; n = 3, 10, 30, 100.
+
+use std::hint::black_box;
+
+use criterion::{criterion_group, criterion_main, BenchmarkId, Criterion};
+use sailcore_benches::{generic_state, rhs_model, rotational_model, MODE_COUNTS};
+use sailcore_core::dynamics::{mass_matrix, rhs};
+use sailcore_core::{Controls, Formulation, Workspace};
+
+fn bench_rhs(c: &mut Criterion) {
+    let mut group = c.benchmark_group("dynamics/rhs");
+    for formulation in [Formulation::Foreshortening, Formulation::Conventional] {
+        for n in MODE_COUNTS {
+            let model = rhs_model(n, formulation);
+            let mut ws = Workspace::new(&model);
+            let y = generic_state(&model, 1);
+            let controls = Controls { modal_force: vec![0.0; n], ..Controls::default() };
+            let mut dydt = vec![0.0; model.state_dim()];
+            group.bench_with_input(BenchmarkId::new(formulation.name(), n), &n, |b, _| {
+                b.iter(|| rhs(&model, &mut ws, 0.0, black_box(&y), &controls, &mut dydt).unwrap());
+            });
+        }
+    }
+    // Maneuver 2's loads: pressure plus a follower force (Rodrigues per evaluation).
+    let model = rotational_model(3);
+    let mut ws = Workspace::new(&model);
+    let y = generic_state(&model, 1);
+    let controls = Controls { modal_force: vec![0.0; 3], ..Controls::default() };
+    let mut dydt = vec![0.0; model.state_dim()];
+    group.bench_function("foreshortening_follower/3", |b| {
+        b.iter(|| rhs(&model, &mut ws, 0.0, black_box(&y), &controls, &mut dydt).unwrap());
+    });
+    group.finish();
+}
+
+fn bench_mass_matrix(c: &mut Criterion) {
+    // The diagnostic full M(q) (allocates; not on the hot path): for comparison only.
+    let model = rhs_model(10, Formulation::Foreshortening);
+    let mut ws = Workspace::new(&model);
+    let y = generic_state(&model, 1);
+    c.bench_function("dynamics/mass_matrix/10", |b| b.iter(|| mass_matrix(&model, &mut ws, black_box(&y[7..17]))));
+}
+
+criterion_group!(benches, bench_rhs, bench_mass_matrix);
+criterion_main!(benches);

@@ -1,0 +1,47 @@
+//! The integrator on the real right-hand side and the simulator's two entry points:
+//! one adaptive Dormand-Prince 5(4) (RK45) step, the whole 1000 s translational maneuver
+//! (n = 3, rtol 1e-8, atol 1e-10) and the fixed-step control path `Simulator::step`.
+
+use std::hint::black_box;
+
+use criterion::{criterion_group, criterion_main, BatchSize, Criterion};
+use sailcore_benches::{control_simulator, generic_state, maneuver_model, run_maneuver, ModelSystem};
+use sailcore_core::Formulation;
+use sailcore_ode::{Dopri5, Options};
+
+fn bench_rk45_step(c: &mut Criterion) {
+    let model = maneuver_model(3, Formulation::Foreshortening);
+    let mut sys = ModelSystem::new(&model);
+    let mut rk = Dopri5::new(model.state_dim(), Options::with_tol(1e-8, 1e-10)).unwrap();
+    rk.init(0.0, &generic_state(&model, 2)).unwrap();
+    // Settle the step size and the FSAL stage, then bench the next step from that state.
+    for _ in 0..5 {
+        rk.step(&mut sys).unwrap();
+    }
+    c.bench_function("ode/rk45_step/3", |b| {
+        b.iter_batched_ref(|| rk.clone(), |rk| black_box(rk.step(&mut sys).unwrap()), BatchSize::SmallInput)
+    });
+}
+
+fn bench_maneuver(c: &mut Criterion) {
+    let model = maneuver_model(3, Formulation::Foreshortening);
+    let (_, nfev, nsteps) = run_maneuver(&model, 1000.0);
+    eprintln!("maneuver 1, n = 3, 1000 s, rtol 1e-8: nfev {nfev}, nsteps {nsteps}");
+    let mut group = c.benchmark_group("simulator/maneuver1");
+    group.sample_size(20);
+    group.bench_function("1000s/3", |b| b.iter(|| run_maneuver(black_box(&model), 1000.0)));
+    group.finish();
+}
+
+fn bench_step(c: &mut Criterion) {
+    let mut group = c.benchmark_group("simulator/step");
+    for n in [3usize, 10] {
+        let model = maneuver_model(n, Formulation::Foreshortening);
+        let mut sim = control_simulator(&model, 3);
+        group.bench_function(format!("dt0.1/{n}"), |b| b.iter(|| sim.step(black_box(0.1), 1).unwrap()));
+    }
+    group.finish();
+}
+
+criterion_group!(benches, bench_rk45_step, bench_maneuver, bench_step);
+criterion_main!(benches);
