@@ -279,3 +279,27 @@ def test_prescribed_spin(formulation):
     close("qdot", res.qdot, ref.qdot)
     close("quaternion", res.quaternion, ref.quaternion)
     np.testing.assert_allclose(res.position, 0.0, atol=1e-15)
+
+
+@pytest.mark.parametrize("formulation", ["foreshortening"])
+def test_default_path_tree(formulation):
+    """No ``parents`` given: both sides build the default tree (root = probe "hub"; parent =
+    nearest node strictly closer to the root).  The generic body's own random tree differs
+    from it, so the foreshortening response tells the two trees apart."""
+    d = generic_body(N=9, seed=1)
+    d_default = dict(d, parents=rm.default_parents(d["nodes"], d["probes"]))
+    assert not np.array_equal(d_default["parents"], d["parents"])
+    init = initial(d, scale=0.5, omega=(0.3, -0.2, 0.4))
+    kw = {k: d[k] for k in ("rotations", "area", "normals", "probes")}
+    sim = sailcore.Simulator(sailcore.ModalBody(d["nodes"], d["mass"], d["modes"], d["omega"],
+                                                **kw), formulation=formulation)
+    sim.set_state(**init)
+    t = np.linspace(0.0, 8.0, 9)
+    res = sim.run(8.0, t_eval=t, **RUST_TOL)
+    ref = rm.simulate(d_default, rm.state(rm.as_body(d_default), **init), 8.0, t_eval=t,
+                      formulation=formulation, **REF_TOL)
+    other = rm.simulate(d, rm.state(rm.as_body(d), **init), 8.0, t_eval=t,
+                        formulation=formulation, **REF_TOL)
+    close("q (default tree)", res.q, ref.q)
+    close("probe a", res.probe("a"), ref.probe("a"))
+    assert np.abs(other.q - ref.q).max() > 1e3 * TOL * np.abs(ref.q).max()
