@@ -361,3 +361,75 @@ def test_spinning_beam_vibrates_at_the_effective_frequency(formulation):
     angle = 2 * np.arctan2(res.quaternion[-1, 3], res.quaternion[-1, 0])
     assert np.mod(angle, 2 * np.pi) == pytest.approx(np.mod(s * t[-1], 2 * np.pi), abs=1e-8)
     assert np.abs(res.position).max() == 0
+
+
+# ------------------------------------------------------------- the paper's closed forms
+def _paper_accelerations(body, q, qd, w, F):
+    """Eqs. 26, 28, 31-37 of Li, Ma & Wang (2011) with the modal integral constants of
+    Eqs. 38-47 from nodal sums; the unknown R_O'' read as body components (a_b)."""
+    m = body.mass
+    x, y, z = body.nodes.T
+    Phi = body.modes[:, 2, :]
+    Hx, Hy = body.H[:, 0], body.H[:, 1]
+    G, Ux, Uy = m @ Phi, (m * x) @ Phi, (m * y) @ Phi
+
+    def integral(weight, H):
+        return np.einsum("i,ikl->kl", weight, H)
+
+    Cx, Cy = integral(m, Hx), integral(m, Hy)
+    Dxx, Dyy = integral(m * x, Hx), integral(m * y, Hy)
+    Dxy, Dyx = integral(m * x, Hy), integral(m * y, Hx)
+    Mf = Phi.T @ (m[:, None] * Phi)
+    r = body.nodes
+    J0 = np.einsum("i,iab->ab", m, np.einsum("ia,ia->i", r, r)[:, None, None] * np.eye(3)
+                   - np.einsum("ia,ib->iab", r, r))
+    S = np.array([m @ x - q @ Cx @ q / 2, m @ y - q @ Cy @ q / 2, m @ z + G @ q])  # (31)
+    Ct = np.vstack([-q @ Cx, -q @ Cy, G])  # (32)
+    Cr = np.vstack([Uy, -Ux, q @ (Dyx - Dxy)])  # (33)
+    J = J0 + np.array([  # (34)
+        [q @ (Mf - Dyy) @ q, q @ (Dxy + Dyx) @ q / 2, -Ux @ q],
+        [q @ (Dxy + Dyx) @ q / 2, q @ (Mf - Dxx) @ q, -Uy @ q],
+        [-Ux @ q, -Uy @ q, -q @ (Dxx + Dyy) @ q]])
+    M = np.block([[m.sum() * np.eye(3), -rm.skew(S), Ct], [rm.skew(S), J, Cr],
+                  [Ct.T, Cr.T, Mf]])  # (28)
+    W = rm.skew(w)
+    Qt = F[:3] + np.array([qd @ Cx @ qd, qd @ Cy @ qd, 0]) - W @ W @ S - 2 * W @ Ct @ qd  # (35)
+    X = np.array([[q @ (Mf - Dyy) @ qd, q @ Dyx @ qd, 0],
+                  [q @ Dxy @ qd, q @ (Mf - Dxx) @ qd, 0],
+                  [-Ux @ qd, -Uy @ qd, -q @ (Dxx + Dyy) @ qd]])
+    Qr = F[3:6] - np.array([0, 0, qd @ (Dyx - Dxy) @ qd]) - W @ J @ w - 2 * X @ w  # (36)
+    w1, w2, w3 = w
+    Qf = (F[6:] + w1**2 * (Mf - Dyy) @ q + w2**2 * (Mf - Dxx) @ q + w1 * w2 * (Dxy + Dyx) @ q
+          - w3**2 * (Dxx + Dyy) @ q - w3 * (w2 * Uy + w1 * Ux))  # (37)
+    return np.linalg.solve(M, np.concatenate([Qt, Qr, Qf - body.K @ q])), M
+
+
+@pytest.mark.parametrize("scale", [0.05, 1.0, 3.0])
+def test_paper_closed_forms_equal_lagrange_equations_of_truncated_T(scale):
+    """For the paper's class of bodies (transverse deflection w along z only, flexible nodes
+    in the plane z = 0), the paper's Eqs. 26-37 are exactly the quasi-velocity Lagrange
+    equations of T_t: Mt equals Eq. 28/31-34 and the accelerations agree to rounding, at
+    any amplitude (checked here up to q ~ 3, tips deflecting ~2 m on 20 m booms)."""
+    body = small_sail(in_plane=False, n_modes=4, n_elements=6)
+    assert np.abs(body.modes[:, :2]).max() == 0
+    n = body.n
+    rng = np.random.default_rng(2)
+    q, qd = scale * rng.normal(size=n), 0.3 * scale * rng.normal(size=n)
+    w, V = np.array([0.2, -0.3, 0.5]), np.array([0.1, -0.05, 0.2])
+    y = rm.state(body, q=q, omega=w, velocity=V, qdot=qd)  # identity attitude: a_b = R_O''
+    loads = (rm.SolarPressure(0.05), rm.PointForce("tip3", (0.1, 0.2, 0.5), follower=True))
+    for with_loads in (False, True):
+        ydot = rm.rhs(0.0, y, body, "foreshortening", loads if with_loads else ())
+        mine = np.concatenate([ydot[7 + n:10 + n], ydot[10 + n:13 + n], ydot[13 + n:]])
+        F = np.zeros(6 + n)
+        if with_loads:  # Eqs. 19-22 as nodal sums
+            f = sum(ld.nodal_forces(body, 0.0, y[:3], y[3:7], q, "foreshortening")
+                    for ld in loads)
+            u = body.modes @ q - 0.5 * np.einsum("k,iakl,l->ia", q, body.H, q)
+            Phi_NL = np.stack([-body.H[:, 0] @ q, -body.H[:, 1] @ q, body.modes[:, 2]], 1)
+            F = np.concatenate([f.sum(0), np.cross(body.nodes + u, f).sum(0),
+                                np.einsum("iak,ia->k", Phi_NL, f)])
+        paper, M = _paper_accelerations(body, q, qd, w, F)
+        Mt = rm.mass_matrix(body, q)
+        np.testing.assert_allclose(M, Mt, atol=1e-14 * np.abs(Mt).max())
+        np.testing.assert_allclose(mine, paper, atol=1e-12 * np.abs(mine).max())
