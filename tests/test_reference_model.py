@@ -433,3 +433,21 @@ def test_paper_closed_forms_equal_lagrange_equations_of_truncated_T(scale):
         Mt = rm.mass_matrix(body, q)
         np.testing.assert_allclose(M, Mt, atol=1e-14 * np.abs(Mt).max())
         np.testing.assert_allclose(mine, paper, atol=1e-12 * np.abs(mine).max())
+
+
+def test_cantilever_with_tip_mass_matches_frequency_equation():
+    """1 + cos b cosh b + r b (cos b sinh b - sin b cosh b) = 0, r = M_tip / (mu L)."""
+    from scipy.optimize import brentq
+
+    EI, mu, L, Mt = 3.0e3, 0.8, 12.0, 2.0
+    r = Mt / (mu * L)
+
+    def f(b):
+        return 1 + np.cos(b) * np.cosh(b) + r * b * (np.cos(b) * np.sinh(b) - np.sin(b) * np.cosh(b))
+
+    b1 = brentq(f, 0.5, BETA1)
+    w1 = b1**2 * np.sqrt(EI / (mu * L**4))
+    d = cantilever_beam(length=L, n_elements=40, EI=EI, mass_per_length=mu, tip_mass=Mt,
+                        n_modes=1)
+    assert b1 < BETA1
+    assert d["omega"][0] == pytest.approx(w1, rel=1e-3)
