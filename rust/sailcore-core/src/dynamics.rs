@@ -6,10 +6,11 @@
 //! The translational unknown is a_b = Aᵀ R̈_O, the body components of O's inertial
 //! acceleration (what the paper's Eq. 26 writes R̈_O); docs/formulation.md §4.
 
-use nalgebra::{Matrix3, Matrix6, Vector3, Vector6};
+use nalgebra::{Matrix3, Vector3};
 
 use crate::error::CoreError;
-use crate::loads::GeneralisedForce;
+use crate::integrals::{ModalIntegrals, Sym3};
+use crate::loads::{GeneralisedForce, LoadTerm};
 use crate::model::Model;
 
 /// Offsets of the blocks of the state vector for n modes.
@@ -71,75 +72,141 @@ pub fn attitude_matrix(l: &[f64]) -> Matrix3<f64> {
 /// Scratch of the right-hand side, sized once from the model (no allocation per call).
 #[derive(Clone, Debug)]
 pub struct Workspace {
-    /// C_a q (3 × n).
-    cq: [Vec<f64>; 3],
-    /// Σ_l q_l J2[k][l] (n).
-    jq: Vec<Matrix3<f64>>,
-    /// Columns of C_t (n) and C_r (n).
+    /// Columns of C_t (n) and C_r (n) at the current q.
     ct: Vec<Vector3<f64>>,
     cr: Vec<Vector3<f64>>,
     /// Q_f, then q̈ (n).
     qf: Vec<f64>,
     /// Current K_f diagonal (n).
     k_diag: Vec<f64>,
+    /// Zeros (n): q̇ for callers that only need the mass terms.
+    zeros: Vec<f64>,
 }
 
 impl Workspace {
     pub fn new(model: &Model) -> Self {
         let n = model.ints.n;
         Workspace {
-            cq: [vec![0.0; n], vec![0.0; n], vec![0.0; n]],
-            jq: vec![Matrix3::zeros(); n],
             ct: vec![Vector3::zeros(); n],
             cr: vec![Vector3::zeros(); n],
             qf: vec![0.0; n],
             k_diag: model.k_base.clone(),
+            zeros: vec![0.0; n],
         }
     }
 }
 
-/// The deformation-dependent blocks of M(q) (Eqs. 31-34), left in the workspace.
-struct MassTerms {
+#[inline(always)]
+fn sym_mul(m: &Sym3, v: &Vector3<f64>) -> Vector3<f64> {
+    Vector3::new(m[0] * v.x + m[3] * v.y + m[4] * v.z, m[3] * v.x + m[1] * v.y + m[5] * v.z, m[4] * v.x + m[5] * v.y + m[2] * v.z)
+}
+
+#[inline(always)]
+fn sym_matrix(m: &Sym3) -> Matrix3<f64> {
+    Matrix3::new(m[0], m[3], m[4], m[3], m[1], m[5], m[4], m[5], m[2])
+}
+
+#[inline(always)]
+fn v3(a: &[f64; 3]) -> Vector3<f64> {
+    Vector3::new(a[0], a[1], a[2])
+}
+
+/// What one pass over the mode pairs yields besides the columns of C_t, C_r (left in the
+/// workspace) and the modal right-hand side (in `ws.qf`).
+struct ModalSums {
+    /// S_f (Eq. 31), kg m.
     s: Vector3<f64>,
+    /// J_f (Eq. 34), kg m².
     j: Matrix3<f64>,
+    /// J̇_f ω, with J̇_f = Σ_k q̇_k (J1_k + 2 Σ_l q_l J2_kl).
+    jdot_w: Vector3<f64>,
+    /// [q̇ᵀ C_a q̇]_a (Eq. 35).
+    qd_c_qd: Vector3<f64>,
+    /// Ċ_r q̇ = Σ_kl q̇_k q̇_l X_kl (Eq. 36).
+    crdot_qd: Vector3<f64>,
+    /// C_t q̇, C_r q̇.
+    ct_qd: Vector3<f64>,
+    cr_qd: Vector3<f64>,
+    /// Σ A ρ × n per unit pressure: ar + Σ_k q_k (aphi_k + Σ_l q_l aquad_kl) (Eq. 20).
+    pressure_torque: Vector3<f64>,
 }
 
-fn mass_terms(model: &Model, ws: &mut Workspace, q: &[f64]) -> MassTerms {
-    let ints = &model.ints;
+/// One pass over the modes and mode pairs (O(n²), every constant read once, contiguously):
+/// the deformation-dependent blocks of M(q) (Eqs. 31-34), the velocity terms of Q
+/// (Eqs. 35-37) and the uniform-pressure terms (Eqs. 19-21).  Leaves C_t, C_r in
+/// `ws.ct`, `ws.cr` and, in `ws.qf`,
+/// `Q_f,k = F_k + p (bq_k − Σ_l bh_kl q_l) − K_k q_k + ½ ∂_k(ωᵀJω) + 2 Σ_l (ω·W_kl) q̇_l`
+/// with `F` = `modal_force` (n, or empty) and `p` the total uniform pressure.
+fn modal_pass(ints: &ModalIntegrals, ws: &mut Workspace, q: &[f64], qd: &[f64], omega: &Vector3<f64>, modal_force: &[f64], p: f64) -> ModalSums {
     let n = ints.n;
-    // S_f = S_0 + G q − ½ [qᵀ C_a q]_a (Eq. 31); C_t = G − [qᵀ C_a]_a (Eq. 32).
+    let (w0, w1, w2) = (omega.x, omega.y, omega.z);
+    // ωᵀ S ω = ww · S for a symmetric S stored as Sym3.
+    let ww: Sym3 = [w0 * w0, w1 * w1, w2 * w2, 2.0 * w0 * w1, 2.0 * w0 * w2, 2.0 * w1 * w2];
     let mut s = ints.s0;
-    for a in 0..3 {
-        let c = &ints.c[a];
-        let mut quad = 0.0;
-        for k in 0..n {
-            let mut v = 0.0;
-            for l in 0..n {
-                v += c[k * n + l] * q[l];
+    let mut j6: Sym3 = [0.0; 6];
+    let mut jdot6: Sym3 = [0.0; 6];
+    let mut qd_c_qd = Vector3::zeros();
+    let mut crdot_qd = Vector3::zeros();
+    let mut ct_qd = Vector3::zeros();
+    let mut cr_qd = Vector3::zeros();
+    let mut ptq = ints.ar;
+    let pairs = &ints.pairs[..n * n];
+    let (q, qd) = (&q[..n], &qd[..n]);
+    for k in 0..n {
+        let mc = &ints.modes[k];
+        let (qk, qdk) = (q[k], qd[k]);
+        // Σ_l of C_a q, C_a q̇, J2 q, X q, X q̇, W q̇, aquad q, bh q over row k.
+        let mut cq = [0.0; 3];
+        let mut cqd = [0.0; 3];
+        let mut jq: Sym3 = [0.0; 6];
+        let mut xq = [0.0; 3];
+        let mut xqd = [0.0; 3];
+        let mut wqd = [0.0; 3];
+        let mut aq = [0.0; 3];
+        let mut bhq = 0.0;
+        for ((pc, &ql), &qdl) in pairs[k * n..(k + 1) * n].iter().zip(q).zip(qd) {
+            for a in 0..3 {
+                cq[a] += pc.c[a] * ql;
+                cqd[a] += pc.c[a] * qdl;
+                xq[a] += pc.x[a] * ql;
+                xqd[a] += pc.x[a] * qdl;
+                wqd[a] += pc.w[a] * qdl;
+                aq[a] += pc.aquad[a] * ql;
             }
-            ws.cq[a][k] = v;
-            quad += q[k] * v;
+            for e in 0..6 {
+                jq[e] += pc.j2[e] * ql;
+            }
+            bhq += pc.bh * ql;
         }
-        s[a] -= 0.5 * quad;
-    }
-    for k in 0..n {
-        s += ints.g[k] * q[k];
-        ws.ct[k] = ints.g[k] - Vector3::new(ws.cq[0][k], ws.cq[1][k], ws.cq[2][k]);
-    }
-    // J_f = J_0 + Σ q_k (J1_k + Σ_l q_l J2_kl) (Eq. 34); C_r = C_r0 + Σ_l q_l X_kl (Eq. 33).
-    let mut j = ints.j0;
-    for k in 0..n {
-        let mut jk = Matrix3::zeros();
-        let mut crk = ints.cr0[k];
-        for l in 0..n {
-            jk += ints.j2[k * n + l] * q[l];
-            crk += ints.x[k * n + l] * q[l];
+        // S_f = S_0 + G q − ½ [qᵀ C_a q]_a (Eq. 31); C_t = G − [qᵀ C_a]_a (Eq. 32);
+        // C_r = C_r0 + Σ_l q_l X_kl (Eq. 33).
+        let g = v3(&mc.g);
+        let cq = v3(&cq);
+        s += g * qk - 0.5 * qk * cq;
+        let ct = g - cq;
+        let cr = v3(&mc.cr0) + v3(&xq);
+        ws.ct[k] = ct;
+        ws.cr[k] = cr;
+        ct_qd += ct * qdk;
+        cr_qd += cr * qdk;
+        qd_c_qd += v3(&cqd) * qdk;
+        crdot_qd += v3(&xqd) * qdk;
+        ptq += (v3(&mc.aphi) + v3(&aq)) * qk;
+        // J_f = J_0 + Σ q_k (J1_k + jq_k) (Eq. 34); J̇_f = Σ q̇_k (J1_k + 2 jq_k);
+        // ½ ∂_k(ωᵀJω) = ω·(½ J1_k + jq_k) ω.
+        let mut half_dj = 0.0;
+        for e in 0..6 {
+            j6[e] += qk * (mc.j1[e] + jq[e]);
+            jdot6[e] += qdk * (mc.j1[e] + 2.0 * jq[e]);
+            half_dj += ww[e] * (0.5 * mc.j1[e] + jq[e]);
         }
-        ws.jq[k] = jk;
-        ws.cr[k] = crk;
-        j += (ints.j1[k] + jk) * q[k];
+        let force = modal_force.get(k).copied().unwrap_or(0.0);
+        let gyro = 2.0 * (w0 * wqd[0] + w1 * wqd[1] + w2 * wqd[2]);
+        ws.qf[k] = force + p * (mc.bq - bhq) - ws.k_diag[k] * qk + half_dj + gyro;
     }
-    MassTerms { s, j }
+    let j = ints.j0 + sym_matrix(&j6);
+    let jdot_w = sym_mul(&jdot6, omega);
+    ModalSums { s, j, jdot_w, qd_c_qd, crdot_qd, ct_qd, cr_qd, pressure_torque: ptq }
 }
 
 /// Right-hand side dy/dt of the state vector (Eq. 51).
@@ -163,70 +230,41 @@ pub fn rhs(model: &Model, ws: &mut Workspace, t: f64, y: &[f64], controls: &Cont
         None => (Vector3::new(y[lay.omega()], y[lay.omega() + 1], y[lay.omega() + 2]), None),
     };
 
-    let MassTerms { s, j } = mass_terms(model, ws, q);
-
-    // Generalised external forces (Eqs. 19-21) and the held controls.
-    let mut gf = GeneralisedForce { force: controls.force, torque: controls.torque, modal: &mut ws.qf };
-    for v in gf.modal.iter_mut() {
-        *v = 0.0;
-    }
-    if !controls.modal_force.is_empty() {
-        gf.modal.copy_from_slice(&controls.modal_force);
-    }
-    let mut load_pressure = None;
+    // Uniform solar pressure (Eqs. 54-55): its level, which also drives the stiffness table
+    // (the first pressure load); its generalised forces come out of the modal pass.
+    let mut pressure = 0.0;
     for (idx, load) in model.loads.iter().enumerate() {
-        let p = load.accumulate(ints, &a, &pos, q, &mut gf);
-        if Some(idx) == model.pressure_load {
-            load_pressure = p;
+        if let LoadTerm::Pressure(law) = load {
+            let p = law.pressure(&a, &pos);
+            if Some(idx) == model.pressure_load {
+                if let Some(table) = &model.table {
+                    table.interpolate_into(p / table.reference_pressure, &mut ws.k_diag);
+                }
+            }
+            pressure += p;
+        }
+    }
+
+    let ModalSums { s, j, jdot_w, qd_c_qd, crdot_qd, ct_qd, cr_qd, pressure_torque } =
+        modal_pass(ints, ws, q, qd, &omega, &controls.modal_force, pressure);
+
+    // Generalised external forces (Eqs. 19-21): pressure, point forces, held controls.
+    let mut gf = GeneralisedForce {
+        force: controls.force + pressure * ints.a0,
+        torque: controls.torque + pressure * pressure_torque,
+        modal: &mut ws.qf,
+    };
+    for load in &model.loads {
+        if !matches!(load, LoadTerm::Pressure(_)) {
+            load.accumulate(ints, &a, &pos, q, &mut gf);
         }
     }
     let (force, torque) = (gf.force, gf.torque);
-    if let (Some(table), Some(p)) = (&model.table, load_pressure) {
-        table.interpolate_into(p / table.reference_pressure, &mut ws.k_diag);
-    }
-
-    // Velocity-dependent terms.  C_t q̇, C_r q̇, Ċ_t q̇ = −[q̇ᵀ C_a q̇], J̇, Ċ_r q̇.
-    let mut ct_qd = Vector3::zeros();
-    let mut cr_qd = Vector3::zeros();
-    let mut jdot = Matrix3::zeros();
-    let mut crdot_qd = Vector3::zeros();
-    for k in 0..n {
-        ct_qd += ws.ct[k] * qd[k];
-        cr_qd += ws.cr[k] * qd[k];
-        jdot += (ints.j1[k] + 2.0 * ws.jq[k]) * qd[k];
-        let mut xk = Vector3::zeros();
-        for l in 0..n {
-            xk += ints.x[k * n + l] * qd[l];
-        }
-        crdot_qd += xk * qd[k];
-    }
-    let mut qd_c_qd = Vector3::zeros();
-    for a_ in 0..3 {
-        let c = &ints.c[a_];
-        let mut v = 0.0;
-        for k in 0..n {
-            let mut row = 0.0;
-            for l in 0..n {
-                row += c[k * n + l] * qd[l];
-            }
-            v += qd[k] * row;
-        }
-        qd_c_qd[a_] = v;
-    }
 
     // Q_t (Eq. 35), Q_r (Eq. 36) in the body frame.
     let jw = j * omega;
     let q_t = force + qd_c_qd - omega.cross(&omega.cross(&s)) - 2.0 * omega.cross(&ct_qd);
-    let q_r = torque - omega.cross(&jw) - jdot * omega - crdot_qd - omega.cross(&cr_qd);
-    // Q_f (Eq. 37, generalised): F_f − K q + ½ ∂(ωᵀJω)/∂q + 2 Σ_l ω·W_kl q̇_l.
-    for k in 0..n {
-        let half_dj = 0.5 * omega.dot(&(ints.j1[k] * omega)) + omega.dot(&(ws.jq[k] * omega));
-        let mut wq = Vector3::zeros();
-        for l in 0..n {
-            wq += ints.w[k * n + l] * qd[l];
-        }
-        ws.qf[k] += -ws.k_diag[k] * q[k] + half_dj + 2.0 * omega.dot(&wq);
-    }
+    let q_r = torque - omega.cross(&jw) - jdot_w - crdot_qd - omega.cross(&cr_qd);
 
     let (acc_b, omega_dot) = match prescribed {
         Some((wd, acc_inertial)) => {
@@ -268,25 +306,99 @@ fn solve_mass_system(
     q_r: Vector3<f64>,
     t: f64,
 ) -> Result<(Vector3<f64>, Vector3<f64>), CoreError> {
-    let st = s.cross_matrix();
-    let mut m6 = Matrix6::zeros();
-    m6.fixed_view_mut::<3, 3>(0, 0).copy_from(&(Matrix3::identity() * mass));
-    m6.fixed_view_mut::<3, 3>(0, 3).copy_from(&(-st));
-    m6.fixed_view_mut::<3, 3>(3, 0).copy_from(&st);
-    m6.fixed_view_mut::<3, 3>(3, 3).copy_from(j);
-    let mut rhs6 = Vector6::new(q_t.x, q_t.y, q_t.z, q_r.x, q_r.y, q_r.z);
-    for k in 0..ws.qf.len() {
-        let b = Vector6::new(ws.ct[k].x, ws.ct[k].y, ws.ct[k].z, ws.cr[k].x, ws.cr[k].y, ws.cr[k].z);
-        m6 -= b * b.transpose();
-        rhs6 -= b * ws.qf[k];
+    // A₆ (Eq. 28, rigid block), then A₆ − Σ_k b_k b_kᵀ and Q₆ − Σ_k b_k Q_f,k.
+    let mut m6 = [[0.0; 6]; 6];
+    for r in 0..3 {
+        m6[r][r] = mass;
+        for c in 0..3 {
+            m6[r][3 + c] = -skew(s, r, c);
+            m6[3 + r][c] = skew(s, r, c);
+            m6[3 + r][3 + c] = j[(r, c)];
+        }
     }
-    let chol = m6.cholesky().ok_or(CoreError::SingularMass { t })?;
-    let x = chol.solve(&rhs6);
-    for k in 0..ws.qf.len() {
-        let b = Vector6::new(ws.ct[k].x, ws.ct[k].y, ws.ct[k].z, ws.cr[k].x, ws.cr[k].y, ws.cr[k].z);
-        ws.qf[k] -= b.dot(&x);
+    let mut rhs6 = [q_t.x, q_t.y, q_t.z, q_r.x, q_r.y, q_r.z];
+    for ((ct, cr), &f) in ws.ct.iter().zip(&ws.cr).zip(&ws.qf) {
+        let b = [ct.x, ct.y, ct.z, cr.x, cr.y, cr.z];
+        for r in 0..6 {
+            rhs6[r] -= b[r] * f;
+            for c in 0..6 {
+                m6[r][c] -= b[r] * b[c];
+            }
+        }
     }
-    Ok((Vector3::new(x[0], x[1], x[2]), Vector3::new(x[3], x[4], x[5])))
+    let x = cholesky6_solve(&m6, &rhs6).ok_or(CoreError::SingularMass { t })?;
+    let (xt, xr) = (Vector3::new(x[0], x[1], x[2]), Vector3::new(x[3], x[4], x[5]));
+    for ((ct, cr), f) in ws.ct.iter().zip(&ws.cr).zip(ws.qf.iter_mut()) {
+        *f -= ct.dot(&xt) + cr.dot(&xr);
+    }
+    Ok((xt, xr))
+}
+
+/// Entry (r, c) of the cross-product matrix s̃ (s̃ v = s × v).
+#[inline(always)]
+fn skew(s: &Vector3<f64>, r: usize, c: usize) -> f64 {
+    match (r, c) {
+        (0, 1) => -s.z,
+        (0, 2) => s.y,
+        (1, 0) => s.z,
+        (1, 2) => -s.x,
+        (2, 0) => -s.y,
+        (2, 1) => s.x,
+        _ => 0.0,
+    }
+}
+
+/// Solve `m x = b` for a symmetric positive definite 6 × 6 `m` (row-major; only the lower
+/// triangle is read) by Cholesky, fully unrolled.  `None` when a pivot is not positive (or
+/// not finite), as nalgebra's `Cholesky::new`.
+#[inline(always)]
+fn cholesky6_solve(m: &[[f64; 6]; 6], b: &[f64; 6]) -> Option<[f64; 6]> {
+    let mut l = [[0.0; 6]; 6];
+    let mut inv_diag = [0.0; 6];
+    for j in 0..6 {
+        let mut d = m[j][j];
+        for k in 0..j {
+            d -= l[j][k] * l[j][k];
+        }
+        if !(d > 0.0) {
+            return None;
+        }
+        let d = d.sqrt();
+        l[j][j] = d;
+        inv_diag[j] = 1.0 / d;
+        for i in j + 1..6 {
+            let mut v = m[i][j];
+            for k in 0..j {
+                v -= l[i][k] * l[j][k];
+            }
+            l[i][j] = v * inv_diag[j];
+        }
+    }
+    let mut y = [0.0; 6];
+    for i in 0..6 {
+        let mut v = b[i];
+        for k in 0..i {
+            v -= l[i][k] * y[k];
+        }
+        y[i] = v * inv_diag[i];
+    }
+    let mut x = [0.0; 6];
+    for i in (0..6).rev() {
+        let mut v = y[i];
+        for k in i + 1..6 {
+            v -= l[k][i] * x[k];
+        }
+        x[i] = v * inv_diag[i];
+    }
+    Some(x)
+}
+
+/// The blocks S_f, J_f of M(q) (Eqs. 31, 34); C_t, C_r are left in the workspace.
+fn mass_terms(model: &Model, ws: &mut Workspace, q: &[f64], qd: Option<&[f64]>) -> ModalSums {
+    let zeros = std::mem::take(&mut ws.zeros);
+    let sums = modal_pass(&model.ints, ws, q, qd.unwrap_or(&zeros), &Vector3::zeros(), &[], 0.0);
+    ws.zeros = zeros;
+    sums
 }
 
 /// The (6+n) × (6+n) mass matrix M(q) of Eq. 28, row-major, for diagnostics and tests
@@ -294,7 +406,7 @@ fn solve_mass_system(
 pub fn mass_matrix(model: &Model, ws: &mut Workspace, q: &[f64]) -> Vec<f64> {
     let n = model.ints.n;
     let d = 6 + n;
-    let MassTerms { s, j } = mass_terms(model, ws, q);
+    let ModalSums { s, j, .. } = mass_terms(model, ws, q, None);
     let st = s.cross_matrix();
     let mut m = vec![0.0; d * d];
     for r in 0..3 {
@@ -340,14 +452,8 @@ pub fn invariants(model: &Model, ws: &mut Workspace, t: f64, y: &[f64], k_diag: 
     };
     let q = &y[Layout::Q..Layout::Q + n];
     let qd = &y[lay.qdot()..lay.qdot() + n];
-    let MassTerms { s, j } = mass_terms(model, ws, q);
+    let ModalSums { s, j, ct_qd, cr_qd, .. } = mass_terms(model, ws, q, Some(qd));
     let vb = a.transpose() * vel;
-    let mut ct_qd = Vector3::zeros();
-    let mut cr_qd = Vector3::zeros();
-    for k in 0..n {
-        ct_qd += ws.ct[k] * qd[k];
-        cr_qd += ws.cr[k] * qd[k];
-    }
     // P = ∂T/∂V_b, H = ∂T/∂ω (body components).
     let p = model.ints.mass * vb + omega.cross(&s) + ct_qd;
     let h = s.cross(&vb) + j * omega + cr_qd;

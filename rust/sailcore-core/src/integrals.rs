@@ -58,12 +58,6 @@ pub struct ModalIntegrals {
     pub(crate) j1: Vec<Matrix3<f64>>,
     /// J2[k * n + l]: J(q) = J_0 + Σ q_k J1[k] + Σ q_k q_l J2[k n + l] (n × n), kg.
     pub(crate) j2: Vec<Matrix3<f64>>,
-    /// C_r0[k] = Σ m_i r_i × φ_ik (Eq. 33, constant part; U_y, −U_x for a plate), (n).
-    pub(crate) cr0: Vec<Vector3<f64>>,
-    /// X[k * n + l] = ∂C_r[:, k]/∂q_l (Eq. 33, linear part), (n × n).
-    pub(crate) x: Vec<Vector3<f64>>,
-    /// W[k * n + l] = Σ m_i φ_ik × φ_il (antisymmetric; Coriolis coupling of modes), (n × n).
-    pub(crate) w: Vec<Vector3<f64>>,
     /// Pressure constants (Eqs. 19-21 with uniform pressure on fixed nodal normals):
     /// a0 = Σ A_i n_i (m²), ar = Σ A_i r_i × n_i (m³), aphi[k] = Σ A_i φ_ik × n_i (n),
     /// aquad[k n + l]: quadratic torque coefficient (n × n), bq[k] = Σ A_i φ_ik · n_i (n),
@@ -74,6 +68,44 @@ pub struct ModalIntegrals {
     pub(crate) aquad: Vec<Vector3<f64>>,
     pub(crate) bq: Vec<f64>,
     pub(crate) bh: Vec<f64>,
+    /// The same constants packed for the right-hand side's single pass over the modes:
+    /// per mode k, [`ModeCoefficients`] (n); per pair (k, l), [`PairCoefficients`]
+    /// (n × n, row-major), so one sweep reads one contiguous array.
+    pub(crate) modes: Vec<ModeCoefficients>,
+    pub(crate) pairs: Vec<PairCoefficients>,
+}
+
+/// Symmetric 3 × 3 matrix stored as (xx, yy, zz, xy, xz, yz).
+pub(crate) type Sym3 = [f64; 6];
+
+/// The upper triangle of a symmetric `Matrix3` as a [`Sym3`].
+pub(crate) fn sym3(m: &Matrix3<f64>) -> Sym3 {
+    [m[(0, 0)], m[(1, 1)], m[(2, 2)], m[(0, 1)], m[(0, 2)], m[(1, 2)]]
+}
+
+/// Constants of one mode k, packed: G[k], J1[k] (symmetric), aphi[k], bq[k] as in
+/// [`ModalIntegrals`], and C_r0[k] = Σ m_i r_i × φ_ik (Eq. 33, constant part; U_y, −U_x
+/// for a plate).
+#[derive(Clone, Copy, Debug, Default)]
+pub(crate) struct ModeCoefficients {
+    pub g: [f64; 3],
+    pub cr0: [f64; 3],
+    pub j1: Sym3,
+    pub aphi: [f64; 3],
+    pub bq: f64,
+}
+
+/// Constants of one mode pair (k, l), packed: C_a[kl] (a = x, y, z), J2[kl] (symmetric),
+/// aquad[kl], bh[kl] as in [`ModalIntegrals`], and X[kl] = ∂C_r[:, k]/∂q_l (Eq. 33, linear
+/// part), W[kl] = Σ m_i φ_ik × φ_il (antisymmetric; Coriolis coupling of modes).
+#[derive(Clone, Copy, Debug, Default)]
+pub(crate) struct PairCoefficients {
+    pub c: [f64; 3],
+    pub j2: Sym3,
+    pub x: [f64; 3],
+    pub w: [f64; 3],
+    pub aquad: [f64; 3],
+    pub bh: f64,
 }
 
 /// Kinematic data of one node, for probes and point forces: ρ(q) = r + Φ q − ½ h(q).
@@ -299,7 +331,20 @@ impl ModalIntegrals {
             }
         }
 
-        ModalIntegrals { n, formulation, mass, s0, g, c, j0, j1, j2, cr0, x, w, a0, ar, aphi, aquad, bq, bh }
+        let modes = (0..n)
+            .map(|k| ModeCoefficients { g: g[k].into(), cr0: cr0[k].into(), j1: sym3(&j1[k]), aphi: aphi[k].into(), bq: bq[k] })
+            .collect();
+        let pairs = (0..nn)
+            .map(|kl| PairCoefficients {
+                c: [c[0][kl], c[1][kl], c[2][kl]],
+                j2: sym3(&j2[kl]),
+                x: x[kl].into(),
+                w: w[kl].into(),
+                aquad: aquad[kl].into(),
+                bh: bh[kl],
+            })
+            .collect();
+        ModalIntegrals { n, formulation, mass, s0, g, c, j0, j1, j2, a0, ar, aphi, aquad, bq, bh, modes, pairs }
     }
 
     /// Number of modes n.
@@ -465,8 +510,8 @@ mod tests {
         assert!(ints.c.iter().all(|c| c.iter().all(|&v| v == 0.0)));
         // A z-mode on an x-beam: U_x = Σ m x φ enters C_r0 as −U_x in y (Eq. 33).
         let ux: f64 = (0..body.n_nodes()).map(|i| body.mass()[i] * body.node(i).x * body.mode(i, 0).z).sum();
-        assert!((ints.cr0[0].y + ux).abs() < 1e-12 * ux.abs());
-        assert!(ints.cr0[0].x.abs() < 1e-15 && ints.cr0[0].z.abs() < 1e-15);
+        assert!((ints.modes[0].cr0[1] + ux).abs() < 1e-12 * ux.abs());
+        assert!(ints.modes[0].cr0[0].abs() < 1e-15 && ints.modes[0].cr0[2].abs() < 1e-15);
     }
 
     #[test]
