@@ -1,12 +1,14 @@
 //! The integrator on the real right-hand side and the simulator's two entry points:
 //! one adaptive Dormand-Prince 5(4) (RK45) step, the whole 1000 s translational maneuver
-//! (n = 3, rtol 1e-8, atol 1e-10) and the fixed-step control path `Simulator::step`.
+//! (n = 3, rtol 1e-8, atol 1e-10), the fixed-step control path `Simulator::step` and a
+//! batch of maneuvers on 1 and 2 threads (`sailcore_core::batch`).
 
 use std::hint::black_box;
 
 use criterion::{criterion_group, criterion_main, BatchSize, Criterion};
-use sailcore_benches::{control_simulator, generic_state, maneuver_model, run_maneuver, ModelSystem};
-use sailcore_core::Formulation;
+use sailcore_benches::{control_simulator, generic_state, maneuver_model, maneuver_options, run_maneuver, ModelSystem};
+use sailcore_core::batch::{run_batch, BatchOptions, BatchRun};
+use sailcore_core::{Controls, Formulation, State};
 use sailcore_ode::{Dopri5, Options};
 
 fn bench_rk45_step(c: &mut Criterion) {
@@ -43,5 +45,26 @@ fn bench_step(c: &mut Criterion) {
     group.finish();
 }
 
-criterion_group!(benches, bench_rk45_step, bench_maneuver, bench_step);
+fn bench_batch(c: &mut Criterion) {
+    // 8 maneuvers of 200 s from seeded modal states, on 1 and 2 threads (the ratio is the
+    // parallel scaling; on a shared machine read it from one run).
+    let model = maneuver_model(3, Formulation::Foreshortening);
+    let runs: Vec<BatchRun> = (0..8u64)
+        .map(|i| {
+            let mut y = vec![0.0; model.state_dim()];
+            y[3] = 1.0;
+            y[7] = 0.01 * i as f64;
+            BatchRun { state: State { t: 0.0, y, controls: Controls::default() }, t_end: 200.0 }
+        })
+        .collect();
+    let mut group = c.benchmark_group("batch/maneuver1_200s_x8");
+    group.sample_size(10);
+    for n_threads in [1usize, 2] {
+        let options = BatchOptions { run: maneuver_options(), t_eval: Some(vec![200.0]), n_threads };
+        group.bench_function(format!("threads{n_threads}"), |b| b.iter(|| run_batch(&model, black_box(&runs), &options)));
+    }
+    group.finish();
+}
+
+criterion_group!(benches, bench_rk45_step, bench_maneuver, bench_step, bench_batch);
 criterion_main!(benches);

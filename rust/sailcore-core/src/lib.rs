@@ -6,6 +6,7 @@
 //! scratch sized once).  The derivation the code implements is `docs/formulation.md`;
 //! equation numbers in comments refer to the paper.
 
+pub mod batch;
 pub mod body;
 pub mod dynamics;
 pub mod error;
