@@ -66,6 +66,8 @@ class StructuralResult:
     frequencies_hz : (n,) array
     max_deflection : float
         Largest film displacement along z, m.
+    max_boom_rotation : float
+        Largest boom rotation, rad (the moderate-rotation beams want ≪ 1).
     mass_properties : MassProperties
     stress_pretension, stress_loaded : FilmStress
         Film stresses after pretension and at the final state.
@@ -87,6 +89,7 @@ class StructuralResult:
         )
         self.frequencies_hz = np.asarray(raw["omega"]) / (2.0 * np.pi)
         self.max_deflection = float(raw["max_deflection"])
+        self.max_boom_rotation = float(raw["max_boom_rotation"])
         mp = raw["mass_properties"]
         self.mass_properties = MassProperties(float(mp["total_mass"]), np.asarray(mp["center_of_mass"]), np.asarray(mp["inertia"]))
         self.stress_pretension = FilmStress(**raw["stress_pretension"])
@@ -138,12 +141,13 @@ class SquareSail:
         return dict(self._parameters)
 
     def analyze(self, pressure: float = PAPER_PRESSURE, n_modes: int = 10, *, inertia_relief: bool = False,
-                verbose: bool = False) -> StructuralResult:
-        """Pretension, then ``pressure`` (Pa, dead load along +z on the film; with
-        ``inertia_relief`` plus the free sail's rigid-body acceleration as a body force), then
-        the ``n_modes`` lowest prestressed hub-fixed modes.  ``verbose`` reports progress on
-        stderr."""
-        raw = _core.fe_analyze(self._parameters, float(pressure), int(n_modes), bool(inertia_relief), bool(verbose))
+                follower: bool = False, verbose: bool = False) -> StructuralResult:
+        """Pretension, then ``pressure`` (Pa, dead load along +z on the film, or along the
+        current film normal with ``follower``; with ``inertia_relief`` plus the free sail's
+        rigid-body acceleration as a body force), then the ``n_modes`` lowest prestressed
+        hub-fixed modes.  ``verbose`` reports progress on stderr."""
+        raw = _core.fe_analyze(self._parameters, float(pressure), int(n_modes), bool(inertia_relief), bool(follower),
+                               bool(verbose))
         return StructuralResult(raw)
 
     def frequency_table(self, loads: Iterable[float] = (0.0, 0.2, 0.4, 0.6, 0.8, 1.0), inertia_relief: bool = True, *,

@@ -3,8 +3,12 @@
 use sailcore_fe::{analyze, AnalysisOptions, CornerPlacement, FilmLaw, FilmTiling, SailParams, WrinkleTangent};
 
 fn line(name: &str, p: &SailParams) {
+    line_with(name, p, AnalysisOptions { n_modes: 6, ..Default::default() })
+}
+
+fn line_with(name: &str, p: &SailParams, opts: AnalysisOptions) {
     let t = std::time::Instant::now();
-    match analyze(p, &AnalysisOptions { n_modes: 6, ..Default::default() }, None) {
+    match analyze(p, &opts, None) {
         Ok(a) => {
             let f = a.modes.frequencies_hz();
             println!(
@@ -30,6 +34,7 @@ fn main() {
         line("eta 1e-4", &SailParams { residual_stiffness: 1e-4, ..base.clone() });
         line("eta 1e-8", &SailParams { residual_stiffness: 1e-8, ..base.clone() });
         line("linear film (compression)", &SailParams { film_law: FilmLaw::Linear, ..base.clone() });
+        line_with("follower pressure", &base, AnalysisOptions { n_modes: 6, follower: true, ..Default::default() });
         line("boom elements 48", &SailParams { boom_elements: 48, ..base.clone() });
     }
     if what == "all" || what == "mesh" {

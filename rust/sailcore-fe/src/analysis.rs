@@ -28,6 +28,8 @@ pub struct AnalysisOptions {
     pub n_modes: usize,
     /// Apply the free sail's rigid-body acceleration as a body load (pseudo inertia relief).
     pub inertia_relief: bool,
+    /// Pressure along the current film normal (follower) instead of along +z (dead).
+    pub follower: bool,
     /// Solver of the pretension step.
     pub pretension: StaticOptions,
     /// Solver of the pressure step.
@@ -42,6 +44,7 @@ impl Default for AnalysisOptions {
             pressure: PAPER_PRESSURE,
             n_modes: 10,
             inertia_relief: false,
+            follower: false,
             pretension: StaticOptions { increments: 1, initial_regularization: 1.0, ..Default::default() },
             loading: StaticOptions { increments: 10, initial_regularization: 1e-5, ..Default::default() },
             modes: ModeOptions::default(),
@@ -112,6 +115,8 @@ pub struct Analysis {
     pub stress_loaded: FilmStress,
     /// Largest film displacement along z, m.
     pub max_deflection: f64,
+    /// Largest boom rotation, rad (the beam kinematics assume ≪ 1).
+    pub max_boom_rotation: f64,
     /// Rigid-body acceleration applied as inertia relief (0 without), m/s².
     pub acceleration: f64,
     /// Modes (aligned, mass-normalised).
@@ -175,7 +180,14 @@ pub fn analyze(params: &SailParams, opts: &AnalysisOptions, progress: Progress<'
     timings.pretension = t.elapsed().as_secs_f64();
 
     let t = Instant::now();
-    let (f, acceleration) = load_at(&model, opts.pressure, opts.inertia_relief);
+    let (mut f, acceleration) = load_at(&model, opts.pressure, opts.inertia_relief);
+    if opts.follower {
+        // the dead pressure part is replaced by the follower pressure (inertia relief kept)
+        for (fi, pi) in f.iter_mut().zip(loads::pressure(&model, opts.pressure)) {
+            *fi -= pi;
+        }
+        solver.follower_pressure = opts.pressure;
+    }
     let loading = if opts.pressure > 0.0 {
         solver.solve_step("pressure", &mut u, &zero, &f, 0.0, &opts.loading, progress)?
     } else {
@@ -197,6 +209,15 @@ pub fn analyze(params: &SailParams, opts: &AnalysisOptions, progress: Progress<'
     let stress_pretension = film_stress(&model, &u_pretension);
     let stress_loaded = film_stress(&model, &u);
     let max_deflection = max_film_deflection(&model, &u);
+    let max_boom_rotation = (0..model.n_nodes())
+        .filter(|&n| model.node_kind[n] == NodeKind::Boom)
+        .map(|n| (0..3).map(|i| u[model.dof(n, 3 + i)].powi(2)).sum::<f64>().sqrt())
+        .fold(0.0f64, f64::max);
+    if max_boom_rotation > 0.1 {
+        if let Some(p) = progress {
+            p(&format!("warning: boom rotation {max_boom_rotation:.3} rad; the moderate-rotation beam is accurate for rotations << 1 rad"));
+        }
+    }
     let mass_properties = mass_properties(&model.nodes, &model.mass);
     Ok(Analysis {
         model,
@@ -207,6 +228,7 @@ pub fn analyze(params: &SailParams, opts: &AnalysisOptions, progress: Progress<'
         stress_pretension,
         stress_loaded,
         max_deflection,
+        max_boom_rotation,
         acceleration,
         modes,
         mass_properties,

@@ -29,3 +29,24 @@ pub fn inertia_relief(model: &Model, a: f64) -> Vec<f64> {
     }
     f
 }
+
+/// Follower pressure `p` along the current film normal: `(p/3)·½ (x2 − x1) × (x3 − x1)` per
+/// element node, at global displacements `u` (n_dof), N.  Its load stiffness is not part of
+/// the (symmetric) tangent: Newton then converges linearly, at a rate ≈ p A/h over the film's
+/// geometric stiffness (≈ 1e-3 here).
+pub fn follower_pressure(model: &Model, u: &[f64], p: f64) -> Vec<f64> {
+    use crate::mesh::v3;
+    let mut f = vec![0.0; model.n_dof];
+    let x = |n: usize| -> [f64; 3] { std::array::from_fn(|i| model.nodes[n][i] + u[model.dof(n, i)]) };
+    for m in &model.membranes {
+        let [a, b, c] = m.nodes;
+        let (xa, xb, xc) = (x(a), x(b), x(c));
+        let n2a = v3::cross(v3::sub(xb, xa), v3::sub(xc, xa));
+        for &k in &m.nodes {
+            for i in 0..3 {
+                f[model.dof(k, i)] += p * n2a[i] / 6.0;
+            }
+        }
+    }
+    f
+}

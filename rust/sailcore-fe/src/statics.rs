@@ -80,6 +80,9 @@ pub struct Solver<'m> {
     mass_free: Vec<f64>,
     f_int: Vec<f64>,
     k_vals: Vec<f64>,
+    /// Follower pressure of a step at load factor 1, Pa (0: none).
+    pub follower_pressure: f64,
+    follower_now: f64,
 }
 
 /// `R_free = (F_ext − F_int)` on free dofs.
@@ -100,7 +103,16 @@ impl<'m> Solver<'m> {
             .map_err(|e| FeError::Factorization { context: "symbolic Cholesky".into(), message: format!("{e:?}") })?;
         let dm = model.dof_mass();
         let mass_free = asm.free_dofs.iter().map(|&d| dm[d]).collect();
-        Ok(Solver { model, asm, symbolic, mass_free, f_int: vec![0.0; model.n_dof], k_vals: vec![0.0; asm.nnz()] })
+        Ok(Solver {
+            model,
+            asm,
+            symbolic,
+            mass_free,
+            f_int: vec![0.0; model.n_dof],
+            k_vals: vec![0.0; asm.nnz()],
+            follower_pressure: 0.0,
+            follower_now: 0.0,
+        })
     }
 
     /// Tangent on the free dofs at `u`, plus `shift · M` on the diagonal.
@@ -121,6 +133,11 @@ impl<'m> Solver<'m> {
     /// Residual at `u` for external load `f_ext` (n_dof) into `r` (n_free); returns its norm.
     fn residual_at(&mut self, u: &[f64], f_ext: &[f64], r: &mut [f64]) -> (f64, Counts) {
         let counts = self.asm.evaluate(self.model, u, &mut self.f_int, None);
+        if self.follower_now != 0.0 {
+            // a follower pressure is an external force: subtract it from the internal one
+            let f = crate::loads::follower_pressure(self.model, u, self.follower_now);
+            self.f_int.iter_mut().zip(f).for_each(|(a, b)| *a -= b);
+        }
         residual(self.asm, f_ext, &self.f_int, r);
         (norm(r), counts)
     }
@@ -249,6 +266,7 @@ impl<'m> Solver<'m> {
             for d in 0..n_dof {
                 f_ext[d] = f_base[d] + target * f_load[d];
             }
+            self.follower_now = target * self.follower_pressure;
             let mut mu_inc = mu.max(opts.initial_regularization * 1e-3);
             match self.equilibrate(u, &f_ext, opts, &mut mu_inc) {
                 Ok(it) => {

@@ -162,3 +162,19 @@ fn table_3_trend() {
     assert!(rel(last[0], 9.3303e-3) < 5e-3 && rel(last[1], 1.08129e-2) < 5e-3, "{last:?}");
     assert!(rows.iter().all(|r| r.residual_norm < 1e-9));
 }
+
+/// Dead (default) and follower pressure give the same equilibrium to 0.1 %: the film slopes
+/// stay ≤ 3e-2 rad.  The follower run also shows that Newton without the load stiffness still
+/// reaches a true equilibrium.
+#[test]
+fn follower_pressure_changes_nothing_measurable() {
+    let p = SailParams { film_divisions: 6, ..Default::default() };
+    let dead = analyze(&p, &AnalysisOptions { n_modes: 3, ..Default::default() }, None).unwrap();
+    let follow = analyze(&p, &AnalysisOptions { n_modes: 3, follower: true, ..Default::default() }, None).unwrap();
+    assert!(follow.loading.residual_norm < 1e-9);
+    assert!(rel(follow.max_deflection, dead.max_deflection) < 1e-3);
+    for (a, b) in follow.modes.omega.iter().zip(&dead.modes.omega) {
+        assert!(rel(*a, *b) < 1e-3);
+    }
+    assert!(dead.max_boom_rotation > 1e-3 && dead.max_boom_rotation < 2e-2, "{}", dead.max_boom_rotation);
+}

@@ -173,10 +173,19 @@ fn fe_default_parameters(py: Python<'_>) -> PyResult<Bound<'_, PyDict>> {
 
 /// Run build, pretension, pressure and modes; returns a dict of arrays and figures.
 #[pyfunction]
-#[pyo3(signature = (params, pressure, n_modes, inertia_relief=false, verbose=false))]
-fn fe_analyze<'py>(py: Python<'py>, params: &Bound<'py, PyDict>, pressure: f64, n_modes: usize, inertia_relief: bool, verbose: bool) -> PyResult<Bound<'py, PyDict>> {
+#[pyo3(signature = (params, pressure, n_modes, inertia_relief=false, follower=false, verbose=false))]
+#[allow(clippy::too_many_arguments)]
+fn fe_analyze<'py>(
+    py: Python<'py>,
+    params: &Bound<'py, PyDict>,
+    pressure: f64,
+    n_modes: usize,
+    inertia_relief: bool,
+    follower: bool,
+    verbose: bool,
+) -> PyResult<Bound<'py, PyDict>> {
     let p = parse_params(params)?;
-    let opts = AnalysisOptions { pressure, n_modes, inertia_relief, ..Default::default() };
+    let opts = AnalysisOptions { pressure, n_modes, inertia_relief, follower, ..Default::default() };
     let a = py.detach(|| sailcore_fe::analyze(&p, &opts, progress_sink(verbose))).map_err(fe_err)?;
     let data = sailcore_fe::export::body_data(&a.model, &a.u, &a.modes);
     let n = data.nodes.len();
@@ -199,6 +208,7 @@ fn fe_analyze<'py>(py: Python<'py>, params: &Bound<'py, PyDict>, pressure: f64, 
     let reference: Vec<f64> = a.model.nodes.iter().flatten().copied().collect();
     d.set_item("reference_nodes", array(py, reference, &[n, 3])?)?;
     d.set_item("max_deflection", a.max_deflection)?;
+    d.set_item("max_boom_rotation", a.max_boom_rotation)?;
     d.set_item("acceleration", a.acceleration)?;
     d.set_item("pretension", report_dict(py, &a.pretension)?)?;
     d.set_item("loading", report_dict(py, &a.loading)?)?;
