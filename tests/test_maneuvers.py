@@ -10,7 +10,7 @@ import pytest
 
 from sailcore import examples
 from sailcore.plotting import hub_angle, hub_angular_velocity, hub_displacement, hub_velocity
-from sailcore.scenario import EXAMPLES_DIR, load_scenario
+from sailcore.scenario import EXAMPLES_DIR, load_scenario, structure
 
 
 @pytest.fixture(scope="module")
@@ -101,3 +101,38 @@ def test_long_term_pressure_follows_eq_54(body):
     # the hub is pushed along +Z less and less: velocity stays positive, acceleration drops
     v = lt.velocity[:, 2]
     assert v[-1] > 0 and (v[-1] - v[-len(v) // 4]) < (v[len(v) // 4] - v[0])
+
+
+@pytest.fixture(scope="module")
+def sail():
+    fe = structure()
+    if fe is None:
+        pytest.skip("this build has no FE sail model")
+    return fe.default_sail(n_modes=3)
+
+
+def test_paper_sail_maneuver_1_short(sail):
+    """On the paper's sail (FE modes with in-plane parts): over one period of mode 1 the hub
+    lags F t²/2m by the elastic shift of the centre of mass, and the foreshortening
+    formulation stretches tip 1 more than the conventional one (Fig. 4c) while the
+    deflections agree (Fig. 4d)."""
+    runs = run("translational", sail, 110.0)
+    force = 9.12e-6 * sail.area.sum()
+    G = np.einsum("i,ijk->jk", sail.mass, sail.modes)
+    for label, res in runs.results.items():
+        rigid = force * res.t**2 / (2 * sail.total_mass)
+        dev = hub_displacement(res) - rigid
+        elastic = res.q @ G[2] / sail.total_mass
+        assert np.all(dev <= 1e-9), "the hub lags the centre of mass pushed ahead by the deflection"
+        assert np.max(np.abs(dev)) <= 1.01 * np.max(np.abs(elastic)), label
+        assert np.max(np.abs(dev + elastic)) < 0.02 * np.max(np.abs(elastic)), label
+    fs, cv = (runs.results[k].probe("tip1") for k in ("foreshortening", "conventional"))
+    assert np.min(fs[:, 0]) < 1.5 * np.min(cv[:, 0]) < 0
+    assert np.allclose(fs[:, 2], cv[:, 2], atol=0.01 * np.max(fs[:, 2]))
+
+
+def test_paper_sail_maneuver_2_angle_against_table_2(sail):
+    """Fig. 5: the angle follows τ t² / 2 I_yy with Table 2's I_yy = 1.92267e5 kg m² to 1 %."""
+    res = run("rotational", sail, 100.0).results["foreshortening"]
+    rigid = 0.01 * 106.0 * res.t[-1] ** 2 / (2 * 1.92267e5)
+    assert abs(hub_angle(res, "y")[-1] / rigid - 1) < 0.01

@@ -8,7 +8,7 @@ import pytest
 import sailcore
 from sailcore import examples
 from sailcore.cli import DEFAULT_SCENARIO
-from sailcore.scenario import EXAMPLES_DIR, ScenarioError, Variant, load_scenario, parse_scenario
+from sailcore.scenario import EXAMPLES_DIR, ScenarioError, Variant, load_scenario, parse_scenario, structure
 
 SHIPPED = sorted(EXAMPLES_DIR.glob("*.toml"))
 
@@ -172,3 +172,13 @@ def test_progress_reports_and_keeps_the_samples(body):
     b = sc.run(body).results["foreshortening"]
     assert seen[-1] == 1.0 and all(x <= y for x, y in zip(seen, seen[1:]))
     assert np.array_equal(a.t, b.t) and np.allclose(a.probe("tip1"), b.probe("tip1"), atol=1e-9)
+
+
+def test_square_sail_parameters_are_checked_by_name():
+    if structure() is None:
+        pytest.skip("this build has no FE sail model")
+    with pytest.raises(ScenarioError, match=r"^body.parameters.boom_lenght: unknown key"):
+        parse_scenario(minimal(body={"kind": "square_sail", "parameters": {"boom_lenght": 50.0}}))
+    sc = parse_scenario(minimal(body={"kind": "square_sail", "n_modes": 2, "pressure": 9.12e-6}))
+    body = sc.build_body()
+    assert body.n_modes == 2 and {"tip1", "tip3"} <= set(body.probes)

@@ -22,9 +22,10 @@ import numpy as np
 
 import sailcore
 from sailcore.plotting import hub_angle, hub_angular_velocity, hub_displacement, hub_velocity
-from sailcore.scenario import EXAMPLES_DIR, load_scenario
+from sailcore.scenario import load_scenario
 
 HERE = Path(__file__).resolve().parent
+EXAMPLES_DIR = HERE.parents[1] / "examples"
 TABLE2_IYY = 1.92267e5  # kg m², Table 2
 
 
@@ -70,13 +71,22 @@ def main():
     area = body.area.sum()
     print(f"body: {m:.2f} kg, c = ({c[0]:.3g}, {c[1]:.3g}, {c[2]:.5g}) m, I_yy(O) = {iyy_o:.6g}, "
           f"I_yy(CM) = {iyy_c:.6g} kg m², area {area:.1f} m², modes {np.round(body.frequencies_hz, 6)} Hz\n")
-    for name in ("translational", "rotational", "long_term"):
-        sc = load_scenario(EXAMPLES_DIR / f"{name}.toml")
-        png = HERE / f"{name}.png"
+    fe_table = tmp / "long_term_fe.toml"
+    fe_table.write_text((EXAMPLES_DIR / "long_term.toml").read_text().replace(
+        'stiffness_table = "paper_table_3_relative"', 'stiffness_table = "fe"'))
+    for name, path in (("translational", EXAMPLES_DIR / "translational.toml"),
+                       ("rotational", EXAMPLES_DIR / "rotational.toml"),
+                       ("long_term", EXAMPLES_DIR / "long_term.toml"),
+                       ("long_term_fe", fe_table)):
+        sc = load_scenario(path)
         out = tmp / f"{name}.npz"
-        run_args = ["run", EXAMPLES_DIR / f"{name}.toml", "--out", out, "--plot", png, "--body", body_path]
+        run_args = ["run", path, "--out", out]
+        if name != "long_term_fe":
+            run_args += ["--plot", HERE / f"{name}.png"]
+        if args.body:
+            run_args += ["--body", body_path]
         stdout, cpu, wall = cli(run_args)
-        print(f"## {name}\n\n`sailcore run {name} --body ... --out --plot`: {cpu:.2f} s CPU, {wall:.2f} s wall "
+        print(f"## {name}\n\n`sailcore run {path.name} --out --plot`: {cpu:.2f} s CPU, {wall:.2f} s wall "
               f"(whole process)\n\n```\n{stdout.strip()}\n```\n")
         with np.load(out) as f:
             runs = {str(k): _Loaded(f, str(k)) for k in f["variants"]}
@@ -108,7 +118,7 @@ def main():
                     print(f"\nrigid ({label} = {iyy:.6g}): τ t²/2I at 100 s = {np.degrees(rigid[k]):.5g} deg "
                           f"(sim {np.degrees(th[k]):.5g}), at {t[-1]:g} s = {np.degrees(rigid[-1]):.5g} deg "
                           f"(sim {np.degrees(th[-1]):.5g})")
-            if name == "long_term":
+            if name.startswith("long_term"):
                 o, v = runs["foreshortening"], runs["foreshortening_revised"]
                 du = v.probe("tip1") - o.probe("tip1")
                 print(f"\nrevised - original: Δθ end {np.degrees(hub_angle(v, 'y')[-1] - hub_angle(o, 'y')[-1]):.4g} deg, "

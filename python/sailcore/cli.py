@@ -18,7 +18,7 @@ from pathlib import Path
 
 import numpy as np
 
-from .scenario import EXAMPLES_DIR, ScenarioError, load_scenario, parse_scenario
+from .scenario import EXAMPLES_DIR, ScenarioError, default_body, load_scenario, parse_scenario
 
 __all__ = ["main"]
 
@@ -155,24 +155,17 @@ def _summary(scenario, runs, body_label, cpu_body, probe, args) -> None:
 
 
 def _cmd_modes(args) -> int:
-    import sailcore
-
+    if args.n_modes < 1:
+        raise ScenarioError(f"--n-modes: expected an integer >= 1, got {args.n_modes}")
+    if args.out and Path(args.out).suffix != ".npz":
+        raise ScenarioError(f"--out: expected a .npz file, got {args.out!r}")
     show = args.progress or (sys.stderr.isatty() and not args.quiet)
-    note = ""
     with _Progress("building default_sail", show):
-        if hasattr(sailcore, "default_sail"):
-            body = sailcore.default_sail(n_modes=args.n_modes)
-        else:
-            from . import examples
-
-            body = examples.to_modal_body(examples.boom_cross(n_modes=args.n_modes))
-            note = " (default_sail() not available yet: the shipped example boom cross)"
+        body, note = default_body(args.n_modes)
     if args.out:
-        if Path(args.out).suffix != ".npz":
-            raise ScenarioError(f"--out: expected a .npz file, got {args.out!r}")
         body.save(args.out)
     if not args.quiet:
-        print(f"sailcore: {body!r}{note}")
+        print(f"sailcore: default_sail: {body!r}" if note is None else f"sailcore: {body!r} ({note})")
         c = body.center_of_mass
         j = body.inertia
         print(f"  centre of mass ({c[0]:.5g}, {c[1]:.5g}, {c[2]:.5g}) m; "

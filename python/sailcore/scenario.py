@@ -70,6 +70,27 @@ _KINDS = ("auto", "translational", "rotational")
 _STATE_SIZES = {"position": 3, "velocity": 3, "quaternion": 4, "omega": 3}
 
 
+def structure():
+    """The FE sail model (``sailcore.structure``), or None where this build lacks it."""
+    try:
+        from . import _core, structure as module
+    except ImportError:
+        return None
+    return module if hasattr(_core, "fe_analyze") else None
+
+
+def default_body(n_modes: int):
+    """(body, note): ``default_sail(n_modes)``, or the shipped example boom cross with a note
+    saying so where the FE model is not available."""
+    fe = structure()
+    if fe is not None:
+        return fe.default_sail(n_modes=n_modes), None
+    from . import examples
+
+    return (examples.to_modal_body(examples.boom_cross(n_modes=n_modes)),
+            "default_sail() not available in this build: ran the shipped example boom cross")
+
+
 class ScenarioError(ValueError):
     """A scenario field is missing, of the wrong type or out of range; the message names it."""
 
@@ -186,25 +207,20 @@ class Scenario:
             from . import examples
 
             return examples.to_modal_body(examples.boom_cross(n_modes=spec["n_modes"], **spec["parameters"]))
-        import sailcore
-
         if kind == "default_sail":
-            if hasattr(sailcore, "default_sail"):
-                return sailcore.default_sail(n_modes=spec["n_modes"])
-            from . import examples
+            body, note = default_body(spec["n_modes"])
+            if note:
+                self.notes.append(note)
+            return body
+        return self._square_sail("body.kind").analyze(pressure=spec["pressure"], n_modes=spec["n_modes"]).body
 
-            self.notes.append("default_sail() not available yet: ran the shipped example boom cross")
-            return examples.to_modal_body(examples.boom_cross(n_modes=spec["n_modes"]))
-        if not hasattr(sailcore, "SquareSail"):
-            raise ScenarioError("body.kind: 'square_sail' needs sailcore.SquareSail, not available in this build")
-        return self._square_sail().analyze(pressure=spec["pressure"], n_modes=spec["n_modes"]).body
-
-    def _square_sail(self):
-        import sailcore
-
+    def _square_sail(self, where: str):
+        fe = structure()
+        if fe is None:
+            raise ScenarioError(f"{where}: needs the FE sail model (sailcore.structure), not in this build")
         try:
-            return sailcore.SquareSail(**self.body["parameters"])
-        except TypeError as exc:
+            return fe.SquareSail(**self.body["parameters"])
+        except (TypeError, ValueError) as exc:
             raise ScenarioError(f"body.parameters: {exc}") from None
 
     def body_label(self) -> str:
@@ -228,13 +244,10 @@ class Scenario:
             m = min(body.n_modes, f.shape[1])
             scaled = f[:, :m] / f[-1, :m] * body.frequencies_hz[:m]
             return StiffnessTable(paper.loads, scaled, paper.reference_pressure)
-        # "fe": the FE model's own Table 3 procedure
-        import sailcore
-
-        if not hasattr(sailcore, "SquareSail"):
-            raise ScenarioError("model.stiffness_table: 'fe' needs sailcore.SquareSail, not available in this build")
-        ft = self._square_sail().frequency_table(list(paper.loads), inertia_relief=True)
-        return StiffnessTable(list(paper.loads), np.asarray(ft.frequencies_hz)[:, : body.n_modes], paper.reference_pressure)
+        # "fe": the FE model's own Table 3 procedure (the body's parameters, else the paper's)
+        sail = self._square_sail("model.stiffness_table")
+        return sail.frequency_table(list(paper.loads), inertia_relief=True, n_modes=min(body.n_modes, 3),
+                                    pressure=paper.reference_pressure)
 
     def resolve_loads(self, body: ModalBody):
         """(body, loads): the loads as sailcore objects; a varying point force becomes an area
@@ -505,14 +518,9 @@ def _parse_body(d, base: Path) -> dict:
         if "n_elements" in params:
             _integer(params["n_elements"], "body.parameters.n_elements", 1)
     elif kind == "square_sail":
-        try:
-            import sailcore
-
-            allowed = tuple(inspect.signature(sailcore.SquareSail).parameters)
-        except (AttributeError, ValueError, TypeError):
-            allowed = None
-        if allowed and not any(p == "kwargs" for p in allowed):
-            _table(params, "body.parameters", allowed)
+        fe = structure()
+        if fe is not None:
+            _table(params, "body.parameters", tuple(sorted(fe.SquareSail.defaults())))
     out["parameters"] = dict(params)
     return out
 
