@@ -136,3 +136,20 @@ def test_prescribed_translation_moves_o_and_loads_the_modes(body):
     assert r.probe("tip1")[-1, 2] < 0.0
     with pytest.raises(ValueError, match="prescribed_omega"):
         sailcore.Simulator(body, prescribed_acceleration=lambda t: acc)
+
+
+def test_solar_point_force_scales_with_the_pressure_law(body):
+    # At 1.5254e11 m, facing the sun, Eq. 55 gives 9.12e-6 Pa: scale 1.  At twice the
+    # distance the force is a quarter.  Compare momentum gained over a short run.
+    law = sailcore.SolarPressure(9.12e-6, varying=True)
+    gains = []
+    for z in (1.5254e11, 2 * 1.5254e11):
+        sim = sailcore.Simulator(body, loads=[sailcore.PointForce("hub", (0.0, 0.0, 0.01), solar=law)])
+        sim.set_state(position=[0.0, 0.0, z])
+        sim.run(10.0, rtol=1e-10, atol=1e-12)
+        gains.append(sim.invariants()["linear_momentum"][2])
+    p1 = 2 * 4e26 / (4 * np.pi * 3e8 * 1.5254e11**2)
+    assert np.isclose(gains[0], 0.1 * p1 / 9.12e-6, rtol=1e-8)
+    assert np.isclose(gains[1] / gains[0], 0.25, rtol=1e-9)
+    with pytest.raises(TypeError, match="solar"):
+        sailcore.PointForce("hub", (0, 0, 1), solar=1.0)

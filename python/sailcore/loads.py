@@ -42,17 +42,30 @@ class SolarPressure:
 @dataclass(frozen=True)
 class PointForce:
     """A body-frame force (N) at a probe name or node index; ``follower=True`` turns it with
-    the nodal rotation (requires the body's ``rotations``)."""
+    the nodal rotation (requires the body's ``rotations``).  With ``solar=SolarPressure(...)``
+    its magnitude follows that pressure law relative to its reference level
+    (``force · p(t) / solar.pressure``): the tip-plate force of the paper's long-term
+    maneuver, which varies by Eq. 54 like the sail's own pressure."""
 
     probe: object
     force: tuple = field(default=(0.0, 0.0, 0.0))
     follower: bool = False
+    solar: "SolarPressure | None" = None
 
     def __post_init__(self):
         f = np.asarray(self.force, dtype=float).ravel()
         if f.shape != (3,) or not np.all(np.isfinite(f)):
             raise ValueError(f"invalid PointForce.force: expected 3 finite numbers in N, got {self.force!r}")
         object.__setattr__(self, "force", tuple(float(v) for v in f))
+        if self.solar is not None:
+            if not isinstance(self.solar, SolarPressure):
+                raise TypeError(f"invalid PointForce.solar: expected a SolarPressure or None, got {type(self.solar).__name__}")
+            if not self.solar.pressure > 0:
+                raise ValueError(f"invalid PointForce.solar.pressure: expected a reference level > 0 Pa, got {self.solar.pressure!r}")
 
     def _spec(self, body):
-        return ("point", body.probe_index(self.probe), list(self.force), bool(self.follower))
+        node = body.probe_index(self.probe)
+        if self.solar is None:
+            return ("point", node, list(self.force), bool(self.follower))
+        s = self.solar
+        return ("solar_point", node, list(self.force), bool(self.follower), float(s.pressure), bool(s.varying), float(s.luminosity), float(s.speed_of_light))

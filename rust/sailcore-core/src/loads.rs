@@ -27,13 +27,16 @@ pub enum LoadSpec {
     SolarPressure(PressureLaw),
     /// A force (N, body frame) at a node; `follower` turns it with the nodal rotation.
     PointForce { node: usize, force: Vector3<f64>, follower: bool },
+    /// A point force whose magnitude follows a solar pressure law, `force · p(t)/reference`:
+    /// the paper's tip-plate force in the long-term maneuver (Sec. IV.C, Eq. 54).
+    SolarPointForce { node: usize, force: Vector3<f64>, follower: bool, law: PressureLaw, reference_pressure: f64 },
 }
 
 /// A load resolved against the model (node terms extracted once).
 #[derive(Clone, Debug)]
 pub(crate) enum LoadTerm {
     Pressure(PressureLaw),
-    Point { node: NodeTerms, force: Vector3<f64>, follower: bool },
+    Point { node: NodeTerms, force: Vector3<f64>, follower: bool, scale: Option<(PressureLaw, f64)> },
 }
 
 /// Generalised forces in the body frame: F_t (N), F_r (N m about O), F_f (n).
@@ -106,7 +109,11 @@ impl LoadTerm {
                 out.torque += p * tq;
                 Some(p)
             }
-            LoadTerm::Point { node, force, follower } => {
+            LoadTerm::Point { node, force, follower, scale } => {
+                let force = match scale {
+                    Some((law, reference)) => force * (law.pressure(a, position) / reference),
+                    None => *force,
+                };
                 let f = if *follower {
                     let mut theta = Vector3::zeros();
                     for k in 0..n {
@@ -114,7 +121,7 @@ impl LoadTerm {
                     }
                     rotation_of(&theta) * force
                 } else {
-                    *force
+                    force
                 };
                 let rho = node.r + node.displacement(q);
                 out.force += f;

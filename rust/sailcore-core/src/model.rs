@@ -9,7 +9,7 @@ use nalgebra::Vector3;
 use crate::body::ModalBody;
 use crate::error::CoreError;
 use crate::integrals::{Formulation, ModalIntegrals, NodeTerms};
-use crate::loads::{LoadSpec, LoadTerm, StiffnessTable};
+use crate::loads::{LoadSpec, LoadTerm, PressureLaw, StiffnessTable};
 
 /// A reference motion imposed on the body frame: only q responds (Sec. "prescribed_omega").
 pub trait PrescribedMotion: Send + Sync + Debug {
@@ -37,6 +37,40 @@ pub struct Model {
     pub(crate) pressure_load: Option<usize>,
 }
 
+/// Resolve a point force against the body (node terms extracted once).
+fn point_term(
+    body: &ModalBody,
+    ints: &ModalIntegrals,
+    idx: usize,
+    node: usize,
+    force: &Vector3<f64>,
+    follower: bool,
+    scale: Option<(PressureLaw, f64)>,
+) -> Result<LoadTerm, CoreError> {
+    if node >= body.n_nodes() {
+        return Err(CoreError::InvalidInput {
+            field: format!("loads[{idx}].node"),
+            expected: format!("a node index < {}", body.n_nodes()),
+            got: node.to_string(),
+        });
+    }
+    if force.iter().any(|v| !v.is_finite()) {
+        return Err(CoreError::InvalidInput {
+            field: format!("loads[{idx}].force"),
+            expected: "a finite force vector in N".into(),
+            got: format!("{:?}", force.as_slice()),
+        });
+    }
+    if follower && !body.has_rotations() && body.n_modes() > 0 {
+        return Err(CoreError::InvalidInput {
+            field: format!("loads[{idx}].follower"),
+            expected: "a body with nodal rotations (ModalBody rotations=...)".into(),
+            got: "a body without rotations".into(),
+        });
+    }
+    Ok(LoadTerm::Point { node: ints.node_terms(body, node), force: *force, follower, scale })
+}
+
 impl Model {
     /// Build the model: integral constants for `formulation`, loads resolved to node terms.
     pub fn new(
@@ -59,28 +93,17 @@ impl Model {
                     terms.push(LoadTerm::Pressure(*law));
                 }
                 LoadSpec::PointForce { node, force, follower } => {
-                    if *node >= body.n_nodes() {
+                    terms.push(point_term(&body, &ints, idx, *node, force, *follower, None)?);
+                }
+                LoadSpec::SolarPointForce { node, force, follower, law, reference_pressure } => {
+                    if !(reference_pressure.is_finite() && *reference_pressure > 0.0) {
                         return Err(CoreError::InvalidInput {
-                            field: format!("loads[{idx}].node"),
-                            expected: format!("a node index < {}", body.n_nodes()),
-                            got: node.to_string(),
+                            field: format!("loads[{idx}].reference_pressure"),
+                            expected: "a positive pressure in Pa".into(),
+                            got: reference_pressure.to_string(),
                         });
                     }
-                    if force.iter().any(|v| !v.is_finite()) {
-                        return Err(CoreError::InvalidInput {
-                            field: format!("loads[{idx}].force"),
-                            expected: "a finite force vector in N".into(),
-                            got: format!("{:?}", force.as_slice()),
-                        });
-                    }
-                    if *follower && !body.has_rotations() && n > 0 {
-                        return Err(CoreError::InvalidInput {
-                            field: format!("loads[{idx}].follower"),
-                            expected: "a body with nodal rotations (ModalBody rotations=...)".into(),
-                            got: "a body without rotations".into(),
-                        });
-                    }
-                    terms.push(LoadTerm::Point { node: ints.node_terms(&body, *node), force: *force, follower: *follower });
+                    terms.push(point_term(&body, &ints, idx, *node, force, *follower, Some((*law, *reference_pressure)))?);
                 }
             }
         }
