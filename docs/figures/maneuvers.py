@@ -118,6 +118,12 @@ def main():
                     print(f"\nrigid ({label} = {iyy:.6g}): τ t²/2I at 100 s = {np.degrees(rigid[k]):.5g} deg "
                           f"(sim {np.degrees(th[k]):.5g}), at {t[-1]:g} s = {np.degrees(rigid[-1]):.5g} deg "
                           f"(sim {np.degrees(th[-1]):.5g})")
+                    if name.startswith("long_term"):  # torque ∝ cos θ (Eq. 54): a rigid pendulum
+                        from scipy.integrate import solve_ivp
+
+                        a = 0.01 * L / iyy
+                        sol = solve_ivp(lambda _, y: [y[1], a * np.cos(y[0])], (0, t[-1]), [0.0, 0.0], rtol=1e-10)
+                        print(f"  rigid with torque τ cos θ: {np.degrees(sol.y[0, -1]):.5g} deg at {t[-1]:g} s")
             if name.startswith("long_term"):
                 o, v = runs["foreshortening"], runs["foreshortening_revised"]
                 du = v.probe("tip1") - o.probe("tip1")

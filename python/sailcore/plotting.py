@@ -73,7 +73,7 @@ def hub_angular_velocity(result, axis: str = "y") -> np.ndarray:
 
 
 def maneuver_figure(results: Mapping[str, object], *, kind: str = "translational", probe: str = "tip1",
-                    angle_axis: str = "y", title: str | None = None, path=None, dpi: int = 110):
+                    angle_axis: str = "y", title: str | None = None, path=None, dpi: int = 90):
     """The paper's four-panel figure of a maneuver, the runs of ``results`` (label -> Result)
     overlaid: a) hub displacement (or angle), b) hub velocity (or angular velocity),
     c) stretching u_x and d) deflection u_z of ``probe`` (body frame).  Saved to ``path``
