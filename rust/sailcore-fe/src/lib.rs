@@ -4,6 +4,10 @@
 //! fixed; prestressed modes by sparse shift-invert Lanczos; export as a
 //! [`sailcore_core::ModalBody`].  Derivations and validation: `docs/structure.md`.
 
+// Element kernels index small fixed arrays by their mathematical indices (node a, component
+// i, dof k); iterator chains would hide the formulas.
+#![allow(clippy::needless_range_loop)]
+
 pub mod analysis;
 pub mod assembly;
 pub mod elements;

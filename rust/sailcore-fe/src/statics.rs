@@ -210,10 +210,6 @@ impl<'m> Solver<'m> {
                 }
                 accepted = accepted || (t.is_finite() && s1.abs() < s0);
             }
-            if std::env::var("FE_DEBUG").is_ok() {
-                let dmax = (0..n_free).fold(0.0f64, |a, i| a.max(du[(i, 0)].abs()));
-                eprintln!("it {it} mu {mu:.3e} alpha {alpha:.3} |du| {dmax:.3e} r {r_norm:.3e} -> {t:.3e} s {s0:.2e} -> {s1:.2e}");
-            }
             if accepted {
                 u.copy_from_slice(&u_trial);
                 std::mem::swap(&mut r, &mut r_trial);
