@@ -178,3 +178,22 @@ fn follower_pressure_changes_nothing_measurable() {
     }
     assert!(dead.max_boom_rotation > 1e-3 && dead.max_boom_rotation < 2e-2, "{}", dead.max_boom_rotation);
 }
+
+/// Exported boom rotations follow θy = −∂w/∂x along the +x boom and θx = ∂w/∂y along the +y
+/// boom (central differences of the mode's z translations, 4.4 m apart).
+#[test]
+fn exported_boom_rotations_are_slopes() {
+    let b = &paper().body;
+    for k in 0..3 {
+        for (tip, axis) in [("tip1", 0usize), ("tip2", 1usize)] {
+            let t = b.probe(tip).unwrap();
+            let i = t - 12; // mid-boom node; boom nodes are numbered outwards, tip last
+            let h = b.node(i + 1)[axis] - b.node(i - 1)[axis];
+            let slope = (b.mode(i + 1, k).z - b.mode(i - 1, k).z) / h;
+            let theta = b.rotation(i, k);
+            let got = if axis == 0 { -theta.y } else { theta.x };
+            let scale = b.rotation(t, k).norm().max(1e-12);
+            assert!((got - slope).abs() < 2e-2 * scale + 1e-3 * slope.abs(), "mode {k} {tip}: θ {got} vs slope {slope}");
+        }
+    }
+}
