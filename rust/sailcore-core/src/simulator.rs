@@ -75,6 +75,12 @@ struct System<'a> {
     ws: &'a mut Workspace,
     controls: &'a Controls,
     failure: Option<CoreError>,
+    /// Inertial position the integrated state is relative to: the integrator carries
+    /// R_O − origin, so its error control and round-off see the displacement, not the
+    /// 1.5e11 m distance to the sun (where one ulp of R_O is 3e-5 m).
+    origin: Vector3<f64>,
+    /// Absolute state handed to the right-hand side when the origin is not zero (13 + 2n).
+    absolute: Vec<f64>,
 }
 
 impl OdeSystem for System<'_> {
@@ -83,6 +89,15 @@ impl OdeSystem for System<'_> {
     }
     #[inline]
     fn rhs(&mut self, t: f64, y: &[f64], dydt: &mut [f64]) -> Result<(), RhsError> {
+        let y = if self.origin == Vector3::zeros() {
+            y
+        } else {
+            self.absolute.copy_from_slice(y);
+            for a in 0..3 {
+                self.absolute[a] += self.origin[a];
+            }
+            &self.absolute
+        };
         dynamics::rhs(self.model, self.ws, t, y, self.controls, dydt).map_err(|e| {
             let msg = e.to_string();
             self.failure = Some(e);
@@ -100,6 +115,8 @@ pub struct Simulator {
     /// Scratch for output samples (13 + 2n).
     sample: Vec<f64>,
     fixed: Dopri5,
+    /// Origin of the relative position being integrated during `run` (zero otherwise).
+    origin: Vector3<f64>,
 }
 
 fn normalise_quaternion(y: &mut [f64]) {
@@ -138,6 +155,7 @@ impl Simulator {
             ws,
             sample: vec![0.0; dim],
             fixed,
+            origin: Vector3::zeros(),
         };
         sim.sync_prescribed().ok();
         sim
@@ -206,6 +224,9 @@ impl Simulator {
 
     fn record(&mut self, traj: &mut Trajectory, t: f64, y: &[f64]) -> Result<(), CoreError> {
         self.sample.copy_from_slice(y);
+        for a in 0..3 {
+            self.sample[a] += self.origin[a];
+        }
         normalise_quaternion(&mut self.sample);
         if let Some(p) = self.model.prescribed() {
             // The prescribed ω is the truth; the integrated copy only carries ω̇.
@@ -257,11 +278,15 @@ impl Simulator {
         let mut rk = Dopri5::new(dim, opts).map_err(|e| map_ode_error(e, None))?;
         let mut traj = Trajectory::default();
         let y0 = self.state.y.clone();
-        rk.init(t0, &y0).map_err(|e| map_ode_error(e, None))?;
+        let origin = Vector3::new(y0[0], y0[1], y0[2]);
+        let mut y_rel = y0.clone();
+        y_rel[0..3].fill(0.0);
+        rk.init(t0, &y_rel).map_err(|e| map_ode_error(e, None))?;
         let model = self.model.clone();
         let controls = self.state.controls.clone();
         let mut ws = self.ws.clone();
-        let mut sys = System { model: &model, ws: &mut ws, controls: &controls, failure: None };
+        let mut sys = System { model: &model, ws: &mut ws, controls: &controls, failure: None, origin, absolute: y0.clone() };
+        self.origin = origin;
         let mut error = None;
         match t_eval {
             Some(te) => {
@@ -296,13 +321,15 @@ impl Simulator {
                 }
             }
             None => {
-                self.record(&mut traj, t0, &y0)?;
+                if let Err(e) = self.record(&mut traj, t0, &y_rel) {
+                    error = Some(e);
+                }
                 if t_end > t0 {
                     rk.set_stop_time(t_end).map_err(|e| map_ode_error(e, None))?;
                 }
                 let mut t = t0;
                 let mut steps = 0usize;
-                while t < t_end {
+                while t < t_end && error.is_none() {
                     if steps >= options.max_steps {
                         error = Some(CoreError::Integration { t, reason: format!("too many steps: {steps} taken") });
                         break;
@@ -312,7 +339,10 @@ impl Simulator {
                             t = rep.t_new;
                             steps += 1;
                             let y = rk.y().to_vec();
-                            self.record(&mut traj, t, &y)?;
+                            if let Err(e) = self.record(&mut traj, t, &y) {
+                                error = Some(e);
+                                break;
+                            }
                             if rep.stop_reached {
                                 break;
                             }
@@ -331,6 +361,10 @@ impl Simulator {
         }
         self.state.t = rk.t();
         self.state.y.copy_from_slice(rk.y());
+        for a in 0..3 {
+            self.state.y[a] += origin[a];
+        }
+        self.origin = Vector3::zeros();
         normalise_quaternion(&mut self.state.y);
         if let Err(e) = self.sync_prescribed() {
             error.get_or_insert(e);
@@ -345,7 +379,14 @@ impl Simulator {
             return Err(CoreError::InvalidInput { field: "dt".into(), expected: "a finite step > 0 s".into(), got: dt.to_string() });
         }
         self.sample.copy_from_slice(&self.state.y);
-        let mut sys = System { model: &self.model, ws: &mut self.ws, controls: &self.state.controls, failure: None };
+        let mut sys = System {
+            model: &self.model,
+            ws: &mut self.ws,
+            controls: &self.state.controls,
+            failure: None,
+            origin: Vector3::zeros(),
+            absolute: Vec::new(),
+        };
         let t = self.state.t;
         let res = self.fixed.step_fixed_substeps(&mut sys, t, &mut self.sample, dt, substeps.max(1));
         if let Err(e) = res {

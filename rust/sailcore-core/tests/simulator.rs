@@ -218,3 +218,30 @@ fn a_failed_run_keeps_the_samples_and_the_time_reached() {
         other => panic!("{other:?}"),
     }
 }
+
+#[test]
+fn far_from_the_origin_the_displacement_is_integrated_to_full_precision() {
+    // At 1.5e11 m one ulp of R_O is 3e-5 m and rtol·|R_O| is 1.5e5 m: the simulator must
+    // integrate R_O − R_O(t0).  The same run at the origin and at 1 AU gives the same
+    // displacement to round-off of the output only.
+    let body = Arc::new(rigid_axisymmetric(100.0, 20.0, 30.0));
+    let model = Arc::new(Model::new(body, Formulation::Conventional, &[], None, None).unwrap());
+    let mut disp = Vec::new();
+    for z0 in [0.0, 1.5254e11] {
+        let mut sim = Simulator::new(model.clone());
+        let mut st = sim.state().clone();
+        st.y[2] = z0;
+        st.y[10..13].copy_from_slice(&[0.001, 0.002, 0.03]);
+        sim.set_state(st).unwrap();
+        sim.set_controls(Controls { force: Vector3::new(0.01, 0.0, 0.5), ..Default::default() }).unwrap();
+        let opts = RunOptions { rtol: 1e-8, atol: 1e-10, max_step: 0.02, ..Default::default() };
+        let tr = sim.run(100.0, &opts, Some(&[100.0])).unwrap().trajectory;
+        disp.push((tr.y[0], tr.y[1], tr.y[2] - z0, sim.state().y[2] - z0));
+    }
+    let (a, b) = (disp[0], disp[1]);
+    assert!((a.0 - b.0).abs() < 1e-9 && (a.1 - b.1).abs() < 1e-9, "{a:?} {b:?}");
+    // With the displacement integrated, only the output's own rounding remains: at most
+    // half an ulp of 1.5e11 m (1.5e-5 m).  Integrating R_O itself accumulated 5e-5 m here
+    // over 5000 steps, and grows with the number of steps.
+    assert!((a.2 - b.2).abs() < 2e-5 && (a.3 - b.3).abs() < 2e-5, "z displacement {} vs {}", a.2, b.2);
+}
