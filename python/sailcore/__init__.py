@@ -6,12 +6,13 @@ configuration, the command line and the plots.
 """
 
 from ._core import IntegrationError, SailcoreError, SingularMassError
+from .batch import run_batch
 from .body import ModalBody
 from .loads import PointForce, SolarPressure
 from .simulator import Result, Simulator, StiffnessTable
 
 __all__ = [
     "ModalBody", "Simulator", "Result", "StiffnessTable", "SolarPressure", "PointForce",
-    "SailcoreError", "IntegrationError", "SingularMassError",
+    "SailcoreError", "IntegrationError", "SingularMassError", "run_batch",
 ]
 __version__ = "0.1.0"

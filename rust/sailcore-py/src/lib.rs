@@ -3,6 +3,7 @@
 
 use pyo3::prelude::*;
 
+mod batch;
 mod body;
 mod convert;
 mod errors;
@@ -15,5 +16,6 @@ fn _core(m: &Bound<'_, PyModule>) -> PyResult<()> {
     m.add_class::<body::PyModalBody>()?;
     m.add_class::<simulator::PySimulator>()?;
     fe::register(m)?;
+    batch::register(m)?;
     Ok(())
 }

@@ -82,7 +82,7 @@ pub struct PySimulator {
     prescribed: Option<Arc<PyPrescribed>>,
 }
 
-fn trajectory_dict<'py>(py: Python<'py>, tr: Trajectory, dim: usize, n_probes: usize) -> PyResult<Bound<'py, PyDict>> {
+pub(crate) fn trajectory_dict<'py>(py: Python<'py>, tr: Trajectory, dim: usize, n_probes: usize) -> PyResult<Bound<'py, PyDict>> {
     let d = PyDict::new(py);
     let t_len = tr.t.len();
     d.set_item("t", array(py, tr.t, &[t_len])?)?;
@@ -97,7 +97,26 @@ fn trajectory_dict<'py>(py: Python<'py>, tr: Trajectory, dim: usize, n_probes: u
     Ok(d)
 }
 
+/// The Python exception of a run's numerical failure, with `.t` (time reached) set and the
+/// callback's own exception, if one raised, as its cause.
+pub(crate) fn run_error(py: Python<'_>, e: CoreError, cause: Option<PyErr>) -> PyErr {
+    let t = time_of(&e);
+    let py_err = to_py(e);
+    if let Some(cb) = cause {
+        py_err.set_cause(py, Some(cb));
+    }
+    if let Some(t) = t {
+        let _ = py_err.value(py).setattr("t", t);
+    }
+    py_err
+}
+
 impl PySimulator {
+    /// The core simulator (model, state, held controls).
+    pub(crate) fn core(&self) -> &Simulator {
+        &self.sim
+    }
+
     fn take_callback_error(&self) -> Option<PyErr> {
         self.prescribed.as_ref().and_then(|p| p.error.lock().unwrap().take())
     }
@@ -236,17 +255,7 @@ impl PySimulator {
         };
         let dim = self.sim.model().state_dim();
         let n_probes = self.sim.model().probe_names().count();
-        let err = outcome.error.map(|e| {
-            let t = time_of(&e);
-            let py_err = to_py(e);
-            if let Some(cb) = self.take_callback_error() {
-                py_err.set_cause(py, Some(cb));
-            }
-            if let Some(t) = t {
-                let _ = py_err.value(py).setattr("t", t);
-            }
-            py_err
-        });
+        let err = outcome.error.map(|e| run_error(py, e, self.take_callback_error()));
         Ok((trajectory_dict(py, outcome.trajectory, dim, n_probes)?, err))
     }
 
