@@ -10,6 +10,7 @@ from .batch import run_batch
 from .body import ModalBody
 from .loads import PointForce, SolarPressure
 from .simulator import Result, Simulator, StiffnessTable
+from .structure import SquareSail, default_sail
 
 __all__ = [
     "ModalBody", "Simulator", "Result", "StiffnessTable", "SolarPressure", "PointForce",

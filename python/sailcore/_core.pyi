@@ -73,3 +73,21 @@ class Simulator:
     ) -> tuple[dict[str, Any], Optional[BaseException]]: ...
     def step(self, dt: float, substeps: int = 1) -> None: ...
     def invariants(self) -> tuple[float, np.ndarray, np.ndarray]: ...
+
+def fe_default_parameters() -> dict[str, Any]: ...
+def fe_analyze(
+    params: dict[str, Any],
+    pressure: float,
+    n_modes: int,
+    inertia_relief: bool = False,
+    follower: bool = False,
+    verbose: bool = False,
+) -> dict[str, Any]: ...
+def fe_frequency_table(
+    params: dict[str, Any],
+    loads: Sequence[float],
+    pressure: float,
+    n_modes: int,
+    inertia_relief: bool = True,
+    verbose: bool = False,
+) -> dict[str, Any]: ...
