@@ -1,0 +1,142 @@
+"""The SciPy baseline of the benchmarks: what a careful NumPy user would write.
+
+The same reduced model as sailcore (docs/formulation.md §3-4: the integral constants of
+Eqs. 31-47, Q of Eqs. 35-37, the mass system of Eq. 28, the kinematics of Eqs. 49-53), but
+as a Python user would write it without sailcore: the constants computed once with
+``np.einsum`` from the lumped-mass modal data, a vectorised right-hand side that assembles
+the full (6+n) x (6+n) M(q) and calls ``np.linalg.solve``, and ``scipy.integrate.solve_ivp``
+(RK45, or DOP853) over it.  Uniform solar pressure along the nodal normals (maneuver 1).
+
+Independent of sailcore's Rust code; the foreshortening coefficients H along the path tree
+come from the test suite's own NumPy reference (``tests/reference_model.py``,
+``foreshortening_H``), so the two share only the body data.
+"""
+
+from __future__ import annotations
+
+import sys
+from pathlib import Path
+
+import numpy as np
+from scipy.integrate import solve_ivp
+
+sys.path.insert(0, str(Path(__file__).resolve().parents[1] / "tests"))
+import reference_model  # noqa: E402  (tests/reference_model.py: body data, path tree, H)
+
+__all__ = ["Constants", "rhs", "solve", "skew"]
+
+
+def skew(v):
+    """Cross-product matrix (3, 3) of v (3,): skew(v) @ u = v x u."""
+    return np.array([[0.0, -v[2], v[1]], [v[2], 0.0, -v[0]], [-v[1], v[0], 0.0]])
+
+
+# Levi-Civita symbol: (a x b)_i = eps[i, j, k] a_j b_k.
+_EPS = np.zeros((3, 3, 3))
+_EPS[0, 1, 2] = _EPS[1, 2, 0] = _EPS[2, 0, 1] = 1.0
+_EPS[0, 2, 1] = _EPS[2, 1, 0] = _EPS[1, 0, 2] = -1.0
+
+
+class Constants:
+    """Modal integral constants of a lumped-mass body (docs/formulation.md §3, §5).
+
+    body : a dict of arrays as ``sailcore.examples`` makes (nodes (N,3), mass (N,),
+        modes (N,3,n), omega (n,), area (N,), normals (N,3), probes, parents).
+    formulation : "foreshortening" or "conventional".
+    """
+
+    def __init__(self, body, formulation: str = "foreshortening"):
+        b = reference_model.as_body(body)
+        m, r, phi = b.mass, b.nodes, b.modes  # (N,), (N,3), (N,3,n)
+        H = b.H_for(formulation)  # (N,3,n,n)
+        area, nrm = b.area, b.normals
+        n = b.n
+        eye = np.eye(3)
+        self.n = n
+        self.mass = m.sum()
+        self.s0 = m @ r  # (3,)
+        self.g = np.einsum("i,iak->ak", m, phi)  # G (3,n)
+        self.c = np.einsum("i,iakl->akl", m, H)  # C_a (3,n,n)
+        self.j0 = np.einsum("i,ij,ij->", m, r, r) * eye - np.einsum("i,ia,ib->ab", m, r, r)
+        rphi = np.einsum("i,ia,iak->k", m, r, phi)
+        self.j1 = (2.0 * rphi[:, None, None] * eye
+                   - np.einsum("i,ia,ibk->kab", m, r, phi) - np.einsum("i,iak,ib->kab", m, phi, r))  # (n,3,3)
+        pp = np.einsum("i,iak,ibl->klab", m, phi, phi)  # Σ m φ_k φ_lᵀ (n,n,3,3)
+        d = np.einsum("i,ib,iakl->klab", m, r, H)  # d^a_kl (n,n,a,3)
+        tr_pp = np.einsum("klaa->kl", pp)
+        d_aa = np.einsum("klaa->kl", d)  # Σ_a d^a_kl,a
+        self.j2 = (tr_pp[:, :, None, None] * eye - 0.5 * (pp + pp.transpose(0, 1, 3, 2))
+                   - 0.5 * (2.0 * d_aa[:, :, None, None] * eye - d.transpose(0, 1, 3, 2) - d))  # (n,n,3,3)
+        self.cr0 = np.einsum("i,abc,ib,ick->ka", m, _EPS, r, phi)  # (n,3)
+        self.w = np.einsum("abc,klbc->kla", _EPS, pp)  # W_kl = Σ m φ_k × φ_l (n,n,3)
+        # X_kl = Σ m φ_l × φ_k − Σ_a d^a_kl × e_a;  (d × e_a)_i = eps[i, j, a] d_j.
+        self.x = self.w.transpose(1, 0, 2) - np.einsum("ija,klaj->kli", _EPS, d)
+        # Uniform pressure per unit p (Eqs. 19-21): F_t = a0, F_r = ar + Σ q_k aphi_k +
+        # Σ q_k q_l aquad_kl, F_f = bq − bh q.
+        an = area[:, None] * nrm  # (N,3)
+        nvec = np.einsum("ib,iakl->klab", an, H)  # Σ A n H^a (n,n,a,3)
+        self.a0 = an.sum(axis=0)
+        self.ar = np.einsum("abc,ib,ic->a", _EPS, r, an)
+        self.aphi = np.einsum("abc,ibk,ic->ka", _EPS, phi, an)  # (n,3)
+        self.aquad = -0.5 * np.einsum("iaj,klaj->kli", _EPS, nvec)  # −½ Σ_a e_a × nvec^a
+        self.bq = np.einsum("iak,ia->k", phi, an)
+        self.bh = np.einsum("klaa->kl", nvec)
+        self.k = b.omega ** 2
+        self.eye_n = np.eye(n)
+
+
+def rhs(t, y, c: Constants, pressure: float):
+    """dy/dt (13 + 2n) of y = [R_O, Λ, q, Ṙ_O, ω, q̇] (Eq. 52) under uniform pressure (Pa)."""
+    n = c.n
+    lam, q = y[3:7], y[7:7 + n]
+    v, w, qd = y[7 + n:10 + n], y[10 + n:13 + n], y[13 + n:]
+    l0, l1, l2, l3 = lam / np.sqrt(lam @ lam)
+    A = np.array([
+        [l0 * l0 + l1 * l1 - l2 * l2 - l3 * l3, 2 * (l1 * l2 - l0 * l3), 2 * (l1 * l3 + l0 * l2)],
+        [2 * (l1 * l2 + l0 * l3), l0 * l0 - l1 * l1 + l2 * l2 - l3 * l3, 2 * (l2 * l3 - l0 * l1)],
+        [2 * (l1 * l3 - l0 * l2), 2 * (l2 * l3 + l0 * l1), l0 * l0 - l1 * l1 - l2 * l2 + l3 * l3],
+    ])
+    # Mass terms (Eqs. 31-34).
+    cq = c.c @ q  # (3,n)
+    s = c.s0 + c.g @ q - 0.5 * (cq @ q)
+    ct = c.g - cq  # (3,n)
+    jq = np.tensordot(c.j2, q, axes=([1], [0]))  # Σ_l J2_kl q_l (n,3,3)
+    jk = c.j1 + jq
+    J = c.j0 + np.tensordot(q, jk, axes=1)
+    cr = (c.cr0 + c.x @ q).T  # (3,n)
+    # Q (Eqs. 35-37).
+    ct_qd, cr_qd = ct @ qd, cr @ qd
+    qd_c_qd = (c.c @ qd) @ qd
+    jdot_w = np.tensordot(qd, c.j1 + 2.0 * jq, axes=1) @ w
+    crdot_qd = np.einsum("kla,k,l->a", c.x, qd, qd)
+    f_t = pressure * c.a0
+    f_r = pressure * (c.ar + q @ (c.aphi + np.einsum("kla,l->ka", c.aquad, q)))
+    f_f = pressure * (c.bq - c.bh @ q)
+    Jw = J @ w
+    q_t = f_t + qd_c_qd - np.cross(w, np.cross(w, s)) - 2.0 * np.cross(w, ct_qd)
+    q_r = f_r - np.cross(w, Jw) - jdot_w - crdot_qd - np.cross(w, cr_qd)
+    half_dj = 0.5 * np.einsum("a,kab,b->k", w, c.j1, w) + np.einsum("a,kab,b->k", w, jq, w)
+    q_f = f_f - c.k * q + half_dj + 2.0 * np.einsum("a,kla,l->k", w, c.w, qd)
+    # M(q) (Eq. 28) and the solve.
+    st = skew(s)
+    M = np.block([
+        [c.mass * np.eye(3), -st, ct],
+        [st, J, cr],
+        [ct.T, cr.T, c.eye_n],
+    ])
+    acc = np.linalg.solve(M, np.concatenate([q_t, q_r, q_f]))
+    lam_dot = 0.5 * np.array([
+        -lam[1] * w[0] - lam[2] * w[1] - lam[3] * w[2],
+        lam[0] * w[0] - lam[3] * w[1] + lam[2] * w[2],
+        lam[3] * w[0] + lam[0] * w[1] - lam[1] * w[2],
+        -lam[2] * w[0] + lam[1] * w[1] + lam[0] * w[2],
+    ])
+    return np.concatenate([v, lam_dot, qd, A @ acc[0:3], acc[3:6], acc[6:]])
+
+
+def solve(body, y0, t_end, *, pressure=9.12e-6, formulation="foreshortening", rtol=1e-8, atol=1e-10,
+          method="RK45", t_eval=None, constants: Constants | None = None):
+    """solve_ivp of the maneuver from ``y0`` (13 + 2n) over [0, t_end]; returns the OdeResult."""
+    c = constants if constants is not None else Constants(body, formulation)
+    return solve_ivp(rhs, (0.0, t_end), np.asarray(y0, dtype=float), method=method, rtol=rtol, atol=atol,
+                     t_eval=t_eval, args=(c, pressure))
