@@ -81,6 +81,21 @@ pub fn random_body(n_modes: usize, seed: u64) -> Arc<ModalBody> {
     Arc::new(ModalBody::new(data).expect("the random bench body is valid"))
 }
 
+/// The paper's sail from `sailcore-fe` (what Python's `sailcore.default_sail(n_modes)` is):
+/// pretensioned, under 9.12e-6 Pa, hub fixed, its `n_modes` lowest prestressed modes.  The
+/// FE analysis takes about a second; call it once per bench.
+pub fn default_sail(n_modes: usize) -> Arc<ModalBody> {
+    let opts = sailcore_fe::AnalysisOptions { n_modes, ..Default::default() };
+    let analysis = sailcore_fe::analyze(&sailcore_fe::SailParams::default(), &opts, None).expect("the default sail analyses");
+    Arc::new(analysis.body)
+}
+
+/// Model of maneuver 1 on `body`: constant solar pressure along the nodal normals.
+pub fn pressure_model(body: Arc<ModalBody>) -> Arc<Model> {
+    let loads = [LoadSpec::SolarPressure(PressureLaw::Constant(PAPER_PRESSURE))];
+    Arc::new(Model::new(body, Formulation::Foreshortening, &loads, None, None).expect("valid model"))
+}
+
 /// Maneuver-1 loads on [`random_body`] (for the right-hand-side benches at any n).
 pub fn rhs_model(n_modes: usize, formulation: Formulation) -> Arc<Model> {
     let loads = [LoadSpec::SolarPressure(PressureLaw::Constant(PAPER_PRESSURE))];

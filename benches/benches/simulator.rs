@@ -1,12 +1,14 @@
 //! The integrator on the real right-hand side and the simulator's two entry points:
 //! one adaptive Dormand-Prince 5(4) (RK45) step, the whole 1000 s translational maneuver
-//! (n = 3, rtol 1e-8, atol 1e-10), the fixed-step control path `Simulator::step` and a
+//! (the default sail of sailcore-fe and the fixture cross, n = 3, rtol 1e-8, atol 1e-10), the fixed-step control path `Simulator::step` and a
 //! batch of maneuvers on 1 and 2 threads (`sailcore_core::batch`).
 
 use std::hint::black_box;
 
 use criterion::{criterion_group, criterion_main, BatchSize, Criterion};
-use sailcore_benches::{control_simulator, generic_state, maneuver_model, maneuver_options, run_maneuver, ModelSystem};
+use sailcore_benches::{
+    control_simulator, default_sail, generic_state, maneuver_model, maneuver_options, pressure_model, run_maneuver, ModelSystem,
+};
 use sailcore_core::batch::{run_batch, BatchOptions, BatchRun};
 use sailcore_core::{Controls, Formulation, State};
 use sailcore_ode::{Dopri5, Options};
@@ -26,21 +28,25 @@ fn bench_rk45_step(c: &mut Criterion) {
 }
 
 fn bench_maneuver(c: &mut Criterion) {
-    let model = maneuver_model(3, Formulation::Foreshortening);
-    let (_, nfev, nsteps) = run_maneuver(&model, 1000.0);
-    eprintln!("maneuver 1, n = 3, 1000 s, rtol 1e-8: nfev {nfev}, nsteps {nsteps}");
     let mut group = c.benchmark_group("simulator/maneuver1");
     group.sample_size(20);
-    group.bench_function("1000s/3", |b| b.iter(|| run_maneuver(black_box(&model), 1000.0)));
+    for (name, model) in [("default_sail", pressure_model(default_sail(3))), ("fixture_cross", maneuver_model(3, Formulation::Foreshortening))] {
+        let (_, nfev, nsteps) = run_maneuver(&model, 1000.0);
+        eprintln!("maneuver 1, {name}, n = 3, 1000 s, rtol 1e-8: nfev {nfev}, nsteps {nsteps}");
+        group.bench_function(format!("1000s/{name}/3"), |b| b.iter(|| run_maneuver(black_box(&model), 1000.0)));
+    }
     group.finish();
 }
 
 fn bench_step(c: &mut Criterion) {
     let mut group = c.benchmark_group("simulator/step");
+    let sail = pressure_model(default_sail(3));
+    let mut sim = control_simulator(&sail, 3);
+    group.bench_function("dt0.1/default_sail/3", |b| b.iter(|| sim.step(black_box(0.1), 1).unwrap()));
     for n in [3usize, 10] {
         let model = maneuver_model(n, Formulation::Foreshortening);
         let mut sim = control_simulator(&model, 3);
-        group.bench_function(format!("dt0.1/{n}"), |b| b.iter(|| sim.step(black_box(0.1), 1).unwrap()));
+        group.bench_function(format!("dt0.1/fixture_cross/{n}"), |b| b.iter(|| sim.step(black_box(0.1), 1).unwrap()));
     }
     group.finish();
 }
@@ -48,7 +54,7 @@ fn bench_step(c: &mut Criterion) {
 fn bench_batch(c: &mut Criterion) {
     // 8 maneuvers of 200 s from seeded modal states, on 1 and 2 threads (the ratio is the
     // parallel scaling; on a shared machine read it from one run).
-    let model = maneuver_model(3, Formulation::Foreshortening);
+    let model = pressure_model(default_sail(3));
     let runs: Vec<BatchRun> = (0..8u64)
         .map(|i| {
             let mut y = vec![0.0; model.state_dim()];
