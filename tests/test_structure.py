@@ -52,6 +52,18 @@ def test_mass_properties_table_2(paper):
     b = paper.body
     assert rel(b.total_mass, 387.72) < 1e-3
     assert rel(b.inertia[2, 2], 3.82635e5) < 1e-3
+    # The body's reference configuration is the flat pretensioned sail (Table 2's sail).
+    assert rel(b.center_of_mass[2], 1.19416) < 1e-3
+    assert rel(b.inertia[0, 0], 1.92267e5) < 1e-3
+    assert np.max(np.abs(b.nodes[:, 2][b.area > 0])) < 0.05, "film nodes flat at the reference"
+
+
+def test_loaded_reference_is_the_deformed_equilibrium():
+    loaded = sailcore.SquareSail().analyze(n_modes=3, reference="loaded")
+    film = loaded.body.area > 0
+    assert np.isclose(np.max(loaded.body.nodes[film, 2]), loaded.max_deflection, rtol=0.05)
+    with pytest.raises(ValueError, match="reference"):
+        sailcore.SquareSail().analyze(n_modes=3, reference="flat")
 
 
 def test_published_figures(paper):

@@ -82,6 +82,7 @@ def fe_analyze(
     inertia_relief: bool = False,
     follower: bool = False,
     verbose: bool = False,
+    reference: str = "pretensioned",
 ) -> dict[str, Any]: ...
 def fe_frequency_table(
     params: dict[str, Any],

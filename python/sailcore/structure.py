@@ -141,13 +141,20 @@ class SquareSail:
         return dict(self._parameters)
 
     def analyze(self, pressure: float = PAPER_PRESSURE, n_modes: int = 10, *, inertia_relief: bool = False,
-                follower: bool = False, verbose: bool = False) -> StructuralResult:
+                follower: bool = False, verbose: bool = False, reference: str = "pretensioned") -> StructuralResult:
         """Pretension, then ``pressure`` (Pa, dead load along +z on the film, or along the
         current film normal with ``follower``; with ``inertia_relief`` plus the free sail's
         rigid-body acceleration as a body force), then the ``n_modes`` lowest prestressed
-        hub-fixed modes.  ``verbose`` reports progress on stderr."""
+        hub-fixed modes.  ``verbose`` reports progress on stderr.
+
+        ``reference`` picks the body's nodal positions r_f: "pretensioned" (default; the flat
+        pretensioned sail, the paper's transient start and Table 2's inertia, so that a
+        simulation under pressure computes the deflection itself) or "loaded" (the
+        pressure-deformed equilibrium the modes are taken about)."""
+        if reference not in ("pretensioned", "loaded"):
+            raise ValueError(f"invalid reference: expected 'pretensioned' or 'loaded', got {reference!r}")
         raw = _core.fe_analyze(self._parameters, float(pressure), int(n_modes), bool(inertia_relief), bool(follower),
-                               bool(verbose))
+                               bool(verbose), reference)
         return StructuralResult(raw)
 
     def frequency_table(self, loads: Iterable[float] = (0.0, 0.2, 0.4, 0.6, 0.8, 1.0), inertia_relief: bool = True, *,

@@ -30,6 +30,9 @@ pub struct AnalysisOptions {
     pub inertia_relief: bool,
     /// Pressure along the current film normal (follower) instead of along +z (dead).
     pub follower: bool,
+    /// Which equilibrium gives the body's nodal positions r_f (the modes are always those
+    /// of the loaded state).
+    pub reference: ReferenceState,
     /// Solver of the pretension step.
     pub pretension: StaticOptions,
     /// Solver of the pressure step.
@@ -45,11 +48,22 @@ impl Default for AnalysisOptions {
             n_modes: 10,
             inertia_relief: false,
             follower: false,
+            reference: ReferenceState::Pretensioned,
             pretension: StaticOptions { increments: 1, initial_regularization: 1.0, ..Default::default() },
             loading: StaticOptions { increments: 10, initial_regularization: 1e-5, ..Default::default() },
             modes: ModeOptions::default(),
         }
     }
+}
+
+/// The equilibrium whose nodal positions become the body's reference configuration r_f.
+#[derive(Clone, Copy, Debug, PartialEq, Eq, Default)]
+pub enum ReferenceState {
+    /// After the cable prestress only (flat): the paper's transient start, Table 2's sail.
+    #[default]
+    Pretensioned,
+    /// After the pressure step (the state the modes are taken about).
+    Loaded,
 }
 
 /// Rigid-body mass properties from lumped masses.
@@ -204,7 +218,11 @@ pub fn analyze(params: &SailParams, opts: &AnalysisOptions, progress: Progress<'
     }
 
     let t = Instant::now();
-    let body = ModalBody::new(export::body_data(&model, &u, &modes))?;
+    let u_reference = match opts.reference {
+        ReferenceState::Pretensioned => &u_pretension,
+        ReferenceState::Loaded => &u,
+    };
+    let body = ModalBody::new(export::body_data(&model, u_reference, &u, &modes))?;
     timings.export = t.elapsed().as_secs_f64();
     let stress_pretension = film_stress(&model, &u_pretension);
     let stress_loaded = film_stress(&model, &u);

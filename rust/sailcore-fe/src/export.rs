@@ -1,7 +1,11 @@
 //! Export of modes about an equilibrium as the core's [`BodyData`].
 //!
-//! Reference configuration r_f: the equilibrium the modes are taken about (prestressed and,
-//! for the paper's case, pressure-deformed), relative to the hub node O.  Rotations: beam
+//! Reference configuration r_f, relative to the hub node O: by default the pretensioned
+//! equilibrium (flat: the pretension is in plane), as in the paper, where the transient runs
+//! start from the pretensioned state, the pressure deflection is the response the reduced
+//! model computes, and Table 2's inertia is that of the pretensioned sail; the modes, their
+//! rotations and the normals are those of the state the modes are taken about (prestressed
+//! and pressure-loaded).  `docs/structure.md` discusses the choice.  Rotations: beam
 //! nodes carry them as dofs; film nodes get the area-weighted mean of their elements'
 //! rotation vectors, computed in each element's current frame `(g1, g2, n)` as
 //! `θ1 = ∂φn/∂ξ2`, `θ2 = −∂φn/∂ξ1`, `θn = ½(∂φ2/∂ξ1 − ∂φ1/∂ξ2)` (for a flat film:
@@ -114,13 +118,15 @@ pub fn path_tree(model: &Model, x: &[[f64; 3]]) -> Vec<Option<usize>> {
     parent
 }
 
-/// The modal body data of `modes` about the equilibrium `u` (n_dof).
-pub fn body_data(model: &Model, u: &[f64], modes: &Modes) -> BodyData {
-    let x = positions(model, u);
+/// The modal body data of `modes`, taken about the equilibrium `u_modes` (n_dof), with the
+/// nodes r_f at the equilibrium `u_reference` (n_dof).
+pub fn body_data(model: &Model, u_reference: &[f64], u_modes: &[f64], modes: &Modes) -> BodyData {
+    let x = positions(model, u_modes);
+    let x_ref = positions(model, u_reference);
     let n_nodes = model.n_nodes();
     let n_modes = modes.n_modes();
-    let hub = x[model.hub];
-    let nodes: Vec<[f64; 3]> = x.iter().map(|p| v3::sub(*p, hub)).collect();
+    let hub = x_ref[model.hub];
+    let nodes: Vec<[f64; 3]> = x_ref.iter().map(|p| v3::sub(*p, hub)).collect();
     let mut shapes = vec![0.0; n_nodes * 3 * n_modes];
     let mut rots = vec![0.0; n_nodes * 3 * n_modes];
     for k in 0..n_modes {
@@ -142,7 +148,7 @@ pub fn body_data(model: &Model, u: &[f64], modes: &Modes) -> BodyData {
         area: Some(model.film_area.clone()),
         normals: Some(normals(model, &x)),
         probes: model.probes.clone(),
-        parents: Some(path_tree(model, &x)),
+        parents: Some(path_tree(model, &x_ref)),
         normalize: false,
     }
 }

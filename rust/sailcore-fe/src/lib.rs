@@ -22,7 +22,7 @@ pub mod sail;
 pub mod statics;
 pub mod stress;
 
-pub use analysis::{analyze, frequency_table, Analysis, AnalysisOptions, PAPER_PRESSURE};
+pub use analysis::{analyze, frequency_table, Analysis, AnalysisOptions, ReferenceState, PAPER_PRESSURE};
 pub use error::{FeError, Result};
 pub use model::Model;
 pub use params::{CornerPlacement, FilmLaw, FilmTiling, Material, SailParams, WrinkleTangent};

@@ -7,7 +7,7 @@ use pyo3::prelude::*;
 use pyo3::types::PyDict;
 use sailcore_fe::statics::StaticReport;
 use sailcore_fe::stress::FilmStress;
-use sailcore_fe::{AnalysisOptions, CornerPlacement, FeError, FilmLaw, FilmTiling, SailParams, WrinkleTangent};
+use sailcore_fe::{AnalysisOptions, CornerPlacement, FeError, FilmLaw, FilmTiling, ReferenceState, SailParams, WrinkleTangent};
 
 use crate::convert::array;
 use crate::errors::{to_py, SailcoreError};
@@ -173,7 +173,7 @@ fn fe_default_parameters(py: Python<'_>) -> PyResult<Bound<'_, PyDict>> {
 
 /// Run build, pretension, pressure and modes; returns a dict of arrays and figures.
 #[pyfunction]
-#[pyo3(signature = (params, pressure, n_modes, inertia_relief=false, follower=false, verbose=false))]
+#[pyo3(signature = (params, pressure, n_modes, inertia_relief=false, follower=false, verbose=false, reference="pretensioned"))]
 #[allow(clippy::too_many_arguments)]
 fn fe_analyze<'py>(
     py: Python<'py>,
@@ -183,11 +183,23 @@ fn fe_analyze<'py>(
     inertia_relief: bool,
     follower: bool,
     verbose: bool,
+    reference: &str,
 ) -> PyResult<Bound<'py, PyDict>> {
     let p = parse_params(params)?;
-    let opts = AnalysisOptions { pressure, n_modes, inertia_relief, follower, ..Default::default() };
+    let reference = match reference {
+        "pretensioned" => ReferenceState::Pretensioned,
+        "loaded" => ReferenceState::Loaded,
+        other => {
+            return Err(PyValueError::new_err(format!("invalid reference: expected \"pretensioned\" or \"loaded\", got {other:?}")))
+        }
+    };
+    let opts = AnalysisOptions { pressure, n_modes, inertia_relief, follower, reference, ..Default::default() };
     let a = py.detach(|| sailcore_fe::analyze(&p, &opts, progress_sink(verbose))).map_err(fe_err)?;
-    let data = sailcore_fe::export::body_data(&a.model, &a.u, &a.modes);
+    let u_reference = match reference {
+        ReferenceState::Pretensioned => &a.u_pretension,
+        ReferenceState::Loaded => &a.u,
+    };
+    let data = sailcore_fe::export::body_data(&a.model, u_reference, &a.u, &a.modes);
     let n = data.nodes.len();
     let k = data.omega.len();
     let d = PyDict::new(py);
