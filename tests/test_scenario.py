@@ -137,32 +137,28 @@ def test_relative_table_keeps_the_body_frequencies_at_full_load(body):
     assert np.allclose(f[0] / f[-1], paper[0] / paper[-1])
 
 
-def test_varying_point_force_is_the_pressure_on_an_extra_area(body):
-    """At the start the varying tip force is the 0.01 N asked for: a short run agrees with a
-    constant point force, and the extra area is |f| / p(R_O)."""
+def test_varying_point_force_starts_at_its_given_value(body):
+    """A varying point force is the force given at the start (its reference level is the
+    initial Eq. 54 pressure): a short run agrees with a constant point force."""
     loads = [{"type": "solar_pressure", "varying": True},
-             {"type": "point_force", "probe": "tip3", "force": [0, 0, 0.01], "varying": True}]
+             {"type": "point_force", "probe": "tip3", "force": [0, 0, 0.01], "varying": True, "follower": True}]
     sc = parse_scenario(minimal(loads=loads, initial={"position": [0, 0, 1.5254e11]}, integrator={"t_end": 5.0}))
-    run_body, resolved = sc.resolve_loads(body)
-    extra = run_body.area - body.area
+    resolved = sc.resolve_loads(body)
     p0 = 2 * 4e26 / (4 * math.pi * 3e8 * 1.5254e11**2)
-    assert np.isclose(extra[body.probes["tip3"]] * p0, 0.01) and np.count_nonzero(extra) == 1
-    assert len(resolved) == 1
-    fixed = sailcore.Simulator(body, loads=[sailcore.SolarPressure(p0), sailcore.PointForce("tip3", (0, 0, 0.01))])
+    assert resolved[1].solar.varying and np.isclose(resolved[1].solar.pressure, p0)
+    fixed = sailcore.Simulator(body, loads=[sailcore.SolarPressure(p0), sailcore.PointForce("tip3", (0, 0, 0.01), follower=True)])
     a = sc.run(body).results["foreshortening"]
     b = fixed.run(5.0, t_eval=a.t, rtol=1e-10, atol=1e-12)
     assert np.allclose(a.omega, b.omega, rtol=1e-4, atol=1e-12)
     assert np.allclose(a.probe("tip1"), b.probe("tip1"), rtol=1e-4, atol=1e-9)
 
 
-def test_varying_point_force_needs_varying_pressure(body):
+def test_varying_point_force_needs_the_sun(body):
     loads = [{"type": "point_force", "probe": "tip3", "force": [0, 0, 0.01], "varying": True}]
-    with pytest.raises(ScenarioError, match=r"^loads\[0\].varying"):
+    with pytest.raises(ScenarioError, match=r"^loads\[0\].varying: needs initial.position"):
         parse_scenario(minimal(loads=loads)).run(body)
-    loads = [{"type": "solar_pressure", "varying": True},
-             {"type": "point_force", "probe": "tip3", "force": [0.01, 0, 0], "varying": True}]
-    with pytest.raises(ScenarioError, match=r"^loads\[1\].force"):
-        parse_scenario(minimal(loads=loads, initial={"position": [0, 0, 1e11]})).run(body)
+    with pytest.raises(ScenarioError, match=r"^loads\[0\].varying: needs the sail facing the sun"):
+        parse_scenario(minimal(loads=loads, initial={"position": [0, 0, -1e11]})).run(body)
 
 
 def test_progress_reports_and_keeps_the_samples(body):

@@ -29,10 +29,8 @@ Layout (all tables optional except ``integrator.t_end``)::
     [output]      dt (s), probes = ["tip1", ...], kind = "auto" | "translational" |
                   "rotational", angle_axis = "x" | "y" | "z"
 
-A point force with ``varying = true`` scales by Eq. 54 like the pressure: it is realised as
-solar pressure on an extra area ``|f| / p(R_O(0))`` at its node, which the varying solar
-pressure load of the scenario then acts on (the force must lie along the node's normal and
-cannot also be a follower).
+A point force with ``varying = true`` scales by Eqs. 54-55 like the pressure (the tip-plate
+force of the long-term maneuver): ``force`` is its value at the initial state.
 """
 
 from __future__ import annotations
@@ -249,46 +247,34 @@ class Scenario:
         return sail.frequency_table(list(paper.loads), inertia_relief=True, n_modes=min(body.n_modes, 3),
                                     pressure=paper.reference_pressure)
 
-    def resolve_loads(self, body: ModalBody):
-        """(body, loads): the loads as sailcore objects; a varying point force becomes an area
-        at its node, so the body returned may differ from the one given."""
-        loads, extra_area = [], np.zeros(body.n_nodes)
-        varying_pressure = [l for l in self.loads if l["type"] == "solar_pressure" and l["varying"]]
+    def resolve_loads(self, body: ModalBody) -> list:
+        """The loads as sailcore objects.  A point force with ``varying`` follows Eqs. 54-55
+        (``PointForce(solar=...)``) with the initial pressure as its reference, so that it
+        is the force given at the start."""
+        loads = []
         for i, spec in enumerate(self.loads):
             where = f"loads[{i}]"
             if spec["type"] == "solar_pressure":
                 loads.append(SolarPressure(spec["pressure"], varying=spec["varying"]))
                 continue
             try:
-                node = body.probe_index(spec["probe"])
+                body.probe_index(spec["probe"])
             except ValueError:
                 raise ScenarioError(f"{where}.probe: expected one of {sorted(body.probes)}, got {spec['probe']!r}") from None
             if spec["follower"] and body.rotations is None:
                 raise ScenarioError(f"{where}.follower: the body has no nodal rotations")
-            if not spec["varying"]:
-                loads.append(PointForce(spec["probe"], tuple(spec["force"]), follower=spec["follower"]))
-                continue
-            if not varying_pressure:
-                raise ScenarioError(f"{where}.varying: needs a solar_pressure load with varying = true")
-            if spec["follower"]:
-                raise ScenarioError(f"{where}.varying: a varying point force cannot be a follower")
-            f, n = np.asarray(spec["force"]), body.normals[node]
-            if np.linalg.norm(np.cross(f, n)) > 1e-9 * np.linalg.norm(f) or f @ n < 0:
-                raise ScenarioError(f"{where}.force: a varying point force must lie along the node's normal {n.tolist()}")
-            r0 = np.linalg.norm(self.initial.get("position", np.zeros(3)))
-            if r0 == 0:
-                raise ScenarioError("initial.position: a varying point force needs |R_O| > 0")
-            p0 = 2 * SOLAR_LUMINOSITY / (4 * math.pi * SPEED_OF_LIGHT * r0**2)  # Eq. 55
-            cos_a = self._initial_cos_alpha()
-            if cos_a <= 0:
-                raise ScenarioError("initial.quaternion: a varying point force needs the sail facing the sun")
-            extra_area[node] += np.linalg.norm(f) / (p0 * cos_a)
-        if extra_area.any():
-            body = ModalBody(
-                body.nodes, body.mass, body.modes, body.omega, rotations=body.rotations,
-                area=body.area + extra_area, normals=body.normals, probes=body.probes, parents=body.parents,
-            )
-        return body, loads
+            solar = None
+            if spec["varying"]:
+                r0 = np.linalg.norm(self.initial.get("position", np.zeros(3)))
+                if r0 == 0:
+                    raise ScenarioError(f"{where}.varying: needs initial.position away from the sun (|R_O| > 0)")
+                cos_a = self._initial_cos_alpha()
+                if cos_a <= 0:
+                    raise ScenarioError(f"{where}.varying: needs the sail facing the sun at the start (initial.quaternion)")
+                p0 = 2 * SOLAR_LUMINOSITY / (4 * math.pi * SPEED_OF_LIGHT * r0**2)  # Eq. 55
+                solar = SolarPressure(p0 * cos_a, varying=True)  # Eq. 54 at the start
+            loads.append(PointForce(spec["probe"], tuple(spec["force"]), follower=spec["follower"], solar=solar))
+        return loads
 
     def _initial_cos_alpha(self) -> float:
         pos = self.initial.get("position", np.zeros(3))
@@ -337,13 +323,13 @@ class Scenario:
         """Run every variant; ``progress(fraction)`` is called as the runs advance."""
         body = self.build_body() if body is None else body
         self.check_probes(body)
-        run_body, loads = self.resolve_loads(body)
+        loads = self.resolve_loads(body)
         t_end = self.integrator["t_end"] if t_end is None else t_end
         t_eval = self.sample_times(t_end)
         opts = {k: v for k, v in self.integrator.items() if k != "t_end"}
         results, cpu = {}, {}
         for v, variant in enumerate(self.variants):
-            sim = self.simulator(run_body, loads, variant)
+            sim = self.simulator(body, loads, variant)
             t0 = time.process_time()
             if progress is None:
                 res = sim.run(t_end, t_eval=t_eval, **opts)
@@ -352,7 +338,7 @@ class Scenario:
                 res = _run_in_pieces(sim, t_end, t_eval, opts, done)
             cpu[variant.label] = time.process_time() - t0
             results[variant.label] = res
-        return RunSet(self, run_body, results, cpu, t_end)
+        return RunSet(self, body, results, cpu, t_end)
 
 
 def _run_in_pieces(sim: Simulator, t_end: float, t_eval: np.ndarray, opts: dict, done, n_pieces: int = 20):
