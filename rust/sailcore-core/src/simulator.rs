@@ -213,6 +213,33 @@ impl Simulator {
         Ok(())
     }
 
+    /// Update some of the held inputs in place, allocating nothing (the control loop's
+    /// path): the force and torque at O (body frame, N and N m) and the modal forces (n).
+    /// Validated as [`set_controls`](Self::set_controls); on error nothing changes.
+    pub fn update_controls(&mut self, force: Option<&[f64; 3]>, torque: Option<&[f64; 3]>, modal_force: Option<&[f64]>) -> Result<(), CoreError> {
+        let n = self.model.n_modes();
+        if let Some(m) = modal_force {
+            if m.len() != n {
+                return Err(CoreError::InvalidInput { field: "modal_force".into(), expected: format!("{n} values"), got: format!("{}", m.len()) });
+            }
+        }
+        let mut all = force.into_iter().flatten().chain(torque.into_iter().flatten()).chain(modal_force.into_iter().flatten());
+        if all.any(|v| !v.is_finite()) {
+            return Err(CoreError::InvalidInput { field: "controls".into(), expected: "finite values".into(), got: "a non-finite value".into() });
+        }
+        let c = &mut self.state.controls;
+        if let Some(f) = force {
+            c.force = Vector3::from(*f);
+        }
+        if let Some(tq) = torque {
+            c.torque = Vector3::from(*tq);
+        }
+        if let Some(m) = modal_force {
+            c.modal_force.copy_from_slice(m);
+        }
+        Ok(())
+    }
+
     fn sync_prescribed(&mut self) -> Result<(), CoreError> {
         if let Some(p) = self.model.prescribed() {
             let (w, _) = p.angular(self.state.t)?;

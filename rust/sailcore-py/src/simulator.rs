@@ -5,7 +5,7 @@ use std::panic::{catch_unwind, AssertUnwindSafe};
 use std::sync::{Arc, Mutex};
 
 use nalgebra::Vector3;
-use numpy::PyReadonlyArrayDyn;
+use numpy::{PyArray1, PyArrayMethods, PyReadonlyArrayDyn};
 use pyo3::exceptions::PyValueError;
 use pyo3::prelude::*;
 use pyo3::types::PyDict;
@@ -74,6 +74,20 @@ fn vec3(name: &str, v: Option<Vec<f64>>) -> PyResult<Vector3<f64>> {
         Some(v) if v.len() == 3 => Ok(Vector3::new(v[0], v[1], v[2])),
         Some(v) => Err(PyValueError::new_err(format!("invalid {name}: expected 3 values, got {}", v.len()))),
     }
+}
+
+/// Three floats from a float64 array (read in place) or any sequence.
+fn read3(name: &str, obj: &Bound<'_, PyAny>) -> PyResult<[f64; 3]> {
+    let bad = |got: String| PyValueError::new_err(format!("invalid {name}: expected 3 values, got {got}"));
+    if let Ok(arr) = obj.cast::<PyArray1<f64>>() {
+        let ro = arr.readonly();
+        let a = ro.as_array();
+        return match a.len() {
+            3 => Ok([a[0], a[1], a[2]]),
+            len => Err(bad(format!("{len}"))),
+        };
+    }
+    obj.extract::<[f64; 3]>().map_err(|_| bad(format!("{}", obj.repr().map_or_else(|_| "?".into(), |r| r.to_string()))))
 }
 
 #[pyclass(name = "Simulator", module = "sailcore._core")]
@@ -259,9 +273,39 @@ impl PySimulator {
         Ok((trajectory_dict(py, outcome.trajectory, dim, n_probes)?, err))
     }
 
-    /// Advance exactly `dt` with `substeps` fixed DP5 steps, the controls held.
-    #[pyo3(signature = (dt, substeps=1))]
-    fn step(&mut self, dt: f64, substeps: usize) -> PyResult<()> {
+    /// Advance exactly `dt` with `substeps` fixed DP5 steps, the controls held; any of
+    /// `force`, `torque` (3,) and `modal_force` (n,) given are held from now on.  The
+    /// control loop's path: float64 arrays are read in place, nothing is allocated.
+    #[pyo3(signature = (dt, substeps=1, force=None, torque=None, modal_force=None))]
+    fn step(
+        &mut self,
+        dt: f64,
+        substeps: usize,
+        force: Option<&Bound<'_, PyAny>>,
+        torque: Option<&Bound<'_, PyAny>>,
+        modal_force: Option<&Bound<'_, PyAny>>,
+    ) -> PyResult<()> {
+        if force.is_some() || torque.is_some() || modal_force.is_some() {
+            let force = force.map(|f| read3("force", f)).transpose()?;
+            let torque = torque.map(|f| read3("torque", f)).transpose()?;
+            let res = match modal_force {
+                None => self.sim.update_controls(force.as_ref(), torque.as_ref(), None),
+                Some(m) => match m.cast::<PyArray1<f64>>() {
+                    Ok(arr) => {
+                        let ro = arr.readonly();
+                        match ro.as_slice() {
+                            Ok(slice) => self.sim.update_controls(force.as_ref(), torque.as_ref(), Some(slice)),
+                            Err(_) => self.sim.update_controls(force.as_ref(), torque.as_ref(), Some(&ro.as_array().to_vec())),
+                        }
+                    }
+                    Err(_) => {
+                        let v: Vec<f64> = m.extract().map_err(|_| PyValueError::new_err("invalid modal_force: expected a sequence of floats"))?;
+                        self.sim.update_controls(force.as_ref(), torque.as_ref(), Some(&v))
+                    }
+                },
+            };
+            res.map_err(to_py)?;
+        }
         let res = catch_unwind(AssertUnwindSafe(|| self.sim.step(dt, substeps)));
         match res {
             Ok(r) => r.map_err(|e| self.take_callback_error().unwrap_or_else(|| to_py(e))),
