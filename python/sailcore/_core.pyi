@@ -71,7 +71,14 @@ class Simulator:
         first_step: Optional[float] = None,
         max_steps: Optional[int] = None,
     ) -> tuple[dict[str, Any], Optional[BaseException]]: ...
-    def step(self, dt: float, substeps: int = 1) -> None: ...
+    def step(
+        self,
+        dt: float,
+        substeps: int = 1,
+        force: Optional[Sequence[float]] = None,
+        torque: Optional[Sequence[float]] = None,
+        modal_force: Optional[Sequence[float]] = None,
+    ) -> None: ...
     def invariants(self) -> tuple[float, np.ndarray, np.ndarray]: ...
 
 def fe_default_parameters() -> dict[str, Any]: ...
@@ -92,3 +99,17 @@ def fe_frequency_table(
     inertia_relief: bool = True,
     verbose: bool = False,
 ) -> dict[str, Any]: ...
+def run_batch(
+    simulator: Simulator,
+    t0: Sequence[float],
+    y0: npt.NDArray[np.float64],
+    t_end: Sequence[float],
+    rtol: float,
+    atol: float,
+    t_eval: Optional[Sequence[float]] = None,
+    max_step: Optional[float] = None,
+    first_step: Optional[float] = None,
+    max_steps: Optional[int] = None,
+    controls: Optional[Sequence[tuple[Sequence[float], Sequence[float], Sequence[float]]]] = None,
+    n_threads: int = 0,
+) -> list[tuple[dict[str, Any], Optional[BaseException]]]: ...
