@@ -122,3 +122,11 @@ def test_bad_arguments_exit_non_zero_with_one_line(args, tmp_path):
     out = sailcore_cli(*args, cwd=tmp_path)
     assert out.returncode != 0
     assert len(out.stderr.strip().splitlines()) == 1 and "Traceback" not in out.stderr
+
+
+def test_plot_without_matplotlib_says_how_to_install_it(tmp_path):
+    code = ("import sys; sys.modules['matplotlib'] = None; from sailcore.cli import main; "
+            "sys.exit(main(['run', '--plot', 'f.png']))")
+    out = subprocess.run([sys.executable, "-c", code], cwd=tmp_path, capture_output=True, text=True, timeout=60)
+    assert out.returncode == 2 and out.stdout == ""
+    assert out.stderr.strip() == "sailcore: error: plotting needs matplotlib: pip install 'sailcore[plot]'"

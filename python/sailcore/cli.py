@@ -102,6 +102,10 @@ def _cmd_run(args) -> int:
     for opt, value, suffixes in (("--out", args.out, (".npz", ".csv")), ("--plot", args.plot, (".png", ".pdf", ".svg"))):
         if value is not None and Path(value).suffix not in suffixes:
             raise ScenarioError(f"{opt}: expected a {' or '.join(suffixes)} file, got {value!r}")
+    if args.plot:  # fail before the runs, not after
+        from .plotting import require_matplotlib
+
+        require_matplotlib()
     show = args.progress or (sys.stderr.isatty() and not args.quiet)
     cpu0 = time.process_time()
     if args.body is not None:
@@ -126,7 +130,7 @@ def _cmd_run(args) -> int:
         from .plotting import maneuver_figure
 
         maneuver_figure(runs.results, kind=scenario.kind, probe=probe, angle_axis=scenario.output["angle_axis"],
-                        title=f"{scenario.description or scenario.name}\n{body_label}", path=args.plot)
+                        title=f"{scenario.description or scenario.name}\n{body_label}, {runs.body.n_modes} modes", path=args.plot)
     if not args.quiet:
         _summary(scenario, runs, body_label, cpu_body, probe, args)
     return 0
@@ -147,7 +151,9 @@ def _summary(scenario, runs, body_label, cpu_body, probe, args) -> None:
             hub = f"hub angle {np.degrees(hub_angle(res, scenario.output['angle_axis'])[-1]):.4g} deg"
         else:
             hub = f"hub displacement {hub_displacement(res)[-1]:.5g} m"
-        print(f"  {label:<28s} CPU {runs.cpu[label]:.3f} s, {res.nsteps} steps; {hub}; "
+        cpu = runs.cpu[label]
+        cpu = f"{cpu:.3f} s" if cpu >= 0.1 else f"{1e3 * cpu:.2g} ms"
+        print(f"  {label:<28s} CPU {cpu}, {res.nsteps} steps; {hub}; "
               f"peak {probe} deflection {np.max(np.abs(u[:, 2])):.4g} m, stretching {np.max(np.abs(u[:, 0])):.3g} m")
     for opt, value in (("results", args.out), ("figure", args.plot)):
         if value:
@@ -216,6 +222,9 @@ def main(argv=None) -> int:
 
     try:
         return args.func(args)
+    except BrokenPipeError:  # e.g. `sailcore run | head`: stop quietly
+        os.dup2(os.open(os.devnull, os.O_WRONLY), sys.stdout.fileno())
+        return 1
     except (ScenarioError, sailcore.SailcoreError, ValueError, TypeError, OSError, ImportError) as exc:
         msg = " ".join(str(exc).split()) or type(exc).__name__
         print(f"sailcore: error: {msg}", file=sys.stderr)

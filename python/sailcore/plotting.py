@@ -10,12 +10,13 @@ from typing import Mapping
 
 import numpy as np
 
-__all__ = ["hub_displacement", "hub_velocity", "hub_angle", "hub_angular_velocity", "maneuver_figure"]
+__all__ = ["require_matplotlib", "hub_displacement", "hub_velocity", "hub_angle", "hub_angular_velocity", "maneuver_figure"]
 
 _AXIS = {"x": 0, "y": 1, "z": 2}
 
 
-def _pyplot():
+def require_matplotlib():
+    """matplotlib.pyplot on the Agg backend; ImportError saying how to install it if missing."""
     try:
         import matplotlib
     except ImportError:
@@ -80,7 +81,7 @@ def maneuver_figure(results: Mapping[str, object], *, kind: str = "translational
     (PNG) when given; returns the matplotlib Figure."""
     if kind not in ("translational", "rotational"):
         raise ValueError(f"invalid kind: expected 'translational' or 'rotational', got {kind!r}")
-    plt = _pyplot()
+    plt = require_matplotlib()
     fig, axes = plt.subplots(2, 2, figsize=(9.0, 6.4), sharex=True, constrained_layout=True)
     styles = ["-", "--", "-.", ":"]
     for i, (label, res) in enumerate(results.items()):

@@ -222,12 +222,13 @@ class Scenario:
             raise ScenarioError(f"body.parameters: {exc}") from None
 
     def body_label(self) -> str:
+        """What the body is, for summaries: "default_sail", "body sail.npz", ..."""
         kind = self.body["kind"]
         if kind == "npz":
             return f"body {Path(self.body['path']).name}"
         if kind == "default_sail" and any("boom cross" in n for n in self.notes):
-            return f"example boom cross (stand-in for default_sail), {self.body['n_modes']} modes"
-        return f"{kind}, {self.body['n_modes']} modes"
+            return "example boom cross (stand-in for default_sail)"
+        return kind
 
     # -- loads and variants ------------------------------------------------------------
     def _stiffness_table(self, body: ModalBody) -> StiffnessTable:
