@@ -189,6 +189,7 @@ class Scenario:
     output: dict
     source: Path | None = None
     notes: list = field(default_factory=list)
+    _tables: dict = field(default_factory=dict, repr=False)
 
     # -- body --------------------------------------------------------------------------
     def build_body(self) -> ModalBody:
@@ -243,10 +244,14 @@ class Scenario:
             m = min(body.n_modes, f.shape[1])
             scaled = f[:, :m] / f[-1, :m] * body.frequencies_hz[:m]
             return StiffnessTable(paper.loads, scaled, paper.reference_pressure)
-        # "fe": the FE model's own Table 3 procedure (the body's parameters, else the paper's)
-        sail = self._square_sail("model.stiffness_table")
-        return sail.frequency_table(list(paper.loads), inertia_relief=True, n_modes=min(body.n_modes, 3),
-                                    pressure=paper.reference_pressure)
+        # "fe": the FE model's own Table 3 procedure (the body's parameters, else the paper's),
+        # computed once per scenario
+        key = ("fe", min(body.n_modes, 3))
+        if key not in self._tables:
+            sail = self._square_sail("model.stiffness_table")
+            self._tables[key] = sail.frequency_table(list(paper.loads), inertia_relief=True, n_modes=key[1],
+                                                     pressure=paper.reference_pressure)
+        return self._tables[key]
 
     def resolve_loads(self, body: ModalBody) -> list:
         """The loads as sailcore objects.  A point force with ``varying`` follows Eqs. 54-55
