@@ -136,3 +136,21 @@ def test_paper_sail_maneuver_2_angle_against_table_2(sail):
     res = run("rotational", sail, 100.0).results["foreshortening"]
     rigid = 0.01 * 106.0 * res.t[-1] ** 2 / (2 * 1.92267e5)
     assert abs(hub_angle(res, "y")[-1] / rigid - 1) < 0.01
+
+
+def test_hub_angle_and_attitude_of_a_known_rotation():
+    """A rotation by θ about +y: λ = (cos θ/2, 0, sin θ/2, 0); the body z axis tilts to
+    (sin θ, 0, cos θ) and the hub angle about y is θ, measured from the initial attitude."""
+    from types import SimpleNamespace
+
+    from sailcore.plotting import attitude_matrix
+
+    theta = np.array([0.0, 0.3, 1.2, 2.5])
+    lam = np.column_stack([np.cos(theta / 2), 0 * theta, np.sin(theta / 2), 0 * theta])
+    a = attitude_matrix(lam)
+    assert np.allclose(a[:, :, 2], np.column_stack([np.sin(theta), 0 * theta, np.cos(theta)]))
+    assert np.allclose(a @ np.swapaxes(a, 1, 2), np.eye(3))
+    res = SimpleNamespace(quaternion=lam, omega=np.zeros((4, 3)))
+    assert np.allclose(hub_angle(res, "y"), theta) and np.allclose(hub_angle(res, "x"), 0)
+    res.quaternion = lam[1:]  # measured from the first sample's attitude
+    assert np.allclose(hub_angle(res, "y"), theta[1:] - theta[1])

@@ -10,7 +10,7 @@ from typing import Mapping
 
 import numpy as np
 
-__all__ = ["require_matplotlib", "hub_displacement", "hub_velocity", "hub_angle", "hub_angular_velocity", "maneuver_figure"]
+__all__ = ["require_matplotlib", "attitude_matrix", "hub_displacement", "hub_velocity", "hub_angle", "hub_angular_velocity", "maneuver_figure"]
 
 _AXIS = {"x": 0, "y": 1, "z": 2}
 
@@ -27,10 +27,12 @@ def require_matplotlib():
     return plt
 
 
-def _attitude(lam: np.ndarray) -> np.ndarray:
-    """Rotation matrices (T, 3, 3) body -> inertial of unit Euler parameters (T, 4)."""
+def attitude_matrix(lam: np.ndarray) -> np.ndarray:
+    """Rotation matrices A (..., 3, 3), body -> inertial, of Euler parameters (..., 4)
+    (λ0, λ1, λ2, λ3), normalised first (docs/formulation.md §1)."""
+    lam = np.asarray(lam, dtype=float)
     lam = lam / np.linalg.norm(lam, axis=-1, keepdims=True)
-    l0, l1, l2, l3 = lam.T
+    l0, l1, l2, l3 = np.moveaxis(lam, -1, 0)
     return np.stack([
         np.stack([l0**2 + l1**2 - l2**2 - l3**2, 2 * (l1 * l2 - l0 * l3), 2 * (l1 * l3 + l0 * l2)], -1),
         np.stack([2 * (l1 * l2 + l0 * l3), l0**2 - l1**2 + l2**2 - l3**2, 2 * (l2 * l3 - l0 * l1)], -1),
@@ -40,13 +42,13 @@ def _attitude(lam: np.ndarray) -> np.ndarray:
 
 def hub_displacement(result) -> np.ndarray:
     """Displacement of the hub O (T,), m, along the initial body z axis (the sail normal)."""
-    n0 = _attitude(result.quaternion[:1])[0][:, 2]
+    n0 = attitude_matrix(result.quaternion[0])[:, 2]
     return (result.position - result.position[0]) @ n0
 
 
 def hub_velocity(result) -> np.ndarray:
     """Velocity of the hub O (T,), m/s, along the initial body z axis."""
-    n0 = _attitude(result.quaternion[:1])[0][:, 2]
+    n0 = attitude_matrix(result.quaternion[0])[:, 2]
     return result.velocity @ n0
 
 

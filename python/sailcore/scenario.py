@@ -283,12 +283,11 @@ class Scenario:
         return loads
 
     def _initial_cos_alpha(self) -> float:
+        """n_z · R̂_O at the initial state (Eq. 54's attitude factor)."""
+        from .plotting import attitude_matrix
+
         pos = self.initial.get("position", np.zeros(3))
-        lam = self.initial.get("quaternion", np.array([1.0, 0, 0, 0]))
-        lam = lam / np.linalg.norm(lam)
-        l0, lv = lam[0], lam[1:]
-        a = (l0 * l0 - lv @ lv) * np.eye(3) + 2 * np.outer(lv, lv) + 2 * l0 * np.array(
-            [[0, -lv[2], lv[1]], [lv[2], 0, -lv[0]], [-lv[1], lv[0], 0]])
+        a = attitude_matrix(self.initial.get("quaternion", np.array([1.0, 0.0, 0.0, 0.0])))
         return float(a[:, 2] @ pos / np.linalg.norm(pos))
 
     def simulator(self, body: ModalBody, loads, variant: Variant) -> Simulator:
