@@ -188,7 +188,7 @@ def _parser() -> argparse.ArgumentParser:
         prog="sailcore",
         description="Reduced flexible solar-sail dynamics (Li, Ma & Wang 2011): run the paper's maneuvers.",
         epilog=(f"Example scenarios: {EXAMPLES_DIR} (translational, rotational, long_term, boom_cross)."
-                if EXAMPLES_DIR.is_dir() else "Example scenarios: the examples/ folder of the source tree."),
+                if EXAMPLES_DIR.is_dir() else "Example scenarios: examples/ in the source tree."),
     )
     sub = p.add_subparsers(dest="command", metavar="COMMAND")
     run = sub.add_parser("run", help="run a maneuver scenario (default: maneuver 1 on default_sail())",

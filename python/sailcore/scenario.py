@@ -57,8 +57,10 @@ else:  # pragma: no cover - exercised on 3.9/3.10 only
 
 __all__ = ["ScenarioError", "Scenario", "Variant", "load_scenario", "parse_scenario", "EXAMPLES_DIR"]
 
-#: The shipped example scenarios (``examples/`` at the top of the source tree).
-EXAMPLES_DIR = Path(__file__).resolve().parents[2] / "examples"
+#: The shipped example scenarios (package data; ``examples/`` in the source tree links here).
+# The shipped scenarios live in the package (so that `sailcore run rotational` works from a
+# wheel); `examples/` at the top of the source tree links here.
+EXAMPLES_DIR = Path(__file__).resolve().parent / "scenarios"
 
 _BODY_KINDS = ("default_sail", "npz", "square_sail", "boom_cross")
 _FORMULATIONS = ("foreshortening", "conventional")
