@@ -307,25 +307,26 @@ fn solve_mass_system(
     t: f64,
 ) -> Result<(Vector3<f64>, Vector3<f64>), CoreError> {
     // A₆ (Eq. 28, rigid block), then A₆ − Σ_k b_k b_kᵀ and Q₆ − Σ_k b_k Q_f,k.
+    // Σ_k b_k b_kᵀ by 3 × 3 blocks (C_t C_tᵀ, C_r C_tᵀ, C_r C_rᵀ) and Σ_k b_k Q_f,k.
+    let (mut tt, mut rt, mut rr) = (Matrix3::zeros(), Matrix3::zeros(), Matrix3::zeros());
+    let (mut bt, mut br) = (Vector3::zeros(), Vector3::zeros());
+    for ((ct, cr), &f) in ws.ct.iter().zip(&ws.cr).zip(&ws.qf) {
+        tt += ct * ct.transpose();
+        rt += cr * ct.transpose();
+        rr += cr * cr.transpose();
+        bt += ct * f;
+        br += cr * f;
+    }
     let mut m6 = [[0.0; 6]; 6];
     for r in 0..3 {
-        m6[r][r] = mass;
         for c in 0..3 {
-            m6[r][3 + c] = -skew(s, r, c);
-            m6[3 + r][c] = skew(s, r, c);
-            m6[3 + r][3 + c] = j[(r, c)];
+            let diag = if r == c { mass } else { 0.0 };
+            m6[r][c] = diag - tt[(r, c)];
+            m6[3 + r][c] = skew(s, r, c) - rt[(r, c)];
+            m6[3 + r][3 + c] = j[(r, c)] - rr[(r, c)];
         }
     }
-    let mut rhs6 = [q_t.x, q_t.y, q_t.z, q_r.x, q_r.y, q_r.z];
-    for ((ct, cr), &f) in ws.ct.iter().zip(&ws.cr).zip(&ws.qf) {
-        let b = [ct.x, ct.y, ct.z, cr.x, cr.y, cr.z];
-        for r in 0..6 {
-            rhs6[r] -= b[r] * f;
-            for c in 0..6 {
-                m6[r][c] -= b[r] * b[c];
-            }
-        }
-    }
+    let rhs6 = [q_t.x - bt.x, q_t.y - bt.y, q_t.z - bt.z, q_r.x - br.x, q_r.y - br.y, q_r.z - br.z];
     let x = cholesky6_solve(&m6, &rhs6).ok_or(CoreError::SingularMass { t })?;
     let (xt, xr) = (Vector3::new(x[0], x[1], x[2]), Vector3::new(x[3], x[4], x[5]));
     for ((ct, cr), f) in ws.ct.iter().zip(&ws.cr).zip(ws.qf.iter_mut()) {
