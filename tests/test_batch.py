@@ -73,3 +73,15 @@ def test_a_failing_run_raises_after_the_batch_with_every_result(body):
         sailcore.run_batch(sim, [{}, {"omega": [0.0, 0.0, 0.1]}], 100.0, max_steps=3)
     err = info.value
     assert err.index in (0, 1) and len(err.results) == 2 and err.result is err.results[err.index]
+
+
+def test_method_dop853_gives_the_rk45_answer_in_fewer_evaluations(body):
+    sim = sailcore.Simulator(body, loads=[sailcore.SolarPressure()])
+    states = [{"q": [0.05, 0.0, 0.0]}]
+    rk45, = sailcore.run_batch(sim, states, 100.0, rtol=1e-10, atol=1e-12, t_eval=[100.0])
+    dop, = sailcore.run_batch(sim, states, 100.0, rtol=1e-10, atol=1e-12, t_eval=[100.0], method="DOP853")
+    assert np.allclose(dop.q, rk45.q, rtol=1e-7, atol=1e-9) and dop.nfev < rk45.nfev
+    with pytest.raises(ValueError, match="method"):
+        sailcore.run_batch(sim, states, 1.0, method="LSODA")
+    with pytest.raises(ValueError, match="method"):
+        sim.run(1.0, method="rk45")

@@ -70,6 +70,7 @@ class Simulator:
         max_step: Optional[float] = None,
         first_step: Optional[float] = None,
         max_steps: Optional[int] = None,
+        method: str = "RK45",
     ) -> tuple[dict[str, Any], Optional[BaseException]]: ...
     def step(
         self,
@@ -112,4 +113,5 @@ def run_batch(
     max_steps: Optional[int] = None,
     controls: Optional[Sequence[tuple[Sequence[float], Sequence[float], Sequence[float]]]] = None,
     n_threads: int = 0,
+    method: str = "RK45",
 ) -> list[tuple[dict[str, Any], Optional[BaseException]]]: ...

@@ -75,6 +75,7 @@ def run_batch(
     max_step: float | None = None,
     first_step: float | None = None,
     max_steps: int | None = None,
+    method: str = "RK45",
     controls: Iterable[Mapping] | None = None,
     n_threads: int | None = None,
     **simulator_options,
@@ -90,7 +91,8 @@ def run_batch(
         ``Simulator.set_state`` fields (``t`` included), each applied on top of the
         simulator's current state.
     t_end : end time of every run, a float or (B,).
-    rtol, atol, t_eval, max_step, first_step, max_steps : as ``Simulator.run`` (shared).
+    rtol, atol, t_eval, max_step, first_step, max_steps, method : as ``Simulator.run``
+        (shared by all runs).
     controls : None (the simulator's held inputs) or B dicts with ``force``, ``torque``
         (3,) and ``modal_force`` (n,), held during each run.
     n_threads : worker threads; None: all cores.
@@ -118,7 +120,7 @@ def run_batch(
     te = None if t_eval is None else np.asarray(t_eval, dtype=float).ravel().tolist()
     raw = _core.run_batch(
         sim._core, t0.tolist(), y0, t_end.tolist(), float(rtol), float(atol), te, max_step, first_step, max_steps,
-        _controls(sim, controls, n_runs), 0 if n_threads is None else int(n_threads),
+        _controls(sim, controls, n_runs), 0 if n_threads is None else int(n_threads), method,
     )
     names = sim._core.probe_names
     results = [Result(r, sim.n_modes, names, sim.formulation) for r, _ in raw]

@@ -207,13 +207,17 @@ class Simulator:
 
     # -- integration -------------------------------------------------------------------
     def run(self, t_end: float, *, rtol: float = 1e-6, atol: float = 1e-9, t_eval=None,
-            max_step: float | None = None, first_step: float | None = None, max_steps: int | None = None) -> Result:
-        """Integrate adaptively (Dormand-Prince 5(4)) from the current state to exactly
-        ``t_end``; output at ``t_eval`` or, when None, at every step.  Leaves the simulator
-        at the final state.  On a numerical failure raises ``IntegrationError`` with ``.t``
-        (time reached) and ``.result`` (the samples up to it); the simulator stays there."""
+            max_step: float | None = None, first_step: float | None = None, max_steps: int | None = None,
+            method: str = "RK45") -> Result:
+        """Integrate adaptively from the current state to exactly ``t_end``; output at
+        ``t_eval`` (by dense output: the steps are the same with or without it) or, when
+        None, at every step.  ``method``: "RK45" (Dormand-Prince 5(4), the paper's ode45) or
+        "DOP853" (Dormand-Prince 8(5,3), fewer evaluations at tight tolerances).  Leaves the
+        simulator at the final state.  On a numerical failure raises ``IntegrationError``
+        with ``.t`` (time reached) and ``.result`` (the samples up to it); the simulator
+        stays there."""
         te = None if t_eval is None else np.asarray(t_eval, dtype=float).ravel().tolist()
-        raw, err = self._core.run(float(t_end), float(rtol), float(atol), te, max_step, first_step, max_steps)
+        raw, err = self._core.run(float(t_end), float(rtol), float(atol), te, max_step, first_step, max_steps, method)
         result = Result(raw, self._n, self._core.probe_names, self.formulation)
         if err is not None:
             err.result = result

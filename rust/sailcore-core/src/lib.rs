@@ -23,4 +23,4 @@ pub use error::CoreError;
 pub use integrals::{Formulation, ModalIntegrals, NodeTerms};
 pub use loads::{LoadSpec, PressureLaw, StiffnessTable};
 pub use model::{Model, PrescribedMotion};
-pub use simulator::{RunOptions, RunOutcome, Simulator, State, Trajectory};
+pub use simulator::{Method, RunOptions, RunOutcome, Simulator, State, Trajectory};

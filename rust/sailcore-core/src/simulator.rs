@@ -1,12 +1,12 @@
 //! The simulator: a shared immutable [`Model`], the mutable [`State`] and private scratch,
-//! advanced by the adaptive Dormand-Prince 5(4) integrator of `sailcore-ode` (`run`) or by
-//! fixed steps for control loops (`step`).
+//! advanced by an adaptive Dormand-Prince integrator of `sailcore-ode` (`run`: 5(4), scipy's
+//! RK45, or 8(5,3), scipy's DOP853) or by fixed steps for control loops (`step`).
 
 use std::ops::ControlFlow;
 use std::sync::Arc;
 
 use nalgebra::Vector3;
-use sailcore_ode::{Dopri5, OdeError, OdeSystem, Options, RhsError};
+use sailcore_ode::{Dop853, Dopri5, ExplicitRk, OdeError, OdeSystem, Options, RhsError, RkMethod};
 
 use crate::dynamics::{self, invariants, Controls, Layout, Workspace};
 use crate::error::CoreError;
@@ -32,11 +32,41 @@ pub struct RunOptions {
     pub max_step: f64,
     /// Largest number of accepted steps of one run.
     pub max_steps: usize,
+    /// The adaptive integrator.
+    pub method: Method,
+}
+
+/// The adaptive integrator of a run (scipy's names).
+#[derive(Clone, Copy, Debug, Default, PartialEq, Eq, Hash)]
+pub enum Method {
+    /// Dormand-Prince 5(4), scipy's `RK45` (MATLAB's ode45): the paper's integrator.
+    #[default]
+    Rk45,
+    /// Dormand-Prince 8(5,3), scipy's `DOP853`: fewer evaluations at tight tolerances.
+    Dop853,
+}
+
+impl Method {
+    /// Parse "RK45" | "DOP853".
+    pub fn from_name(name: &str) -> Option<Self> {
+        match name {
+            "RK45" => Some(Self::Rk45),
+            "DOP853" => Some(Self::Dop853),
+            _ => None,
+        }
+    }
+    /// The name used in the APIs.
+    pub fn name(self) -> &'static str {
+        match self {
+            Self::Rk45 => "RK45",
+            Self::Dop853 => "DOP853",
+        }
+    }
 }
 
 impl Default for RunOptions {
     fn default() -> Self {
-        RunOptions { rtol: 1e-6, atol: 1e-9, first_step: None, max_step: f64::INFINITY, max_steps: 10_000_000 }
+        RunOptions { rtol: 1e-6, atol: 1e-9, first_step: None, max_step: f64::INFINITY, max_steps: 10_000_000, method: Method::Rk45 }
     }
 }
 
@@ -59,6 +89,18 @@ pub struct Trajectory {
     pub nfev: usize,
     pub nsteps: usize,
     pub nrejected: usize,
+}
+
+impl Trajectory {
+    /// Reserve room for `samples` more samples of a state of `dim` values and `probes` probes.
+    fn reserve(&mut self, samples: usize, dim: usize, probes: usize) {
+        self.t.reserve(samples);
+        self.y.reserve(samples * dim);
+        self.energy.reserve(samples);
+        self.linear_momentum.reserve(samples * 3);
+        self.angular_momentum.reserve(samples * 3);
+        self.probes.reserve(samples * probes * 3);
+    }
 }
 
 /// How a run ended: `error` is `None` when `t_end` was reached; otherwise the trajectory
@@ -302,8 +344,22 @@ impl Simulator {
             max_step: options.max_step,
             max_num_steps: options.max_steps.max(1),
         };
-        let mut rk = Dopri5::new(dim, opts).map_err(|e| map_ode_error(e, None))?;
+        match options.method {
+            Method::Rk45 => self.run_method(Dopri5::new(dim, opts).map_err(|e| map_ode_error(e, None))?, t_end, options, t_eval),
+            Method::Dop853 => self.run_method(Dop853::new(dim, opts).map_err(|e| map_ode_error(e, None))?, t_end, options, t_eval),
+        }
+    }
+
+    /// [`run`](Self::run) with the validated inputs and a fresh integrator.  Output arrays
+    /// are reserved for `t_eval` up front and filled in place from the dense output (one
+    /// sample buffer, no allocation per sample); with every-step output they grow with the
+    /// steps.
+    fn run_method<M: RkMethod>(&mut self, mut rk: ExplicitRk<M>, t_end: f64, options: &RunOptions, t_eval: Option<&[f64]>) -> Result<RunOutcome, CoreError> {
+        let t0 = self.state.t;
         let mut traj = Trajectory::default();
+        if let Some(te) = t_eval {
+            traj.reserve(te.len(), self.model.state_dim(), self.model.probes.len());
+        }
         let y0 = self.state.y.clone();
         let origin = Vector3::new(y0[0], y0[1], y0[2]);
         let mut y_rel = y0.clone();
@@ -317,19 +373,15 @@ impl Simulator {
         let mut error = None;
         match t_eval {
             Some(te) => {
-                let mut samples: Vec<(f64, Vec<f64>)> = Vec::new();
                 let mut record_err = None;
-                let result = rk.integrate(&mut sys, t_end, te, |_, t, y| {
-                    samples.push((t, y.to_vec()));
-                    ControlFlow::Continue(())
+                let result = rk.integrate(&mut sys, t_end, te, |_, t, y| match self.record(&mut traj, t, y) {
+                    Ok(()) => ControlFlow::Continue(()),
+                    Err(e) => {
+                        record_err = Some(e);
+                        ControlFlow::Break(())
+                    }
                 });
                 let failure = sys.failure.take();
-                for (t, y) in samples {
-                    if let Err(e) = self.record(&mut traj, t, &y) {
-                        record_err = Some(e);
-                        break;
-                    }
-                }
                 match result {
                     Ok(out) => {
                         traj.nfev = out.stats.nfev;
@@ -365,8 +417,7 @@ impl Simulator {
                         Ok(rep) => {
                             t = rep.t_new;
                             steps += 1;
-                            let y = rk.y().to_vec();
-                            if let Err(e) = self.record(&mut traj, t, &y) {
+                            if let Err(e) = self.record(&mut traj, t, rk.y()) {
                                 error = Some(e);
                                 break;
                             }
@@ -432,5 +483,41 @@ impl Simulator {
     pub fn invariants(&mut self) -> Result<dynamics::Invariants, CoreError> {
         let y = self.state.y.clone();
         invariants(&self.model, &mut self.ws, self.state.t, &y, None)
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+    use crate::fixtures::boom_cross;
+    use crate::{Formulation, LoadSpec, PressureLaw};
+
+    #[test]
+    fn dop853_gives_the_rk45_answer_with_fewer_evaluations_and_t_eval_does_not_change_the_steps() {
+        let loads = [LoadSpec::SolarPressure(PressureLaw::Constant(9.12e-6))];
+        let model = Arc::new(Model::new(Arc::new(boom_cross(3, 8, 30.0)), Formulation::Foreshortening, &loads, None, None).unwrap());
+        let run = |method, t_eval: Option<&[f64]>| {
+            let mut sim = Simulator::new(model.clone());
+            let mut st = sim.state().clone();
+            st.y[7] = 0.05;
+            sim.set_state(st).unwrap();
+            let out = sim.run(200.0, &RunOptions { rtol: 1e-10, atol: 1e-12, method, ..Default::default() }, t_eval).unwrap();
+            assert!(out.error.is_none());
+            (sim.state().y.clone(), out.trajectory)
+        };
+        let (y5, tr5) = run(Method::Rk45, Some(&[200.0]));
+        let (y8, tr8) = run(Method::Dop853, Some(&[200.0]));
+        let scale = y5.iter().fold(1.0f64, |m, v| m.max(v.abs()));
+        let diff = y5.iter().zip(&y8).map(|(a, b)| (a - b).abs()).fold(0.0, f64::max);
+        assert!(diff < 1e-7 * scale, "RK45 and DOP853 differ by {diff:e}");
+        assert!(tr8.nfev < tr5.nfev / 2, "nfev DOP853 {} vs RK45 {}", tr8.nfev, tr5.nfev);
+        // Dense output: 201 samples cost no extra step and give the same end state.
+        let grid: Vec<f64> = (0..=200).map(f64::from).collect();
+        let (y5d, tr5d) = run(Method::Rk45, Some(&grid));
+        assert_eq!((tr5d.nsteps, tr5d.nfev), (tr5.nsteps, tr5.nfev));
+        assert_eq!(y5d, y5);
+        assert_eq!(tr5d.t, grid);
+        let (_, tr8d) = run(Method::Dop853, Some(&grid));
+        assert_eq!(tr8d.nsteps, tr8.nsteps, "DOP853's dense stages add evaluations, never steps");
     }
 }

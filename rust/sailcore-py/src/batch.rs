@@ -9,11 +9,11 @@ use pyo3::exceptions::PyValueError;
 use pyo3::prelude::*;
 use pyo3::types::PyDict;
 use sailcore_core::batch::{run_batch as core_run_batch, BatchOptions, BatchRun};
-use sailcore_core::{Controls, RunOptions, State};
+use sailcore_core::{Controls, State};
 
 use crate::convert::flat;
 use crate::errors::{to_py, SailcoreError};
-use crate::simulator::{run_error, trajectory_dict, PySimulator};
+use crate::simulator::{run_error, run_options, trajectory_dict, PySimulator};
 
 /// Run `B` simulations of `simulator`'s model: initial times `t0` (B,), state vectors
 /// `y0` (B, 13 + 2n), end times `t_end` (B,), and per run held controls
@@ -21,7 +21,7 @@ use crate::simulator::{run_error, trajectory_dict, PySimulator};
 /// simulator's own.  Returns, per run, (samples dict, error or None) as `Simulator.run`;
 /// a rejected input raises at once with `.index` set.  `n_threads = 0`: all cores.
 #[pyfunction]
-#[pyo3(signature = (simulator, t0, y0, t_end, rtol, atol, t_eval=None, max_step=None, first_step=None, max_steps=None, controls=None, n_threads=0))]
+#[pyo3(signature = (simulator, t0, y0, t_end, rtol, atol, t_eval=None, max_step=None, first_step=None, max_steps=None, controls=None, n_threads=0, method="RK45"))]
 #[allow(clippy::too_many_arguments)]
 fn run_batch<'py>(
     py: Python<'py>,
@@ -37,6 +37,7 @@ fn run_batch<'py>(
     max_steps: Option<usize>,
     controls: Option<Vec<(Vec<f64>, Vec<f64>, Vec<f64>)>>,
     n_threads: usize,
+    method: &str,
 ) -> PyResult<Vec<(Bound<'py, PyDict>, Option<PyErr>)>> {
     let sim = simulator.core();
     let model = sim.model().clone();
@@ -76,12 +77,7 @@ fn run_batch<'py>(
         let y = ys[i * dim..(i + 1) * dim].to_vec();
         runs.push(BatchRun { state: State { t: t0[i], y, controls: held }, t_end: t_end[i] });
     }
-    let defaults = RunOptions::default();
-    let options = BatchOptions {
-        run: RunOptions { rtol, atol, first_step, max_step: max_step.unwrap_or(f64::INFINITY), max_steps: max_steps.unwrap_or(defaults.max_steps) },
-        t_eval,
-        n_threads,
-    };
+    let options = BatchOptions { run: run_options(rtol, atol, max_step, first_step, max_steps, method)?, t_eval, n_threads };
     let outcomes = py.detach(|| catch_unwind(AssertUnwindSafe(|| core_run_batch(&model, &runs, &options))));
     let outcomes = outcomes.map_err(|_| SailcoreError::new_err("internal error: the Rust core panicked during run_batch (please report)"))?;
     let n_probes = model.probe_names().count();

@@ -10,7 +10,7 @@ use pyo3::exceptions::PyValueError;
 use pyo3::prelude::*;
 use pyo3::types::PyDict;
 use sailcore_core::{
-    Controls, CoreError, Formulation, LoadSpec, Model, PrescribedMotion, PressureLaw, RunOptions, Simulator, State, StiffnessTable, Trajectory,
+    Controls, CoreError, Formulation, LoadSpec, Method, Model, PrescribedMotion, PressureLaw, RunOptions, Simulator, State, StiffnessTable, Trajectory,
 };
 
 use crate::body::PyModalBody;
@@ -109,6 +109,29 @@ pub(crate) fn trajectory_dict<'py>(py: Python<'py>, tr: Trajectory, dim: usize, 
     d.set_item("nsteps", tr.nsteps)?;
     d.set_item("nrejected", tr.nrejected)?;
     Ok(d)
+}
+
+/// Integrator settings from the Python arguments (`None`: the defaults); `method` is
+/// "RK45" or "DOP853".
+pub(crate) fn run_options(
+    rtol: f64,
+    atol: f64,
+    max_step: Option<f64>,
+    first_step: Option<f64>,
+    max_steps: Option<usize>,
+    method: &str,
+) -> PyResult<RunOptions> {
+    let method = Method::from_name(method)
+        .ok_or_else(|| PyValueError::new_err(format!("invalid method: expected \"RK45\" or \"DOP853\", got {method:?}")))?;
+    let defaults = RunOptions::default();
+    Ok(RunOptions {
+        rtol,
+        atol,
+        first_step,
+        max_step: max_step.unwrap_or(f64::INFINITY),
+        max_steps: max_steps.unwrap_or(defaults.max_steps),
+        method,
+    })
 }
 
 /// The Python exception of a run's numerical failure, with `.t` (time reached) set and the
@@ -240,7 +263,7 @@ impl PySimulator {
     }
 
     /// Integrate to `t_end`; returns (samples dict, error message or None, time reached).
-    #[pyo3(signature = (t_end, rtol, atol, t_eval=None, max_step=None, first_step=None, max_steps=None))]
+    #[pyo3(signature = (t_end, rtol, atol, t_eval=None, max_step=None, first_step=None, max_steps=None, method="RK45"))]
     #[allow(clippy::too_many_arguments)]
     fn run<'py>(
         &mut self,
@@ -252,15 +275,9 @@ impl PySimulator {
         max_step: Option<f64>,
         first_step: Option<f64>,
         max_steps: Option<usize>,
+        method: &str,
     ) -> PyResult<(Bound<'py, PyDict>, Option<PyErr>)> {
-        let defaults = RunOptions::default();
-        let options = RunOptions {
-            rtol,
-            atol,
-            first_step,
-            max_step: max_step.unwrap_or(f64::INFINITY),
-            max_steps: max_steps.unwrap_or(defaults.max_steps),
-        };
+        let options = run_options(rtol, atol, max_step, first_step, max_steps, method)?;
         let sim = &mut self.sim;
         let outcome = py.detach(|| catch_unwind(AssertUnwindSafe(|| sim.run(t_end, &options, t_eval.as_deref()))));
         let outcome = match outcome {
