@@ -87,9 +87,9 @@ def main(argv=None):
     w_build, _, sim = timed(lambda: sailcore.Simulator(body, loads=[sailcore.SolarPressure()]), 3)
     rest = [0.0, 0.0, 0.0, 1.0] + [0.0] * (9 + 2 * n)
 
-    def sailcore_run(t_eval=(t_end,)):
+    def sailcore_run(t_eval=(t_end,), method="RK45"):
         sim._core.set_state(0.0, rest)
-        return sim.run(t_end, rtol=RTOL, atol=ATOL, t_eval=t_eval)
+        return sim.run(t_end, rtol=RTOL, atol=ATOL, t_eval=t_eval, method=method)
 
     def core_run():
         sim._core.set_state(0.0, rest)
@@ -99,6 +99,7 @@ def main(argv=None):
     w_core, _, _ = timed(core_run, reps)
     w_dense, _, res_dense = timed(lambda: sailcore_run(np.linspace(0.0, t_end, 1001)), reps)
     w_every, _, res_every = timed(lambda: sailcore_run(None), reps)
+    w_sc8, c_sc8, res8 = timed(lambda: sailcore_run(method="DOP853"), reps)
     consts = sb.Constants(data)
     y0 = np.zeros(13 + 2 * n)
     y0[3] = 1.0
@@ -109,21 +110,23 @@ def main(argv=None):
     yb[3:7] /= np.linalg.norm(yb[3:7])
     scale = max(1.0, float(np.max(np.abs(ys))))
     diff = float(np.max(np.abs(ys - yb))) / scale
-    diff8 = float(np.max(np.abs(ys - sol8.y[:, -1] * np.r_[np.ones(3), np.ones(4) / np.linalg.norm(sol8.y[3:7, -1]), np.ones(6 + 2 * n)]))) / scale
+    diff8 = float(np.max(np.abs(state_vector(res8) - yb))) / scale
     t_rhs = timed(lambda: [sb.rhs(0.0, yb, consts, 9.12e-6) for _ in range(200)], 5)[0] / 200
     print("\n== maneuver 1 (whole run) ==")
     print(f"sailcore Simulator.run        {w_sc * 1e3:9.3f} ms wall, {c_sc * 1e3:8.3f} ms CPU   nfev {res.nfev}, nsteps {res.nsteps}")
-    print(f"  _core.Simulator.run         {w_core * 1e3:9.3f} ms wall (Python wrapper overhead {100 * (w_sc / w_core - 1):+.1f} %)")
+    print(f"sailcore run(method=DOP853)   {w_sc8 * 1e3:9.3f} ms wall, {c_sc8 * 1e3:8.3f} ms CPU   nfev {res8.nfev}, nsteps {res8.nsteps}")
+    print(f"  _core.Simulator.run (RK45)  {w_core * 1e3:9.3f} ms wall (Python wrapper overhead {100 * (w_sc / w_core - 1):+.1f} %)")
     print(f"  with 1001 t_eval samples    {w_dense * 1e3:9.3f} ms wall (nfev {res_dense.nfev}: dense output does not shorten steps)")
     print(f"  output at every step        {w_every * 1e3:9.3f} ms wall ({len(res_every)} samples)")
     print(f"  (building the Simulator: integral constants of {len(data['mass'])} nodes, {w_build * 1e3:.2f} ms, not in the runs)")
     print(f"scipy solve_ivp RK45 + NumPy  {w_sp * 1e3:9.1f} ms wall, {c_sp * 1e3:8.1f} ms CPU   nfev {sol.nfev}; "
           f"NumPy rhs {t_rhs * 1e6:.1f} us/eval")
     print(f"scipy solve_ivp DOP853 + NumPy{w_sp8 * 1e3:9.1f} ms wall, {c_sp8 * 1e3:8.1f} ms CPU   nfev {sol8.nfev}")
-    print(f"answer: max |sailcore - scipy RK45| / max(1, |y|) = {diff:.2e}; vs DOP853 {diff8:.2e}  (required <= 1e-6)")
-    print(f"RATIO scipy RK45 / sailcore run: {w_sp / w_sc:7.0f}x wall, {c_sp / c_sc:7.0f}x CPU  (same method, nfev {sol.nfev} vs {res.nfev})")
-    print(f"RATIO best scipy (DOP853) / sailcore run: {min(w_sp, w_sp8) / w_sc:7.0f}x wall")
-    if diff > 1e-6:
+    print(f"answer: max |y_sailcore - y_scipy RK45| / max(1, |y|) at t_end: RK45 {diff:.2e}, sailcore DOP853 {diff8:.2e}  (required <= 1e-6)")
+    print(f"RATIO scipy RK45 / sailcore RK45:     {w_sp / w_sc:7.0f}x wall, {c_sp / c_sc:7.0f}x CPU  (same method, nfev {sol.nfev} vs {res.nfev})")
+    print(f"RATIO scipy DOP853 / sailcore DOP853: {w_sp8 / w_sc8:7.0f}x wall, {c_sp8 / c_sc8:7.0f}x CPU  (same method, nfev {sol8.nfev} vs {res8.nfev})")
+    print(f"RATIO scipy RK45 / sailcore DOP853:   {w_sp / w_sc8:7.0f}x wall  (the user's default against sailcore's best, same answer)")
+    if max(diff, diff8) > 1e-6:
         print("WARNING: the answers differ by more than 1e-6")
 
     # --- the control path -------------------------------------------------------------

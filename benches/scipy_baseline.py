@@ -103,7 +103,7 @@ def rhs(t, y, c: Constants, pressure: float):
     jq = np.tensordot(c.j2, q, axes=([1], [0]))  # Σ_l J2_kl q_l (n,3,3)
     jk = c.j1 + jq
     J = c.j0 + np.tensordot(q, jk, axes=1)
-    cr = (c.cr0 + c.x @ q).T  # (3,n)
+    cr = (c.cr0 + np.einsum("kla,l->ka", c.x, q)).T  # C_r (3,n): C_r0 + Σ_l X_kl q_l
     # Q (Eqs. 35-37).
     ct_qd, cr_qd = ct @ qd, cr @ qd
     qd_c_qd = (c.c @ qd) @ qd

@@ -7,11 +7,13 @@
 //! valgrind --tool=callgrind target/release/examples/profile maneuver 3 1
 //! valgrind --tool=callgrind target/release/examples/profile step 3 100000
 //! ```
+//! (`maneuver-sail`, `step-sail`: the same on sailcore-fe's default sail; the FE analysis
+//! is in the count, so subtract a run with 0 repetitions.)
 //! Prints nothing but a checksum (so the work is not optimised away) and the counters.
 
 use std::hint::black_box;
 
-use sailcore_benches::{control_simulator, generic_state, maneuver_model, rhs_model, run_maneuver};
+use sailcore_benches::{control_simulator, default_sail, generic_state, maneuver_model, pressure_model, rhs_model, run_maneuver};
 use sailcore_core::dynamics::rhs;
 use sailcore_core::{Controls, Formulation, Workspace};
 
@@ -35,21 +37,21 @@ fn main() {
             }
             println!("rhs n={n} reps={reps} checksum={sum:e}");
         }
-        "maneuver" => {
-            let model = maneuver_model(n, Formulation::Foreshortening);
+        "maneuver" | "maneuver-sail" => {
+            let model = if what == "maneuver" { maneuver_model(n, Formulation::Foreshortening) } else { pressure_model(default_sail(n)) };
             for _ in 0..reps {
                 let (sim, nfev, nsteps) = run_maneuver(&model, 1000.0);
                 println!("maneuver n={n} nfev={nfev} nsteps={nsteps} z={:e}", sim.state().y[2]);
             }
         }
-        "step" => {
-            let model = maneuver_model(n, Formulation::Foreshortening);
+        "step" | "step-sail" => {
+            let model = if what == "step" { maneuver_model(n, Formulation::Foreshortening) } else { pressure_model(default_sail(n)) };
             let mut sim = control_simulator(&model, 3);
             for _ in 0..reps {
                 sim.step(0.1, 1).unwrap();
             }
             println!("step n={n} reps={reps} z={:e}", sim.state().y[2]);
         }
-        other => panic!("unknown workload {other:?}: rhs | rhs-conventional | maneuver | step"),
+        other => panic!("unknown workload {other:?}: rhs | rhs-conventional | maneuver | maneuver-sail | step | step-sail"),
     }
 }
