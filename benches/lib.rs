@@ -8,7 +8,7 @@
 use std::sync::Arc;
 
 use sailcore_core::fixtures::boom_cross;
-use sailcore_core::{BodyData, Controls, Formulation, ModalBody, LoadSpec, Model, PressureLaw, RunOptions, Simulator, State};
+use sailcore_core::{BodyData, Controls, Formulation, Method, ModalBody, LoadSpec, Model, PressureLaw, RunOptions, Simulator, State};
 
 /// The paper's solar pressure at 1 AU-ish, 1.5254e11 m (Pa).
 pub const PAPER_PRESSURE: f64 = 9.12e-6;
@@ -54,8 +54,8 @@ pub fn random_body(n_modes: usize, seed: u64) -> Arc<ModalBody> {
     let mut rots = vec![0.0; n_nodes * 3 * n];
     for i in 2..n_nodes {
         for idx in i * 3 * n..(i + 1) * 3 * n {
-            modes[idx] = rng.next();
-            rots[idx] = 0.01 * rng.next();
+            modes[idx] = rng.uniform();
+            rots[idx] = 0.01 * rng.uniform();
         }
     }
     let dot = |m: &[f64], k: usize, l: usize| -> f64 {
@@ -126,7 +126,7 @@ impl Lcg {
     pub fn new(seed: u64) -> Self {
         Lcg(seed.wrapping_mul(0x9E37_79B9_7F4A_7C15) | 1)
     }
-    pub fn next(&mut self) -> f64 {
+    pub fn uniform(&mut self) -> f64 {
         self.0 = self.0.wrapping_mul(6_364_136_223_846_793_005).wrapping_add(1_442_695_040_888_963_407);
         ((self.0 >> 11) as f64 / (1u64 << 53) as f64) * 2.0 - 1.0
     }
@@ -139,19 +139,19 @@ pub fn generic_state(model: &Model, seed: u64) -> Vec<f64> {
     let mut rng = Lcg::new(seed);
     let mut y = vec![0.0; model.state_dim()];
     for v in &mut y[0..3] {
-        *v = 100.0 * rng.next();
+        *v = 100.0 * rng.uniform();
     }
-    let mut quat = [1.0, 0.1 * rng.next(), 0.1 * rng.next(), 0.1 * rng.next()];
+    let mut quat = [1.0, 0.1 * rng.uniform(), 0.1 * rng.uniform(), 0.1 * rng.uniform()];
     let norm = quat.iter().map(|v| v * v).sum::<f64>().sqrt();
     quat.iter_mut().for_each(|v| *v /= norm);
     y[3..7].copy_from_slice(&quat);
     for k in 0..n {
-        y[7 + k] = 0.1 * rng.next();
-        y[7 + n + 6 + k] = 1e-3 * rng.next();
+        y[7 + k] = 0.1 * rng.uniform();
+        y[7 + n + 6 + k] = 1e-3 * rng.uniform();
     }
     for i in 0..3 {
-        y[7 + n + i] = 1e-2 * rng.next();
-        y[10 + n + i] = 1e-3 * rng.next();
+        y[7 + n + i] = 1e-2 * rng.uniform();
+        y[10 + n + i] = 1e-3 * rng.uniform();
     }
     y
 }
@@ -164,8 +164,13 @@ pub fn maneuver_options() -> RunOptions {
 /// Maneuver 1: from rest, 1000 s under the paper's pressure, output only at the end
 /// (t_eval = [1000]).  Returns the simulator at the final state and (nfev, nsteps).
 pub fn run_maneuver(model: &Arc<Model>, t_end: f64) -> (Simulator, usize, usize) {
+    run_maneuver_with(model, t_end, Method::Rk45)
+}
+
+/// [`run_maneuver`] with the given integrator.
+pub fn run_maneuver_with(model: &Arc<Model>, t_end: f64, method: Method) -> (Simulator, usize, usize) {
     let mut sim = Simulator::new(model.clone());
-    let out = sim.run(t_end, &maneuver_options(), Some(&[t_end])).expect("valid run");
+    let out = sim.run(t_end, &RunOptions { method, ..maneuver_options() }, Some(&[t_end])).expect("valid run");
     assert!(out.error.is_none(), "maneuver failed: {:?}", out.error);
     let (nfev, nsteps) = (out.trajectory.nfev, out.trajectory.nsteps);
     (sim, nfev, nsteps)

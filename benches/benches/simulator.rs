@@ -7,10 +7,11 @@ use std::hint::black_box;
 
 use criterion::{criterion_group, criterion_main, BatchSize, Criterion};
 use sailcore_benches::{
-    control_simulator, default_sail, generic_state, maneuver_model, maneuver_options, pressure_model, run_maneuver, ModelSystem,
+    control_simulator, default_sail, generic_state, maneuver_model, maneuver_options, pressure_model, run_maneuver, run_maneuver_with,
+    ModelSystem,
 };
 use sailcore_core::batch::{run_batch, BatchOptions, BatchRun};
-use sailcore_core::{Controls, Formulation, State};
+use sailcore_core::{Controls, Formulation, Method, State};
 use sailcore_ode::{Dopri5, Options};
 
 fn bench_rk45_step(c: &mut Criterion) {
@@ -34,6 +35,9 @@ fn bench_maneuver(c: &mut Criterion) {
         let (_, nfev, nsteps) = run_maneuver(&model, 1000.0);
         eprintln!("maneuver 1, {name}, n = 3, 1000 s, rtol 1e-8: nfev {nfev}, nsteps {nsteps}");
         group.bench_function(format!("1000s/{name}/3"), |b| b.iter(|| run_maneuver(black_box(&model), 1000.0)));
+        let (_, nfev, nsteps) = run_maneuver_with(&model, 1000.0, Method::Dop853);
+        eprintln!("maneuver 1, {name}, n = 3, DOP853: nfev {nfev}, nsteps {nsteps}");
+        group.bench_function(format!("1000s_dop853/{name}/3"), |b| b.iter(|| run_maneuver_with(black_box(&model), 1000.0, Method::Dop853)));
     }
     group.finish();
 }

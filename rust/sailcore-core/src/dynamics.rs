@@ -137,6 +137,7 @@ struct ModalSums {
 /// `ws.ct`, `ws.cr` and, in `ws.qf`,
 /// `Q_f,k = F_k + p (bq_k − Σ_l bh_kl q_l) − K_k q_k + ½ ∂_k(ωᵀJω) + 2 Σ_l (ω·W_kl) q̇_l`
 /// with `F` = `modal_force` (n, or empty) and `p` the total uniform pressure.
+#[allow(clippy::needless_range_loop)] // fixed-size kernels: indices read clearer than zips
 fn modal_pass(ints: &ModalIntegrals, ws: &mut Workspace, q: &[f64], qd: &[f64], omega: &Vector3<f64>, modal_force: &[f64], p: f64) -> ModalSums {
     let n = ints.n;
     let (w0, w1, w2) = (omega.x, omega.y, omega.z);
@@ -353,6 +354,7 @@ fn skew(s: &Vector3<f64>, r: usize, c: usize) -> f64 {
 /// triangle is read) by Cholesky, fully unrolled.  `None` when a pivot is not positive (or
 /// not finite), as nalgebra's `Cholesky::new`.
 #[inline(always)]
+#[allow(clippy::needless_range_loop, clippy::neg_cmp_op_on_partial_ord)] // `!(d > 0)` rejects NaN
 fn cholesky6_solve(m: &[[f64; 6]; 6], b: &[f64; 6]) -> Option<[f64; 6]> {
     let mut l = [[0.0; 6]; 6];
     let mut inv_diag = [0.0; 6];

@@ -15,6 +15,9 @@ use crate::convert::flat;
 use crate::errors::{to_py, SailcoreError};
 use crate::simulator::{run_error, run_options, trajectory_dict, PySimulator};
 
+/// Held inputs of one run as Python passes them: (force (3,), torque (3,), modal_force (n,)).
+type PyControls = (Vec<f64>, Vec<f64>, Vec<f64>);
+
 /// Run `B` simulations of `simulator`'s model: initial times `t0` (B,), state vectors
 /// `y0` (B, 13 + 2n), end times `t_end` (B,), and per run held controls
 /// `controls[i] = (force (3,), torque (3,), modal_force (n,))` or, when None, the
@@ -35,7 +38,7 @@ fn run_batch<'py>(
     max_step: Option<f64>,
     first_step: Option<f64>,
     max_steps: Option<usize>,
-    controls: Option<Vec<(Vec<f64>, Vec<f64>, Vec<f64>)>>,
+    controls: Option<Vec<PyControls>>,
     n_threads: usize,
     method: &str,
 ) -> PyResult<Vec<(Bound<'py, PyDict>, Option<PyErr>)>> {

@@ -87,7 +87,7 @@ fn read3(name: &str, obj: &Bound<'_, PyAny>) -> PyResult<[f64; 3]> {
             len => Err(bad(format!("{len}"))),
         };
     }
-    obj.extract::<[f64; 3]>().map_err(|_| bad(format!("{}", obj.repr().map_or_else(|_| "?".into(), |r| r.to_string()))))
+    obj.extract::<[f64; 3]>().map_err(|_| bad(obj.repr().map_or_else(|_| "?".into(), |r| r.to_string())))
 }
 
 #[pyclass(name = "Simulator", module = "sailcore._core")]
