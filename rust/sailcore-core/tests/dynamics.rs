@@ -2,7 +2,7 @@
 
 use std::sync::Arc;
 
-use nalgebra::{Matrix3, Vector3};
+use nalgebra::Vector3;
 use sailcore_core::dynamics::{invariants, mass_matrix, rhs};
 use sailcore_core::fixtures::boom_cross;
 use sailcore_core::{Controls, Formulation, Layout, LoadSpec, Model, Workspace};
@@ -96,6 +96,28 @@ fn momentum_balance_with_a_follower_force_and_pressure() {
     }
 }
 
+/// Add one node's share of the exact mass matrix: its velocity is V_b + ω × ρ + Ψ q̇ =
+/// [I, −ρ̃, Ψ] v, so it adds m Jᵀ J to M ((6 + n) × (6 + n), row-major).
+fn add_nodal_mass(m: &mut [f64], mass: f64, rho: Vector3<f64>, psi: &[Vector3<f64>]) {
+    let d = 6 + psi.len();
+    let mut jac = vec![[0.0; 3]; d];
+    let rt = -rho.cross_matrix();
+    for r in 0..3 {
+        jac[r][r] = 1.0;
+        for c in 0..3 {
+            jac[3 + c][r] = rt[(r, c)];
+        }
+        for (k, p) in psi.iter().enumerate() {
+            jac[6 + k][r] = p[r];
+        }
+    }
+    for a in 0..d {
+        for b in 0..d {
+            m[a * d + b] += mass * (0..3).map(|r| jac[a][r] * jac[b][r]).sum::<f64>();
+        }
+    }
+}
+
 #[test]
 fn conventional_mass_matrix_equals_the_nodal_sum() {
     let body = Arc::new(boom_cross(3, 5, 20.0));
@@ -107,34 +129,17 @@ fn conventional_mass_matrix_equals_the_nodal_sum() {
     let m = mass_matrix(&model, &mut ws, &q);
     let mut exact = vec![0.0; d * d];
     for i in 0..body.n_nodes() {
-        let mi = body.mass()[i];
         let mut rho = body.node(i);
+        let psi: Vec<Vector3<f64>> = (0..n).map(|k| body.mode(i, k)).collect();
         for k in 0..n {
-            rho += body.mode(i, k) * q[k];
+            rho += psi[k] * q[k];
         }
-        // Velocity of the node = V_b + ω × ρ + Φ q̇ = [I, −ρ̃, Φ] v.
-        let mut jac = vec![[0.0; 3]; d];
-        let rt = -rho.cross_matrix();
-        for r in 0..3 {
-            jac[r][r] = 1.0;
-            for c in 0..3 {
-                jac[3 + c][r] = rt[(r, c)];
-            }
-            for k in 0..n {
-                jac[6 + k][r] = body.mode(i, k)[r];
-            }
-        }
-        for a in 0..d {
-            for b in 0..d {
-                exact[a * d + b] += mi * (0..3).map(|r| jac[a][r] * jac[b][r]).sum::<f64>();
-            }
-        }
+        add_nodal_mass(&mut exact, body.mass()[i], rho, &psi);
     }
     let scale = exact.iter().fold(0.0_f64, |s, v| s.max(v.abs()));
     for idx in 0..d * d {
         assert!((m[idx] - exact[idx]).abs() < 1e-12 * scale, "entry {idx}: {} vs {}", m[idx], exact[idx]);
     }
-    let _ = Matrix3::<f64>::identity();
 }
 
 /// d'Alembert by nodes: with the accelerations of the reduced model, the inertial forces of
@@ -213,22 +218,7 @@ fn foreshortening_mass_matrix_truncation_orders() {
                     psi[k][a] -= (0..n).map(|l| t.h[a][k * n + l] * q[l]).sum::<f64>();
                 }
             }
-            let mut jac = vec![[0.0; 3]; d];
-            let rt = -rho.cross_matrix();
-            for r in 0..3 {
-                jac[r][r] = 1.0;
-                for c in 0..3 {
-                    jac[3 + c][r] = rt[(r, c)];
-                }
-                for k in 0..n {
-                    jac[6 + k][r] = psi[k][r];
-                }
-            }
-            for a in 0..d {
-                for b in 0..d {
-                    m[a * d + b] += body.mass()[i] * (0..3).map(|r| jac[a][r] * jac[b][r]).sum::<f64>();
-                }
-            }
+            add_nodal_mass(&mut m, body.mass()[i], rho, &psi);
         }
         m
     };
