@@ -287,11 +287,17 @@ pub fn rhs(model: &Model, ws: &mut Workspace, t: f64, y: &[f64], controls: &Cont
     dydt[4] = 0.5 * (l0 * w1 - l3 * w2 + l2 * w3);
     dydt[5] = 0.5 * (l3 * w1 + l0 * w2 - l1 * w3);
     dydt[6] = 0.5 * (-l2 * w1 + l1 * w2 + l0 * w3);
-    dydt[Layout::Q..Layout::Q + n].copy_from_slice(qd);
     let acc = a * acc_b;
     dydt[lay.velocity()..lay.velocity() + 3].copy_from_slice(acc.as_slice());
     dydt[lay.omega()..lay.omega() + 3].copy_from_slice(omega_dot.as_slice());
-    dydt[lay.qdot()..lay.qdot() + n].copy_from_slice(&ws.qf);
+    // q̇ and q̈ in one loop: n is small, and a call to the library's memcpy per block (what
+    // `copy_from_slice` of a run-time length becomes) costs more than the copy.
+    let (dq, rest) = dydt[Layout::Q..].split_at_mut(n);
+    let ddq = &mut rest[lay.qdot() - Layout::Q - n..][..n];
+    for ((dq, ddq), (&qd, &qf)) in dq.iter_mut().zip(ddq.iter_mut()).zip(qd.iter().zip(&ws.qf)) {
+        *dq = qd;
+        *ddq = qf;
+    }
     Ok(())
 }
 
