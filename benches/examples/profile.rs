@@ -18,6 +18,15 @@ use sailcore_core::dynamics::rhs;
 use sailcore_core::{Controls, Formulation, Workspace};
 
 fn main() {
+    #[cfg(target_arch = "x86_64")]
+    if std::env::var_os("SAILCORE_FTZ").is_some() {
+        // Flush denormals to zero (FTZ | DAZ), as some Python extension modules leave the
+        // MXCSR: an experiment on denormal costs (docs/performance.md).
+        #[allow(deprecated)]
+        unsafe {
+            std::arch::x86_64::_mm_setcsr(std::arch::x86_64::_mm_getcsr() | 0x8040)
+        };
+    }
     let args: Vec<String> = std::env::args().collect();
     let what = args.get(1).map(String::as_str).unwrap_or("rhs");
     let n: usize = args.get(2).and_then(|s| s.parse().ok()).unwrap_or(3);
@@ -51,6 +60,23 @@ fn main() {
                 sim.step(0.1, 1).unwrap();
             }
             println!("step n={n} reps={reps} z={:e}", sim.state().y[2]);
+        }
+        "time-sail" => {
+            // Wall-clock medians in this process (not for callgrind): the default sail's
+            // maneuver with the model as built, and with a fresh copy of it.
+            let built = pressure_model(default_sail(n));
+            let fresh = std::sync::Arc::new((*built).clone());
+            for (label, model) in [("as built", &built), ("fresh copy", &fresh), ("as built", &built)] {
+                let mut times: Vec<f64> = (0..reps.max(1))
+                    .map(|_| {
+                        let t0 = std::time::Instant::now();
+                        black_box(run_maneuver(model, 1000.0));
+                        t0.elapsed().as_secs_f64()
+                    })
+                    .collect();
+                times.sort_by(f64::total_cmp);
+                println!("maneuver-sail {label}: median {:.3} ms", 1e3 * times[times.len() / 2]);
+            }
         }
         other => panic!("unknown workload {other:?}: rhs | rhs-conventional | maneuver | maneuver-sail | step | step-sail"),
     }
