@@ -195,6 +195,12 @@ impl PySimulator {
                     let (_, node, f, follower): (String, usize, Vec<f64>, bool) = load.extract()?;
                     specs.push(LoadSpec::PointForce { node, force: vec3(&format!("loads[{i}].force"), Some(f))?, follower });
                 }
+                "solar_point" => {
+                    let (_, node, f, follower, p, varying, lum, c): (String, usize, Vec<f64>, bool, f64, bool, f64, f64) = load.extract()?;
+                    let law = if varying { PressureLaw::Varying { luminosity: lum, speed_of_light: c } } else { PressureLaw::Constant(p) };
+                    let force = vec3(&format!("loads[{i}].force"), Some(f))?;
+                    specs.push(LoadSpec::SolarPointForce { node, force, follower, law, reference_pressure: p });
+                }
                 other => return Err(PyValueError::new_err(format!("invalid loads[{i}]: unknown kind {other:?}"))),
             }
         }
