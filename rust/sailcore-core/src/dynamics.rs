@@ -239,7 +239,9 @@ pub fn rhs(model: &Model, ws: &mut Workspace, t: f64, y: &[f64], controls: &Cont
             let p = law.pressure(&a, &pos);
             if Some(idx) == model.pressure_load {
                 if let Some(table) = &model.table {
-                    table.interpolate_into(p / table.reference_pressure, &mut ws.k_diag);
+                    // Eq. 54 turns negative when the back of the film is lit; the film is loaded (and
+                    // stiffened) by the magnitude.
+                    table.interpolate_into(p.abs() / table.reference_pressure, &mut ws.k_diag);
                 }
             }
             pressure += p;

@@ -246,3 +246,37 @@ fn foreshortening_mass_matrix_truncation_orders() {
     assert!((cr1 / cr2) > 3.5 && (cr1 / cr2) < 4.5, "C_r error is O(q^2): {cr1:e} -> {cr2:e}");
     assert!((j1 / j2) > 7.0 && (j1 / j2) < 17.0, "J_f error is O(q^3): {j1:e} -> {j2:e}");
 }
+
+/// The load-dependent stiffness follows the magnitude of the pressure: a film lit from the
+/// back (Eq. 54 negative) is stiffened as much as one lit from the front.
+#[test]
+fn stiffness_table_uses_the_pressure_magnitude() {
+    use sailcore_core::{PressureLaw, StiffnessTable};
+    let body = Arc::new(boom_cross(2, 6, 20.0));
+    let f0: Vec<f64> = body.omega().iter().map(|w| w / (2.0 * std::f64::consts::PI)).collect();
+    let table = |rows: [f64; 2]| StiffnessTable {
+        loads: vec![0.0, 1.0],
+        frequencies_hz: vec![rows[0] * f0[0], rows[0] * f0[1], rows[1] * f0[0], rows[1] * f0[1]],
+        n_columns: 2,
+        reference_pressure: 1e-5,
+    };
+    let qdd = |p: f64, rows: [f64; 2]| {
+        let loads = [LoadSpec::SolarPressure(PressureLaw::Constant(p))];
+        let model = Model::new(body.clone(), Formulation::Foreshortening, &loads, Some(table(rows)), None).unwrap();
+        let lay = Layout { n: 2 };
+        let mut y = vec![0.0; lay.dim()];
+        y[3] = 1.0;
+        y[7] = 0.3;
+        let mut ws = Workspace::new(&model);
+        let mut dy = vec![0.0; lay.dim()];
+        rhs(&model, &mut ws, 0.0, &y, &Controls::default(), &mut dy).unwrap();
+        dy[lay.qdot()..].to_vec()
+    };
+    let front = qdd(1e-5, [1.0, 2.0]);
+    let back = qdd(-1e-5, [1.0, 2.0]);
+    let unloaded_stiff = qdd(0.0, [2.0, 2.0]);
+    for k in 0..2 {
+        let sum = front[k] + back[k];
+        assert!((sum - 2.0 * unloaded_stiff[k]).abs() < 1e-12 * unloaded_stiff[k].abs(), "mode {k}: {sum} vs {}", 2.0 * unloaded_stiff[k]);
+    }
+}
