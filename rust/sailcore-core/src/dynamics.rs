@@ -491,4 +491,29 @@ mod tests {
         let r = nalgebra::Rotation3::from_axis_angle(&nalgebra::Unit::new_normalize(axis), angle);
         assert!((a - r.into_inner()).norm() < 1e-14);
     }
+
+    #[test]
+    fn cholesky6_solves_spd_systems_and_rejects_indefinite_or_nan_ones() {
+        // M = Lᵀ L + I for a seeded L: SPD; compare with nalgebra's LU.
+        let mut m = nalgebra::Matrix6::<f64>::zeros();
+        for r in 0..6 {
+            for c in 0..6 {
+                m[(r, c)] = ((r * 7 + c * 3) as f64 * 0.37).sin();
+            }
+        }
+        let spd = m.transpose() * m + nalgebra::Matrix6::identity();
+        let b = [1.0, -2.0, 0.5, 3.0, 0.0, -1.5];
+        let rows: [[f64; 6]; 6] = std::array::from_fn(|r| std::array::from_fn(|c| spd[(r, c)]));
+        let x = cholesky6_solve(&rows, &b).expect("SPD");
+        let exact = spd.lu().solve(&nalgebra::Vector6::from_row_slice(&b)).unwrap();
+        for i in 0..6 {
+            assert!((x[i] - exact[i]).abs() < 1e-12 * exact.amax(), "{i}: {} vs {}", x[i], exact[i]);
+        }
+        let mut indefinite = rows;
+        indefinite[4][4] = -1.0;
+        assert!(cholesky6_solve(&indefinite, &b).is_none());
+        let mut nan = rows;
+        nan[2][1] = f64::NAN;
+        assert!(cholesky6_solve(&nan, &b).is_none());
+    }
 }
