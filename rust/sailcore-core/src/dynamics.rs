@@ -258,9 +258,7 @@ pub fn rhs(model: &Model, ws: &mut Workspace, t: f64, y: &[f64], controls: &Cont
         modal: &mut ws.qf,
     };
     for load in &model.loads {
-        if !matches!(load, LoadTerm::Pressure(_)) {
-            load.accumulate(ints, &a, &pos, q, &mut gf);
-        }
+        load.accumulate(ints, &a, &pos, q, &mut gf);
     }
     let (force, torque) = (gf.force, gf.torque);
 

@@ -59,15 +59,11 @@ pub struct ModalIntegrals {
     /// J2[k * n + l]: J(q) = J_0 + Σ q_k J1[k] + Σ q_k q_l J2[k n + l] (n × n), kg.
     pub(crate) j2: Vec<Matrix3<f64>>,
     /// Pressure constants (Eqs. 19-21 with uniform pressure on fixed nodal normals):
-    /// a0 = Σ A_i n_i (m²), ar = Σ A_i r_i × n_i (m³), aphi[k] = Σ A_i φ_ik × n_i (n),
-    /// aquad[k n + l]: quadratic torque coefficient (n × n), bq[k] = Σ A_i φ_ik · n_i (n),
-    /// bh[k n + l] = Σ_a Σ_i A_i n_ia H_i^a (n × n).
+    /// a0 = Σ A_i n_i (m²), ar = Σ A_i r_i × n_i (m³); the modal ones, aphi[k] =
+    /// Σ A_i φ_ik × n_i, bq[k] = Σ A_i φ_ik · n_i, the quadratic torque coefficient aquad[kl]
+    /// and bh[kl] = Σ_a Σ_i A_i n_ia H_i^a, live in `modes` and `pairs`.
     pub(crate) a0: Vector3<f64>,
     pub(crate) ar: Vector3<f64>,
-    pub(crate) aphi: Vec<Vector3<f64>>,
-    pub(crate) aquad: Vec<Vector3<f64>>,
-    pub(crate) bq: Vec<f64>,
-    pub(crate) bh: Vec<f64>,
     /// The same constants packed for the right-hand side's single pass over the modes:
     /// per mode k, [`ModeCoefficients`] (n); per pair (k, l), [`PairCoefficients`]
     /// (n × n, row-major), so one sweep reads one contiguous array.
@@ -344,7 +340,7 @@ impl ModalIntegrals {
                 bh: bh[kl],
             })
             .collect();
-        ModalIntegrals { n, formulation, mass, s0, g, c, j0, j1, j2, a0, ar, aphi, aquad, bq, bh, modes, pairs }
+        ModalIntegrals { n, formulation, mass, s0, g, c, j0, j1, j2, a0, ar, modes, pairs }
     }
 
     /// Number of modes n.

@@ -75,8 +75,10 @@ pub(crate) fn rotation_of(theta: &Vector3<f64>) -> Matrix3<f64> {
 }
 
 impl LoadTerm {
-    /// Add this load's generalised force at (A, R_O, q) into `out`; returns the effective
-    /// solar pressure if this is a pressure load.
+    /// Add this point load's generalised force at (A, R_O, q) into `out` (Eqs. 19-21 for one
+    /// node).  Pressure loads add nothing here: their forces are polynomials in q whose
+    /// coefficients are integral constants, assembled in the modal pass of the right-hand
+    /// side (`dynamics::modal_pass`; docs/formulation.md §5).
     pub(crate) fn accumulate(
         &self,
         ints: &ModalIntegrals,
@@ -84,31 +86,10 @@ impl LoadTerm {
         position: &Vector3<f64>,
         q: &[f64],
         out: &mut GeneralisedForce<'_>,
-    ) -> Option<f64> {
+    ) {
         let n = ints.n;
         match self {
-            LoadTerm::Pressure(law) => {
-                let p = law.pressure(a, position);
-                if p == 0.0 {
-                    return Some(0.0);
-                }
-                // F_t = p Σ A n (Eq. 19); F_r = p Σ A ρ × n (Eq. 20); F_f = p Σ A Ψᵀ n (Eq. 21).
-                out.force += p * ints.a0;
-                let mut tq = ints.ar;
-                for k in 0..n {
-                    tq += q[k] * ints.aphi[k];
-                    let mut row = Vector3::zeros();
-                    let mut bhq = 0.0;
-                    for l in 0..n {
-                        row += q[l] * ints.aquad[k * n + l];
-                        bhq += ints.bh[k * n + l] * q[l];
-                    }
-                    tq += q[k] * row;
-                    out.modal[k] += p * (ints.bq[k] - bhq);
-                }
-                out.torque += p * tq;
-                Some(p)
-            }
+            LoadTerm::Pressure(_) => {}
             LoadTerm::Point { node, force, follower, scale } => {
                 let force = match scale {
                     Some((law, reference)) => force * (law.pressure(a, position) / reference),
@@ -139,7 +120,6 @@ impl LoadTerm {
                     }
                     out.modal[k] += v;
                 }
-                None
             }
         }
     }
