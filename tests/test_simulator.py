@@ -153,3 +153,30 @@ def test_solar_point_force_scales_with_the_pressure_law(body):
     assert np.isclose(gains[1] / gains[0], 0.25, rtol=1e-9)
     with pytest.raises(TypeError, match="solar"):
         sailcore.PointForce("hub", (0, 0, 1), solar=1.0)
+
+
+def test_step_controls_arrays_modal_force_and_errors(body):
+    sim = sailcore.Simulator(body)
+    sim.step(1.0, force=np.array([0.0, 0.0, 2.0]), torque=[0.0, 0.0, 0.0])
+    assert np.allclose(sim.invariants()["linear_momentum"], [0, 0, 2.0], rtol=1e-9, atol=1e-12)
+    sim.step(1.0)  # the force is held
+    assert np.allclose(sim.invariants()["linear_momentum"], [0, 0, 4.0], rtol=1e-9, atol=1e-12)
+    # A modal force (an internal actuator: no net force) excites q and moves the hub, but
+    # adds no linear momentum; compare the fixed-step path with the adaptive one.
+    quiet = sailcore.Simulator(body)
+    quiet.step(2.0, modal_force=1e-3 * np.ones(body.n_modes), substeps=20)
+    ref = sailcore.Simulator(body)
+    ref.set_controls(modal_force=1e-3 * np.ones(body.n_modes))
+    ref.run(2.0, rtol=1e-12, atol=1e-14)
+    assert np.max(np.abs(quiet.state["q"])) > 1e-3
+    assert np.allclose(quiet.state["q"], ref.state["q"], rtol=1e-8)
+    assert np.max(np.abs(quiet.invariants()["linear_momentum"])) < 1e-10
+    before = quiet.state
+    with pytest.raises(ValueError, match="force"):
+        quiet.step(1.0, force=[1.0, 2.0])
+    with pytest.raises(ValueError, match="modal_force"):
+        quiet.step(1.0, modal_force=np.ones(body.n_modes + 1))
+    with pytest.raises(ValueError, match="dt"):
+        quiet.step(-1.0)
+    after = quiet.state
+    assert after["t"] == before["t"] and np.array_equal(after["q"], before["q"]), "a rejected step loses nothing"
