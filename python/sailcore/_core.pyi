@@ -1,14 +1,20 @@
 """Type stubs of the Rust extension module (rust/sailcore-py)."""
 
-from typing import Any, Callable, Optional, Sequence
+from typing import Any, Callable, Optional, Sequence, final
 
 import numpy as np
 import numpy.typing as npt
+
+__all__ = [
+    "SailcoreError", "IntegrationError", "SingularMassError", "ModalBody", "Simulator",
+    "fe_default_parameters", "fe_analyze", "fe_frequency_table", "run_batch",
+]
 
 class SailcoreError(Exception): ...
 class IntegrationError(SailcoreError): ...
 class SingularMassError(IntegrationError): ...
 
+@final
 class ModalBody:
     def __new__(
         cls,
@@ -34,6 +40,7 @@ class ModalBody:
     def mass_properties(self) -> tuple[float, np.ndarray, np.ndarray]: ...
     def modal_mass(self) -> np.ndarray: ...
 
+@final
 class Simulator:
     def __new__(
         cls,
