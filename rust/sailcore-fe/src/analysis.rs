@@ -168,6 +168,20 @@ fn load_at(model: &Model, pressure: f64, inertia_relief: bool) -> (Vec<f64>, f64
     (f, a)
 }
 
+/// The two static steps of Sec. III.A with the default solver options: the cable
+/// pretension, then `pressure` (Pa) as a dead load along +z on the film.  Returns the
+/// displacements (n_dof) after each step.
+pub fn pretension_then_pressure(model: &Model, solver: &mut Solver<'_>, pressure: f64) -> Result<(Vec<f64>, Vec<f64>)> {
+    let opts = AnalysisOptions::default();
+    let zero = vec![0.0; model.n_dof];
+    let mut u = zero.clone();
+    solver.solve_step("pretension", &mut u, &zero, &zero, 0.0, &opts.pretension, None)?;
+    let u_pretension = u.clone();
+    let fp = loads::pressure(model, pressure);
+    solver.solve_step("pressure", &mut u, &zero, &fp, 0.0, &opts.loading, None)?;
+    Ok((u_pretension, u))
+}
+
 /// Run the whole pipeline for `params`.
 pub fn analyze(params: &SailParams, opts: &AnalysisOptions, progress: Progress<'_>) -> Result<Analysis> {
     if !(opts.pressure.is_finite() && opts.pressure >= 0.0) {

@@ -6,7 +6,7 @@ use std::sync::OnceLock;
 use faer::linalg::solvers::Solve;
 use sailcore_fe::assembly::Assembly;
 use sailcore_fe::modes::{prestressed_modes, ModeOptions};
-use sailcore_fe::statics::{Solver, StaticOptions};
+use sailcore_fe::statics::Solver;
 use sailcore_fe::{analyze, frequency_table, sail, Analysis, AnalysisOptions, SailParams};
 
 fn paper() -> &'static Analysis {
@@ -109,13 +109,7 @@ fn sparse_modes_agree_with_dense_eigensolution() {
     let model = sail::build(&p).unwrap();
     let asm = Assembly::new(&model);
     let mut solver = Solver::new(&model, &asm).unwrap();
-    let zero = vec![0.0; model.n_dof];
-    let mut u = zero.clone();
-    let pre = StaticOptions { increments: 1, initial_regularization: 1.0, ..Default::default() };
-    solver.solve_step("pretension", &mut u, &zero, &zero, 0.0, &pre, None).unwrap();
-    let fp = sailcore_fe::loads::pressure(&model, 9.12e-6);
-    let st = StaticOptions { initial_regularization: 1e-5, ..Default::default() };
-    solver.solve_step("pressure", &mut u, &zero, &fp, 0.0, &st, None).unwrap();
+    let (_, u) = sailcore_fe::analysis::pretension_then_pressure(&model, &mut solver, 9.12e-6).unwrap();
     let sparse = prestressed_modes(&model, &mut solver, &u, 8, &ModeOptions::default()).unwrap();
 
     let (k, _) = solver.tangent(&u, 0.0);

@@ -189,13 +189,7 @@ fn assembled_tangent_matches_finite_differences() {
     let model = sailcore_fe::sail::build(&params).unwrap();
     let asm = Assembly::new(&model);
     let mut solver = Solver::new(&model, &asm).unwrap();
-    let zero = vec![0.0; model.n_dof];
-    let mut u = zero.clone();
-    let pre = StaticOptions { increments: 1, initial_regularization: 1.0, ..Default::default() };
-    solver.solve_step("pretension", &mut u, &zero, &zero, 0.0, &pre, None).unwrap();
-    let fp = sailcore_fe::loads::pressure(&model, 9.12e-6);
-    let opts = StaticOptions { initial_regularization: 1e-5, ..Default::default() };
-    solver.solve_step("pressure", &mut u, &zero, &fp, 0.0, &opts, None).unwrap();
+    let (_, u) = sailcore_fe::analysis::pretension_then_pressure(&model, &mut solver, 9.12e-6).unwrap();
     let (k, _) = solver.tangent(&u, 0.0);
     let n_free = asm.n_free();
     // direction: smooth pseudo-random, scaled to 1 µm
