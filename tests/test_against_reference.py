@@ -1,9 +1,6 @@
 """The Rust path (the public Python API of SPEC.md) against the independent NumPy/SciPy
 reference (tests/reference_model.py).
 
-Skipped while the extension is not built (``import sailcore`` fails or has no
-``Simulator``); set SAILCORE_REQUIRE_BINDING=1 to make that a failure instead.
-
 Agreement is measured per signal relative to the signal's scale:
 ``max|x_rust - x_ref| <= tol * max|x_ref|`` over the output times.  Both sides integrate
 much more tightly than ``tol`` (Rust RK45 at rtol 1e-11, the reference DOP853 at 1e-12).
@@ -21,23 +18,8 @@ HERE = os.path.dirname(os.path.abspath(__file__))
 sys.path.insert(0, HERE)
 import reference_model as rm  # noqa: E402
 
-try:
-    import sailcore  # noqa: E402
-
-    HAVE = hasattr(sailcore, "Simulator") and hasattr(sailcore, "ModalBody")
-except ImportError:  # pragma: no cover
-    sailcore = None
-    HAVE = False
-if not HAVE:
-    if os.environ.get("SAILCORE_REQUIRE_BINDING"):
-        raise ImportError("sailcore (the Rust binding) is not importable")
-    pytest.skip("sailcore binding not built yet", allow_module_level=True)
-
-try:
-    from sailcore.examples import boom_cross, cantilever_beam
-except ImportError:  # pragma: no cover
-    sys.path.insert(0, os.path.join(HERE, "..", "python"))
-    from sailcore.examples import boom_cross, cantilever_beam
+import sailcore  # noqa: E402
+from sailcore.examples import boom_cross, cantilever_beam  # noqa: E402
 
 TOL = 1e-7
 RUST_TOL = dict(rtol=1e-11, atol=1e-13)

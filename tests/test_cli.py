@@ -8,7 +8,7 @@ import pytest
 
 import sailcore
 from sailcore import examples
-from sailcore.scenario import EXAMPLES_DIR, structure
+from sailcore.scenario import EXAMPLES_DIR
 
 SHIPPED = sorted(EXAMPLES_DIR.glob("*.toml"))
 
@@ -80,10 +80,7 @@ def test_no_scenario_runs_maneuver_1_on_the_default_sail(tmp_path):
     assert out.returncode == 0, out.stderr
     first = out.stdout.splitlines()[0]
     assert first.startswith("sailcore: translational")
-    if structure() is not None:
-        assert "default_sail" in first and "stand-in" not in first
-    else:
-        assert "example boom cross (stand-in for default_sail)" in first
+    assert "default_sail" in first
 
 
 def test_modes_saves_a_body(tmp_path):

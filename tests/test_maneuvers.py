@@ -10,7 +10,8 @@ import pytest
 
 from sailcore import examples
 from sailcore.plotting import hub_angle, hub_angular_velocity, hub_displacement, hub_velocity
-from sailcore.scenario import EXAMPLES_DIR, load_scenario, structure
+from sailcore.scenario import EXAMPLES_DIR, load_scenario
+from sailcore.structure import default_sail
 
 
 @pytest.fixture(scope="module")
@@ -105,10 +106,7 @@ def test_long_term_pressure_follows_eq_54(body):
 
 @pytest.fixture(scope="module")
 def sail():
-    fe = structure()
-    if fe is None:
-        pytest.skip("this build has no FE sail model")
-    return fe.default_sail(n_modes=3)
+    return default_sail(n_modes=3)
 
 
 def test_paper_sail_maneuver_1_short(sail):

@@ -12,11 +12,7 @@ from scipy.integrate import quad
 
 HERE = os.path.dirname(os.path.abspath(__file__))
 sys.path.insert(0, HERE)
-try:  # the examples are plain numpy; use the source tree if the package is not installed
-    from sailcore.examples import boom_cross, cantilever_beam
-except ImportError:  # pragma: no cover
-    sys.path.insert(0, os.path.join(HERE, "..", "python"))
-    from sailcore.examples import boom_cross, cantilever_beam
+from sailcore.examples import boom_cross, cantilever_beam  # noqa: E402
 
 import reference_model as rm
 

@@ -8,7 +8,7 @@ import pytest
 import sailcore
 from sailcore import examples
 from sailcore.cli import DEFAULT_SCENARIO
-from sailcore.scenario import EXAMPLES_DIR, ScenarioError, Variant, load_scenario, parse_scenario, structure
+from sailcore.scenario import EXAMPLES_DIR, ScenarioError, Variant, load_scenario, parse_scenario
 
 SHIPPED = sorted(EXAMPLES_DIR.glob("*.toml"))
 
@@ -171,8 +171,6 @@ def test_progress_reports_and_keeps_the_samples(body):
 
 
 def test_square_sail_parameters_are_checked_by_name():
-    if structure() is None:
-        pytest.skip("this build has no FE sail model")
     with pytest.raises(ScenarioError, match=r"^body.parameters.boom_lenght: unknown key"):
         parse_scenario(minimal(body={"kind": "square_sail", "parameters": {"boom_lenght": 50.0}}))
     sc = parse_scenario(minimal(body={"kind": "square_sail", "n_modes": 2, "pressure": 9.12e-6}))

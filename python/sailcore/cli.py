@@ -18,7 +18,8 @@ from pathlib import Path
 
 import numpy as np
 
-from .scenario import EXAMPLES_DIR, ScenarioError, default_body, load_scenario, parse_scenario
+from .scenario import EXAMPLES_DIR, ScenarioError, load_scenario, parse_scenario
+from .structure import default_sail
 
 __all__ = ["main"]
 
@@ -141,8 +142,6 @@ def _summary(scenario, runs, body_label, cpu_body, probe, args) -> None:
 
     print(f"sailcore: {scenario.name}: {scenario.description or scenario.kind} — {body_label} "
           f"({runs.body.n_modes} modes, {runs.body.total_mass:.2f} kg), {runs.t_end:g} s simulated")
-    for note in scenario.notes:
-        print(f"  note: {note}")
     if cpu_body > 0.05:
         print(f"  body built in {cpu_body:.2f} s CPU")
     for label, res in runs.results.items():
@@ -167,11 +166,11 @@ def _cmd_modes(args) -> int:
         raise ScenarioError(f"--out: expected a .npz file, got {args.out!r}")
     show = args.progress or (sys.stderr.isatty() and not args.quiet)
     with _Progress("building default_sail", show):
-        body, note = default_body(args.n_modes)
+        body = default_sail(args.n_modes)
     if args.out:
         body.save(args.out)
     if not args.quiet:
-        print(f"sailcore: default_sail: {body!r}" if note is None else f"sailcore: {body!r} ({note})")
+        print(f"sailcore: default_sail: {body!r}")
         c = body.center_of_mass
         j = body.inertia
         print(f"  centre of mass ({c[0]:.5g}, {c[1]:.5g}, {c[2]:.5g}) m; "

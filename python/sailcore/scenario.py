@@ -49,6 +49,7 @@ import numpy as np
 from .body import ModalBody
 from .loads import SPEED_OF_LIGHT, SOLAR_LUMINOSITY, PointForce, SolarPressure
 from .simulator import Result, Simulator, StiffnessTable
+from .structure import SquareSail, default_sail
 
 if sys.version_info >= (3, 11):
     import tomllib
@@ -68,27 +69,6 @@ _STIFFNESS = ("original", "revised")
 _TABLES = ("paper_table_3_relative", "paper_table_3", "fe")
 _KINDS = ("auto", "translational", "rotational")
 _STATE_SIZES = {"position": 3, "velocity": 3, "quaternion": 4, "omega": 3}
-
-
-def structure():
-    """The FE sail model (``sailcore.structure``), or None where this build lacks it."""
-    try:
-        from . import _core, structure as module
-    except ImportError:
-        return None
-    return module if hasattr(_core, "fe_analyze") else None
-
-
-def default_body(n_modes: int):
-    """(body, note): ``default_sail(n_modes)``, or the shipped example boom cross with a note
-    saying so where the FE model is not available."""
-    fe = structure()
-    if fe is not None:
-        return fe.default_sail(n_modes=n_modes), None
-    from . import examples
-
-    return (examples.to_modal_body(examples.boom_cross(n_modes=n_modes)),
-            "default_sail() not available in this build: ran the shipped example boom cross")
 
 
 class ScenarioError(ValueError):
@@ -190,13 +170,11 @@ class Scenario:
     integrator: dict
     output: dict
     source: Path | None = None
-    notes: list = field(default_factory=list)
     _tables: dict = field(default_factory=dict, repr=False)
 
     # -- body --------------------------------------------------------------------------
     def build_body(self) -> ModalBody:
-        """The ModalBody the scenario names (a shipped example body stands in for
-        ``default_sail`` until the FE model exists; :attr:`notes` says so)."""
+        """The ModalBody the scenario names."""
         spec = self.body
         kind = spec["kind"]
         if kind == "npz":
@@ -209,18 +187,12 @@ class Scenario:
 
             return examples.to_modal_body(examples.boom_cross(n_modes=spec["n_modes"], **spec["parameters"]))
         if kind == "default_sail":
-            body, note = default_body(spec["n_modes"])
-            if note:
-                self.notes.append(note)
-            return body
-        return self._square_sail("body.kind").analyze(pressure=spec["pressure"], n_modes=spec["n_modes"]).body
+            return default_sail(n_modes=spec["n_modes"])
+        return self._square_sail().analyze(pressure=spec["pressure"], n_modes=spec["n_modes"]).body
 
-    def _square_sail(self, where: str):
-        fe = structure()
-        if fe is None:
-            raise ScenarioError(f"{where}: needs the FE sail model (sailcore.structure), not in this build")
+    def _square_sail(self):
         try:
-            return fe.SquareSail(**self.body["parameters"])
+            return SquareSail(**self.body["parameters"])
         except (TypeError, ValueError) as exc:
             raise ScenarioError(f"body.parameters: {exc}") from None
 
@@ -229,8 +201,6 @@ class Scenario:
         kind = self.body["kind"]
         if kind == "npz":
             return f"body {Path(self.body['path']).name}"
-        if kind == "default_sail" and any("boom cross" in n for n in self.notes):
-            return "example boom cross (stand-in for default_sail)"
         return kind
 
     # -- loads and variants ------------------------------------------------------------
@@ -250,7 +220,7 @@ class Scenario:
         # computed once per scenario
         key = ("fe", min(body.n_modes, 3))
         if key not in self._tables:
-            sail = self._square_sail("model.stiffness_table")
+            sail = self._square_sail()
             self._tables[key] = sail.frequency_table(list(paper.loads), inertia_relief=True, n_modes=key[1],
                                                      pressure=paper.reference_pressure)
         return self._tables[key]
@@ -511,9 +481,7 @@ def _parse_body(d, base: Path) -> dict:
         if "n_elements" in params:
             _integer(params["n_elements"], "body.parameters.n_elements", 1)
     elif kind == "square_sail":
-        fe = structure()
-        if fe is not None:
-            _table(params, "body.parameters", tuple(sorted(fe.SquareSail.defaults())))
+        _table(params, "body.parameters", tuple(sorted(SquareSail.defaults())))
     out["parameters"] = dict(params)
     return out
 
