@@ -6,7 +6,7 @@
 //! The translational unknown is a_b = Aᵀ R̈_O, the body components of O's inertial
 //! acceleration (what the paper's Eq. 26 writes R̈_O); docs/formulation.md §4.
 
-use nalgebra::{Matrix3, Vector3};
+use nalgebra::{Matrix3, Matrix6, Vector3, Vector6};
 
 use crate::error::CoreError;
 use crate::integrals::{ModalIntegrals, Sym3};
@@ -324,17 +324,23 @@ fn solve_mass_system(
         bt += ct * f;
         br += cr * f;
     }
-    let mut m6 = [[0.0; 6]; 6];
+    let mut m6 = Matrix6::zeros();
     for r in 0..3 {
         for c in 0..3 {
             let diag = if r == c { mass } else { 0.0 };
-            m6[r][c] = diag - tt[(r, c)];
-            m6[3 + r][c] = skew(s, r, c) - rt[(r, c)];
-            m6[3 + r][3 + c] = j[(r, c)] - rr[(r, c)];
+            m6[(r, c)] = diag - tt[(r, c)];
+            m6[(3 + r, c)] = skew(s, r, c) - rt[(r, c)];
+            m6[(3 + r, 3 + c)] = j[(r, c)] - rr[(r, c)];
         }
     }
-    let rhs6 = [q_t.x - bt.x, q_t.y - bt.y, q_t.z - bt.z, q_r.x - br.x, q_r.y - br.y, q_r.z - br.z];
-    let x = cholesky6_solve(&m6, &rhs6).ok_or(CoreError::SingularMass { t })?;
+    // The upper right block is the transpose of the lower left one (M is symmetric).
+    for r in 0..3 {
+        for c in 0..3 {
+            m6[(r, 3 + c)] = m6[(3 + c, r)];
+        }
+    }
+    let rhs6 = Vector6::new(q_t.x - bt.x, q_t.y - bt.y, q_t.z - bt.z, q_r.x - br.x, q_r.y - br.y, q_r.z - br.z);
+    let x = m6.cholesky().ok_or(CoreError::SingularMass { t })?.solve(&rhs6);
     let (xt, xr) = (Vector3::new(x[0], x[1], x[2]), Vector3::new(x[3], x[4], x[5]));
     for ((ct, cr), f) in ws.ct.iter().zip(&ws.cr).zip(ws.qf.iter_mut()) {
         *f -= ct.dot(&xt) + cr.dot(&xr);
@@ -354,52 +360,6 @@ fn skew(s: &Vector3<f64>, r: usize, c: usize) -> f64 {
         (2, 1) => s.x,
         _ => 0.0,
     }
-}
-
-/// Solve `m x = b` for a symmetric positive definite 6 × 6 `m` (row-major; only the lower
-/// triangle is read) by Cholesky, fully unrolled.  `None` when a pivot is not positive (or
-/// not finite), as nalgebra's `Cholesky::new`.
-#[inline(always)]
-#[allow(clippy::needless_range_loop, clippy::neg_cmp_op_on_partial_ord)] // `!(d > 0)` rejects NaN
-fn cholesky6_solve(m: &[[f64; 6]; 6], b: &[f64; 6]) -> Option<[f64; 6]> {
-    let mut l = [[0.0; 6]; 6];
-    let mut inv_diag = [0.0; 6];
-    for j in 0..6 {
-        let mut d = m[j][j];
-        for k in 0..j {
-            d -= l[j][k] * l[j][k];
-        }
-        if !(d > 0.0) {
-            return None;
-        }
-        let d = d.sqrt();
-        l[j][j] = d;
-        inv_diag[j] = 1.0 / d;
-        for i in j + 1..6 {
-            let mut v = m[i][j];
-            for k in 0..j {
-                v -= l[i][k] * l[j][k];
-            }
-            l[i][j] = v * inv_diag[j];
-        }
-    }
-    let mut y = [0.0; 6];
-    for i in 0..6 {
-        let mut v = b[i];
-        for k in 0..i {
-            v -= l[i][k] * y[k];
-        }
-        y[i] = v * inv_diag[i];
-    }
-    let mut x = [0.0; 6];
-    for i in (0..6).rev() {
-        let mut v = y[i];
-        for k in i + 1..6 {
-            v -= l[k][i] * x[k];
-        }
-        x[i] = v * inv_diag[i];
-    }
-    Some(x)
 }
 
 /// The blocks S_f, J_f of M(q) (Eqs. 31, 34); C_t, C_r are left in the workspace.
@@ -488,30 +448,5 @@ mod tests {
         let a = attitude_matrix(&l);
         let r = nalgebra::Rotation3::from_axis_angle(&nalgebra::Unit::new_normalize(axis), angle);
         assert!((a - r.into_inner()).norm() < 1e-14);
-    }
-
-    #[test]
-    fn cholesky6_solves_spd_systems_and_rejects_indefinite_or_nan_ones() {
-        // M = Lᵀ L + I for a seeded L: SPD; compare with nalgebra's LU.
-        let mut m = nalgebra::Matrix6::<f64>::zeros();
-        for r in 0..6 {
-            for c in 0..6 {
-                m[(r, c)] = ((r * 7 + c * 3) as f64 * 0.37).sin();
-            }
-        }
-        let spd = m.transpose() * m + nalgebra::Matrix6::identity();
-        let b = [1.0, -2.0, 0.5, 3.0, 0.0, -1.5];
-        let rows: [[f64; 6]; 6] = std::array::from_fn(|r| std::array::from_fn(|c| spd[(r, c)]));
-        let x = cholesky6_solve(&rows, &b).expect("SPD");
-        let exact = spd.lu().solve(&nalgebra::Vector6::from_row_slice(&b)).unwrap();
-        for i in 0..6 {
-            assert!((x[i] - exact[i]).abs() < 1e-12 * exact.amax(), "{i}: {} vs {}", x[i], exact[i]);
-        }
-        let mut indefinite = rows;
-        indefinite[4][4] = -1.0;
-        assert!(cholesky6_solve(&indefinite, &b).is_none());
-        let mut nan = rows;
-        nan[2][1] = f64::NAN;
-        assert!(cholesky6_solve(&nan, &b).is_none());
     }
 }

@@ -280,3 +280,34 @@ fn stiffness_table_uses_the_pressure_magnitude() {
         assert!((sum - 2.0 * unloaded_stiff[k]).abs() < 1e-12 * unloaded_stiff[k].abs(), "mode {k}: {sum} vs {}", 2.0 * unloaded_stiff[k]);
     }
 }
+
+/// Far outside the modal range the truncated M(q) loses positive definiteness; the
+/// right-hand side reports it as SingularMass exactly when M has a non-positive eigenvalue.
+#[test]
+fn an_indefinite_mass_matrix_is_reported_not_solved() {
+    use sailcore_core::CoreError;
+    let body = Arc::new(boom_cross(3, 6, 20.0));
+    let model = Model::new(body, Formulation::Foreshortening, &[], None, None).unwrap();
+    let lay = Layout { n: 3 };
+    let mut seen_error = false;
+    for scale in [0.1, 1.0, 3.0, 10.0, 30.0, 100.0] {
+        let mut y = vec![0.0; lay.dim()];
+        y[3] = 1.0;
+        y[7..10].copy_from_slice(&[scale, -0.5 * scale, 0.8 * scale]);
+        let mut ws = Workspace::new(&model);
+        let m = mass_matrix(&model, &mut ws, &y[7..10]);
+        let m = nalgebra::DMatrix::from_row_slice(9, 9, &m);
+        let min_eig = m.clone().symmetric_eigen().eigenvalues.min();
+        let mut dy = vec![0.0; lay.dim()];
+        match rhs(&model, &mut ws, 2.5, &y, &Controls::default(), &mut dy) {
+            Ok(()) => assert!(min_eig > 0.0, "solved an indefinite M at scale {scale} (λ_min {min_eig})"),
+            Err(CoreError::SingularMass { t }) => {
+                assert_eq!(t, 2.5);
+                assert!(min_eig <= 1e-9 * m.norm(), "rejected a definite M at scale {scale} (λ_min {min_eig})");
+                seen_error = true;
+            }
+            Err(other) => panic!("{other:?}"),
+        }
+    }
+    assert!(seen_error, "some scale must make the truncated M indefinite");
+}
