@@ -1,6 +1,6 @@
 //! External loads on the body (Eqs. 19-21, 54-55) and the load-dependent modal stiffness.
 
-use nalgebra::{Matrix3, Vector3};
+use nalgebra::{Matrix3, Rotation3, Vector3};
 
 use crate::error::CoreError;
 use crate::integrals::{ModalIntegrals, NodeTerms};
@@ -64,16 +64,6 @@ impl PressureLaw {
     }
 }
 
-/// Rotation matrix of a rotation vector θ (Rodrigues).
-pub(crate) fn rotation_of(theta: &Vector3<f64>) -> Matrix3<f64> {
-    let angle = theta.norm();
-    let k = theta.cross_matrix();
-    if angle < 1e-8 {
-        return Matrix3::identity() + k + 0.5 * k * k;
-    }
-    Matrix3::identity() + (angle.sin() / angle) * k + ((1.0 - angle.cos()) / (angle * angle)) * k * k
-}
-
 impl LoadTerm {
     /// Add this point load's generalised force at (A, R_O, q) into `out` (Eqs. 19-21 for one
     /// node).  Pressure loads add nothing here: their forces are polynomials in q whose
@@ -100,7 +90,8 @@ impl LoadTerm {
                     for k in 0..n {
                         theta += q[k] * node.theta[k];
                     }
-                    rotation_of(&theta) * force
+                    // The node's finite rotation θ = Θ q (rotation vector, Rodrigues' formula).
+                    Rotation3::new(theta) * force
                 } else {
                     force
                 };
@@ -238,12 +229,5 @@ mod tests {
         let a = nalgebra::Rotation3::from_axis_angle(&Vector3::x_axis(), std::f64::consts::FRAC_PI_3).into_inner();
         let p2 = law.pressure(&a, &Vector3::new(0.0, 0.0, 1.5254e11));
         assert!((p2 / p - 0.5).abs() < 1e-12);
-    }
-
-    #[test]
-    fn rodrigues_is_a_rotation() {
-        let r = rotation_of(&Vector3::new(0.3, -0.2, 0.1));
-        assert!((r.transpose() * r - Matrix3::identity()).norm() < 1e-14);
-        assert!((r.determinant() - 1.0).abs() < 1e-14);
     }
 }
