@@ -21,6 +21,6 @@ pub use body::{BodyData, MassProperties, ModalBody};
 pub use dynamics::{Controls, Invariants, Layout, Workspace};
 pub use error::CoreError;
 pub use integrals::{Formulation, ModalIntegrals, NodeTerms};
-pub use loads::{LoadSpec, PressureLaw, StiffnessTable};
+pub use loads::{LoadSpec, PressureLaw, StiffnessTable, PAPER_PRESSURE, SOLAR_LUMINOSITY, SPEED_OF_LIGHT};
 pub use model::{Model, PrescribedMotion};
 pub use simulator::{Method, RunOptions, RunOutcome, Simulator, State, Trajectory};

@@ -9,6 +9,9 @@ use crate::integrals::{ModalIntegrals, NodeTerms};
 pub const SOLAR_LUMINOSITY: f64 = 4e26;
 /// Speed of light c of the paper (Eq. 55), m/s.
 pub const SPEED_OF_LIGHT: f64 = 3e8;
+/// Solar pressure of the paper at 1.5254e11 m (Sec. IV; Eq. 55 gives 9.1238e-6), Pa: the
+/// one definition of the paper's 9.12e-6 Pa for every crate, the binding and Python.
+pub const PAPER_PRESSURE: f64 = 9.12e-6;
 
 /// How the solar pressure magnitude is found.
 #[derive(Clone, Copy, Debug, PartialEq)]
