@@ -3,8 +3,7 @@
     python benches/bench_python.py [--quick] [--n-modes 3] [--t-end 1000]
 
 Measures, for maneuver 1 (the sail at rest under 9.12e-6 Pa along body z; rtol 1e-8,
-atol 1e-10; output at t_end only) on the default sail when ``sailcore.default_sail`` exists,
-else on ``examples.boom_cross(n_elements=24)``:
+atol 1e-10; output at t_end only) on the default sail (``sailcore.default_sail``):
 
 * ``Simulator.run`` (wall and CPU medians) against ``scipy.integrate.solve_ivp`` (RK45, and
   DOP853) over the vectorised NumPy transcription in ``benches/scipy_baseline.py``; the
@@ -36,7 +35,6 @@ sys.path.insert(0, str(Path(__file__).resolve().parent))
 import scipy_baseline as sb  # noqa: E402
 
 import sailcore  # noqa: E402
-from sailcore import examples  # noqa: E402
 
 RTOL, ATOL = 1e-8, 1e-10
 
@@ -53,12 +51,9 @@ def timed(fn, repeats):
 
 
 def body_under_test(n_modes):
-    if hasattr(sailcore, "default_sail"):
-        body = sailcore.default_sail(n_modes)
-        data = {k: getattr(body, k) for k in ("nodes", "mass", "modes", "omega", "rotations", "area", "normals", "probes", "parents")}
-        return "default_sail", body, data
-    data = examples.boom_cross(n_elements=24, n_modes=n_modes)
-    return "examples.boom_cross(n_elements=24)", examples.to_modal_body(data), data
+    body = sailcore.default_sail(n_modes)
+    data = {k: getattr(body, k) for k in ("nodes", "mass", "modes", "omega", "rotations", "area", "normals", "probes", "parents")}
+    return "default_sail", body, data
 
 
 def state_vector(res, i=-1):
@@ -85,15 +80,16 @@ def main(argv=None):
     # The model (integral constants) is built once, as the baseline's constants are: a run
     # starts from rest by resetting the state.
     w_build, _, sim = timed(lambda: sailcore.Simulator(body, loads=[sailcore.SolarPressure()]), 3)
-    rest = [0.0, 0.0, 0.0, 1.0] + [0.0] * (9 + 2 * n)
+    rest = dict(t=0.0, position=np.zeros(3), velocity=np.zeros(3), quaternion=[1.0, 0.0, 0.0, 0.0], omega=np.zeros(3),
+                q=np.zeros(n), qdot=np.zeros(n))
 
     def sailcore_run(t_eval=(t_end,), method="RK45"):
-        sim._core.set_state(0.0, rest)
+        sim.set_state(**rest)
         return sim.run(t_end, rtol=RTOL, atol=ATOL, t_eval=t_eval, method=method)
 
     def core_run():
-        sim._core.set_state(0.0, rest)
-        return sim._core.run(t_end, RTOL, ATOL, [t_end])
+        sim.set_state(**rest)
+        return sim._core.run(t_end, rtol=RTOL, atol=ATOL, t_eval=[t_end])
 
     w_sc, c_sc, res = timed(sailcore_run, reps)
     w_core, _, _ = timed(core_run, reps)
@@ -111,7 +107,7 @@ def main(argv=None):
     scale = max(1.0, float(np.max(np.abs(ys))))
     diff = float(np.max(np.abs(ys - yb))) / scale
     diff8 = float(np.max(np.abs(state_vector(res8) - yb))) / scale
-    t_rhs = timed(lambda: [sb.rhs(0.0, yb, consts, 9.12e-6) for _ in range(200)], 5)[0] / 200
+    t_rhs = timed(lambda: [sb.rhs(0.0, yb, consts, sailcore.PAPER_PRESSURE) for _ in range(200)], 5)[0] / 200
     print("\n== maneuver 1 (whole run) ==")
     print(f"sailcore Simulator.run        {w_sc * 1e3:9.3f} ms wall, {c_sc * 1e3:8.3f} ms CPU   nfev {res.nfev}, nsteps {res.nsteps}")
     print(f"sailcore run(method=DOP853)   {w_sc8 * 1e3:9.3f} ms wall, {c_sc8 * 1e3:8.3f} ms CPU   nfev {res8.nfev}, nsteps {res8.nsteps}")
@@ -165,7 +161,7 @@ def main(argv=None):
     def serial():
         out = []
         for st in states:
-            sim._core.set_state(0.0, rest)
+            sim.set_state(**rest)
             sim.set_state(**st)
             out.append(sim.run(t_batch, rtol=RTOL, atol=ATOL, t_eval=[t_batch]))
         return out

@@ -1,17 +1,17 @@
 //! Shared, seeded fixtures of the criterion benches (`benches/benches/*.rs`) and of the
 //! callgrind profiles (`examples/profile.rs`).
 //!
-//! Every input is deterministic: the bodies are `sailcore_core::fixtures::boom_cross`, the
+//! Every input is deterministic: the bodies are `sailcore_core::examples::skewed_cross`, the
 //! states come from a fixed linear-congruential sequence, so instruction counts are
 //! reproducible run to run.
 
 use std::sync::Arc;
 
-use sailcore_core::fixtures::boom_cross;
-use sailcore_core::{BodyData, Controls, Formulation, Method, ModalBody, LoadSpec, Model, PressureLaw, RunOptions, Simulator, State};
+use sailcore_core::examples::skewed_cross;
+use sailcore_core::{BodyData, Controls, Drive, Formulation, LoadSpec, Method, ModalBody, Model, PressureLaw, RunOptions, Simulator, State};
 
-/// The paper's solar pressure at 1 AU-ish, 1.5254e11 m (Pa).
-pub const PAPER_PRESSURE: f64 = 9.12e-6;
+/// The paper's solar pressure at 1.5254e11 m (Pa): sailcore-core's one definition.
+pub use sailcore_core::PAPER_PRESSURE;
 
 /// Boom length of the fixture cross, m (the paper's booms).
 pub const BOOM_LENGTH: f64 = 106.0;
@@ -22,11 +22,11 @@ pub const NODES_PER_BOOM: usize = 24;
 /// Mode counts of the right-hand-side benches.
 pub const MODE_COUNTS: [usize; 4] = [3, 10, 30, 100];
 
-/// The fixture body of the maneuver benches: `sailcore_core::fixtures::boom_cross`, four
+/// The fixture body of the maneuver benches: `sailcore_core::examples::skewed_cross`, four
 /// 106 m booms of 24 nodes, `n_modes` smooth 3-D modes (valid up to about 10 modes; its
 /// candidate shapes become dependent beyond).
 pub fn body(n_modes: usize) -> Arc<ModalBody> {
-    Arc::new(boom_cross(n_modes, NODES_PER_BOOM, BOOM_LENGTH))
+    Arc::new(skewed_cross(n_modes, NODES_PER_BOOM, BOOM_LENGTH))
 }
 
 /// A body for any mode count (the right-hand-side and precomputation benches): the same
@@ -82,41 +82,41 @@ pub fn random_body(n_modes: usize, seed: u64) -> Arc<ModalBody> {
 }
 
 /// The paper's sail from `sailcore-fe` (what Python's `sailcore.default_sail(n_modes)` is):
-/// pretensioned, under 9.12e-6 Pa, hub fixed, its `n_modes` lowest prestressed modes.  The
-/// FE analysis takes about a second; call it once per bench.
+/// pretensioned, under [`PAPER_PRESSURE`], hub fixed, its `n_modes` lowest prestressed
+/// modes.  The FE analysis takes about a second; call it once per bench.
 pub fn default_sail(n_modes: usize) -> Arc<ModalBody> {
     let opts = sailcore_fe::AnalysisOptions { n_modes, ..Default::default() };
     let analysis = sailcore_fe::analyze(&sailcore_fe::SailParams::default(), &opts, None).expect("the default sail analyses");
-    Arc::new(analysis.body)
+    analysis.body
+}
+
+/// The paper's constant solar pressure along the nodal normals (maneuver 1's load).
+pub fn paper_pressure() -> LoadSpec {
+    LoadSpec::SolarPressure { law: PressureLaw::Constant(PAPER_PRESSURE), reference_pressure: PAPER_PRESSURE }
 }
 
 /// Model of maneuver 1 on `body`: constant solar pressure along the nodal normals.
 pub fn pressure_model(body: Arc<ModalBody>) -> Arc<Model> {
-    let loads = [LoadSpec::SolarPressure(PressureLaw::Constant(PAPER_PRESSURE))];
-    Arc::new(Model::new(body, Formulation::Foreshortening, &loads, None, None).expect("valid model"))
+    Arc::new(Model::new(body, Formulation::Foreshortening, &[paper_pressure()], None).expect("valid model"))
 }
 
 /// Maneuver-1 loads on [`random_body`] (for the right-hand-side benches at any n).
 pub fn rhs_model(n_modes: usize, formulation: Formulation) -> Arc<Model> {
-    let loads = [LoadSpec::SolarPressure(PressureLaw::Constant(PAPER_PRESSURE))];
-    Arc::new(Model::new(random_body(n_modes, 7), formulation, &loads, None, None).expect("valid model"))
+    Arc::new(Model::new(random_body(n_modes, 7), formulation, &[paper_pressure()], None).expect("valid model"))
 }
 
 /// Model of maneuver 1 (translational): constant solar pressure along the body normals.
 pub fn maneuver_model(n_modes: usize, formulation: Formulation) -> Arc<Model> {
-    let loads = [LoadSpec::SolarPressure(PressureLaw::Constant(PAPER_PRESSURE))];
-    Arc::new(Model::new(body(n_modes), formulation, &loads, None, None).expect("valid model"))
+    Arc::new(Model::new(body(n_modes), formulation, &[paper_pressure()], None).expect("valid model"))
 }
 
 /// Model of maneuver 2 (rotational): pressure plus 0.01 N at tip 3 along z, following.
 pub fn rotational_model(n_modes: usize) -> Arc<Model> {
-    let b = body(n_modes);
-    let tip3 = b.probe("tip3").expect("fixture has tip3");
     let loads = [
-        LoadSpec::SolarPressure(PressureLaw::Constant(PAPER_PRESSURE)),
-        LoadSpec::PointForce { node: tip3, force: nalgebra::Vector3::new(0.0, 0.0, 0.01), follower: true },
+        paper_pressure(),
+        LoadSpec::PointForce { node: "tip3".into(), force: nalgebra::Vector3::new(0.0, 0.0, 0.01), follower: true, scale: None },
     ];
-    Arc::new(Model::new(b, Formulation::Foreshortening, &loads, None, None).expect("valid model"))
+    Arc::new(Model::new(body(n_modes), Formulation::Foreshortening, &loads, None).expect("valid model"))
 }
 
 /// Deterministic numbers in [-1, 1) (Knuth's MMIX LCG), seeded.
@@ -135,23 +135,25 @@ impl Lcg {
 /// A generic, seeded state of a moving, deforming, spinning sail (13 + 2n): every term of the
 /// right-hand side is non-zero.  Modal amplitudes 0.1 m, rates 1e-3 m/s, spin 1e-3 rad/s.
 pub fn generic_state(model: &Model, seed: u64) -> Vec<f64> {
-    let n = model.n_modes();
+    let lay = model.layout();
     let mut rng = Lcg::new(seed);
-    let mut y = vec![0.0; model.state_dim()];
-    for v in &mut y[0..3] {
+    let mut y = vec![0.0; lay.dim()];
+    for v in &mut y[lay.position()] {
         *v = 100.0 * rng.uniform();
     }
     let mut quat = [1.0, 0.1 * rng.uniform(), 0.1 * rng.uniform(), 0.1 * rng.uniform()];
     let norm = quat.iter().map(|v| v * v).sum::<f64>().sqrt();
     quat.iter_mut().for_each(|v| *v /= norm);
-    y[3..7].copy_from_slice(&quat);
-    for k in 0..n {
-        y[7 + k] = 0.1 * rng.uniform();
-        y[7 + n + 6 + k] = 1e-3 * rng.uniform();
+    y[lay.quaternion()].copy_from_slice(&quat);
+    // The draws in the order of the original generator (q_k, q̇_k pairs, then Ṙ_O, ω pairs),
+    // so the seeded states stay what they were.
+    for (q, qdot) in lay.q().zip(lay.qdot()) {
+        y[q] = 0.1 * rng.uniform();
+        y[qdot] = 1e-3 * rng.uniform();
     }
-    for i in 0..3 {
-        y[7 + n + i] = 1e-2 * rng.uniform();
-        y[10 + n + i] = 1e-3 * rng.uniform();
+    for (v, w) in lay.velocity().zip(lay.omega()) {
+        y[v] = 1e-2 * rng.uniform();
+        y[w] = 1e-3 * rng.uniform();
     }
     y
 }
@@ -190,8 +192,8 @@ pub fn control_simulator(model: &Arc<Model>, seed: u64) -> Simulator {
     sim
 }
 
-/// The model as an [`sailcore_ode::OdeSystem`] (what `Simulator::run` hands the integrator),
-/// for benching the integrator on the real right-hand side.
+/// The model as an [`sailcore_ode::OdeSystem`] (what `Simulator::run` hands the integrator:
+/// free motion, absolute position), for benching the integrator on the real right-hand side.
 pub struct ModelSystem {
     pub model: Arc<Model>,
     pub ws: sailcore_core::Workspace,
@@ -211,7 +213,7 @@ impl sailcore_ode::OdeSystem for ModelSystem {
     }
     #[inline]
     fn rhs(&mut self, t: f64, y: &[f64], dydt: &mut [f64]) -> Result<(), sailcore_ode::RhsError> {
-        sailcore_core::dynamics::rhs(&self.model, &mut self.ws, t, y, &self.controls, dydt)
+        sailcore_core::dynamics::rhs(&self.model, &mut self.ws, t, y, &Drive::free(&self.controls), dydt)
             .map_err(|e| sailcore_ode::RhsError::new(e.to_string()))
     }
 }

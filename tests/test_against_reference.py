@@ -19,7 +19,7 @@ sys.path.insert(0, HERE)
 import reference_model as rm  # noqa: E402
 
 import sailcore  # noqa: E402
-from sailcore.examples import boom_cross, cantilever_beam  # noqa: E402
+from bodies import boom_cross, cantilever_beam  # noqa: E402
 
 TOL = 1e-7
 RUST_TOL = dict(rtol=1e-11, atol=1e-13)

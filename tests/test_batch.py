@@ -9,7 +9,7 @@ from sailcore import examples
 
 @pytest.fixture(scope="module")
 def body():
-    return examples.to_modal_body(examples.boom_cross(n_elements=4, n_modes=3))
+    return examples.boom_cross(n_elements=4, n_modes=3)
 
 
 def _initial_states(sim, count):

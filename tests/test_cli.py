@@ -22,7 +22,7 @@ def sailcore_cli(*args, cwd):
 def body_file(tmp_path_factory):
     """A small saved body so that the scenario runs need no FE analysis."""
     path = tmp_path_factory.mktemp("body") / "boom_cross.npz"
-    examples.to_modal_body(examples.boom_cross(n_elements=6, n_modes=3)).save(path)
+    examples.boom_cross(n_elements=6, n_modes=3).save(path)
     return path
 
 

@@ -16,7 +16,7 @@ from sailcore.structure import default_sail
 
 @pytest.fixture(scope="module")
 def body():
-    return examples.to_modal_body(examples.boom_cross(n_elements=8, n_modes=3))
+    return examples.boom_cross(n_elements=8, n_modes=3)
 
 
 def run(name, body, t_end):

@@ -12,7 +12,7 @@ from scipy.integrate import quad
 
 HERE = os.path.dirname(os.path.abspath(__file__))
 sys.path.insert(0, HERE)
-from sailcore.examples import boom_cross, cantilever_beam  # noqa: E402
+from bodies import boom_cross, cantilever_beam  # noqa: E402
 
 import reference_model as rm
 

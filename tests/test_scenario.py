@@ -15,7 +15,7 @@ SHIPPED = sorted(EXAMPLES_DIR.glob("*.toml"))
 
 @pytest.fixture(scope="module")
 def body():
-    return examples.to_modal_body(examples.boom_cross(n_elements=4, n_modes=3))
+    return examples.boom_cross(n_elements=4, n_modes=3)
 
 
 def minimal(**tables):
@@ -49,7 +49,9 @@ def test_maneuver_definitions_follow_the_paper():
     lt = load_scenario(EXAMPLES_DIR / "long_term.toml")
     assert [v.stiffness for v in lt.variants] == ["original", "revised"]
     assert lt.loads[0]["varying"] and np.allclose(lt.initial["position"], [0, 0, 1.5254e11])
-    assert math.isclose(lt._initial_cos_alpha(), 1.0)
+    # Eqs. 54-55 at the start (the core's law): the sail faces the sun at 9.12e-6 Pa.
+    p0 = sailcore.SolarPressure(varying=True).pressure_at(lt.initial["position"], lt.initial.get("quaternion"))
+    assert math.isclose(p0, 9.12e-6, rel_tol=1e-3)
 
 
 def test_variants_are_the_product_of_formulations_and_stiffness():

@@ -6,10 +6,12 @@ import pytest
 import sailcore
 from sailcore import examples
 
+from bodies import arrays
+
 
 @pytest.fixture(scope="module")
 def body():
-    return examples.to_modal_body(examples.boom_cross(n_elements=4, n_modes=3))
+    return examples.boom_cross(n_elements=4, n_modes=3)
 
 
 def test_state_round_trip_and_partial_updates(body):
@@ -52,17 +54,18 @@ def test_run_lands_on_t_end_and_continues_from_the_final_state(body):
 
 
 def test_modal_body_validation_and_file_round_trip(body, tmp_path):
-    d = examples.boom_cross(n_elements=4, n_modes=2)
-    bad = dict(d, mass=d["mass"][:-1])
+    d = arrays(examples.boom_cross(n_elements=4, n_modes=2))
     with pytest.raises(ValueError, match="mass"):
-        examples.to_modal_body(bad)
+        sailcore.ModalBody(d["nodes"], d["mass"][:-1], d["modes"], d["omega"])
     with pytest.raises(ValueError, match="modes"):
         sailcore.ModalBody(d["nodes"], d["mass"], 2.0 * d["modes"], d["omega"])
     scaled = sailcore.ModalBody(d["nodes"], d["mass"], 2.0 * d["modes"], d["omega"], normalize=True)
     assert np.allclose(scaled.modal_mass, np.eye(2), atol=1e-12)
     line = np.column_stack([np.arange(5.0), np.zeros(5), np.zeros(5)])
+    beam = sailcore.ModalBody(line, np.ones(5), np.zeros((5, 3, 0)), np.zeros(0))  # valid: a prescribed spin-up needs no rigid inertia
     with pytest.raises(ValueError, match="one line"):
-        sailcore.ModalBody(line, np.ones(5), np.zeros((5, 3, 0)), np.zeros(0))
+        sailcore.Simulator(beam)  # free rigid motion does
+    sailcore.Simulator(beam, prescribed_omega=lambda t: (0.0, 0.0, 0.1))
     path = tmp_path / "body.npz"
     body.save(path)
     again = sailcore.ModalBody.load(path)
@@ -75,8 +78,12 @@ def test_result_files(body, tmp_path):
     r = sailcore.Simulator(body, loads=[sailcore.SolarPressure()]).run(10.0, t_eval=np.linspace(0, 10, 11))
     r.save(tmp_path / "r.npz")
     back = sailcore.Result.load(tmp_path / "r.npz")
-    assert np.array_equal(back["probe_tip1"], r.probe("tip1"))
+    assert isinstance(back, sailcore.Result) and back.probe_names == r.probe_names
+    assert np.array_equal(back.probe("tip1"), r.probe("tip1"))
+    assert (back.nfev, back.nsteps, back.formulation) == (r.nfev, r.nsteps, r.formulation)
     r.save(tmp_path / "r.csv")
+    with pytest.raises(ValueError, match="only .npz"):
+        sailcore.Result.load(tmp_path / "r.csv")
     table = np.loadtxt(tmp_path / "r.csv", delimiter=",", skiprows=1)
     assert table.shape[0] == 11 and np.allclose(table[:, 0], r.t)
     with pytest.raises(ValueError, match="probe"):

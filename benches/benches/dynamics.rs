@@ -7,7 +7,7 @@ use std::hint::black_box;
 use criterion::{criterion_group, criterion_main, BenchmarkId, Criterion};
 use sailcore_benches::{generic_state, rhs_model, rotational_model, MODE_COUNTS};
 use sailcore_core::dynamics::{mass_matrix, rhs};
-use sailcore_core::{Controls, Formulation, Workspace};
+use sailcore_core::{Controls, Drive, Formulation, Workspace};
 
 fn bench_rhs(c: &mut Criterion) {
     let mut group = c.benchmark_group("dynamics/rhs");
@@ -17,9 +17,10 @@ fn bench_rhs(c: &mut Criterion) {
             let mut ws = Workspace::new(&model);
             let y = generic_state(&model, 1);
             let controls = Controls { modal_force: vec![0.0; n], ..Controls::default() };
+            let drive = Drive::free(&controls);
             let mut dydt = vec![0.0; model.state_dim()];
             group.bench_with_input(BenchmarkId::new(formulation.name(), n), &n, |b, _| {
-                b.iter(|| rhs(&model, &mut ws, 0.0, black_box(&y), &controls, &mut dydt).unwrap());
+                b.iter(|| rhs(&model, &mut ws, 0.0, black_box(&y), &drive, &mut dydt).unwrap());
             });
         }
     }
@@ -28,9 +29,10 @@ fn bench_rhs(c: &mut Criterion) {
     let mut ws = Workspace::new(&model);
     let y = generic_state(&model, 1);
     let controls = Controls { modal_force: vec![0.0; 3], ..Controls::default() };
+    let drive = Drive::free(&controls);
     let mut dydt = vec![0.0; model.state_dim()];
     group.bench_function("foreshortening_follower/3", |b| {
-        b.iter(|| rhs(&model, &mut ws, 0.0, black_box(&y), &controls, &mut dydt).unwrap());
+        b.iter(|| rhs(&model, &mut ws, 0.0, black_box(&y), &drive, &mut dydt).unwrap());
     });
     group.finish();
 }
@@ -40,7 +42,8 @@ fn bench_mass_matrix(c: &mut Criterion) {
     let model = rhs_model(10, Formulation::Foreshortening);
     let mut ws = Workspace::new(&model);
     let y = generic_state(&model, 1);
-    c.bench_function("dynamics/mass_matrix/10", |b| b.iter(|| mass_matrix(&model, &mut ws, black_box(&y[7..17]))));
+    let q = &y[model.layout().q()];
+    c.bench_function("dynamics/mass_matrix/10", |b| b.iter(|| mass_matrix(&model, &mut ws, black_box(q))));
 }
 
 criterion_group!(benches, bench_rhs, bench_mass_matrix);

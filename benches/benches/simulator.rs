@@ -61,9 +61,10 @@ fn bench_batch(c: &mut Criterion) {
     let model = pressure_model(default_sail(3));
     let runs: Vec<BatchRun> = (0..8u64)
         .map(|i| {
-            let mut y = vec![0.0; model.state_dim()];
-            y[3] = 1.0;
-            y[7] = 0.01 * i as f64;
+            let lay = model.layout();
+            let mut y = vec![0.0; lay.dim()];
+            y[lay.quaternion().start] = 1.0;
+            y[lay.q().start] = 0.01 * i as f64;
             BatchRun { state: State { t: 0.0, y, controls: Controls::default() }, t_end: 200.0 }
         })
         .collect();

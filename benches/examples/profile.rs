@@ -15,7 +15,7 @@ use std::hint::black_box;
 
 use sailcore_benches::{control_simulator, default_sail, generic_state, maneuver_model, pressure_model, rhs_model, run_maneuver};
 use sailcore_core::dynamics::rhs;
-use sailcore_core::{Controls, Formulation, Workspace};
+use sailcore_core::{Controls, Drive, Formulation, Workspace};
 
 fn main() {
     #[cfg(target_arch = "x86_64")]
@@ -38,10 +38,11 @@ fn main() {
             let mut ws = Workspace::new(&model);
             let y = generic_state(&model, 1);
             let controls = Controls { modal_force: vec![0.0; n], ..Controls::default() };
+            let drive = Drive::free(&controls);
             let mut dydt = vec![0.0; model.state_dim()];
             let mut sum = 0.0;
             for _ in 0..reps {
-                rhs(&model, &mut ws, 0.0, black_box(&y), &controls, &mut dydt).unwrap();
+                rhs(&model, &mut ws, 0.0, black_box(&y), &drive, &mut dydt).unwrap();
                 sum += dydt[model.state_dim() - 1];
             }
             println!("rhs n={n} reps={reps} checksum={sum:e}");
@@ -50,7 +51,7 @@ fn main() {
             let model = if what == "maneuver" { maneuver_model(n, Formulation::Foreshortening) } else { pressure_model(default_sail(n)) };
             for _ in 0..reps {
                 let (sim, nfev, nsteps) = run_maneuver(&model, 1000.0);
-                println!("maneuver n={n} nfev={nfev} nsteps={nsteps} z={:e}", sim.state().y[2]);
+                println!("maneuver n={n} nfev={nfev} nsteps={nsteps} z={:e}", sim.state().y[model.layout().position()][2]);
             }
         }
         "step" | "step-sail" => {
@@ -59,7 +60,7 @@ fn main() {
             for _ in 0..reps {
                 sim.step(0.1, 1).unwrap();
             }
-            println!("step n={n} reps={reps} z={:e}", sim.state().y[2]);
+            println!("step n={n} reps={reps} z={:e}", sim.state().y[model.layout().position()][2]);
         }
         "time-sail" => {
             // Wall-clock medians in this process (not for callgrind): the default sail's

@@ -1,19 +1,35 @@
 """sailcore: fast reduced floating-frame dynamics of flexible solar sails.
 
 After Li, Ma & Wang, "Reduced Model for Flexible Solar Sail Dynamics", J. Spacecraft and
-Rockets 48(4), 2011.  The numerical core is Rust (``sailcore._core``); this package holds the
-configuration, the command line and the plots.
+Rockets 48(4), 2011.  The numerical core is Rust (``sailcore._core``): the body, the loads,
+the model, the simulator and the structural analysis are its objects.  This package adds the
+configuration (TOML scenarios), the command line, the plots and the file formats.
 """
 
-from ._core import IntegrationError, SailcoreError, SingularMassError
+from ._core import (
+    InputError,
+    IntegrationError,
+    MassProperties,
+    Model,
+    ModalBody,
+    PointForce,
+    SailcoreError,
+    SingularMassError,
+    SolarPressure,
+    SquareSail,
+    StiffnessTable,
+    StructuralError,
+    StructuralResult,
+)
 from .batch import run_batch
-from .body import ModalBody
-from .loads import PointForce, SolarPressure
-from .simulator import Result, Simulator, StiffnessTable
-from .structure import SquareSail, default_sail
+from .loads import PAPER_PRESSURE
+from .result import Result
+from .simulator import Simulator
+from .structure import default_sail
 
 __all__ = [
-    "ModalBody", "Simulator", "Result", "StiffnessTable", "SolarPressure", "PointForce",
-    "SailcoreError", "IntegrationError", "SingularMassError", "run_batch",
+    "ModalBody", "MassProperties", "Model", "Simulator", "Result", "StiffnessTable", "SolarPressure", "PointForce",
+    "SquareSail", "StructuralResult", "default_sail", "run_batch", "PAPER_PRESSURE",
+    "SailcoreError", "InputError", "IntegrationError", "SingularMassError", "StructuralError",
 ]
 __version__ = "0.1.0"

@@ -1,18 +1,39 @@
 """Type stubs of the Rust extension module (rust/sailcore-py)."""
 
-from typing import Any, Callable, Optional, Sequence, final
+from typing import Any, Callable, Optional, Sequence, Union, final
 
 import numpy as np
 import numpy.typing as npt
 
 __all__ = [
-    "SailcoreError", "IntegrationError", "SingularMassError", "ModalBody", "Simulator",
-    "fe_default_parameters", "fe_analyze", "fe_frequency_table", "run_batch",
+    "SailcoreError", "InputError", "IntegrationError", "SingularMassError", "StructuralError",
+    "PAPER_PRESSURE", "SOLAR_LUMINOSITY", "SPEED_OF_LIGHT",
+    "ModalBody", "MassProperties", "SolarPressure", "PointForce", "StiffnessTable", "Model", "Simulator",
+    "Trajectory", "SquareSail", "StructuralResult", "FilmStress", "attitude_matrices", "run_batch",
+    "example_boom_cross", "example_cantilever_beam", "example_skewed_cross",
 ]
 
+PAPER_PRESSURE: float
+SOLAR_LUMINOSITY: float
+SPEED_OF_LIGHT: float
+
 class SailcoreError(Exception): ...
+class InputError(SailcoreError, ValueError): ...
 class IntegrationError(SailcoreError): ...
 class SingularMassError(IntegrationError): ...
+class StructuralError(SailcoreError): ...
+
+_Vector = Union[npt.ArrayLike, Sequence[float]]
+_Callback = Callable[[float], Sequence[float]]
+
+@final
+class MassProperties:
+    @property
+    def total_mass(self) -> float: ...
+    @property
+    def center_of_mass(self) -> np.ndarray: ...
+    @property
+    def inertia(self) -> np.ndarray: ...
 
 @final
 class ModalBody:
@@ -27,31 +48,166 @@ class ModalBody:
         area: Optional[npt.ArrayLike] = None,
         normals: Optional[npt.ArrayLike] = None,
         probes: Optional[dict[str, int]] = None,
-        parents: Optional[Sequence[int]] = None,
+        parents: Optional[npt.ArrayLike] = None,
         normalize: bool = False,
     ) -> "ModalBody": ...
     @property
     def n_modes(self) -> int: ...
     @property
     def n_nodes(self) -> int: ...
+    @property
+    def nodes(self) -> np.ndarray: ...
+    @property
+    def mass(self) -> np.ndarray: ...
+    @property
     def modes(self) -> np.ndarray: ...
+    @property
     def rotations(self) -> Optional[np.ndarray]: ...
-    def parents(self) -> list[int]: ...
-    def mass_properties(self) -> tuple[float, np.ndarray, np.ndarray]: ...
+    @property
+    def omega(self) -> np.ndarray: ...
+    @property
+    def frequencies_hz(self) -> np.ndarray: ...
+    @property
+    def area(self) -> np.ndarray: ...
+    @property
+    def normals(self) -> np.ndarray: ...
+    @property
+    def probes(self) -> dict[str, int]: ...
+    @property
+    def parents(self) -> np.ndarray: ...
+    @property
+    def mass_properties(self) -> MassProperties: ...
+    @property
+    def total_mass(self) -> float: ...
+    @property
+    def center_of_mass(self) -> np.ndarray: ...
+    @property
+    def inertia(self) -> np.ndarray: ...
+    @property
     def modal_mass(self) -> np.ndarray: ...
+    def probe_index(self, probe: Union[str, int]) -> int: ...
+    def save(self, path: Any) -> None: ...
+    @classmethod
+    def load(cls, path: Any) -> "ModalBody": ...
+
+@final
+class SolarPressure:
+    def __new__(
+        cls, pressure: float = ..., *, varying: bool = False, luminosity: float = ..., speed_of_light: float = ...
+    ) -> "SolarPressure": ...
+    @property
+    def pressure(self) -> float: ...
+    @property
+    def varying(self) -> bool: ...
+    @property
+    def luminosity(self) -> float: ...
+    @property
+    def speed_of_light(self) -> float: ...
+    def pressure_at(self, position: Optional[_Vector] = None, quaternion: Optional[_Vector] = None) -> float: ...
+    def __getnewargs_ex__(self) -> tuple[tuple[float], dict[str, Any]]: ...
+
+@final
+class PointForce:
+    def __new__(
+        cls, probe: Union[str, int], force: Optional[_Vector] = None, *, follower: bool = False, solar: Optional[SolarPressure] = None
+    ) -> "PointForce": ...
+    @property
+    def probe(self) -> Union[str, int]: ...
+    @property
+    def force(self) -> tuple[float, float, float]: ...
+    @property
+    def follower(self) -> bool: ...
+    @property
+    def solar(self) -> Optional[SolarPressure]: ...
+    def __getnewargs_ex__(self) -> tuple[tuple[Any, tuple[float, float, float]], dict[str, Any]]: ...
+
+@final
+class StiffnessTable:
+    def __new__(cls, loads: npt.ArrayLike, frequencies_hz: npt.ArrayLike, reference_pressure: Optional[float] = None) -> "StiffnessTable": ...
+    @staticmethod
+    def paper_table_3() -> "StiffnessTable": ...
+    @property
+    def loads(self) -> np.ndarray: ...
+    @property
+    def frequencies_hz(self) -> np.ndarray: ...
+    @property
+    def reference_pressure(self) -> Optional[float]: ...
+
+@final
+class Model:
+    def __new__(
+        cls,
+        body: ModalBody,
+        *,
+        formulation: str = "foreshortening",
+        loads: Optional[Sequence[Union[SolarPressure, PointForce]]] = None,
+        stiffness_table: Optional[StiffnessTable] = None,
+    ) -> "Model": ...
+    @property
+    def body(self) -> ModalBody: ...
+    @property
+    def formulation(self) -> str: ...
+    @property
+    def loads(self) -> tuple[Union[SolarPressure, PointForce], ...]: ...
+    @property
+    def stiffness_table(self) -> Optional[StiffnessTable]: ...
+    @property
+    def stiffness_reference_pressure(self) -> Optional[float]: ...
+    @property
+    def n_modes(self) -> int: ...
+    @property
+    def probe_names(self) -> list[str]: ...
+    @property
+    def state_layout(self) -> dict[str, tuple[int, int]]: ...
+
+@final
+class Trajectory:
+    @property
+    def t(self) -> np.ndarray: ...
+    @property
+    def position(self) -> np.ndarray: ...
+    @property
+    def velocity(self) -> np.ndarray: ...
+    @property
+    def quaternion(self) -> np.ndarray: ...
+    @property
+    def omega(self) -> np.ndarray: ...
+    @property
+    def q(self) -> np.ndarray: ...
+    @property
+    def qdot(self) -> np.ndarray: ...
+    @property
+    def energy(self) -> np.ndarray: ...
+    @property
+    def linear_momentum(self) -> np.ndarray: ...
+    @property
+    def angular_momentum(self) -> np.ndarray: ...
+    @property
+    def probes(self) -> np.ndarray: ...
+    @property
+    def probe_names(self) -> list[str]: ...
+    @property
+    def nfev(self) -> int: ...
+    @property
+    def nsteps(self) -> int: ...
+    @property
+    def nrejected(self) -> int: ...
+    @property
+    def error(self) -> Optional[BaseException]: ...
+    def __len__(self) -> int: ...
 
 @final
 class Simulator:
     def __new__(
         cls,
-        body: ModalBody,
-        formulation: str,
-        loads: Sequence[tuple[Any, ...]],
-        stiffness_table: Optional[tuple[npt.ArrayLike, npt.ArrayLike, float]] = None,
-        prescribed_omega: Optional[Callable[[float], Sequence[float]]] = None,
-        prescribed_omega_dot: Optional[Callable[[float], Sequence[float]]] = None,
-        prescribed_acceleration: Optional[Callable[[float], Sequence[float]]] = None,
+        model: Model,
+        *,
+        prescribed_omega: Optional[_Callback] = None,
+        prescribed_omega_dot: Optional[_Callback] = None,
+        prescribed_acceleration: Optional[_Callback] = None,
     ) -> "Simulator": ...
+    @property
+    def model(self) -> Model: ...
     @property
     def n_modes(self) -> int: ...
     @property
@@ -60,65 +216,163 @@ class Simulator:
     def probe_names(self) -> list[str]: ...
     @property
     def prescribed(self) -> bool: ...
-    def get_state(self) -> tuple[float, np.ndarray]: ...
-    def set_state(self, t: float, y: Sequence[float]) -> None: ...
-    def set_controls(
+    @property
+    def t(self) -> float: ...
+    @property
+    def state(self) -> dict[str, Any]: ...
+    def set_state(
         self,
-        force: Optional[Sequence[float]] = None,
-        torque: Optional[Sequence[float]] = None,
-        modal_force: Optional[Sequence[float]] = None,
+        *,
+        t: Optional[float] = None,
+        position: Optional[_Vector] = None,
+        velocity: Optional[_Vector] = None,
+        quaternion: Optional[_Vector] = None,
+        omega: Optional[_Vector] = None,
+        q: Optional[_Vector] = None,
+        qdot: Optional[_Vector] = None,
     ) -> None: ...
+    @property
+    def controls(self) -> dict[str, np.ndarray]: ...
+    def set_controls(self, *, force: Optional[_Vector] = None, torque: Optional[_Vector] = None, modal_force: Optional[_Vector] = None) -> None: ...
     def run(
         self,
         t_end: float,
-        rtol: float,
-        atol: float,
-        t_eval: Optional[Sequence[float]] = None,
+        *,
+        rtol: float = 1e-6,
+        atol: float = 1e-9,
+        t_eval: Optional[npt.ArrayLike] = None,
         max_step: Optional[float] = None,
         first_step: Optional[float] = None,
         max_steps: Optional[int] = None,
         method: str = "RK45",
-    ) -> tuple[dict[str, Any], Optional[BaseException]]: ...
+    ) -> Trajectory: ...
     def step(
         self,
         dt: float,
+        *,
         substeps: int = 1,
-        force: Optional[Sequence[float]] = None,
-        torque: Optional[Sequence[float]] = None,
-        modal_force: Optional[Sequence[float]] = None,
+        force: Optional[_Vector] = None,
+        torque: Optional[_Vector] = None,
+        modal_force: Optional[_Vector] = None,
     ) -> None: ...
-    def invariants(self) -> tuple[float, np.ndarray, np.ndarray]: ...
+    def invariants(self) -> dict[str, Any]: ...
 
-def fe_default_parameters() -> dict[str, Any]: ...
-def fe_analyze(
-    params: dict[str, Any],
-    pressure: float,
-    n_modes: int,
-    inertia_relief: bool = False,
-    follower: bool = False,
-    verbose: bool = False,
-    reference: str = "pretensioned",
-) -> dict[str, Any]: ...
-def fe_frequency_table(
-    params: dict[str, Any],
-    loads: Sequence[float],
-    pressure: float,
-    n_modes: int,
-    inertia_relief: bool = True,
-    verbose: bool = False,
-) -> dict[str, Any]: ...
+@final
+class FilmStress:
+    @property
+    def min_von_mises(self) -> float: ...
+    @property
+    def max_von_mises(self) -> float: ...
+    @property
+    def min_principal(self) -> float: ...
+    @property
+    def taut(self) -> int: ...
+    @property
+    def wrinkled(self) -> int: ...
+    @property
+    def slack(self) -> int: ...
+
+@final
+class StructuralResult:
+    @property
+    def body(self) -> ModalBody: ...
+    @property
+    def frequencies_hz(self) -> np.ndarray: ...
+    @property
+    def max_deflection(self) -> float: ...
+    @property
+    def max_boom_rotation(self) -> float: ...
+    @property
+    def acceleration(self) -> float: ...
+    @property
+    def mass_properties(self) -> MassProperties: ...
+    @property
+    def stress_pretension(self) -> FilmStress: ...
+    @property
+    def stress_loaded(self) -> FilmStress: ...
+    @property
+    def min_von_mises(self) -> tuple[float, float]: ...
+    @property
+    def statics(self) -> dict[str, dict[str, Any]]: ...
+    @property
+    def residual_norms(self) -> dict[str, float]: ...
+    @property
+    def timings(self) -> dict[str, float]: ...
+    @property
+    def reference_nodes(self) -> np.ndarray: ...
+    @property
+    def parameters(self) -> dict[str, Any]: ...
+
+@final
+class SquareSail:
+    def __new__(cls, **parameters: Any) -> "SquareSail": ...
+    @staticmethod
+    def defaults() -> dict[str, Any]: ...
+    @property
+    def parameters(self) -> dict[str, Any]: ...
+    def analyze(
+        self,
+        pressure: float = ...,
+        n_modes: int = 10,
+        *,
+        inertia_relief: bool = False,
+        follower: bool = False,
+        verbose: bool = False,
+        reference: str = "pretensioned",
+    ) -> StructuralResult: ...
+    def frequency_table(
+        self,
+        loads: Optional[npt.ArrayLike] = None,
+        inertia_relief: bool = True,
+        *,
+        n_modes: int = 3,
+        pressure: float = ...,
+        verbose: bool = False,
+    ) -> StiffnessTable: ...
+
+def attitude_matrices(quaternions: npt.ArrayLike) -> np.ndarray: ...
 def run_batch(
     simulator: Simulator,
-    t0: Sequence[float],
-    y0: npt.NDArray[np.float64],
-    t_end: Sequence[float],
-    rtol: float,
-    atol: float,
-    t_eval: Optional[Sequence[float]] = None,
+    initial_states: Any,
+    t_end: Union[float, npt.ArrayLike],
+    *,
+    rtol: float = 1e-6,
+    atol: float = 1e-9,
+    t_eval: Optional[npt.ArrayLike] = None,
     max_step: Optional[float] = None,
     first_step: Optional[float] = None,
     max_steps: Optional[int] = None,
-    controls: Optional[Sequence[tuple[Sequence[float], Sequence[float], Sequence[float]]]] = None,
-    n_threads: int = 0,
     method: str = "RK45",
-) -> list[tuple[dict[str, Any], Optional[BaseException]]]: ...
+    controls: Optional[Sequence[dict[str, Any]]] = None,
+    n_threads: int = 0,
+) -> list[Trajectory]: ...
+def example_boom_cross(
+    *,
+    boom_length: float = 106.0,
+    n_elements: int = 6,
+    ei: Optional[float] = None,
+    mass_per_length: Optional[float] = None,
+    tip_mass: float = 0.58,
+    hub_mass: float = 54.84,
+    payload_mass: float = 228.0,
+    mast_length: float = 2.0,
+    n_modes: int = 3,
+    in_plane: bool = False,
+    ei_in_plane: Optional[float] = None,
+    sail_area: Optional[float] = None,
+) -> ModalBody: ...
+def example_cantilever_beam(
+    *,
+    length: float = 10.0,
+    n_elements: int = 20,
+    ei: float = 1.0e4,
+    mass_per_length: float = 1.0,
+    n_modes: int = 3,
+    axis: str = "x",
+    bending: str = "z",
+    tip_mass: float = 0.0,
+    hub_mass: float = 0.0,
+    cross_mass: float = 0.0,
+    cross_half_width: float = 1.0,
+) -> ModalBody: ...
+def example_skewed_cross(n_modes: int = 3, per_boom: int = 8, length: float = 30.0) -> ModalBody: ...

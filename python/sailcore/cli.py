@@ -19,6 +19,7 @@ from pathlib import Path
 import numpy as np
 
 from .scenario import EXAMPLES_DIR, ScenarioError, load_scenario, parse_scenario
+from .loads import PAPER_PRESSURE
 from .structure import default_sail
 
 __all__ = ["main"]
@@ -30,7 +31,7 @@ DEFAULT_SCENARIO = {
     "description": "translational maneuver (Fig. 4): 9.12e-6 Pa along body z",
     "body": {"kind": "default_sail", "n_modes": 3},
     "model": {"formulations": ["foreshortening", "conventional"], "stiffness": ["original"]},
-    "loads": [{"type": "solar_pressure", "pressure": 9.12e-6, "varying": False}],
+    "loads": [{"type": "solar_pressure", "pressure": PAPER_PRESSURE, "varying": False}],
     "integrator": {"t_end": 400.0, "rtol": 1e-8, "atol": 1e-10},
     "output": {"dt": 0.5, "probes": ["tip1", "tip2", "tip3", "tip4"], "kind": "translational"},
 }

@@ -29,15 +29,12 @@ def require_matplotlib():
 
 def attitude_matrix(lam: np.ndarray) -> np.ndarray:
     """Rotation matrices A (..., 3, 3), body -> inertial, of Euler parameters (..., 4)
-    (λ0, λ1, λ2, λ3), normalised first (docs/formulation.md §1)."""
+    (λ0, λ1, λ2, λ3), normalised first: the core's own attitude matrix (Eq. 50;
+    docs/formulation.md §1)."""
+    from ._core import attitude_matrices
+
     lam = np.asarray(lam, dtype=float)
-    lam = lam / np.linalg.norm(lam, axis=-1, keepdims=True)
-    l0, l1, l2, l3 = np.moveaxis(lam, -1, 0)
-    return np.stack([
-        np.stack([l0**2 + l1**2 - l2**2 - l3**2, 2 * (l1 * l2 - l0 * l3), 2 * (l1 * l3 + l0 * l2)], -1),
-        np.stack([2 * (l1 * l2 + l0 * l3), l0**2 - l1**2 + l2**2 - l3**2, 2 * (l2 * l3 - l0 * l1)], -1),
-        np.stack([2 * (l1 * l3 - l0 * l2), 2 * (l2 * l3 + l0 * l1), l0**2 - l1**2 - l2**2 + l3**2], -1),
-    ], -2)
+    return attitude_matrices(lam.reshape(-1, 4)).reshape(lam.shape[:-1] + (3, 3))
 
 
 def hub_displacement(result) -> np.ndarray:

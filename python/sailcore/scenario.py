@@ -46,9 +46,10 @@ from typing import Any, Callable
 
 import numpy as np
 
-from .body import ModalBody
-from .loads import SPEED_OF_LIGHT, SOLAR_LUMINOSITY, PointForce, SolarPressure
-from .simulator import Result, Simulator, StiffnessTable
+from ._core import ModalBody, PointForce, SolarPressure, StiffnessTable
+from .loads import PAPER_PRESSURE
+from .result import Result
+from .simulator import Simulator
 from .structure import SquareSail, default_sail
 
 if sys.version_info >= (3, 11):
@@ -185,7 +186,7 @@ class Scenario:
         if kind == "boom_cross":
             from . import examples
 
-            return examples.to_modal_body(examples.boom_cross(n_modes=spec["n_modes"], **spec["parameters"]))
+            return examples.boom_cross(n_modes=spec["n_modes"], **spec["parameters"])
         if kind == "default_sail":
             return default_sail(n_modes=spec["n_modes"])
         return self._square_sail().analyze(pressure=spec["pressure"], n_modes=spec["n_modes"]).body
@@ -227,8 +228,9 @@ class Scenario:
 
     def resolve_loads(self, body: ModalBody) -> list:
         """The loads as sailcore objects.  A point force with ``varying`` follows Eqs. 54-55
-        (``PointForce(solar=...)``) with the initial pressure as its reference, so that it
-        is the force given at the start."""
+        (``PointForce(solar=...)``) with the initial pressure as its reference (Eqs. 54-55
+        at the initial state, evaluated by the core), so that it is the force given at the
+        start."""
         loads = []
         for i, spec in enumerate(self.loads):
             where = f"loads[{i}]"
@@ -243,24 +245,15 @@ class Scenario:
                 raise ScenarioError(f"{where}.follower: the body has no nodal rotations")
             solar = None
             if spec["varying"]:
-                r0 = np.linalg.norm(self.initial.get("position", np.zeros(3)))
-                if r0 == 0:
+                position = self.initial.get("position", np.zeros(3))
+                if not np.any(position):
                     raise ScenarioError(f"{where}.varying: needs initial.position away from the sun (|R_O| > 0)")
-                cos_a = self._initial_cos_alpha()
-                if cos_a <= 0:
+                p0 = SolarPressure(varying=True).pressure_at(position, self.initial.get("quaternion"))
+                if p0 <= 0:
                     raise ScenarioError(f"{where}.varying: needs the sail facing the sun at the start (initial.quaternion)")
-                p0 = 2 * SOLAR_LUMINOSITY / (4 * math.pi * SPEED_OF_LIGHT * r0**2)  # Eq. 55
-                solar = SolarPressure(p0 * cos_a, varying=True)  # Eq. 54 at the start
+                solar = SolarPressure(p0, varying=True)
             loads.append(PointForce(spec["probe"], tuple(spec["force"]), follower=spec["follower"], solar=solar))
         return loads
-
-    def _initial_cos_alpha(self) -> float:
-        """n_z · R̂_O at the initial state (Eq. 54's attitude factor)."""
-        from .plotting import attitude_matrix
-
-        pos = self.initial.get("position", np.zeros(3))
-        a = attitude_matrix(self.initial.get("quaternion", np.array([1.0, 0.0, 0.0, 0.0])))
-        return float(a[:, 2] @ pos / np.linalg.norm(pos))
 
     def simulator(self, body: ModalBody, loads, variant: Variant) -> Simulator:
         """A Simulator of one variant, at the scenario's initial state."""
@@ -332,32 +325,7 @@ def _run_in_pieces(sim: Simulator, t_end: float, t_eval: np.ndarray, opts: dict,
         a = b
         if b == t_end:
             break
-    return _concat(parts)
-
-
-class _Joined:
-    """Results of consecutive runs joined into one Result-like object."""
-
-    def __init__(self, parts):
-        first = parts[0]
-        for key in ("t", "position", "velocity", "quaternion", "omega", "q", "qdot", "energy",
-                    "linear_momentum", "angular_momentum"):
-            setattr(self, key, np.concatenate([getattr(p, key) for p in parts]))
-        self._probes = np.concatenate([p._probes for p in parts])
-        self.probe_names = first.probe_names
-        self.formulation = first.formulation
-        self.nfev = sum(p.nfev for p in parts)
-        self.nsteps = sum(p.nsteps for p in parts)
-        self.nrejected = sum(p.nrejected for p in parts)
-
-    __len__ = Result.__len__
-    probe = Result.probe
-    arrays = Result.arrays
-    save = Result.save
-
-
-def _concat(parts):
-    return parts[0] if len(parts) == 1 else _Joined(parts)
+    return Result.concatenate(parts)
 
 
 @dataclass
@@ -463,7 +431,7 @@ def _parse_body(d, base: Path) -> dict:
         raise ScenarioError(f"body.path: only used with kind = 'npz', not {kind!r}")
     if "pressure" in d and kind != "square_sail":
         raise ScenarioError(f"body.pressure: only used with kind = 'square_sail', not {kind!r}")
-    out["pressure"] = _number(d.get("pressure", 9.12e-6), "body.pressure", "Pa", nonneg=True)
+    out["pressure"] = _number(d.get("pressure", PAPER_PRESSURE), "body.pressure", "Pa", nonneg=True)
     params = d.get("parameters", {})
     if not isinstance(params, dict):
         _fail("body.parameters", "a table", params)
@@ -510,7 +478,7 @@ def _parse_table(d):
         _fail("model.stiffness_table.frequencies_hz", f"{len(loads)} rows (one per load) of equal length", rows)
     freqs = [[_number(v, f"model.stiffness_table.frequencies_hz[{i}][{j}]", "Hz", positive=True) for j, v in enumerate(r)]
              for i, r in enumerate(rows)]
-    ref = table.get("reference_pressure", 9.12e-6)
+    ref = table.get("reference_pressure", PAPER_PRESSURE)
     return StiffnessTable(loads, np.array(freqs), _number(ref, "model.stiffness_table.reference_pressure", "Pa", positive=True))
 
 
@@ -526,7 +494,7 @@ def _parse_loads(items) -> list:
         if kind == "solar_pressure":
             _table(d, where, ("type", "pressure", "varying"))
             out.append({"type": kind,
-                        "pressure": _number(d.get("pressure", 9.12e-6), f"{where}.pressure", "Pa", nonneg=True),
+                        "pressure": _number(d.get("pressure", PAPER_PRESSURE), f"{where}.pressure", "Pa", nonneg=True),
                         "varying": _bool(d.get("varying", False), f"{where}.varying")})
         else:
             _table(d, where, ("type", "probe", "force", "follower", "varying"), ("probe", "force"))

@@ -2,7 +2,7 @@
 //! controls, Monte Carlo), in parallel on scoped threads.
 //!
 //! Each run gets its own [`Simulator`] (state + workspace) on the one immutable
-//! `Arc<Model>`; threads take the next unstarted run from an atomic counter, so long and
+//! `Arc<Model>`, in free motion (a prescribed motion belongs to a simulator); threads take the next unstarted run from an atomic counter, so long and
 //! short runs balance themselves.  Results come back in the order of the runs, whatever
 //! thread ran them, and do not depend on the number of threads (each run is a pure
 //! function of its inputs).
@@ -87,20 +87,21 @@ pub fn run_batch(model: &Arc<Model>, runs: &[BatchRun], options: &BatchOptions) 
 #[cfg(test)]
 mod tests {
     use super::*;
-    use crate::fixtures::boom_cross;
-    use crate::{Controls, Formulation, LoadSpec, PressureLaw};
+    use crate::examples::skewed_cross;
+    use crate::{Controls, Formulation, LoadSpec, PressureLaw, PAPER_PRESSURE};
 
     fn model() -> Arc<Model> {
-        let loads = [LoadSpec::SolarPressure(PressureLaw::Constant(9.12e-6))];
-        Arc::new(Model::new(Arc::new(boom_cross(3, 6, 20.0)), Formulation::Foreshortening, &loads, None, None).unwrap())
+        let loads = [LoadSpec::SolarPressure { law: PressureLaw::Constant(PAPER_PRESSURE), reference_pressure: PAPER_PRESSURE }];
+        Arc::new(Model::new(Arc::new(skewed_cross(3, 6, 20.0)), Formulation::Foreshortening, &loads, None).unwrap())
     }
 
     fn runs(model: &Model, count: usize) -> Vec<BatchRun> {
         (0..count)
             .map(|i| {
-                let mut y = vec![0.0; model.state_dim()];
-                y[3] = 1.0;
-                y[7] = 0.01 * i as f64;
+                let lay = model.layout();
+                let mut y = vec![0.0; lay.dim()];
+                y[lay.quaternion().start] = 1.0;
+                y[lay.q().start] = 0.01 * i as f64;
                 let controls = Controls { torque: nalgebra::Vector3::new(0.0, 0.0, 1e-3 * i as f64), ..Controls::default() };
                 BatchRun { state: State { t: 0.0, y, controls }, t_end: 10.0 + i as f64 }
             })

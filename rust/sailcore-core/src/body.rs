@@ -80,9 +80,11 @@ impl ModalBody {
     /// Validate `data` and build the body.
     ///
     /// Rejects: empty or mis-sized arrays, non-finite values, negative masses or
-    /// frequencies, a zero total mass, a singular rigid-body inertia (all masses on one
-    /// line), modes that are not mass-normalised (unless `normalize`), probes or parents
-    /// that name no node, and parent cycles.
+    /// frequencies, a zero total mass, modes that are not mass-normalised (unless
+    /// `normalize`), probes or parents that name no node, and parent cycles.  A singular
+    /// rigid-body inertia (all masses on one line, e.g. a bare beam) is accepted here: only
+    /// free rigid motion needs it regular, which [`check_free_rigid_inertia`](Self::check_free_rigid_inertia)
+    /// tests (a prescribed reference motion never uses it).
     pub fn new(data: BodyData) -> Result<Self, CoreError> {
         let n_nodes = data.nodes.len();
         if n_nodes == 0 {
@@ -189,7 +191,6 @@ impl ModalBody {
         if !(props.total_mass > 0.0) {
             return Err(field_error("mass", "a positive total mass", format!("{}", props.total_mass)));
         }
-        check_inertia(&props)?;
         body.check_mass_normalisation(data.normalize)?;
         body.parents = match data.parents {
             Some(p) => {
@@ -365,6 +366,15 @@ impl ModalBody {
     }
 }
 
+impl ModalBody {
+    /// Whether free rigid motion is possible: the rigid-body inertia about the centre of mass
+    /// must be regular (the masses must not all lie on one line).  `Simulator::try_new`
+    /// checks it; a prescribed reference motion does not need it.
+    pub fn check_free_rigid_inertia(&self) -> Result<(), CoreError> {
+        check_inertia(&self.mass_properties())
+    }
+}
+
 fn check_inertia(props: &MassProperties) -> Result<(), CoreError> {
     let c = props.center_of_mass;
     let m = props.total_mass;
@@ -490,9 +500,12 @@ mod tests {
     }
 
     #[test]
-    fn masses_on_a_line_are_rejected() {
+    fn masses_on_a_line_are_refused_only_for_free_motion() {
         let data = BodyData { nodes: vec![[0.0; 3], [1.0, 0.0, 0.0], [2.0, 0.0, 0.0]], mass: vec![1.0; 3], ..Default::default() };
-        let err = ModalBody::new(data).unwrap_err().to_string();
+        // A bare beam is a valid body (a prescribed spin-up needs no rigid inertia) ...
+        let body = ModalBody::new(data).unwrap();
+        // ... but it cannot move freely.
+        let err = body.check_free_rigid_inertia().unwrap_err().to_string();
         assert!(err.contains("mass") && err.contains("one line"), "{err}");
     }
 

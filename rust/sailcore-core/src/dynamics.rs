@@ -1,44 +1,104 @@
 //! Equations of motion of the reduced model (Eqs. 26-53): assemble the (6+n) mass system
 //! M(q) and the right-hand side Q, solve, and add the Euler-parameter kinematics.
 //!
-//! State vector y (Eq. 52), length 13 + 2n:
-//! `[R_O (3, inertial, m), Λ (4), q (n), Ṙ_O (3, inertial, m/s), ω (3, body, rad/s), q̇ (n)]`.
+//! # The state vector
+//!
+//! y (Eq. 52), length 13 + 2n for n modes; [`Layout`] is the one definition of the offsets:
+//!
+//! | block        | range               | frame, unit                          |
+//! | ------------ | ------------------- | ------------------------------------ |
+//! | `position`   | 0 .. 3              | R_O, inertial, m                     |
+//! | `quaternion` | 3 .. 7              | Λ = (λ0, λ1, λ2, λ3), body → inertial |
+//! | `q`          | 7 .. 7 + n          | modal coordinates (mass-normalised)  |
+//! | `velocity`   | 7 + n .. 10 + n     | Ṙ_O, inertial, m/s                   |
+//! | `omega`      | 10 + n .. 13 + n    | ω, body, rad/s                       |
+//! | `qdot`       | 13 + n .. 13 + 2n   | q̇                                    |
+//!
 //! The translational unknown is a_b = Aᵀ R̈_O, the body components of O's inertial
 //! acceleration (what the paper's Eq. 26 writes R̈_O); docs/formulation.md §4.
 
-use nalgebra::{Matrix3, Matrix6, Vector3, Vector6};
+use std::ops::Range;
+
+use nalgebra::{Matrix3, Matrix6, Quaternion, UnitQuaternion, Vector3, Vector6};
 
 use crate::error::CoreError;
 use crate::integrals::{ModalIntegrals, Sym3};
 use crate::loads::{GeneralisedForce, LoadTerm};
 use crate::model::Model;
+use crate::prescribed::{self, PrescribedMotion};
 
-/// Offsets of the blocks of the state vector for n modes.
-#[derive(Clone, Copy, Debug)]
+/// Where each block of the state vector y sits for n modes (the table in the module docs):
+/// the only place the offsets are written.
+#[derive(Clone, Copy, Debug, PartialEq, Eq, Hash)]
 pub struct Layout {
-    pub n: usize,
+    n_modes: usize,
 }
 
 impl Layout {
-    pub const POSITION: usize = 0;
-    pub const QUATERNION: usize = 3;
-    pub const Q: usize = 7;
+    /// The block names, in their order in y.
+    pub const FIELDS: [&'static str; 6] = ["position", "quaternion", "q", "velocity", "omega", "qdot"];
+
+    /// The layout of a model of `n_modes` modes.
     #[inline]
-    pub fn velocity(&self) -> usize {
-        7 + self.n
+    pub const fn new(n_modes: usize) -> Self {
+        Layout { n_modes }
     }
+    /// Number of modes n.
     #[inline]
-    pub fn omega(&self) -> usize {
-        10 + self.n
+    pub const fn n_modes(&self) -> usize {
+        self.n_modes
     }
+    /// R_O (3), inertial, m.
     #[inline]
-    pub fn qdot(&self) -> usize {
-        13 + self.n
+    pub const fn position(&self) -> Range<usize> {
+        0..3
     }
+    /// Euler parameters Λ = (λ0, λ1, λ2, λ3) (4) of the attitude, body → inertial.
     #[inline]
-    pub fn dim(&self) -> usize {
-        13 + 2 * self.n
+    pub const fn quaternion(&self) -> Range<usize> {
+        3..7
     }
+    /// Modal coordinates q (n).
+    #[inline]
+    pub const fn q(&self) -> Range<usize> {
+        7..7 + self.n_modes
+    }
+    /// Ṙ_O (3), inertial, m/s.
+    #[inline]
+    pub const fn velocity(&self) -> Range<usize> {
+        7 + self.n_modes..10 + self.n_modes
+    }
+    /// ω (3), body frame, rad/s.
+    #[inline]
+    pub const fn omega(&self) -> Range<usize> {
+        10 + self.n_modes..13 + self.n_modes
+    }
+    /// Modal rates q̇ (n).
+    #[inline]
+    pub const fn qdot(&self) -> Range<usize> {
+        13 + self.n_modes..13 + 2 * self.n_modes
+    }
+    /// Length of y, 13 + 2n.
+    #[inline]
+    pub const fn dim(&self) -> usize {
+        13 + 2 * self.n_modes
+    }
+    /// The range of the block named `field` (one of [`FIELDS`](Self::FIELDS)).
+    pub fn range(&self, field: &str) -> Option<Range<usize>> {
+        self.blocks().into_iter().find(|(name, _)| *name == field).map(|(_, r)| r)
+    }
+    /// Every block with its name, in the order of y.
+    pub fn blocks(&self) -> [(&'static str, Range<usize>); 6] {
+        let f = Self::FIELDS;
+        [(f[0], self.position()), (f[1], self.quaternion()), (f[2], self.q()), (f[3], self.velocity()), (f[4], self.omega()), (f[5], self.qdot())]
+    }
+}
+
+/// The 3-vector in `y[r]` (`r` a 3-long block of [`Layout`]).
+#[inline(always)]
+fn vec3_at(y: &[f64], r: Range<usize>) -> Vector3<f64> {
+    let v = &y[r];
+    Vector3::new(v[0], v[1], v[2])
 }
 
 /// Inputs held between control updates: a force and a torque at O (body frame, N and N m)
@@ -51,22 +111,43 @@ pub struct Controls {
     pub modal_force: Vec<f64>,
 }
 
-/// Body→inertial rotation matrix A of unit Euler parameters (λ0, λ1, λ2, λ3).
+/// What drives one evaluation of [`rhs`] or [`invariants`] besides the model: the held
+/// inputs, an optional prescribed reference motion and the origin of the position block.
+/// The model holds neither: one model serves many simulators.
+#[derive(Clone, Copy, Debug)]
+pub struct Drive<'a> {
+    /// Held force and torque at O and modal forces (not used by [`invariants`]).
+    pub controls: &'a Controls,
+    /// A reference motion imposed on the body frame: ω, ω̇ and O's acceleration come from
+    /// it (the ω block of y is not read) and only q responds (docs/formulation.md §6).
+    /// `None`: free motion.
+    pub prescribed: Option<&'a dyn PrescribedMotion>,
+    /// Inertial position (m) the position block of y is measured from:
+    /// R_O = `origin` + `y[position]`.  Zero for an absolute state; `Simulator::run`
+    /// integrates R_O − R_O(t0), so that its error control and round-off see the
+    /// displacement, not the 1.5e11 m distance to the sun (where one ulp of R_O is 3e-5 m).
+    pub origin: Vector3<f64>,
+}
+
+impl<'a> Drive<'a> {
+    /// Free motion under `controls`, y absolute.
+    pub fn free(controls: &'a Controls) -> Self {
+        Drive { controls, prescribed: None, origin: Vector3::zeros() }
+    }
+}
+
+/// Body→inertial rotation matrix A of Euler parameters (λ0, λ1, λ2, λ3) (normalised here).
+///
+/// nalgebra's rotation matrix of the unit quaternion λ0 + λ1 i + λ2 j + λ3 k.  We
+/// normalise with Σ λ_i² summed in the order λ0, λ1, λ2, λ3 instead of calling
+/// `UnitQuaternion::from_quaternion`, whose norm sums λ1, λ2, λ3, λ0 and so differs in the
+/// last bit for about one state in seven: this keeps every trajectory bit-for-bit what it
+/// was (and costs the same, 4 ns).
 #[inline]
 pub fn attitude_matrix(l: &[f64]) -> Matrix3<f64> {
     let norm = (l[0] * l[0] + l[1] * l[1] + l[2] * l[2] + l[3] * l[3]).sqrt();
-    let (l0, l1, l2, l3) = (l[0] / norm, l[1] / norm, l[2] / norm, l[3] / norm);
-    Matrix3::new(
-        l0 * l0 + l1 * l1 - l2 * l2 - l3 * l3,
-        2.0 * (l1 * l2 - l0 * l3),
-        2.0 * (l1 * l3 + l0 * l2),
-        2.0 * (l1 * l2 + l0 * l3),
-        l0 * l0 - l1 * l1 + l2 * l2 - l3 * l3,
-        2.0 * (l2 * l3 - l0 * l1),
-        2.0 * (l1 * l3 - l0 * l2),
-        2.0 * (l2 * l3 + l0 * l1),
-        l0 * l0 - l1 * l1 - l2 * l2 + l3 * l3,
-    )
+    let unit = Quaternion::new(l[0] / norm, l[1] / norm, l[2] / norm, l[3] / norm);
+    UnitQuaternion::new_unchecked(unit).to_rotation_matrix().into_inner()
 }
 
 /// Scratch of the right-hand side, sized once from the model (no allocation per call).
@@ -84,6 +165,7 @@ pub struct Workspace {
 }
 
 impl Workspace {
+    /// Scratch for `model` (the only allocation of the right-hand side's path).
     pub fn new(model: &Model) -> Self {
         let n = model.ints.n;
         Workspace {
@@ -210,25 +292,28 @@ fn modal_pass(ints: &ModalIntegrals, ws: &mut Workspace, q: &[f64], qd: &[f64], 
     ModalSums { s, j, jdot_w, qd_c_qd, crdot_qd, ct_qd, cr_qd, pressure_torque: ptq }
 }
 
-/// Right-hand side dy/dt of the state vector (Eq. 51).
+/// Right-hand side dy/dt of the state vector (Eq. 51) at time t (s).
 ///
-/// `y`, `dydt`: (13 + 2n); `controls.modal_force`: (n) or empty.
-pub fn rhs(model: &Model, ws: &mut Workspace, t: f64, y: &[f64], controls: &Controls, dydt: &mut [f64]) -> Result<(), CoreError> {
+/// `y`, `dydt`: (13 + 2n), [`Layout`] (the position block relative to `drive.origin`);
+/// `drive.controls.modal_force`: (n) or empty.  With `drive.prescribed`, ω and ω̇ come from
+/// the prescribed motion and only q responds.  Allocates nothing.
+pub fn rhs(model: &Model, ws: &mut Workspace, t: f64, y: &[f64], drive: &Drive<'_>, dydt: &mut [f64]) -> Result<(), CoreError> {
     let ints = &model.ints;
     let n = ints.n;
-    let lay = Layout { n };
-    let lam = &y[Layout::QUATERNION..Layout::QUATERNION + 4];
+    let lay = Layout::new(n);
+    let lam = &y[lay.quaternion()];
     let a = attitude_matrix(lam);
-    let pos = Vector3::new(y[0], y[1], y[2]);
-    let q = &y[Layout::Q..Layout::Q + n];
-    let qd = &y[lay.qdot()..lay.qdot() + n];
-    let (omega, prescribed) = match &model.prescribed {
+    let pos = drive.origin + vec3_at(y, lay.position());
+    let q = &y[lay.q()];
+    let qd = &y[lay.qdot()];
+    let controls = drive.controls;
+    let (omega, prescribed) = match drive.prescribed {
         Some(p) => {
-            let (w, wd) = p.angular(t)?;
+            let (w, wd) = prescribed::angular(p, t)?;
             let acc = p.acceleration(t)?;
             (w, Some((wd, acc)))
         }
-        None => (Vector3::new(y[lay.omega()], y[lay.omega() + 1], y[lay.omega() + 2]), None),
+        None => (vec3_at(y, lay.omega()), None),
     };
 
     // Uniform solar pressure (Eqs. 54-55): its level, which also drives the stiffness table
@@ -237,11 +322,11 @@ pub fn rhs(model: &Model, ws: &mut Workspace, t: f64, y: &[f64], controls: &Cont
     for (idx, load) in model.loads.iter().enumerate() {
         if let LoadTerm::Pressure(law) = load {
             let p = law.pressure(&a, &pos);
-            if Some(idx) == model.pressure_load {
-                if let Some(table) = &model.table {
+            if let Some(st) = &model.stiffness {
+                if st.pressure_load == idx {
                     // Eq. 54 turns negative when the back of the film is lit; the film is loaded (and
                     // stiffened) by the magnitude.
-                    table.interpolate_into(p.abs() / table.reference_pressure, &mut ws.k_diag);
+                    st.table.interpolate_into(p.abs() / st.reference_pressure, &mut ws.k_diag);
                 }
             }
             pressure += p;
@@ -271,8 +356,8 @@ pub fn rhs(model: &Model, ws: &mut Workspace, t: f64, y: &[f64], controls: &Cont
         Some((wd, acc_inertial)) => {
             // Only q responds: q̈ = Q_f − C_tᵀ a_b − C_rᵀ ω̇ (M_f = I).
             let acc_b = a.transpose() * acc_inertial;
-            for k in 0..n {
-                ws.qf[k] -= ws.ct[k].dot(&acc_b) + ws.cr[k].dot(&wd);
+            for ((f, ct), cr) in ws.qf.iter_mut().zip(&ws.ct).zip(&ws.cr) {
+                *f -= ct.dot(&acc_b) + cr.dot(&wd);
             }
             (acc_b, wd)
         }
@@ -280,20 +365,21 @@ pub fn rhs(model: &Model, ws: &mut Workspace, t: f64, y: &[f64], controls: &Cont
     };
 
     // Kinematics (Eqs. 49-53): Ṙ_O, Λ̇ = ½ Lᵀ ω, q̇; then the accelerations.
-    dydt[0..3].copy_from_slice(&y[lay.velocity()..lay.velocity() + 3]);
+    dydt[lay.position()].copy_from_slice(&y[lay.velocity()]);
     let (l0, l1, l2, l3) = (lam[0], lam[1], lam[2], lam[3]);
     let (w1, w2, w3) = (omega.x, omega.y, omega.z);
-    dydt[3] = 0.5 * (-l1 * w1 - l2 * w2 - l3 * w3);
-    dydt[4] = 0.5 * (l0 * w1 - l3 * w2 + l2 * w3);
-    dydt[5] = 0.5 * (l3 * w1 + l0 * w2 - l1 * w3);
-    dydt[6] = 0.5 * (-l2 * w1 + l1 * w2 + l0 * w3);
+    let dlam = &mut dydt[lay.quaternion()];
+    dlam[0] = 0.5 * (-l1 * w1 - l2 * w2 - l3 * w3);
+    dlam[1] = 0.5 * (l0 * w1 - l3 * w2 + l2 * w3);
+    dlam[2] = 0.5 * (l3 * w1 + l0 * w2 - l1 * w3);
+    dlam[3] = 0.5 * (-l2 * w1 + l1 * w2 + l0 * w3);
     let acc = a * acc_b;
-    dydt[lay.velocity()..lay.velocity() + 3].copy_from_slice(acc.as_slice());
-    dydt[lay.omega()..lay.omega() + 3].copy_from_slice(omega_dot.as_slice());
+    dydt[lay.velocity()].copy_from_slice(acc.as_slice());
+    dydt[lay.omega()].copy_from_slice(omega_dot.as_slice());
     // q̇ and q̈ in one loop: n is small, and a call to the library's memcpy per block (what
     // `copy_from_slice` of a run-time length becomes) costs more than the copy.
-    let (dq, rest) = dydt[Layout::Q..].split_at_mut(n);
-    let ddq = &mut rest[lay.qdot() - Layout::Q - n..][..n];
+    let (head, ddq) = dydt.split_at_mut(lay.qdot().start);
+    let (dq, ddq) = (&mut head[lay.q()], &mut ddq[..n]);
     for ((dq, ddq), (&qd, &qf)) in dq.iter_mut().zip(ddq.iter_mut()).zip(qd.iter().zip(&ws.qf)) {
         *dq = qd;
         *ddq = qf;
@@ -325,20 +411,12 @@ fn solve_mass_system(
         br += cr * f;
     }
     let mut m6 = Matrix6::zeros();
-    for r in 0..3 {
-        for c in 0..3 {
-            let diag = if r == c { mass } else { 0.0 };
-            m6[(r, c)] = diag - tt[(r, c)];
-            m6[(3 + r, c)] = skew(s, r, c) - rt[(r, c)];
-            m6[(3 + r, 3 + c)] = j[(r, c)] - rr[(r, c)];
-        }
-    }
+    m6.fixed_view_mut::<3, 3>(0, 0).copy_from(&(Matrix3::from_diagonal_element(mass) - tt));
+    m6.fixed_view_mut::<3, 3>(3, 0).copy_from(&(s.cross_matrix() - rt));
+    m6.fixed_view_mut::<3, 3>(3, 3).copy_from(&(j - rr));
     // The upper right block is the transpose of the lower left one (M is symmetric).
-    for r in 0..3 {
-        for c in 0..3 {
-            m6[(r, 3 + c)] = m6[(3 + c, r)];
-        }
-    }
+    let lower_left = m6.fixed_view::<3, 3>(3, 0).transpose();
+    m6.fixed_view_mut::<3, 3>(0, 3).copy_from(&lower_left);
     let rhs6 = Vector6::new(q_t.x - bt.x, q_t.y - bt.y, q_t.z - bt.z, q_r.x - br.x, q_r.y - br.y, q_r.z - br.z);
     let x = m6.cholesky().ok_or(CoreError::SingularMass { t })?.solve(&rhs6);
     let (xt, xr) = (Vector3::new(x[0], x[1], x[2]), Vector3::new(x[3], x[4], x[5]));
@@ -346,20 +424,6 @@ fn solve_mass_system(
         *f -= ct.dot(&xt) + cr.dot(&xr);
     }
     Ok((xt, xr))
-}
-
-/// Entry (r, c) of the cross-product matrix s̃ (s̃ v = s × v).
-#[inline(always)]
-fn skew(s: &Vector3<f64>, r: usize, c: usize) -> f64 {
-    match (r, c) {
-        (0, 1) => -s.z,
-        (0, 2) => s.y,
-        (1, 0) => s.z,
-        (1, 2) => -s.x,
-        (2, 0) => -s.y,
-        (2, 1) => s.x,
-        _ => 0.0,
-    }
 }
 
 /// The blocks S_f, J_f of M(q) (Eqs. 31, 34); C_t, C_r are left in the workspace.
@@ -407,20 +471,21 @@ pub struct Invariants {
     pub angular_momentum: Vector3<f64>,
 }
 
-/// Energy and momenta of a state (docs/formulation.md §5).  Uses the body's constant Ω²
-/// for the strain energy unless `k_diag` (n) is given.
-pub fn invariants(model: &Model, ws: &mut Workspace, t: f64, y: &[f64], k_diag: Option<&[f64]>) -> Result<Invariants, CoreError> {
-    let n = model.ints.n;
-    let lay = Layout { n };
-    let a = attitude_matrix(&y[3..7]);
-    let pos = Vector3::new(y[0], y[1], y[2]);
-    let vel = Vector3::new(y[lay.velocity()], y[lay.velocity() + 1], y[lay.velocity() + 2]);
-    let omega = match &model.prescribed {
-        Some(p) => p.angular(t)?.0,
-        None => Vector3::new(y[lay.omega()], y[lay.omega() + 1], y[lay.omega() + 2]),
+/// Energy and momenta of a state (docs/formulation.md §5) at time t (s): `y` (13 + 2n) as
+/// for [`rhs`] (position relative to `drive.origin`; ω from `drive.prescribed` when given;
+/// the controls do not enter).  Uses the body's constant Ω² for the strain energy unless
+/// `k_diag` (n) is given.  Allocates nothing.
+pub fn invariants(model: &Model, ws: &mut Workspace, t: f64, y: &[f64], drive: &Drive<'_>, k_diag: Option<&[f64]>) -> Result<Invariants, CoreError> {
+    let lay = model.layout();
+    let a = attitude_matrix(&y[lay.quaternion()]);
+    let pos = drive.origin + vec3_at(y, lay.position());
+    let vel = vec3_at(y, lay.velocity());
+    let omega = match drive.prescribed {
+        Some(p) => p.omega(t)?,
+        None => vec3_at(y, lay.omega()),
     };
-    let q = &y[Layout::Q..Layout::Q + n];
-    let qd = &y[lay.qdot()..lay.qdot() + n];
+    let q = &y[lay.q()];
+    let qd = &y[lay.qdot()];
     let ModalSums { s, j, ct_qd, cr_qd, .. } = mass_terms(model, ws, q, Some(qd));
     let vb = a.transpose() * vel;
     // P = ∂T/∂V_b, H = ∂T/∂ω (body components).
@@ -431,7 +496,7 @@ pub fn invariants(model: &Model, ws: &mut Workspace, t: f64, y: &[f64], k_diag: 
     // ½ vᵀ M v = ½ (V_b·P + ω·H + q̇·(C_tᵀV_b + C_rᵀω + q̇)); the V_b·C_t q̇ and ω·C_r q̇
     // cross terms appear once in P, H and once in the flexible row.
     let kd = k_diag.unwrap_or(&model.k_base);
-    let strain: f64 = (0..n).map(|k| 0.5 * kd[k] * q[k] * q[k]).sum();
+    let strain: f64 = kd.iter().zip(q).map(|(k, qk)| 0.5 * k * qk * qk).sum();
     let lin = a * p;
     Ok(Invariants { energy: kinetic + strain, linear_momentum: lin, angular_momentum: pos.cross(&lin) + a * h })
 }
@@ -448,5 +513,34 @@ mod tests {
         let a = attitude_matrix(&l);
         let r = nalgebra::Rotation3::from_axis_angle(&nalgebra::Unit::new_normalize(axis), angle);
         assert!((a - r.into_inner()).norm() < 1e-14);
+        // Not normalised: the same rotation, and nalgebra's own normalisation to round-off.
+        let scaled = l.map(|v| 1.3 * v);
+        assert!((attitude_matrix(&scaled) - a).norm() < 1e-15);
+        let from_quaternion = UnitQuaternion::from_quaternion(Quaternion::new(scaled[0], scaled[1], scaled[2], scaled[3]));
+        assert!((attitude_matrix(&scaled) - from_quaternion.to_rotation_matrix().into_inner()).norm() < 1e-15);
+    }
+
+    #[test]
+    fn the_layout_tiles_the_state_vector_in_the_order_of_its_names() {
+        for n in [0, 1, 3, 10] {
+            let lay = Layout::new(n);
+            let blocks = lay.blocks();
+            assert_eq!(blocks.clone().map(|(name, _)| name), Layout::FIELDS);
+            let mut next = 0;
+            for (name, r) in blocks {
+                assert_eq!(r.start, next, "{name} starts where the previous block ends");
+                let len = match name {
+                    "position" | "velocity" | "omega" => 3,
+                    "quaternion" => 4,
+                    _ => n,
+                };
+                assert_eq!(r.len(), len, "{name}");
+                assert_eq!(lay.range(name), Some(r.clone()));
+                next = r.end;
+            }
+            assert_eq!(next, lay.dim());
+            assert_eq!(lay.dim(), 13 + 2 * n);
+            assert_eq!(lay.range("theta"), None);
+        }
     }
 }

@@ -48,15 +48,17 @@ pub struct ModalIntegrals {
     pub(crate) mass: f64,
     /// S_0 = Σ m_i r_i (Eq. 31, undeformed part), kg m.
     pub(crate) s0: Vector3<f64>,
-    /// G[k] = Σ m_i φ_ik (Eq. 40 generalised to 3-D modes), (n), kg m.
-    pub(crate) g: Vec<Vector3<f64>>,
-    /// C_a = Σ m_i H_i^a (Eqs. 38-39), (3 × n × n) as `[a][k * n + l]`, kg m.
+    /// C_a = Σ m_i H_i^a (Eqs. 38-39), (3 × n × n) as `[a][k * n + l]`, kg m.  This and
+    /// J1, J2 are the unpacked forms of `modes`/`pairs`, kept for the unit tests.
+    #[cfg_attr(not(test), allow(dead_code))]
     pub(crate) c: [Vec<f64>; 3],
     /// J_0 = Σ m_i (r_i·r_i I − r_i r_iᵀ) (Eq. 34, undeformed part), kg m².
     pub(crate) j0: Matrix3<f64>,
     /// J1[k] = ∂J/∂q_k at q = 0 (n), kg m.
+    #[cfg_attr(not(test), allow(dead_code))]
     pub(crate) j1: Vec<Matrix3<f64>>,
     /// J2[k * n + l]: J(q) = J_0 + Σ q_k J1[k] + Σ q_k q_l J2[k n + l] (n × n), kg.
+    #[cfg_attr(not(test), allow(dead_code))]
     pub(crate) j2: Vec<Matrix3<f64>>,
     /// Pressure constants (Eqs. 19-21 with uniform pressure on fixed nodal normals):
     /// a0 = Σ A_i n_i (m²), ar = Σ A_i r_i × n_i (m³); the modal ones, aphi[k] =
@@ -64,7 +66,8 @@ pub struct ModalIntegrals {
     /// and bh[kl] = Σ_a Σ_i A_i n_ia H_i^a, live in `modes` and `pairs`.
     pub(crate) a0: Vector3<f64>,
     pub(crate) ar: Vector3<f64>,
-    /// The same constants packed for the right-hand side's single pass over the modes:
+    /// The same constants packed for the right-hand side's single pass over the modes
+    /// (G[k] = Σ m_i φ_ik, Eq. 40 generalised to 3-D modes, kg m, lives only there):
     /// per mode k, [`ModeCoefficients`] (n); per pair (k, l), [`PairCoefficients`]
     /// (n × n, row-major), so one sweep reads one contiguous array.
     pub(crate) modes: Vec<ModeCoefficients>,
@@ -340,7 +343,7 @@ impl ModalIntegrals {
                 bh: bh[kl],
             })
             .collect();
-        ModalIntegrals { n, formulation, mass, s0, g, c, j0, j1, j2, a0, ar, modes, pairs }
+        ModalIntegrals { n, formulation, mass, s0, c, j0, j1, j2, a0, ar, modes, pairs }
     }
 
     /// Number of modes n.
@@ -354,26 +357,6 @@ impl ModalIntegrals {
     /// Total mass m_tot, kg.
     pub fn total_mass(&self) -> f64 {
         self.mass
-    }
-    /// C_a = Σ m H^a (3 × n × n), kg m (Eqs. 38-39 and the z analogue).
-    pub fn foreshortening_mass(&self, axis: usize) -> &[f64] {
-        &self.c[axis]
-    }
-    /// J_0, the undeformed inertia about O.
-    pub fn inertia0(&self) -> Matrix3<f64> {
-        self.j0
-    }
-    /// The quadratic inertia coefficient J2[k][l].
-    pub fn inertia2(&self, k: usize, l: usize) -> Matrix3<f64> {
-        self.j2[k * self.n + l]
-    }
-    /// The first-order inertia coefficient J1[k].
-    pub fn inertia1(&self, k: usize) -> Matrix3<f64> {
-        self.j1[k]
-    }
-    /// G[k] = Σ m φ_k.
-    pub fn modal_momentum(&self, k: usize) -> Vector3<f64> {
-        self.g[k]
     }
 
     /// Kinematic terms of one node: r, Φ, Θ and (foreshortening) H along its path.
@@ -414,44 +397,14 @@ impl ModalIntegrals {
 #[cfg(test)]
 mod tests {
     use super::*;
-    use crate::body::BodyData;
 
-    /// A uniform cantilever along x (N nodes, hub at 0) with the exact first bending mode
-    /// in z, plus an off-axis rigid cross-piece at the root so that the inertia is regular.
+    /// The uniform cantilever of `examples::cantilever_exact_mode` (10 m along x, exact first
+    /// bending mode along z, a rigid cross-piece at the root) and the scale of its
+    /// normalised mode against the unnormalised shape.
     pub(crate) fn cantilever(nodes: usize) -> (ModalBody, f64) {
-        let len: f64 = 10.0;
-        let mu = 2.0; // kg/m
-        let beta = 1.875_104_068_711_961 / len;
-        let sigma = (beta * len).cosh() + (beta * len).cos();
-        let sigma = sigma / ((beta * len).sinh() + (beta * len).sin());
-        let shape = |x: f64| {
-            let b = beta * x;
-            (b.cosh() - b.cos()) - sigma * (b.sinh() - b.sin())
-        };
-        let dx = len / (nodes - 1) as f64;
-        let mut pos = Vec::new();
-        let mut mass = Vec::new();
-        let mut modes = Vec::new();
-        for i in 0..nodes {
-            let x = i as f64 * dx;
-            pos.push([x, 0.0, 0.0]);
-            let w = if i == 0 || i == nodes - 1 { 0.5 } else { 1.0 };
-            mass.push(mu * dx * w);
-            modes.extend([0.0, 0.0, shape(x)]);
-        }
-        // Rigid cross-piece: two masses at the root off the axis (they do not move).
-        for y in [-1.0, 1.0] {
-            pos.push([0.0, y, 0.0]);
-            mass.push(5.0);
-            modes.extend([0.0, 0.0, 0.0]);
-        }
-        let data = BodyData { nodes: pos, mass, modes, omega: vec![1.0], normalize: true, ..Default::default() };
-        let mut parents: Vec<Option<usize>> = (0..nodes).map(|i| if i == 0 { None } else { Some(i - 1) }).collect();
-        parents.extend([Some(0), Some(0)]);
-        let data = BodyData { parents: Some(parents), ..data };
-        let body = ModalBody::new(data).unwrap();
-        // Mode scale after normalisation: tip value of the normalised mode over shape(L).
-        let scale = body.mode(nodes - 1, 0).z / shape(len);
+        let len = 10.0;
+        let body = crate::examples::cantilever_exact_mode(nodes, len, 1.0, 2);
+        let scale = body.mode(nodes - 1, 0).z / crate::examples::cantilever_exact_shape(len)(len);
         (body, scale)
     }
 
@@ -460,13 +413,7 @@ mod tests {
         // H_x at the tip = ∫_0^L (φ')² dx; C_x = Σ m H_x = ∫ μ ∫_0^x (φ')² dξ dx.
         let len = 10.0_f64;
         let mu = 2.0;
-        let beta = 1.875_104_068_711_961 / len;
-        let bl = beta * len;
-        let sigma = (bl.cosh() + bl.cos()) / (bl.sinh() + bl.sin());
-        let slope = |x: f64| {
-            let b = beta * x;
-            beta * ((b.sinh() + b.sin()) - sigma * (b.cosh() - b.cos()))
-        };
+        let slope = crate::examples::cantilever_exact_slope(len);
         // Reference integrals by composite Simpson on a fine grid.
         let m = 20_000;
         let h = len / m as f64;

@@ -2,6 +2,8 @@
 
 use nalgebra::{Matrix3, Rotation3, Vector3};
 
+use crate::body::ModalBody;
+use crate::dynamics::attitude_matrix;
 use crate::error::CoreError;
 use crate::integrals::{ModalIntegrals, NodeTerms};
 
@@ -19,27 +21,79 @@ pub enum PressureLaw {
     /// A constant pressure p (Pa) along each nodal normal (fixed in the body frame).
     Constant(f64),
     /// Eqs. 54-55: p = 2 I_s / (4π c |R_O|²) · (n_z · R_O/|R_O|), the sun at the inertial
-    /// origin, n_z the body z axis in the inertial frame.
+    /// origin, n_z the body z axis in the inertial frame; `luminosity` I_s in W,
+    /// `speed_of_light` c in m/s.
     Varying { luminosity: f64, speed_of_light: f64 },
 }
 
-/// A load as the user describes it.
+/// A node of the body, by index or by probe name; resolved against the body once, in
+/// [`Model::new`](crate::Model::new).
+#[derive(Clone, Debug, PartialEq, Eq, Hash)]
+pub enum NodeRef {
+    /// Node index, < n_nodes.
+    Index(usize),
+    /// A probe name of the body ("hub", "tip1", ...).
+    Probe(String),
+}
+
+impl NodeRef {
+    /// The node index this names on `body`, if any.
+    pub fn resolve(&self, body: &ModalBody) -> Option<usize> {
+        match self {
+            NodeRef::Index(i) => (*i < body.n_nodes()).then_some(*i),
+            NodeRef::Probe(name) => body.probe(name),
+        }
+    }
+}
+
+impl From<usize> for NodeRef {
+    fn from(i: usize) -> Self {
+        NodeRef::Index(i)
+    }
+}
+
+impl From<&str> for NodeRef {
+    fn from(name: &str) -> Self {
+        NodeRef::Probe(name.to_string())
+    }
+}
+
+impl From<String> for NodeRef {
+    fn from(name: String) -> Self {
+        NodeRef::Probe(name)
+    }
+}
+
+/// A point force's magnitude following a solar pressure law: `force · p(t) / reference_pressure`
+/// (the paper's tip-plate force in the long-term maneuver, Sec. IV.C, Eq. 54).
+#[derive(Clone, Copy, Debug, PartialEq)]
+pub struct SolarScale {
+    /// The law p(t) follows (Eqs. 54-55).
+    pub law: PressureLaw,
+    /// The pressure (Pa, > 0) at which the force is `force` itself; for a varying law
+    /// typically [`PressureLaw::at_state`] of the initial state.
+    pub reference_pressure: f64,
+}
+
+/// A load as the user describes it; [`Model::loads`](crate::Model::loads) returns these as given.
 #[derive(Clone, Debug, PartialEq)]
 pub enum LoadSpec {
-    /// Solar pressure on the nodal areas along the nodal normals.
-    SolarPressure(PressureLaw),
-    /// A force (N, body frame) at a node; `follower` turns it with the nodal rotation.
-    PointForce { node: usize, force: Vector3<f64>, follower: bool },
-    /// A point force whose magnitude follows a solar pressure law, `force · p(t)/reference`:
-    /// the paper's tip-plate force in the long-term maneuver (Sec. IV.C, Eq. 54).
-    SolarPointForce { node: usize, force: Vector3<f64>, follower: bool, law: PressureLaw, reference_pressure: f64 },
+    /// Solar pressure on the nodal areas along the nodal normals (Eqs. 19-21, 54-55).
+    ///
+    /// `reference_pressure` (Pa, ≥ 0): the constant level, or for a varying law the level
+    /// that the stiffness table's load factor 1 stands for (used only by a
+    /// [`StiffnessTable`] without a `reference_pressure` of its own).
+    SolarPressure { law: PressureLaw, reference_pressure: f64 },
+    /// A force (N, body frame) at a node; `follower` turns it with the nodal rotation
+    /// (needs a body with rotations); `scale` makes its magnitude follow a pressure law.
+    PointForce { node: NodeRef, force: Vector3<f64>, follower: bool, scale: Option<SolarScale> },
 }
 
 /// A load resolved against the model (node terms extracted once).
 #[derive(Clone, Debug)]
 pub(crate) enum LoadTerm {
     Pressure(PressureLaw),
-    Point { node: NodeTerms, force: Vector3<f64>, follower: bool, scale: Option<(PressureLaw, f64)> },
+    Point { node: NodeTerms, force: Vector3<f64>, follower: bool, scale: Option<SolarScale> },
 }
 
 /// Generalised forces in the body frame: F_t (N), F_r (N m about O), F_f (n).
@@ -50,7 +104,8 @@ pub(crate) struct GeneralisedForce<'a> {
 }
 
 impl PressureLaw {
-    /// Effective pressure p_O (n_z · R̂_O) (Pa), given the attitude matrix A and R_O.
+    /// Effective pressure p_O (n_z · R̂_O) (Pa), given the attitude matrix A (body →
+    /// inertial) and R_O (inertial, m).
     pub fn pressure(&self, a: &Matrix3<f64>, position: &Vector3<f64>) -> f64 {
         match *self {
             PressureLaw::Constant(p) => p,
@@ -63,6 +118,25 @@ impl PressureLaw {
                 let nz = a.column(2).into_owned();
                 p0 * nz.dot(position) / r2.sqrt() // Eq. 54
             }
+        }
+    }
+
+    /// The pressure (Pa) of Eqs. 54-55 at a state: R_O (inertial, m) and the Euler
+    /// parameters (λ0, λ1, λ2, λ3) of the attitude (normalised here).  Sets a varying tip
+    /// force's [`SolarScale::reference_pressure`] from the initial state.
+    pub fn at_state(&self, position: &Vector3<f64>, quaternion: &[f64; 4]) -> f64 {
+        self.pressure(&attitude_matrix(quaternion), position)
+    }
+
+    /// `None` when the law's constants are usable, else (what is expected, what was given).
+    pub(crate) fn check(&self) -> Option<(&'static str, String)> {
+        match *self {
+            PressureLaw::Constant(p) if !p.is_finite() => Some(("a finite constant pressure in Pa", p.to_string())),
+            PressureLaw::Varying { luminosity, speed_of_light } if !(luminosity.is_finite() && luminosity >= 0.0 && speed_of_light.is_finite() && speed_of_light > 0.0) => Some((
+                "a finite luminosity >= 0 W and a finite speed of light > 0 m/s",
+                format!("luminosity {luminosity}, speed_of_light {speed_of_light}"),
+            )),
+            _ => None,
         }
     }
 }
@@ -85,7 +159,7 @@ impl LoadTerm {
             LoadTerm::Pressure(_) => {}
             LoadTerm::Point { node, force, follower, scale } => {
                 let force = match scale {
-                    Some((law, reference)) => force * (law.pressure(a, position) / reference),
+                    Some(SolarScale { law, reference_pressure }) => force * (law.pressure(a, position) / reference_pressure),
                     None => *force,
                 };
                 let f = if *follower {
@@ -121,7 +195,7 @@ impl LoadTerm {
 
 /// The modal stiffness K_f = diag(Ω²) (Eq. 48), constant or interpolated in a table of
 /// frequencies against the pressure load (Sec. IV.C, Table 3).
-#[derive(Clone, Debug)]
+#[derive(Clone, Debug, PartialEq)]
 pub struct StiffnessTable {
     /// Load factors (L), multiples of `reference_pressure`, strictly increasing.
     pub loads: Vec<f64>,
@@ -130,12 +204,30 @@ pub struct StiffnessTable {
     pub frequencies_hz: Vec<f64>,
     /// Number of columns m.
     pub n_columns: usize,
-    /// The pressure that load factor 1 stands for, Pa.
-    pub reference_pressure: f64,
+    /// The pressure that load factor 1 stands for, Pa (> 0); `None`: the
+    /// `reference_pressure` of the model's first [`LoadSpec::SolarPressure`], resolved once
+    /// in [`Model::new`](crate::Model::new) ([`Model::stiffness_table`](crate::Model::stiffness_table)
+    /// returns the resolved table).
+    pub reference_pressure: Option<f64>,
 }
 
+/// Load factors of Table 3 (multiples of [`PAPER_PRESSURE`]).
+const TABLE_3_LOADS: [f64; 6] = [0.0, 0.2, 0.4, 0.6, 0.8, 1.0];
+/// Table 3, mode 1, Hz.
+const TABLE_3_MODE_1: [f64; 6] = [8.97923e-3, 9.03306e-3, 9.12915e-3, 9.20158e-3, 9.23770e-3, 9.24898e-3];
+/// Table 3, modes 2 and 3 (one column for the pair), Hz.
+const TABLE_3_MODES_2_3: [f64; 6] = [1.05492e-2, 1.06165e-2, 1.07474e-2, 1.08972e-2, 1.10390e-2, 1.11625e-2];
+
 impl StiffnessTable {
-    /// Validate the table.
+    /// Table 3 of Li, Ma & Wang: the first three frequencies of the sail against the
+    /// pressure load, factors 0 … 1 of [`PAPER_PRESSURE`] (modes 2 and 3 share a column),
+    /// 3 columns.
+    pub fn paper_table_3() -> Self {
+        let frequencies_hz = (0..TABLE_3_LOADS.len()).flat_map(|i| [TABLE_3_MODE_1[i], TABLE_3_MODES_2_3[i], TABLE_3_MODES_2_3[i]]).collect();
+        StiffnessTable { loads: TABLE_3_LOADS.to_vec(), frequencies_hz, n_columns: 3, reference_pressure: Some(PAPER_PRESSURE) }
+    }
+
+    /// Validate the table for a body of `n_modes` modes.
     pub fn validate(&self, n_modes: usize) -> Result<(), CoreError> {
         let err = |field: &str, expected: &str, got: String| CoreError::InvalidInput {
             field: format!("stiffness_table.{field}"),
@@ -159,8 +251,10 @@ impl StiffnessTable {
         if self.frequencies_hz.iter().any(|f| !(f.is_finite() && *f > 0.0)) {
             return Err(err("frequencies_hz", "positive finite frequencies", "a value <= 0 or non-finite".into()));
         }
-        if !(self.reference_pressure.is_finite() && self.reference_pressure > 0.0) {
-            return Err(err("reference_pressure", "a positive pressure in Pa", format!("{}", self.reference_pressure)));
+        if let Some(p) = self.reference_pressure {
+            if !(p.is_finite() && p > 0.0) {
+                return Err(err("reference_pressure", "a positive pressure in Pa (or None: the SolarPressure load's level)", p.to_string()));
+            }
         }
         Ok(())
     }
@@ -197,20 +291,15 @@ mod tests {
 
     #[test]
     fn lagrange_interpolation_reproduces_table_3_nodes_and_a_cubic() {
-        let t = StiffnessTable {
-            loads: vec![0.0, 0.2, 0.4, 0.6, 0.8, 1.0],
-            frequencies_hz: vec![
-                8.97923e-3, 1.05492e-2, 9.03306e-3, 1.06165e-2, 9.12915e-3, 1.07474e-2, 9.20158e-3, 1.08972e-2,
-                9.23770e-3, 1.10390e-2, 9.24898e-3, 1.11625e-2,
-            ],
-            n_columns: 2,
-            reference_pressure: 9.12e-6,
-        };
+        let t = StiffnessTable::paper_table_3();
         t.validate(3).unwrap();
+        assert!(t.validate(2).is_err(), "3 columns need 3 modes");
         let mut k = [0.0; 3];
         t.interpolate_into(0.4, &mut k);
-        let w = 2.0 * std::f64::consts::PI * 9.12915e-3;
-        assert!((k[0] / (w * w) - 1.0).abs() < 1e-12);
+        for (c, f) in [9.12915e-3, 1.07474e-2, 1.07474e-2].into_iter().enumerate() {
+            let w = 2.0 * std::f64::consts::PI * f;
+            assert!((k[c] / (w * w) - 1.0).abs() < 1e-12);
+        }
         // Degree-5 interpolation is exact for a cubic.
         let cubic = |x: f64| 1.0 + 0.5 * x - 0.3 * x * x + 0.2 * x * x * x;
         let t2 = StiffnessTable { frequencies_hz: t.loads.iter().map(|&x| cubic(x)).collect(), n_columns: 1, ..t.clone() };
@@ -221,16 +310,25 @@ mod tests {
         t2.interpolate_into(1.7, &mut k);
         let w = 2.0 * std::f64::consts::PI * cubic(1.0);
         assert!((k[0] / (w * w) - 1.0).abs() < 1e-12);
+        // A reference of its own must be a positive pressure; None defers to the loads.
+        assert!(StiffnessTable { reference_pressure: Some(0.0), ..t.clone() }.validate(3).is_err());
+        StiffnessTable { reference_pressure: None, ..t }.validate(3).unwrap();
     }
 
     #[test]
     fn varying_pressure_is_the_paper_value_at_1_5254e11_m() {
         let law = PressureLaw::Varying { luminosity: SOLAR_LUMINOSITY, speed_of_light: SPEED_OF_LIGHT };
-        let p = law.pressure(&Matrix3::identity(), &Vector3::new(0.0, 0.0, 1.5254e11));
-        assert!((p / 9.12e-6 - 1.0).abs() < 1e-3, "{p}");
+        let position = Vector3::new(0.0, 0.0, 1.5254e11);
+        let p = law.pressure(&Matrix3::identity(), &position);
+        assert!((p / PAPER_PRESSURE - 1.0).abs() < 1e-3, "{p}");
         // Tilted by 60°: halved (Eq. 54 uses cos α).
         let a = nalgebra::Rotation3::from_axis_angle(&Vector3::x_axis(), std::f64::consts::FRAC_PI_3).into_inner();
-        let p2 = law.pressure(&a, &Vector3::new(0.0, 0.0, 1.5254e11));
+        let p2 = law.pressure(&a, &position);
         assert!((p2 / p - 0.5).abs() < 1e-12);
+        // The same from the state: Euler parameters of that rotation, not normalised.
+        let half = std::f64::consts::FRAC_PI_6;
+        let l = [2.0 * half.cos(), 2.0 * half.sin(), 0.0, 0.0];
+        assert!((law.at_state(&position, &l) / p2 - 1.0).abs() < 1e-14);
+        assert_eq!(PressureLaw::Constant(3e-6).at_state(&position, &l), 3e-6);
     }
 }

@@ -1,40 +1,67 @@
-//! The model: body, integral constants, loads, stiffness law and (optionally) a prescribed
-//! reference motion.  Immutable after construction and shareable between simulators.
+//! The model: body, integral constants, loads and stiffness law.  Immutable after
+//! construction and shareable between simulators and threads; what varies per simulation
+//! (the state, held controls, a prescribed reference motion) lives in the
+//! [`Simulator`](crate::Simulator).
 
-use std::fmt::Debug;
 use std::sync::Arc;
 
 use nalgebra::Vector3;
 
 use crate::body::ModalBody;
+use crate::dynamics::Layout;
 use crate::error::CoreError;
 use crate::integrals::{Formulation, ModalIntegrals, NodeTerms};
-use crate::loads::{LoadSpec, LoadTerm, PressureLaw, StiffnessTable};
-
-/// A reference motion imposed on the body frame: only q responds (Sec. "prescribed_omega").
-pub trait PrescribedMotion: Send + Sync + Debug {
-    /// Body-frame angular velocity ω (rad/s) and its derivative ω̇ (rad/s²) at time t.
-    fn angular(&self, t: f64) -> Result<(Vector3<f64>, Vector3<f64>), CoreError>;
-    /// Inertial acceleration of O (m/s²) at t; O stays at rest by default.
-    fn acceleration(&self, _t: f64) -> Result<Vector3<f64>, CoreError> {
-        Ok(Vector3::zeros())
-    }
-}
+use crate::loads::{LoadSpec, LoadTerm, NodeRef, PressureLaw, SolarScale, StiffnessTable};
 
 /// The immutable reduced model of one body.
 #[derive(Debug, Clone)]
 pub struct Model {
     pub(crate) body: Arc<ModalBody>,
     pub(crate) ints: ModalIntegrals,
+    /// The loads as given.
+    pub(crate) specs: Vec<LoadSpec>,
+    /// The loads resolved against the body, one per spec.
     pub(crate) loads: Vec<LoadTerm>,
     /// Ω² of the body (n), rad²/s².
     pub(crate) k_base: Vec<f64>,
-    pub(crate) table: Option<StiffnessTable>,
-    pub(crate) prescribed: Option<Arc<dyn PrescribedMotion>>,
+    /// The load-dependent stiffness, if any.
+    pub(crate) stiffness: Option<LoadStiffness>,
     /// Probe name and node terms, in the body's probe order.
     pub(crate) probes: Vec<(String, NodeTerms)>,
-    /// Index into `loads` of the solar pressure that drives the stiffness table.
-    pub(crate) pressure_load: Option<usize>,
+}
+
+/// A stiffness table resolved against the loads.
+#[derive(Debug, Clone)]
+pub(crate) struct LoadStiffness {
+    /// The table, its `reference_pressure` resolved (`Some`).
+    pub table: StiffnessTable,
+    /// Index into the loads of the solar pressure whose level drives the table (the first).
+    pub pressure_load: usize,
+    /// The pressure that load factor 1 stands for, Pa (> 0).
+    pub reference_pressure: f64,
+}
+
+fn invalid(field: String, expected: impl Into<String>, got: impl Into<String>) -> CoreError {
+    CoreError::InvalidInput { field, expected: expected.into(), got: got.into() }
+}
+
+fn check_law(field: String, law: &PressureLaw) -> Result<(), CoreError> {
+    match law.check() {
+        None => Ok(()),
+        Some((expected, got)) => Err(invalid(field, expected, got)),
+    }
+}
+
+/// The node a point force names on `body`, or an error naming `loads[idx].probe`.
+fn resolve_node(body: &ModalBody, idx: usize, node: &NodeRef) -> Result<usize, CoreError> {
+    node.resolve(body).ok_or_else(|| {
+        let names: Vec<&str> = body.probes().keys().map(String::as_str).collect();
+        let got = match node {
+            NodeRef::Index(i) => format!("node index {i}"),
+            NodeRef::Probe(name) => format!("{name:?}"),
+        };
+        invalid(format!("loads[{idx}].probe"), format!("a probe name ({}) or a node index < {}", names.join(", "), body.n_nodes()), got)
+    })
 }
 
 /// Resolve a point force against the body (node terms extracted once).
@@ -42,84 +69,84 @@ fn point_term(
     body: &ModalBody,
     ints: &ModalIntegrals,
     idx: usize,
-    node: usize,
+    node: &NodeRef,
     force: &Vector3<f64>,
     follower: bool,
-    scale: Option<(PressureLaw, f64)>,
+    scale: Option<SolarScale>,
 ) -> Result<LoadTerm, CoreError> {
-    if node >= body.n_nodes() {
-        return Err(CoreError::InvalidInput {
-            field: format!("loads[{idx}].node"),
-            expected: format!("a node index < {}", body.n_nodes()),
-            got: node.to_string(),
-        });
-    }
+    let node = resolve_node(body, idx, node)?;
     if force.iter().any(|v| !v.is_finite()) {
-        return Err(CoreError::InvalidInput {
-            field: format!("loads[{idx}].force"),
-            expected: "a finite force vector in N".into(),
-            got: format!("{:?}", force.as_slice()),
-        });
+        return Err(invalid(format!("loads[{idx}].force"), "a finite force vector in N", format!("{:?}", force.as_slice())));
     }
     if follower && !body.has_rotations() && body.n_modes() > 0 {
-        return Err(CoreError::InvalidInput {
-            field: format!("loads[{idx}].follower"),
-            expected: "a body with nodal rotations (ModalBody rotations=...)".into(),
-            got: "a body without rotations".into(),
-        });
+        return Err(invalid(format!("loads[{idx}].follower"), "a body with nodal rotations (ModalBody rotations=...)", "a body without rotations"));
+    }
+    if let Some(SolarScale { law, reference_pressure }) = &scale {
+        check_law(format!("loads[{idx}].scale.law"), law)?;
+        if !(reference_pressure.is_finite() && *reference_pressure > 0.0) {
+            return Err(invalid(format!("loads[{idx}].scale.reference_pressure"), "a positive pressure in Pa", reference_pressure.to_string()));
+        }
     }
     Ok(LoadTerm::Point { node: ints.node_terms(body, node), force: *force, follower, scale })
 }
 
+/// Resolve the stiffness table against the loads: the one place where a table without a
+/// reference pressure of its own takes that of the first solar pressure load.
+fn resolve_stiffness(mut table: StiffnessTable, loads: &[LoadSpec], n_modes: usize) -> Result<LoadStiffness, CoreError> {
+    table.validate(n_modes)?;
+    let first_pressure = loads.iter().enumerate().find_map(|(idx, spec)| match spec {
+        LoadSpec::SolarPressure { reference_pressure, .. } => Some((idx, *reference_pressure)),
+        LoadSpec::PointForce { .. } => None,
+    });
+    let Some((pressure_load, load_reference)) = first_pressure else {
+        return Err(invalid("stiffness_table".into(), "a SolarPressure load whose level drives the table", "no SolarPressure among the loads"));
+    };
+    let reference_pressure = match table.reference_pressure {
+        Some(p) => p,
+        None if load_reference > 0.0 => load_reference,
+        None => {
+            return Err(invalid(
+                format!("loads[{pressure_load}].reference_pressure"),
+                "a positive pressure in Pa (the stiffness table has no reference_pressure, so its load factor 1 stands for this load's)",
+                load_reference.to_string(),
+            ))
+        }
+    };
+    table.reference_pressure = Some(reference_pressure);
+    Ok(LoadStiffness { table, pressure_load, reference_pressure })
+}
+
 impl Model {
-    /// Build the model: integral constants for `formulation`, loads resolved to node terms.
-    pub fn new(
-        body: Arc<ModalBody>,
-        formulation: Formulation,
-        loads: &[LoadSpec],
-        stiffness_table: Option<StiffnessTable>,
-        prescribed: Option<Arc<dyn PrescribedMotion>>,
-    ) -> Result<Self, CoreError> {
+    /// Build the model: integral constants for `formulation`, loads resolved against the
+    /// body (probe names and node indices checked, node terms extracted once), and the
+    /// stiffness table, if any, resolved against the loads.
+    ///
+    /// Errors (`InvalidInput`, naming the field): a node or probe the body does not have
+    /// (`loads[i].probe`), a non-finite force, a follower force on a body without rotations,
+    /// a pressure law or reference pressure out of its domain, a malformed table, a table
+    /// without a `SolarPressure` load to drive it.
+    pub fn new(body: Arc<ModalBody>, formulation: Formulation, loads: &[LoadSpec], stiffness_table: Option<StiffnessTable>) -> Result<Self, CoreError> {
         let ints = ModalIntegrals::new(&body, formulation);
         let n = body.n_modes();
         let mut terms = Vec::with_capacity(loads.len());
-        let mut pressure_load = None;
         for (idx, spec) in loads.iter().enumerate() {
             match spec {
-                LoadSpec::SolarPressure(law) => {
-                    if pressure_load.is_none() {
-                        pressure_load = Some(idx);
+                LoadSpec::SolarPressure { law, reference_pressure } => {
+                    check_law(format!("loads[{idx}].law"), law)?;
+                    if !(reference_pressure.is_finite() && *reference_pressure >= 0.0) {
+                        return Err(invalid(format!("loads[{idx}].reference_pressure"), "a finite pressure >= 0 Pa", reference_pressure.to_string()));
                     }
                     terms.push(LoadTerm::Pressure(*law));
                 }
-                LoadSpec::PointForce { node, force, follower } => {
-                    terms.push(point_term(&body, &ints, idx, *node, force, *follower, None)?);
-                }
-                LoadSpec::SolarPointForce { node, force, follower, law, reference_pressure } => {
-                    if !(reference_pressure.is_finite() && *reference_pressure > 0.0) {
-                        return Err(CoreError::InvalidInput {
-                            field: format!("loads[{idx}].reference_pressure"),
-                            expected: "a positive pressure in Pa".into(),
-                            got: reference_pressure.to_string(),
-                        });
-                    }
-                    terms.push(point_term(&body, &ints, idx, *node, force, *follower, Some((*law, *reference_pressure)))?);
+                LoadSpec::PointForce { node, force, follower, scale } => {
+                    terms.push(point_term(&body, &ints, idx, node, force, *follower, *scale)?);
                 }
             }
         }
-        if let Some(t) = &stiffness_table {
-            t.validate(n)?;
-            if pressure_load.is_none() {
-                return Err(CoreError::InvalidInput {
-                    field: "stiffness_table".into(),
-                    expected: "a SolarPressure load whose level drives the table".into(),
-                    got: "no SolarPressure among the loads".into(),
-                });
-            }
-        }
+        let stiffness = stiffness_table.map(|t| resolve_stiffness(t, loads, n)).transpose()?;
         let probes = body.probes().iter().map(|(name, &i)| (name.clone(), ints.node_terms(&body, i))).collect();
         let k_base = body.omega().iter().map(|w| w * w).collect();
-        Ok(Model { body, ints, loads: terms, k_base, table: stiffness_table, prescribed, probes, pressure_load })
+        Ok(Model { body, ints, specs: loads.to_vec(), loads: terms, k_base, stiffness, probes })
     }
 
     /// The body this model was built from.
@@ -134,20 +161,115 @@ impl Model {
     pub fn n_modes(&self) -> usize {
         self.ints.n
     }
+    /// The layout of the state vector (Eq. 52).
+    pub fn layout(&self) -> Layout {
+        Layout::new(self.ints.n)
+    }
     /// Length of the state vector, 13 + 2n (Eq. 52).
     pub fn state_dim(&self) -> usize {
-        13 + 2 * self.ints.n
+        self.layout().dim()
     }
-    /// Whether the reference motion is prescribed.
-    pub fn is_prescribed(&self) -> bool {
-        self.prescribed.is_some()
+    /// The loads, as given to [`Model::new`].
+    pub fn loads(&self) -> &[LoadSpec] {
+        &self.specs
     }
-    /// The prescribed motion, if any.
-    pub fn prescribed(&self) -> Option<&Arc<dyn PrescribedMotion>> {
-        self.prescribed.as_ref()
+    /// The stiffness table, its `reference_pressure` resolved (always `Some`).
+    pub fn stiffness_table(&self) -> Option<&StiffnessTable> {
+        self.stiffness.as_ref().map(|s| &s.table)
     }
     /// Probe names in output order.
     pub fn probe_names(&self) -> impl Iterator<Item = &str> {
         self.probes.iter().map(|(n, _)| n.as_str())
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+    use crate::examples::skewed_cross;
+    use crate::loads::PAPER_PRESSURE;
+
+    fn body() -> Arc<ModalBody> {
+        Arc::new(skewed_cross(2, 4, 10.0))
+    }
+
+    fn table(reference_pressure: Option<f64>) -> StiffnessTable {
+        StiffnessTable { loads: vec![0.0, 1.0], frequencies_hz: vec![0.01, 0.02], n_columns: 1, reference_pressure }
+    }
+
+    #[test]
+    fn nodes_by_probe_name_and_index_resolve_to_the_same_load() {
+        let body = body();
+        let tip = body.probe("tip2").unwrap();
+        let force = Vector3::new(0.0, 0.0, 0.01);
+        let by = |node: NodeRef| {
+            let loads = [LoadSpec::PointForce { node, force, follower: true, scale: None }];
+            Model::new(body.clone(), Formulation::Foreshortening, &loads, None)
+        };
+        let (a, b) = (by("tip2".into()).unwrap(), by(tip.into()).unwrap());
+        assert_eq!(format!("{:?}", a.loads), format!("{:?}", b.loads));
+        // The specs come back as given.
+        assert!(matches!(&a.loads()[0], LoadSpec::PointForce { node: NodeRef::Probe(p), .. } if p == "tip2"));
+        for (node, got) in [(NodeRef::from("tip9"), "\"tip9\""), (NodeRef::Index(body.n_nodes()), "node index")] {
+            match by(node) {
+                Err(CoreError::InvalidInput { field, expected, got: g }) => {
+                    assert_eq!(field, "loads[0].probe");
+                    assert!(expected.contains("hub, tip1, tip2, tip3, tip4"), "{expected}");
+                    assert!(g.contains(got), "{g}");
+                }
+                other => panic!("{other:?}"),
+            }
+        }
+    }
+
+    #[test]
+    fn a_table_without_a_reference_takes_the_first_solar_pressure_level() {
+        let body = body();
+        let pressure = |p: f64, reference: f64| LoadSpec::SolarPressure { law: PressureLaw::Constant(p), reference_pressure: reference };
+        let loads = [pressure(0.5 * PAPER_PRESSURE, PAPER_PRESSURE), pressure(1e-6, 2e-6)];
+        let model = Model::new(body.clone(), Formulation::Foreshortening, &loads, Some(table(None))).unwrap();
+        assert_eq!(model.stiffness_table().unwrap().reference_pressure, Some(PAPER_PRESSURE));
+        let st = model.stiffness.as_ref().unwrap();
+        assert_eq!((st.pressure_load, st.reference_pressure), (0, PAPER_PRESSURE));
+        // A reference of its own wins.
+        let model = Model::new(body.clone(), Formulation::Foreshortening, &loads, Some(table(Some(3e-6)))).unwrap();
+        assert_eq!(model.stiffness_table().unwrap().reference_pressure, Some(3e-6));
+        // No level to take: named errors.
+        let err = Model::new(body.clone(), Formulation::Foreshortening, &[pressure(0.0, 0.0)], Some(table(None))).unwrap_err();
+        assert!(matches!(&err, CoreError::InvalidInput { field, .. } if field == "loads[0].reference_pressure"), "{err}");
+        let err = Model::new(body.clone(), Formulation::Foreshortening, &[], Some(table(None))).unwrap_err();
+        assert!(matches!(&err, CoreError::InvalidInput { field, .. } if field == "stiffness_table"), "{err}");
+        assert!(Model::new(body, Formulation::Foreshortening, &loads, None).unwrap().stiffness_table().is_none());
+    }
+
+    #[test]
+    fn bad_laws_and_scales_are_rejected_with_their_field() {
+        let body = body();
+        let bad_law = PressureLaw::Varying { luminosity: 4e26, speed_of_light: 0.0 };
+        let cases = [
+            (LoadSpec::SolarPressure { law: bad_law, reference_pressure: 1e-5 }, "loads[0].law"),
+            (LoadSpec::SolarPressure { law: PressureLaw::Constant(f64::NAN), reference_pressure: 1e-5 }, "loads[0].law"),
+            (LoadSpec::SolarPressure { law: PressureLaw::Constant(1e-5), reference_pressure: -1.0 }, "loads[0].reference_pressure"),
+            (
+                LoadSpec::PointForce {
+                    node: "tip1".into(),
+                    force: Vector3::z(),
+                    follower: false,
+                    scale: Some(SolarScale { law: PressureLaw::Constant(1e-5), reference_pressure: 0.0 }),
+                },
+                "loads[0].scale.reference_pressure",
+            ),
+            (
+                LoadSpec::PointForce { node: "tip1".into(), force: Vector3::z(), follower: false, scale: Some(SolarScale { law: bad_law, reference_pressure: 1e-5 }) },
+                "loads[0].scale.law",
+            ),
+            (LoadSpec::PointForce { node: "tip1".into(), force: Vector3::new(f64::INFINITY, 0.0, 0.0), follower: false, scale: None }, "loads[0].force"),
+        ];
+        for (spec, expected_field) in cases {
+            match Model::new(body.clone(), Formulation::Conventional, std::slice::from_ref(&spec), None) {
+                Err(CoreError::InvalidInput { field, .. }) => assert_eq!(field, expected_field, "{spec:?}"),
+                other => panic!("{spec:?}: {other:?}"),
+            }
+        }
     }
 }

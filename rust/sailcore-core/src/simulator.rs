@@ -1,5 +1,5 @@
-//! The simulator: a shared immutable [`Model`], the mutable [`State`] and private scratch,
-//! advanced by an adaptive Dormand-Prince integrator of `sailcore-ode` (`run`: 5(4), scipy's
+//! The simulator: a shared immutable [`Model`], optionally a [`PrescribedMotion`] of the
+//! body frame, the mutable [`State`] and private scratch, advanced by an adaptive Dormand-Prince integrator of `sailcore-ode` (`run`: 5(4), scipy's
 //! RK45, or 8(5,3), scipy's DOP853) or by fixed steps for control loops (`step`).
 
 use std::ops::ControlFlow;
@@ -8,16 +8,18 @@ use std::sync::Arc;
 use nalgebra::Vector3;
 use sailcore_ode::{Dop853, Dopri5, ExplicitRk, OdeError, OdeSystem, Options, RhsError, RkMethod};
 
-use crate::dynamics::{self, invariants, Controls, Layout, Workspace};
+use crate::dynamics::{self, invariants, Controls, Drive, Layout, Workspace};
 use crate::error::CoreError;
 use crate::model::Model;
+use crate::prescribed::PrescribedMotion;
 
 /// The state of a simulation: a plain value, cheap to copy, save and compare.
 #[derive(Clone, Debug, PartialEq)]
 pub struct State {
     /// Time t, s.
     pub t: f64,
-    /// State vector (13 + 2n), layout of [`Layout`] (Eq. 52).
+    /// State vector (13 + 2n), layout of [`Layout`] (Eq. 52); with a prescribed motion its
+    /// ω block holds the prescribed ω(t).
     pub y: Vec<f64>,
     /// Inputs held constant until changed.
     pub controls: Controls,
@@ -111,18 +113,14 @@ pub struct RunOutcome {
     pub error: Option<CoreError>,
 }
 
-/// The ODE system handed to the integrator: model + workspace + held controls.
+/// The ODE system handed to the integrator: the model, the simulator's workspace and what
+/// drives the body (held controls, prescribed motion, origin of the position block).
 struct System<'a> {
     model: &'a Model,
     ws: &'a mut Workspace,
-    controls: &'a Controls,
+    drive: Drive<'a>,
+    /// The core error behind the integrator's `RhsError`, re-raised as it was.
     failure: Option<CoreError>,
-    /// Inertial position the integrated state is relative to: the integrator carries
-    /// R_O − origin, so its error control and round-off see the displacement, not the
-    /// 1.5e11 m distance to the sun (where one ulp of R_O is 3e-5 m).
-    origin: Vector3<f64>,
-    /// Absolute state handed to the right-hand side when the origin is not zero (13 + 2n).
-    absolute: Vec<f64>,
 }
 
 impl OdeSystem for System<'_> {
@@ -131,16 +129,7 @@ impl OdeSystem for System<'_> {
     }
     #[inline]
     fn rhs(&mut self, t: f64, y: &[f64], dydt: &mut [f64]) -> Result<(), RhsError> {
-        let y = if self.origin == Vector3::zeros() {
-            y
-        } else {
-            self.absolute.copy_from_slice(y);
-            for a in 0..3 {
-                self.absolute[a] += self.origin[a];
-            }
-            &self.absolute
-        };
-        dynamics::rhs(self.model, self.ws, t, y, self.controls, dydt).map_err(|e| {
+        dynamics::rhs(self.model, self.ws, t, y, &self.drive, dydt).map_err(|e| {
             let msg = e.to_string();
             self.failure = Some(e);
             RhsError::new(msg)
@@ -148,21 +137,23 @@ impl OdeSystem for System<'_> {
     }
 }
 
-/// A simulator of one model.  Cheap to clone; clones share the model.
+/// A simulator of one model: the shared immutable model, an optional prescribed reference
+/// motion, the state and private scratch sized once.  Cheap to clone; clones share the
+/// model and the prescribed motion.
 #[derive(Clone, Debug)]
 pub struct Simulator {
     model: Arc<Model>,
+    prescribed: Option<Arc<dyn PrescribedMotion>>,
     state: State,
+    /// Scratch of the right-hand side and of the invariants.
     ws: Workspace,
-    /// Scratch for output samples (13 + 2n).
-    sample: Vec<f64>,
+    /// Scratch state (13 + 2n): a run's initial relative state, a fixed step's working copy.
+    scratch: Vec<f64>,
     fixed: Dopri5,
-    /// Origin of the relative position being integrated during `run` (zero otherwise).
-    origin: Vector3<f64>,
 }
 
-fn normalise_quaternion(y: &mut [f64]) {
-    let q = &mut y[Layout::QUATERNION..Layout::QUATERNION + 4];
+/// Scale Euler parameters (4) to unit norm (a zero quaternion is left alone).
+fn normalise_quaternion(q: &mut [f64]) {
     let norm = q.iter().map(|v| v * v).sum::<f64>().sqrt();
     if norm > 0.0 {
         q.iter_mut().for_each(|v| *v /= norm);
@@ -182,30 +173,95 @@ fn map_ode_error(e: OdeError, failure: Option<CoreError>) -> CoreError {
     }
 }
 
+fn non_finite_controls() -> CoreError {
+    CoreError::InvalidInput { field: "controls".into(), expected: "finite values".into(), got: "a non-finite value".into() }
+}
+
+/// Append the sample of the integrated state `y` (position relative to `origin`) at `t` to
+/// `traj.t`, `traj.y`: absolute position, unit quaternion and, with a prescribed motion,
+/// its ω(t) (the truth; the integrated copy only carries ω̇).  Allocates nothing within
+/// the reserved capacity.
+fn push_sample(traj: &mut Trajectory, lay: Layout, origin: &Vector3<f64>, prescribed: Option<&dyn PrescribedMotion>, t: f64, y: &[f64]) -> Result<(), CoreError> {
+    let omega = prescribed.map(|p| p.omega(t)).transpose()?;
+    let start = traj.y.len();
+    traj.y.extend_from_slice(y);
+    let sample = &mut traj.y[start..];
+    for (r, o) in sample[lay.position()].iter_mut().zip(origin.iter()) {
+        *r += o;
+    }
+    normalise_quaternion(&mut sample[lay.quaternion()]);
+    if let Some(w) = omega {
+        sample[lay.omega()].copy_from_slice(w.as_slice());
+    }
+    traj.t.push(t);
+    Ok(())
+}
+
+/// Fill the derived outputs of every sample of `traj` (energy, momenta, probe
+/// displacements) once the run is over, so that the integrator's path owns the workspace
+/// alone.  The samples carry their (prescribed) ω, so no callback runs here.
+fn fill_outputs(model: &Model, ws: &mut Workspace, traj: &mut Trajectory) {
+    let lay = model.layout();
+    let Trajectory { t, y, energy, linear_momentum, angular_momentum, probes, .. } = traj;
+    let controls = Controls::default();
+    for (&t, sample) in t.iter().zip(y.chunks_exact(lay.dim())) {
+        let inv = invariants(model, ws, t, sample, &Drive::free(&controls), None).expect("a free state's invariants need no callback");
+        energy.push(inv.energy);
+        linear_momentum.extend_from_slice(inv.linear_momentum.as_slice());
+        angular_momentum.extend_from_slice(inv.angular_momentum.as_slice());
+        let q = &sample[lay.q()];
+        for (_, node) in &model.probes {
+            probes.extend_from_slice(node.displacement(q).as_slice());
+        }
+    }
+}
+
 impl Simulator {
-    /// A simulator at rest at t = 0: identity attitude, undeformed, O at the origin.
+    /// A simulator of free motion, checked: the body's rigid inertia must be regular
+    /// ([`ModalBody::check_free_rigid_inertia`](crate::ModalBody::check_free_rigid_inertia)).
+    pub fn try_new(model: Arc<Model>) -> Result<Self, CoreError> {
+        model.body().check_free_rigid_inertia()?;
+        Ok(Self::new(model))
+    }
+
+    /// A simulator of free motion at rest at t = 0: identity attitude, undeformed, O at the
+    /// origin, no controls held.  Unchecked: a body whose masses lie on one line fails at
+    /// the first evaluation with [`CoreError::SingularMass`] ([`try_new`](Self::try_new)
+    /// refuses it up front).
     pub fn new(model: Arc<Model>) -> Self {
-        let dim = model.state_dim();
-        let mut y = vec![0.0; dim];
-        y[Layout::QUATERNION] = 1.0;
-        let n = model.n_modes();
+        let lay = model.layout();
+        let mut y = vec![0.0; lay.dim()];
+        y[lay.quaternion().start] = 1.0;
         let ws = Workspace::new(&model);
-        let fixed = Dopri5::new(dim, Options::default()).expect("default options are valid");
-        let mut sim = Simulator {
-            state: State { t: 0.0, y, controls: Controls { modal_force: vec![0.0; n], ..Default::default() } },
+        let fixed = Dopri5::new(lay.dim(), Options::default()).expect("default options are valid");
+        Simulator {
+            state: State { t: 0.0, y, controls: Controls { modal_force: vec![0.0; lay.n_modes()], ..Default::default() } },
             model,
+            prescribed: None,
             ws,
-            sample: vec![0.0; dim],
+            scratch: vec![0.0; lay.dim()],
             fixed,
-            origin: Vector3::zeros(),
-        };
-        sim.sync_prescribed().ok();
-        sim
+        }
+    }
+
+    /// A simulator whose body frame follows `motion` (only q responds), at rest at t = 0
+    /// otherwise; ω is set from `motion` at t = 0, so a failing callback surfaces here.
+    pub fn with_prescribed(model: Arc<Model>, motion: Arc<dyn PrescribedMotion>) -> Result<Self, CoreError> {
+        let mut sim = Simulator::new(model);
+        let w = motion.omega(0.0)?;
+        let o = sim.model.layout().omega();
+        sim.state.y[o].copy_from_slice(w.as_slice());
+        sim.prescribed = Some(motion);
+        Ok(sim)
     }
 
     /// The shared model.
     pub fn model(&self) -> &Arc<Model> {
         &self.model
+    }
+    /// The prescribed reference motion, if any.
+    pub fn prescribed(&self) -> Option<&Arc<dyn PrescribedMotion>> {
+        self.prescribed.as_ref()
     }
     /// The current state.
     pub fn state(&self) -> &State {
@@ -213,9 +269,12 @@ impl Simulator {
     }
 
     /// Replace the state (validated: length, finiteness, a non-zero quaternion, which is
-    /// normalised).  With a prescribed motion, ω is overwritten by the prescribed value.
-    pub fn set_state(&mut self, state: State) -> Result<(), CoreError> {
-        let dim = self.model.state_dim();
+    /// normalised; the controls as [`set_controls`](Self::set_controls)).  With a
+    /// prescribed motion, ω is overwritten by the prescribed value.  On error nothing
+    /// changes.  Takes the vectors over (no copy).
+    pub fn set_state(&mut self, mut state: State) -> Result<(), CoreError> {
+        let lay = self.model.layout();
+        let dim = lay.dim();
         if state.y.len() != dim {
             return Err(CoreError::InvalidInput { field: "state".into(), expected: format!("{dim} values"), got: format!("{}", state.y.len()) });
         }
@@ -225,33 +284,37 @@ impl Simulator {
         if !state.t.is_finite() {
             return Err(CoreError::InvalidInput { field: "t".into(), expected: "a finite time".into(), got: state.t.to_string() });
         }
-        let qn: f64 = state.y[3..7].iter().map(|v| v * v).sum();
+        let qn: f64 = state.y[lay.quaternion()].iter().map(|v| v * v).sum();
         if !(qn > 0.0) {
             return Err(CoreError::InvalidInput { field: "quaternion".into(), expected: "a non-zero quaternion".into(), got: "zero".into() });
         }
-        self.set_controls(state.controls.clone())?;
-        let previous = std::mem::replace(&mut self.state.y, state.y);
-        let previous_t = std::mem::replace(&mut self.state.t, state.t);
-        normalise_quaternion(&mut self.state.y);
-        if let Err(e) = self.sync_prescribed() {
-            self.state.y = previous;
-            self.state.t = previous_t;
-            return Err(e);
+        let controls = self.checked_controls(state.controls)?;
+        if let Some(p) = &self.prescribed {
+            let w = p.omega(state.t)?;
+            state.y[lay.omega()].copy_from_slice(w.as_slice());
         }
+        normalise_quaternion(&mut state.y[lay.quaternion()]);
+        self.state = State { t: state.t, y: state.y, controls };
         Ok(())
     }
 
-    /// Set the held inputs (force and torque at O, body frame; modal forces (n)).
-    pub fn set_controls(&mut self, controls: Controls) -> Result<(), CoreError> {
+    /// `controls` validated, with empty modal forces made zeros (n).
+    fn checked_controls(&self, controls: Controls) -> Result<Controls, CoreError> {
         let n = self.model.n_modes();
         let modal = if controls.modal_force.is_empty() { vec![0.0; n] } else { controls.modal_force };
         if modal.len() != n {
             return Err(CoreError::InvalidInput { field: "modal_force".into(), expected: format!("{n} values"), got: format!("{}", modal.len()) });
         }
         if controls.force.iter().chain(controls.torque.iter()).chain(modal.iter()).any(|v| !v.is_finite()) {
-            return Err(CoreError::InvalidInput { field: "controls".into(), expected: "finite values".into(), got: "a non-finite value".into() });
+            return Err(non_finite_controls());
         }
-        self.state.controls = Controls { force: controls.force, torque: controls.torque, modal_force: modal };
+        Ok(Controls { force: controls.force, torque: controls.torque, modal_force: modal })
+    }
+
+    /// Set the held inputs (force and torque at O, body frame, N and N m; modal forces (n),
+    /// or empty for zeros).  On error nothing changes.
+    pub fn set_controls(&mut self, controls: Controls) -> Result<(), CoreError> {
+        self.state.controls = self.checked_controls(controls)?;
         Ok(())
     }
 
@@ -267,7 +330,7 @@ impl Simulator {
         }
         let mut all = force.into_iter().flatten().chain(torque.into_iter().flatten()).chain(modal_force.into_iter().flatten());
         if all.any(|v| !v.is_finite()) {
-            return Err(CoreError::InvalidInput { field: "controls".into(), expected: "finite values".into(), got: "a non-finite value".into() });
+            return Err(non_finite_controls());
         }
         let c = &mut self.state.controls;
         if let Some(f) = force {
@@ -282,45 +345,13 @@ impl Simulator {
         Ok(())
     }
 
-    fn sync_prescribed(&mut self) -> Result<(), CoreError> {
-        if let Some(p) = self.model.prescribed() {
-            let (w, _) = p.angular(self.state.t)?;
-            let o = Layout { n: self.model.n_modes() }.omega();
-            self.state.y[o..o + 3].copy_from_slice(w.as_slice());
-        }
-        Ok(())
-    }
-
-    fn record(&mut self, traj: &mut Trajectory, t: f64, y: &[f64]) -> Result<(), CoreError> {
-        self.sample.copy_from_slice(y);
-        for a in 0..3 {
-            self.sample[a] += self.origin[a];
-        }
-        normalise_quaternion(&mut self.sample);
-        if let Some(p) = self.model.prescribed() {
-            // The prescribed ω is the truth; the integrated copy only carries ω̇.
-            let (w, _) = p.angular(t)?;
-            let o = Layout { n: self.model.n_modes() }.omega();
-            self.sample[o..o + 3].copy_from_slice(w.as_slice());
-        }
-        let inv = invariants(&self.model, &mut self.ws, t, &self.sample, None)?;
-        traj.t.push(t);
-        traj.y.extend_from_slice(&self.sample);
-        traj.energy.push(inv.energy);
-        traj.linear_momentum.extend_from_slice(inv.linear_momentum.as_slice());
-        traj.angular_momentum.extend_from_slice(inv.angular_momentum.as_slice());
-        let n = self.model.n_modes();
-        let q = &self.sample[Layout::Q..Layout::Q + n];
-        for (_, node) in &self.model.probes {
-            let u: Vector3<f64> = node.displacement(q);
-            traj.probes.extend_from_slice(u.as_slice());
-        }
-        Ok(())
-    }
-
     /// Integrate adaptively from the current state to exactly `t_end` (≥ t), with output at
     /// `t_eval` (sorted, within [t, t_end]) or, when `None`, at the start and at every
     /// accepted step.  The simulator is left at the final state (or at the time reached).
+    ///
+    /// Copies nothing per step: the integrator carries R_O − R_O(t) (see [`Drive::origin`])
+    /// on the simulator's own workspace.  With `t_eval`, the output arrays are reserved up
+    /// front, so the allocations of a run do not depend on its number of steps.
     pub fn run(&mut self, t_end: f64, options: &RunOptions, t_eval: Option<&[f64]>) -> Result<RunOutcome, CoreError> {
         let t0 = self.state.t;
         if !(t_end.is_finite() && t_end >= t0) {
@@ -350,57 +381,51 @@ impl Simulator {
         }
     }
 
-    /// [`run`](Self::run) with the validated inputs and a fresh integrator.  Output arrays
-    /// are reserved for `t_eval` up front and filled in place from the dense output (one
-    /// sample buffer, no allocation per sample); with every-step output they grow with the
-    /// steps.
+    /// [`run`](Self::run) with the validated inputs and a fresh integrator.  Borrows the
+    /// simulator's fields disjointly: the integrator's system holds the model, the
+    /// workspace and the drive; the output callback only appends samples.  Output arrays
+    /// are reserved for `t_eval` up front and filled in place; with every-step output they
+    /// grow with the steps.
     fn run_method<M: RkMethod>(&mut self, mut rk: ExplicitRk<M>, t_end: f64, options: &RunOptions, t_eval: Option<&[f64]>) -> Result<RunOutcome, CoreError> {
         let t0 = self.state.t;
+        let lay = self.model.layout();
         let mut traj = Trajectory::default();
         if let Some(te) = t_eval {
-            traj.reserve(te.len(), self.model.state_dim(), self.model.probes.len());
+            traj.reserve(te.len(), lay.dim(), self.model.probes.len());
         }
-        let y0 = self.state.y.clone();
-        let origin = Vector3::new(y0[0], y0[1], y0[2]);
-        let mut y_rel = y0.clone();
-        y_rel[0..3].fill(0.0);
-        rk.init(t0, &y_rel).map_err(|e| map_ode_error(e, None))?;
-        let model = self.model.clone();
-        let controls = self.state.controls.clone();
-        let mut ws = self.ws.clone();
-        let mut sys = System { model: &model, ws: &mut ws, controls: &controls, failure: None, origin, absolute: y0.clone() };
-        self.origin = origin;
+        // The integrator carries R_O − origin (Drive::origin).
+        let origin = Vector3::from_column_slice(&self.state.y[lay.position()]);
+        self.scratch.copy_from_slice(&self.state.y);
+        self.scratch[lay.position()].fill(0.0);
+        rk.init(t0, &self.scratch).map_err(|e| map_ode_error(e, None))?;
+        let prescribed = self.prescribed.as_deref();
+        let mut sys = System { model: &self.model, ws: &mut self.ws, drive: Drive { controls: &self.state.controls, prescribed, origin }, failure: None };
         let mut error = None;
         match t_eval {
             Some(te) => {
-                let mut record_err = None;
-                let result = rk.integrate(&mut sys, t_end, te, |_, t, y| match self.record(&mut traj, t, y) {
+                let mut sample_err = None;
+                let result = rk.integrate(&mut sys, t_end, te, |_, t, y| match push_sample(&mut traj, lay, &origin, prescribed, t, y) {
                     Ok(()) => ControlFlow::Continue(()),
                     Err(e) => {
-                        record_err = Some(e);
+                        sample_err = Some(e);
                         ControlFlow::Break(())
                     }
                 });
                 let failure = sys.failure.take();
-                match result {
-                    Ok(out) => {
-                        traj.nfev = out.stats.nfev;
-                        traj.nsteps = out.stats.nsteps;
-                        traj.nrejected = out.stats.nrejected;
-                    }
+                let stats = match result {
+                    Ok(out) => out.stats,
                     Err(e) => {
-                        traj.nfev = e.stats.nfev;
-                        traj.nsteps = e.stats.nsteps;
-                        traj.nrejected = e.stats.nrejected;
                         error = Some(map_ode_error(e.source, failure));
+                        e.stats
                     }
-                }
+                };
+                (traj.nfev, traj.nsteps, traj.nrejected) = (stats.nfev, stats.nsteps, stats.nrejected);
                 if error.is_none() {
-                    error = record_err;
+                    error = sample_err;
                 }
             }
             None => {
-                if let Err(e) = self.record(&mut traj, t0, &y_rel) {
+                if let Err(e) = push_sample(&mut traj, lay, &origin, prescribed, t0, rk.y()) {
                     error = Some(e);
                 }
                 if t_end > t0 {
@@ -417,7 +442,7 @@ impl Simulator {
                         Ok(rep) => {
                             t = rep.t_new;
                             steps += 1;
-                            if let Err(e) = self.record(&mut traj, t, rk.y()) {
+                            if let Err(e) = push_sample(&mut traj, lay, &origin, prescribed, t, rk.y()) {
                                 error = Some(e);
                                 break;
                             }
@@ -432,74 +457,81 @@ impl Simulator {
                     }
                 }
                 let st = rk.stats();
-                traj.nfev = st.nfev;
-                traj.nsteps = st.nsteps;
-                traj.nrejected = st.nrejected;
+                (traj.nfev, traj.nsteps, traj.nrejected) = (st.nfev, st.nsteps, st.nrejected);
             }
         }
+        fill_outputs(&self.model, &mut self.ws, &mut traj);
         self.state.t = rk.t();
         self.state.y.copy_from_slice(rk.y());
-        for a in 0..3 {
-            self.state.y[a] += origin[a];
+        for (r, o) in self.state.y[lay.position()].iter_mut().zip(origin.iter()) {
+            *r += o;
         }
-        self.origin = Vector3::zeros();
-        normalise_quaternion(&mut self.state.y);
-        if let Err(e) = self.sync_prescribed() {
-            error.get_or_insert(e);
+        normalise_quaternion(&mut self.state.y[lay.quaternion()]);
+        if let Some(p) = &self.prescribed {
+            match p.omega(self.state.t) {
+                Ok(w) => self.state.y[lay.omega()].copy_from_slice(w.as_slice()),
+                Err(e) => {
+                    error.get_or_insert(e);
+                }
+            }
         }
         Ok(RunOutcome { trajectory: traj, error })
     }
 
     /// Advance exactly `dt` with `substeps` fixed Dormand-Prince 5 steps (no error control),
-    /// the controls held.  On failure the state is left unchanged.
+    /// the controls held.  Allocates nothing.  On failure the state is left unchanged.
     pub fn step(&mut self, dt: f64, substeps: usize) -> Result<(), CoreError> {
         if !(dt.is_finite() && dt > 0.0) {
             return Err(CoreError::InvalidInput { field: "dt".into(), expected: "a finite step > 0 s".into(), got: dt.to_string() });
         }
-        self.sample.copy_from_slice(&self.state.y);
+        let lay = self.model.layout();
+        self.scratch.copy_from_slice(&self.state.y);
         let mut sys = System {
             model: &self.model,
             ws: &mut self.ws,
-            controls: &self.state.controls,
+            drive: Drive { controls: &self.state.controls, prescribed: self.prescribed.as_deref(), origin: Vector3::zeros() },
             failure: None,
-            origin: Vector3::zeros(),
-            absolute: Vec::new(),
         };
         let t = self.state.t;
-        let res = self.fixed.step_fixed_substeps(&mut sys, t, &mut self.sample, dt, substeps.max(1));
+        let res = self.fixed.step_fixed_substeps(&mut sys, t, &mut self.scratch, dt, substeps.max(1));
         if let Err(e) = res {
             return Err(map_ode_error(e, sys.failure.take()));
         }
-        if self.sample.iter().any(|v| !v.is_finite()) {
+        if self.scratch.iter().any(|v| !v.is_finite()) {
             return Err(CoreError::Integration { t, reason: "non-finite state after the step".into() });
         }
-        self.state.y.copy_from_slice(&self.sample);
-        normalise_quaternion(&mut self.state.y);
-        self.state.t = t + dt;
-        self.sync_prescribed()
+        let t_new = t + dt;
+        if let Some(p) = &self.prescribed {
+            let w = p.omega(t_new)?;
+            self.scratch[lay.omega()].copy_from_slice(w.as_slice());
+        }
+        normalise_quaternion(&mut self.scratch[lay.quaternion()]);
+        std::mem::swap(&mut self.state.y, &mut self.scratch);
+        self.state.t = t_new;
+        Ok(())
     }
 
-    /// Energy and momenta of the current state.
+    /// Energy and momenta of the current state (strain energy with the body's constant Ω²).
     pub fn invariants(&mut self) -> Result<dynamics::Invariants, CoreError> {
-        let y = self.state.y.clone();
-        invariants(&self.model, &mut self.ws, self.state.t, &y, None)
+        let drive = Drive { controls: &self.state.controls, prescribed: self.prescribed.as_deref(), origin: Vector3::zeros() };
+        invariants(&self.model, &mut self.ws, self.state.t, &self.state.y, &drive, None)
     }
 }
 
 #[cfg(test)]
 mod tests {
     use super::*;
-    use crate::fixtures::boom_cross;
-    use crate::{Formulation, LoadSpec, PressureLaw};
+    use crate::examples::skewed_cross;
+    use crate::{Formulation, LoadSpec, PressureLaw, PAPER_PRESSURE};
 
     #[test]
     fn dop853_gives_the_rk45_answer_with_fewer_evaluations_and_t_eval_does_not_change_the_steps() {
-        let loads = [LoadSpec::SolarPressure(PressureLaw::Constant(9.12e-6))];
-        let model = Arc::new(Model::new(Arc::new(boom_cross(3, 8, 30.0)), Formulation::Foreshortening, &loads, None, None).unwrap());
+        let loads = [LoadSpec::SolarPressure { law: PressureLaw::Constant(PAPER_PRESSURE), reference_pressure: PAPER_PRESSURE }];
+        let model = Arc::new(Model::new(Arc::new(skewed_cross(3, 8, 30.0)), Formulation::Foreshortening, &loads, None).unwrap());
         let run = |method, t_eval: Option<&[f64]>| {
             let mut sim = Simulator::new(model.clone());
             let mut st = sim.state().clone();
-            st.y[7] = 0.05;
+            st.y[model.layout().q().start] = 0.05;
             sim.set_state(st).unwrap();
             let out = sim.run(200.0, &RunOptions { rtol: 1e-10, atol: 1e-12, method, ..Default::default() }, t_eval).unwrap();
             assert!(out.error.is_none());

@@ -4,25 +4,26 @@ use std::sync::Arc;
 
 use nalgebra::Vector3;
 use sailcore_core::dynamics::{invariants, mass_matrix, rhs};
-use sailcore_core::fixtures::boom_cross;
-use sailcore_core::{Controls, Formulation, Layout, LoadSpec, Model, Workspace};
+use sailcore_core::examples::skewed_cross;
+use sailcore_core::{Controls, CoreError, Drive, Formulation, LoadSpec, Model, NodeRef, PrescribedMotion, PressureLaw, SolarScale, Workspace, PAPER_PRESSURE};
 
 fn state(model: &Model, scale: f64) -> Vec<f64> {
-    let n = model.n_modes();
-    let lay = Layout { n };
+    let lay = model.layout();
     let mut y = vec![0.0; lay.dim()];
-    y[0..3].copy_from_slice(&[10.0, -5.0, 3.0]);
+    y[lay.position()].copy_from_slice(&[10.0, -5.0, 3.0]);
     let l = [0.9_f64, 0.2, -0.3, 0.1];
     let norm = l.iter().map(|v| v * v).sum::<f64>().sqrt();
-    for i in 0..4 {
-        y[3 + i] = l[i] / norm;
+    for (yi, li) in y[lay.quaternion()].iter_mut().zip(l) {
+        *yi = li / norm;
     }
-    for k in 0..n {
-        y[7 + k] = scale * (0.3 + 0.1 * k as f64) * if k % 2 == 0 { 1.0 } else { -1.0 };
-        y[lay.qdot() + k] = scale * 0.05 * (1.0 + k as f64).sin();
+    for (k, q) in y[lay.q()].iter_mut().enumerate() {
+        *q = scale * (0.3 + 0.1 * k as f64) * if k % 2 == 0 { 1.0 } else { -1.0 };
     }
-    y[lay.velocity()..lay.velocity() + 3].copy_from_slice(&[0.01, 0.02, -0.015]);
-    y[lay.omega()..lay.omega() + 3].copy_from_slice(&[0.02, -0.01, 0.03]);
+    for (k, qd) in y[lay.qdot()].iter_mut().enumerate() {
+        *qd = scale * 0.05 * (1.0 + k as f64).sin();
+    }
+    y[lay.velocity()].copy_from_slice(&[0.01, 0.02, -0.015]);
+    y[lay.omega()].copy_from_slice(&[0.02, -0.01, 0.03]);
     y
 }
 
@@ -30,7 +31,7 @@ fn state(model: &Model, scale: f64) -> Vec<f64> {
 fn rate(model: &Model, y: &[f64], f: impl Fn(&[f64]) -> f64) -> f64 {
     let mut ws = Workspace::new(model);
     let mut dy = vec![0.0; y.len()];
-    rhs(model, &mut ws, 0.0, y, &Controls::default(), &mut dy).unwrap();
+    rhs(model, &mut ws, 0.0, y, &Drive::free(&Controls::default()), &mut dy).unwrap();
     let h = 1e-4;
     let yp: Vec<f64> = y.iter().zip(&dy).map(|(a, b)| a + h * b).collect();
     let ym: Vec<f64> = y.iter().zip(&dy).map(|(a, b)| a - h * b).collect();
@@ -39,13 +40,13 @@ fn rate(model: &Model, y: &[f64], f: impl Fn(&[f64]) -> f64) -> f64 {
 
 #[test]
 fn free_motion_conserves_energy_and_momenta_in_both_formulations() {
-    let body = Arc::new(boom_cross(4, 6, 20.0));
+    let body = Arc::new(skewed_cross(4, 6, 20.0));
     for formulation in [Formulation::Conventional, Formulation::Foreshortening] {
-        let model = Model::new(body.clone(), formulation, &[], None, None).unwrap();
+        let model = Model::new(body.clone(), formulation, &[], None).unwrap();
         let y = state(&model, 0.5);
         let inv = |y: &[f64]| {
             let mut ws = Workspace::new(&model);
-            invariants(&model, &mut ws, 0.0, y, None).unwrap()
+            invariants(&model, &mut ws, 0.0, y, &Drive::free(&Controls::default()), None).unwrap()
         };
         let e0 = inv(&y);
         // Power scale: kinetic energy over the fastest time scale in the state.
@@ -64,20 +65,21 @@ fn free_motion_conserves_energy_and_momenta_in_both_formulations() {
 #[test]
 fn momentum_balance_with_a_follower_force_and_pressure() {
     // d p/dt = A Σ f (inertial), d h/dt = Σ R_i × A f_i about the inertial origin.
-    let body = Arc::new(boom_cross(3, 6, 20.0));
+    let body = Arc::new(skewed_cross(3, 6, 20.0));
     let tip = body.probe("tip3").unwrap();
     let f0 = Vector3::new(0.0, 0.0, 0.01);
-    let loads = [LoadSpec::PointForce { node: tip, force: f0, follower: true }];
+    let loads = [LoadSpec::PointForce { node: NodeRef::Index(tip), force: f0, follower: true, scale: None }];
     for formulation in [Formulation::Conventional, Formulation::Foreshortening] {
-        let model = Model::new(body.clone(), formulation, &loads, None, None).unwrap();
+        let model = Model::new(body.clone(), formulation, &loads, None).unwrap();
         let y = state(&model, 0.5);
         let inv = |y: &[f64]| {
             let mut ws = Workspace::new(&model);
-            invariants(&model, &mut ws, 0.0, y, None).unwrap()
+            invariants(&model, &mut ws, 0.0, y, &Drive::free(&Controls::default()), None).unwrap()
         };
-        let a = sailcore_core::dynamics::attitude_matrix(&y[3..7]);
+        let lay = model.layout();
+        let a = sailcore_core::dynamics::attitude_matrix(&y[lay.quaternion()]);
         let n = model.n_modes();
-        let q = &y[7..7 + n];
+        let q = &y[lay.q()];
         let terms = model.integrals().node_terms(&body, tip);
         let mut theta = Vector3::zeros();
         for k in 0..n {
@@ -85,7 +87,7 @@ fn momentum_balance_with_a_follower_force_and_pressure() {
         }
         let rot = nalgebra::Rotation3::new(theta).into_inner();
         let f_inertial = a * rot * f0;
-        let r_node = Vector3::new(y[0], y[1], y[2]) + a * (terms.r + terms.displacement(q));
+        let r_node = Vector3::from_column_slice(&y[lay.position()]) + a * (terms.r + terms.displacement(q));
         let torque = r_node.cross(&f_inertial);
         for ax in 0..3 {
             let dp = rate(&model, &y, |y| inv(y).linear_momentum[ax]);
@@ -120,8 +122,8 @@ fn add_nodal_mass(m: &mut [f64], mass: f64, rho: Vector3<f64>, psi: &[Vector3<f6
 
 #[test]
 fn conventional_mass_matrix_equals_the_nodal_sum() {
-    let body = Arc::new(boom_cross(3, 5, 20.0));
-    let model = Model::new(body.clone(), Formulation::Conventional, &[], None, None).unwrap();
+    let body = Arc::new(skewed_cross(3, 5, 20.0));
+    let model = Model::new(body.clone(), Formulation::Conventional, &[], None).unwrap();
     let n = 3;
     let d = 6 + n;
     let q = [0.4, -0.7, 0.2];
@@ -146,24 +148,24 @@ fn conventional_mass_matrix_equals_the_nodal_sum() {
 /// the nodes balance the loads exactly for the conventional (linear) formulation.
 #[test]
 fn conventional_accelerations_satisfy_nodal_dalembert() {
-    let body = Arc::new(boom_cross(4, 6, 20.0));
+    let body = Arc::new(skewed_cross(4, 6, 20.0));
     let tip = body.probe("tip1").unwrap();
     let f0 = Vector3::new(0.001, 0.0, 0.01);
-    let loads = [LoadSpec::PointForce { node: tip, force: f0, follower: false }];
-    let model = Model::new(body.clone(), Formulation::Conventional, &loads, None, None).unwrap();
+    let loads = [LoadSpec::PointForce { node: "tip1".into(), force: f0, follower: false, scale: None }];
+    let model = Model::new(body.clone(), Formulation::Conventional, &loads, None).unwrap();
     let n = model.n_modes();
-    let lay = Layout { n };
+    let lay = model.layout();
     let y = state(&model, 0.5);
     let mut ws = Workspace::new(&model);
     let mut dy = vec![0.0; y.len()];
-    rhs(&model, &mut ws, 0.0, &y, &Controls::default(), &mut dy).unwrap();
-    let a = sailcore_core::dynamics::attitude_matrix(&y[3..7]);
-    let acc_b = a.transpose() * Vector3::new(dy[lay.velocity()], dy[lay.velocity() + 1], dy[lay.velocity() + 2]);
-    let w = Vector3::from_column_slice(&y[lay.omega()..lay.omega() + 3]);
-    let wd = Vector3::from_column_slice(&dy[lay.omega()..lay.omega() + 3]);
-    let q = &y[7..7 + n];
-    let qd = &y[lay.qdot()..lay.qdot() + n];
-    let qdd = &dy[lay.qdot()..lay.qdot() + n];
+    rhs(&model, &mut ws, 0.0, &y, &Drive::free(&Controls::default()), &mut dy).unwrap();
+    let a = sailcore_core::dynamics::attitude_matrix(&y[lay.quaternion()]);
+    let acc_b = a.transpose() * Vector3::from_column_slice(&dy[lay.velocity()]);
+    let w = Vector3::from_column_slice(&y[lay.omega()]);
+    let wd = Vector3::from_column_slice(&dy[lay.omega()]);
+    let q = &y[lay.q()];
+    let qd = &y[lay.qdot()];
+    let qdd = &dy[lay.qdot()];
     let mut f_res = -f0;
     let mut t_res = Vector3::zeros();
     let mut q_res: Vec<f64> = (0..n).map(|k| body.omega()[k].powi(2) * q[k]).collect();
@@ -202,8 +204,8 @@ fn conventional_accelerations_satisfy_nodal_dalembert() {
 /// the truncation keeps: S_f, C_t exact; C_r to O(q); J_f to O(q²) (docs/formulation.md §3).
 #[test]
 fn foreshortening_mass_matrix_truncation_orders() {
-    let body = Arc::new(boom_cross(3, 6, 20.0));
-    let model = Model::new(body.clone(), Formulation::Foreshortening, &[], None, None).unwrap();
+    let body = Arc::new(skewed_cross(3, 6, 20.0));
+    let model = Model::new(body.clone(), Formulation::Foreshortening, &[], None).unwrap();
     let n = 3;
     let d = 6 + n;
     let terms: Vec<_> = (0..body.n_nodes()).map(|i| model.integrals().node_terms(&body, i)).collect();
@@ -251,26 +253,26 @@ fn foreshortening_mass_matrix_truncation_orders() {
 /// back (Eq. 54 negative) is stiffened as much as one lit from the front.
 #[test]
 fn stiffness_table_uses_the_pressure_magnitude() {
-    use sailcore_core::{PressureLaw, StiffnessTable};
-    let body = Arc::new(boom_cross(2, 6, 20.0));
+    use sailcore_core::StiffnessTable;
+    let body = Arc::new(skewed_cross(2, 6, 20.0));
     let f0: Vec<f64> = body.omega().iter().map(|w| w / (2.0 * std::f64::consts::PI)).collect();
     let table = |rows: [f64; 2]| StiffnessTable {
         loads: vec![0.0, 1.0],
         frequencies_hz: vec![rows[0] * f0[0], rows[0] * f0[1], rows[1] * f0[0], rows[1] * f0[1]],
         n_columns: 2,
-        reference_pressure: 1e-5,
+        reference_pressure: Some(1e-5),
     };
     let qdd = |p: f64, rows: [f64; 2]| {
-        let loads = [LoadSpec::SolarPressure(PressureLaw::Constant(p))];
-        let model = Model::new(body.clone(), Formulation::Foreshortening, &loads, Some(table(rows)), None).unwrap();
-        let lay = Layout { n: 2 };
+        let loads = [LoadSpec::SolarPressure { law: PressureLaw::Constant(p), reference_pressure: p.abs() }];
+        let model = Model::new(body.clone(), Formulation::Foreshortening, &loads, Some(table(rows))).unwrap();
+        let lay = model.layout();
         let mut y = vec![0.0; lay.dim()];
-        y[3] = 1.0;
-        y[7] = 0.3;
+        y[lay.quaternion().start] = 1.0;
+        y[lay.q().start] = 0.3;
         let mut ws = Workspace::new(&model);
         let mut dy = vec![0.0; lay.dim()];
-        rhs(&model, &mut ws, 0.0, &y, &Controls::default(), &mut dy).unwrap();
-        dy[lay.qdot()..].to_vec()
+        rhs(&model, &mut ws, 0.0, &y, &Drive::free(&Controls::default()), &mut dy).unwrap();
+        dy[lay.qdot()].to_vec()
     };
     let front = qdd(1e-5, [1.0, 2.0]);
     let back = qdd(-1e-5, [1.0, 2.0]);
@@ -285,21 +287,20 @@ fn stiffness_table_uses_the_pressure_magnitude() {
 /// right-hand side reports it as SingularMass exactly when M has a non-positive eigenvalue.
 #[test]
 fn an_indefinite_mass_matrix_is_reported_not_solved() {
-    use sailcore_core::CoreError;
-    let body = Arc::new(boom_cross(3, 6, 20.0));
-    let model = Model::new(body, Formulation::Foreshortening, &[], None, None).unwrap();
-    let lay = Layout { n: 3 };
+    let body = Arc::new(skewed_cross(3, 6, 20.0));
+    let model = Model::new(body, Formulation::Foreshortening, &[], None).unwrap();
+    let lay = model.layout();
     let mut seen_error = false;
     for scale in [0.1, 1.0, 3.0, 10.0, 30.0, 100.0] {
         let mut y = vec![0.0; lay.dim()];
-        y[3] = 1.0;
-        y[7..10].copy_from_slice(&[scale, -0.5 * scale, 0.8 * scale]);
+        y[lay.quaternion().start] = 1.0;
+        y[lay.q()].copy_from_slice(&[scale, -0.5 * scale, 0.8 * scale]);
         let mut ws = Workspace::new(&model);
-        let m = mass_matrix(&model, &mut ws, &y[7..10]);
+        let m = mass_matrix(&model, &mut ws, &y[lay.q()]);
         let m = nalgebra::DMatrix::from_row_slice(9, 9, &m);
         let min_eig = m.clone().symmetric_eigen().eigenvalues.min();
         let mut dy = vec![0.0; lay.dim()];
-        match rhs(&model, &mut ws, 2.5, &y, &Controls::default(), &mut dy) {
+        match rhs(&model, &mut ws, 2.5, &y, &Drive::free(&Controls::default()), &mut dy) {
             Ok(()) => assert!(min_eig > 0.0, "solved an indefinite M at scale {scale} (λ_min {min_eig})"),
             Err(CoreError::SingularMass { t }) => {
                 assert_eq!(t, 2.5);
@@ -310,4 +311,98 @@ fn an_indefinite_mass_matrix_is_reported_not_solved() {
         }
     }
     assert!(seen_error, "some scale must make the truncated M indefinite");
+}
+
+/// The position block may be measured from `Drive::origin` (what `Simulator::run`
+/// integrates): origin + relative position gives the derivative of the absolute state, bit
+/// for bit, with loads that depend on R_O (Eq. 54 and a tip force following it).
+#[test]
+fn a_relative_position_and_its_origin_are_the_absolute_state() {
+    let body = Arc::new(skewed_cross(3, 6, 20.0));
+    let law = PressureLaw::Varying { luminosity: sailcore_core::SOLAR_LUMINOSITY, speed_of_light: sailcore_core::SPEED_OF_LIGHT };
+    let loads = [
+        LoadSpec::SolarPressure { law, reference_pressure: PAPER_PRESSURE },
+        LoadSpec::PointForce { node: "tip2".into(), force: Vector3::new(0.0, 0.0, 0.01), follower: true, scale: Some(SolarScale { law, reference_pressure: PAPER_PRESSURE }) },
+    ];
+    let model = Model::new(body, Formulation::Foreshortening, &loads, None).unwrap();
+    let lay = model.layout();
+    let origin = Vector3::new(0.0, 0.0, 1.5254e11);
+    let relative = state(&model, 0.5);
+    let mut absolute = relative.clone();
+    for (a, o) in absolute[lay.position()].iter_mut().zip(origin.iter()) {
+        *a += o; // exact: integers below 2^53
+    }
+    let controls = Controls { force: Vector3::new(1e-3, 0.0, 0.0), ..Controls::default() };
+    let mut ws = Workspace::new(&model);
+    let (mut d_abs, mut d_rel) = (vec![0.0; lay.dim()], vec![0.0; lay.dim()]);
+    rhs(&model, &mut ws, 0.0, &absolute, &Drive::free(&controls), &mut d_abs).unwrap();
+    rhs(&model, &mut ws, 0.0, &relative, &Drive { origin, ..Drive::free(&controls) }, &mut d_rel).unwrap();
+    assert_eq!(d_abs, d_rel);
+    let p = sailcore_core::dynamics::invariants(&model, &mut ws, 0.0, &absolute, &Drive::free(&controls), None).unwrap();
+    let q = sailcore_core::dynamics::invariants(&model, &mut ws, 0.0, &relative, &Drive { origin, ..Drive::free(&controls) }, None).unwrap();
+    assert_eq!(p, q);
+    // The pressure does act: at 1 AU tilted, the tip force and film load move q̈.
+    let mut d_near = vec![0.0; lay.dim()];
+    rhs(&model, &mut ws, 0.0, &relative, &Drive::free(&controls), &mut d_near).unwrap();
+    assert_ne!(d_near[lay.qdot()], d_rel[lay.qdot()]);
+}
+
+/// A steady spin with O accelerating, given with its derivative.
+#[derive(Debug)]
+struct SpinAndPush;
+
+impl PrescribedMotion for SpinAndPush {
+    fn omega(&self, t: f64) -> Result<Vector3<f64>, CoreError> {
+        Ok(Vector3::new(0.0, 0.01 * t, 0.05))
+    }
+    fn omega_dot(&self, _t: f64) -> Option<Result<Vector3<f64>, CoreError>> {
+        Some(Ok(Vector3::new(0.0, 0.01, 0.0)))
+    }
+    fn acceleration(&self, _t: f64) -> Result<Vector3<f64>, CoreError> {
+        Ok(Vector3::new(1e-3, -2e-3, 0.0))
+    }
+}
+
+/// With a prescribed motion the rigid rows are not solved: ω̇ and R̈_O are the prescribed
+/// ones, Λ̇ uses the prescribed ω (the ω block of y is not read), and only q responds:
+/// q̈ = Q_f − C_tᵀ a_b − C_rᵀ ω̇ (the modal row of Eq. 26 with M_f = I).
+#[test]
+fn a_prescribed_motion_drives_the_frame_and_only_q_responds() {
+    let body = Arc::new(skewed_cross(3, 6, 20.0));
+    let model = Model::new(body, Formulation::Foreshortening, &[], None).unwrap();
+    let lay = model.layout();
+    let t = 2.0;
+    let mut y = state(&model, 0.5);
+    let controls = Controls::default();
+    let drive = Drive { prescribed: Some(&SpinAndPush), ..Drive::free(&controls) };
+    let mut ws = Workspace::new(&model);
+    let mut dy = vec![0.0; lay.dim()];
+    rhs(&model, &mut ws, t, &y, &drive, &mut dy).unwrap();
+    assert_eq!(dy[lay.omega()], [0.0, 0.01, 0.0]);
+    let a = sailcore_core::dynamics::attitude_matrix(&y[lay.quaternion()]);
+    let acc = Vector3::from_column_slice(&dy[lay.velocity()]);
+    assert!((acc - Vector3::new(1e-3, -2e-3, 0.0)).norm() < 1e-18, "{acc:?}");
+    // The ω block of y does not matter; with it set to the prescribed ω, the free rhs's
+    // kinematics (Λ̇) agree.
+    let mut other = y.clone();
+    other[lay.omega()].copy_from_slice(&[1.0, 2.0, 3.0]);
+    let mut dy_other = vec![0.0; lay.dim()];
+    rhs(&model, &mut ws, t, &other, &drive, &mut dy_other).unwrap();
+    assert_eq!(dy, dy_other);
+    y[lay.omega()].copy_from_slice(SpinAndPush.omega(t).unwrap().as_slice());
+    let mut dy_free = vec![0.0; lay.dim()];
+    rhs(&model, &mut ws, t, &y, &Drive::free(&controls), &mut dy_free).unwrap();
+    assert_eq!(dy[lay.quaternion()], dy_free[lay.quaternion()]);
+    // The modal row of M v̇ = Q with the prescribed accelerations: with the free solution's
+    // accelerations replaced by the prescribed ones, q̈ changes by C_tᵀ Δa_b + C_rᵀ Δω̇.
+    let m = mass_matrix(&model, &mut ws, &y[lay.q()]);
+    let d = 6 + lay.n_modes();
+    let acc_b_free = a.transpose() * Vector3::from_column_slice(&dy_free[lay.velocity()]);
+    let acc_b = a.transpose() * acc;
+    let delta: Vec<f64> = (acc_b_free - acc_b).iter().chain((Vector3::from_column_slice(&dy_free[lay.omega()]) - Vector3::new(0.0, 0.01, 0.0)).iter()).copied().collect();
+    for k in 0..lay.n_modes() {
+        let coupling: f64 = (0..6).map(|c| m[(6 + k) * d + c] * delta[c]).sum();
+        let expected = dy_free[lay.qdot()][k] + coupling;
+        assert!((dy[lay.qdot()][k] - expected).abs() < 1e-12 * (1.0 + expected.abs()), "mode {k}: {} vs {expected}", dy[lay.qdot()][k]);
+    }
 }

@@ -3,25 +3,25 @@
 use std::sync::Arc;
 
 use nalgebra::Vector3;
-use sailcore_core::fixtures::{boom_cross, cantilever, rigid_axisymmetric};
-use sailcore_core::{Controls, CoreError, Formulation, Layout, Model, PrescribedMotion, RunOptions, Simulator, State};
+use sailcore_core::examples::{cantilever_exact_mode, rigid_axisymmetric, skewed_cross};
+use sailcore_core::{Controls, CoreError, Formulation, Model, PrescribedMotion, RunOptions, Simulator, State};
 
 fn free_spinning_state(sim: &Simulator) -> State {
     let n = sim.model().n_modes();
-    let lay = Layout { n };
+    let lay = sim.model().layout();
     let mut st = sim.state().clone();
-    st.y[lay.omega()..lay.omega() + 3].copy_from_slice(&[0.01, -0.02, 0.05]);
-    st.y[lay.velocity()..lay.velocity() + 3].copy_from_slice(&[0.1, 0.0, -0.05]);
+    st.y[lay.omega()].copy_from_slice(&[0.01, -0.02, 0.05]);
+    st.y[lay.velocity()].copy_from_slice(&[0.1, 0.0, -0.05]);
     for k in 0..n {
-        st.y[7 + k] = 0.2 / (1.0 + k as f64);
-        st.y[lay.qdot() + k] = 0.01 * (k as f64 + 1.0);
+        st.y[lay.q()][k] = 0.2 / (1.0 + k as f64);
+        st.y[lay.qdot()][k] = 0.01 * (k as f64 + 1.0);
     }
     st
 }
 
 fn drift(formulation: Formulation, rtol: f64, t_end: f64) -> (f64, f64, f64, usize) {
-    let body = Arc::new(boom_cross(4, 6, 20.0));
-    let model = Arc::new(Model::new(body, formulation, &[], None, None).unwrap());
+    let body = Arc::new(skewed_cross(4, 6, 20.0));
+    let model = Arc::new(Model::new(body, formulation, &[], None).unwrap());
     let mut sim = Simulator::new(model);
     let st = free_spinning_state(&sim);
     sim.set_state(st).unwrap();
@@ -63,14 +63,14 @@ fn foreshortening_free_body_conserves_energy_and_momenta_over_1000_s() {
 #[test]
 fn rigid_body_under_a_constant_force_moves_as_f_t2_over_2m() {
     let body = Arc::new(rigid_axisymmetric(100.0, 20.0, 30.0));
-    let model = Arc::new(Model::new(body, Formulation::Conventional, &[], None, None).unwrap());
+    let model = Arc::new(Model::new(body, Formulation::Conventional, &[], None).unwrap());
     let mut sim = Simulator::new(model);
     sim.set_controls(Controls { force: Vector3::new(0.0, 0.0, 0.5), ..Default::default() }).unwrap();
     let out = sim.run(100.0, &RunOptions { rtol: 1e-10, atol: 1e-12, ..Default::default() }, Some(&[50.0, 100.0])).unwrap();
     let tr = out.trajectory;
-    let dim = 13;
+    let lay = sim.model().layout();
     for (i, &t) in tr.t.iter().enumerate() {
-        let z = tr.y[i * dim + 2];
+        let z = tr.y[i * lay.dim() + lay.position().start + 2];
         let exact = 0.5 * 0.5 / 100.0 * t * t;
         assert!((z - exact).abs() < 1e-9 * exact, "z({t}) = {z} vs {exact}");
     }
@@ -80,17 +80,18 @@ fn rigid_body_under_a_constant_force_moves_as_f_t2_over_2m() {
 fn torque_free_axisymmetric_body_precesses_as_the_closed_form() {
     let (it, ia) = (20.0, 30.0);
     let body = Arc::new(rigid_axisymmetric(100.0, it, ia));
-    let model = Arc::new(Model::new(body, Formulation::Conventional, &[], None, None).unwrap());
+    let model = Arc::new(Model::new(body, Formulation::Conventional, &[], None).unwrap());
+    let lay = model.layout();
     let mut sim = Simulator::new(model);
     let mut st = sim.state().clone();
     let (w0, w3) = (0.03, 0.2);
-    st.y[10..13].copy_from_slice(&[w0, 0.0, w3]);
+    st.y[lay.omega()].copy_from_slice(&[w0, 0.0, w3]);
     sim.set_state(st).unwrap();
     let t_eval: Vec<f64> = (0..=50).map(|i| 10.0 * i as f64).collect();
     let tr = sim.run(500.0, &RunOptions { rtol: 1e-11, atol: 1e-13, ..Default::default() }, Some(&t_eval)).unwrap().trajectory;
     let lam = (ia - it) / it * w3; // body-frame precession rate: ω̇1 = −λω2, ω̇2 = λω1
     for (i, &t) in tr.t.iter().enumerate() {
-        let w = &tr.y[i * 13 + 10..i * 13 + 13];
+        let w = &tr.y[i * lay.dim()..][lay.omega()];
         let (ex, ey) = (w0 * (lam * t).cos(), w0 * (lam * t).sin());
         assert!((w[0] - ex).abs() < 1e-9 && (w[1] - ey).abs() < 1e-9 && (w[2] - w3).abs() < 1e-12, "t = {t}: {w:?} vs ({ex}, {ey}, {w3})");
     }
@@ -102,35 +103,43 @@ struct Spin {
     ramp: f64,
 }
 
-impl PrescribedMotion for Spin {
-    /// Kane's spin-up: Ω(t) = Ω_s/T (t − T/(2π) sin(2πt/T)) for t < T, then Ω_s.
-    fn angular(&self, t: f64) -> Result<(Vector3<f64>, Vector3<f64>), CoreError> {
-        let (w, wd) = if t < self.ramp {
+impl Spin {
+    /// Kane's spin-up: Ω(t) = Ω_s/T (t − T/(2π) sin(2πt/T)) for t < T, then Ω_s; and Ω̇.
+    fn rate_and_derivative(&self, t: f64) -> (f64, f64) {
+        if t < self.ramp {
             let a = 2.0 * std::f64::consts::PI / self.ramp;
             (self.rate / self.ramp * (t - (a * t).sin() / a), self.rate / self.ramp * (1.0 - (a * t).cos()))
         } else {
             (self.rate, 0.0)
-        };
-        Ok((Vector3::new(0.0, 0.0, w), Vector3::new(0.0, 0.0, wd)))
+        }
+    }
+}
+
+impl PrescribedMotion for Spin {
+    fn omega(&self, t: f64) -> Result<Vector3<f64>, CoreError> {
+        Ok(Vector3::new(0.0, 0.0, self.rate_and_derivative(t).0))
+    }
+    fn omega_dot(&self, t: f64) -> Option<Result<Vector3<f64>, CoreError>> {
+        Some(Ok(Vector3::new(0.0, 0.0, self.rate_and_derivative(t).1)))
     }
 }
 
 #[test]
 fn single_mode_with_the_frame_at_rest_is_a_harmonic_oscillator() {
     let omega = 0.7;
-    let body = Arc::new(cantilever(31, 10.0, omega, 2));
+    let body = Arc::new(cantilever_exact_mode(31, 10.0, omega, 2));
     for formulation in [Formulation::Conventional, Formulation::Foreshortening] {
         let prescribed: Arc<dyn PrescribedMotion> = Arc::new(Spin { rate: 0.0, ramp: 1.0 });
-        let model = Arc::new(Model::new(body.clone(), formulation, &[], None, Some(prescribed)).unwrap());
-        let mut sim = Simulator::new(model);
+        let model = Arc::new(Model::new(body.clone(), formulation, &[], None).unwrap());
+        let lay = model.layout();
+        let mut sim = Simulator::with_prescribed(model, prescribed).unwrap();
         let mut st = sim.state().clone();
-        st.y[7] = 0.3;
+        st.y[lay.q().start] = 0.3;
         sim.set_state(st).unwrap();
         let t_eval: Vec<f64> = (0..=40).map(|i| 2.5 * i as f64).collect();
         let tr = sim.run(100.0, &RunOptions { rtol: 1e-10, atol: 1e-12, ..Default::default() }, Some(&t_eval)).unwrap().trajectory;
-        let dim = 15;
         for (i, &t) in tr.t.iter().enumerate() {
-            let q = tr.y[i * dim + 7];
+            let q = tr.y[i * lay.dim() + lay.q().start];
             assert!((q - 0.3 * (omega * t).cos()).abs() < 1e-8, "{formulation:?} q({t}) = {q}");
         }
     }
@@ -145,20 +154,21 @@ fn spin_up_diverges_without_foreshortening_and_stiffens_with_it() {
     // cantilever's first mode (in-plane bending: the centrifugal softening −ω² remains).
     let omega = 1.0;
     let rate = 2.0 * omega;
-    let body = Arc::new(cantilever(61, 10.0, omega, 1));
+    let body = Arc::new(cantilever_exact_mode(61, 10.0, omega, 1));
     let t_eval: Vec<f64> = (0..=1200).map(|i| 0.05 * i as f64).collect();
     let mut peaks = Vec::new();
     let mut q_fs = Vec::new();
     for formulation in [Formulation::Conventional, Formulation::Foreshortening] {
         let prescribed: Arc<dyn PrescribedMotion> = Arc::new(Spin { rate, ramp: 15.0 });
-        let model = Arc::new(Model::new(body.clone(), formulation, &[], None, Some(prescribed)).unwrap());
-        let mut sim = Simulator::new(model);
+        let model = Arc::new(Model::new(body.clone(), formulation, &[], None).unwrap());
+        let lay = model.layout();
+        let mut sim = Simulator::with_prescribed(model, prescribed).unwrap();
         let out = sim.run(60.0, &RunOptions { rtol: 1e-10, atol: 1e-13, ..Default::default() }, Some(&t_eval)).unwrap();
         assert!(out.error.is_none());
         let tr = out.trajectory;
         let tip = &tr.probes; // probes in name order: hub, tip
         peaks.push(tip.chunks(6).map(|c| c[4].abs()).fold(0.0, f64::max));
-        q_fs = tr.y.chunks(15).map(|y| y[7]).collect();
+        q_fs = tr.y.chunks(lay.dim()).map(|y| y[lay.q().start]).collect();
     }
     println!("tip deflection peaks: conventional {:e} m, foreshortening {:e} m", peaks[0], peaks[1]);
     assert!(peaks[0] > 1e6 * peaks[1], "{peaks:?}");
@@ -179,8 +189,8 @@ fn spin_up_diverges_without_foreshortening_and_stiffens_with_it() {
 
 #[test]
 fn fixed_steps_converge_at_fifth_order_and_land_on_time() {
-    let body = Arc::new(boom_cross(3, 6, 20.0));
-    let model = Arc::new(Model::new(body, Formulation::Foreshortening, &[], None, None).unwrap());
+    let body = Arc::new(skewed_cross(3, 6, 20.0));
+    let model = Arc::new(Model::new(body, Formulation::Foreshortening, &[], None).unwrap());
     let mut reference = Simulator::new(model.clone());
     let st = free_spinning_state(&reference);
     reference.set_state(st.clone()).unwrap();
@@ -202,8 +212,8 @@ fn fixed_steps_converge_at_fifth_order_and_land_on_time() {
 
 #[test]
 fn a_failed_run_keeps_the_samples_and_the_time_reached() {
-    let body = Arc::new(boom_cross(3, 6, 20.0));
-    let model = Arc::new(Model::new(body, Formulation::Conventional, &[], None, None).unwrap());
+    let body = Arc::new(skewed_cross(3, 6, 20.0));
+    let model = Arc::new(Model::new(body, Formulation::Conventional, &[], None).unwrap());
     let mut sim = Simulator::new(model);
     let st = free_spinning_state(&sim);
     sim.set_state(st).unwrap();
@@ -225,18 +235,20 @@ fn far_from_the_origin_the_displacement_is_integrated_to_full_precision() {
     // integrate R_O − R_O(t0).  The same run at the origin and at 1 AU gives the same
     // displacement to round-off of the output only.
     let body = Arc::new(rigid_axisymmetric(100.0, 20.0, 30.0));
-    let model = Arc::new(Model::new(body, Formulation::Conventional, &[], None, None).unwrap());
+    let model = Arc::new(Model::new(body, Formulation::Conventional, &[], None).unwrap());
+    let lay = model.layout();
     let mut disp = Vec::new();
     for z0 in [0.0, 1.5254e11] {
         let mut sim = Simulator::new(model.clone());
         let mut st = sim.state().clone();
-        st.y[2] = z0;
-        st.y[10..13].copy_from_slice(&[0.001, 0.002, 0.03]);
+        st.y[lay.position()][2] = z0;
+        st.y[lay.omega()].copy_from_slice(&[0.001, 0.002, 0.03]);
         sim.set_state(st).unwrap();
         sim.set_controls(Controls { force: Vector3::new(0.01, 0.0, 0.5), ..Default::default() }).unwrap();
         let opts = RunOptions { rtol: 1e-8, atol: 1e-10, max_step: 0.02, ..Default::default() };
         let tr = sim.run(100.0, &opts, Some(&[100.0])).unwrap().trajectory;
-        disp.push((tr.y[0], tr.y[1], tr.y[2] - z0, sim.state().y[2] - z0));
+        let (r, r_end) = (Vector3::from_column_slice(&tr.y[lay.position()]), Vector3::from_column_slice(&sim.state().y[lay.position()]));
+        disp.push((r.x, r.y, r.z - z0, r_end.z - z0));
     }
     let (a, b) = (disp[0], disp[1]);
     assert!((a.0 - b.0).abs() < 1e-9 && (a.1 - b.1).abs() < 1e-9, "{a:?} {b:?}");
@@ -244,4 +256,86 @@ fn far_from_the_origin_the_displacement_is_integrated_to_full_precision() {
     // half an ulp of 1.5e11 m (1.5e-5 m).  Integrating R_O itself accumulated 5e-5 m here
     // over 5000 steps, and grows with the number of steps.
     assert!((a.2 - b.2).abs() < 2e-5 && (a.3 - b.3).abs() < 2e-5, "z displacement {} vs {}", a.2, b.2);
+}
+
+#[test]
+fn one_model_serves_a_free_and_a_prescribed_simulator() {
+    // The prescribed motion belongs to the simulator: the shared model stays free for others.
+    let body = Arc::new(cantilever_exact_mode(21, 10.0, 0.7, 2));
+    let model = Arc::new(Model::new(body, Formulation::Foreshortening, &[], None).unwrap());
+    let lay = model.layout();
+    let spin: Arc<dyn PrescribedMotion> = Arc::new(Spin { rate: 0.5, ramp: 5.0 });
+    let mut driven = Simulator::with_prescribed(model.clone(), spin.clone()).unwrap();
+    assert!(Arc::ptr_eq(driven.prescribed().unwrap(), &spin));
+    let mut free = Simulator::new(model.clone());
+    assert!(free.prescribed().is_none());
+    let start = {
+        let mut st = free.state().clone();
+        st.y[lay.q().start] = 0.2;
+        st.y[lay.omega()].copy_from_slice(&[0.0, 0.0, 0.1]);
+        st
+    };
+    free.set_state(start.clone()).unwrap();
+    driven.set_state(start.clone()).unwrap();
+    // set_state takes ω from the prescribed motion (zero at t = 0).
+    assert_eq!(driven.state().y[lay.omega()], [0.0; 3]);
+    let opts = RunOptions { rtol: 1e-10, atol: 1e-12, ..Default::default() };
+    let out = driven.run(10.0, &opts, Some(&[5.0, 10.0])).unwrap();
+    assert!(out.error.is_none());
+    // The samples and the final state carry the prescribed ω, O stays at rest.
+    assert_eq!(out.trajectory.y[lay.dim()..][lay.omega()], [0.0, 0.0, 0.5]);
+    assert_eq!(driven.state().y[lay.omega()], [0.0, 0.0, 0.5]);
+    assert_eq!(driven.state().y[lay.position()], [0.0; 3]);
+    let free_run = free.run(10.0, &opts, Some(&[10.0])).unwrap().trajectory;
+    let mut fresh = Simulator::new(model);
+    fresh.set_state(start).unwrap();
+    assert_eq!(fresh.run(10.0, &opts, Some(&[10.0])).unwrap().trajectory.y, free_run.y, "the model carries nothing of the prescribed run");
+    assert_ne!(free.state().y[lay.omega()], driven.state().y[lay.omega()]);
+}
+
+/// Prescribed ω that fails after `t_fail` (a Python callback raising, say).
+#[derive(Debug)]
+struct FailsAfter {
+    t_fail: f64,
+}
+
+impl PrescribedMotion for FailsAfter {
+    fn omega(&self, t: f64) -> Result<Vector3<f64>, CoreError> {
+        if t > self.t_fail {
+            Err(CoreError::Callback { t, message: "no data".into() })
+        } else {
+            Ok(Vector3::new(0.0, 0.0, 0.01))
+        }
+    }
+}
+
+#[test]
+fn a_failing_prescribed_motion_is_reported_and_leaves_the_state_unchanged() {
+    let body = Arc::new(cantilever_exact_mode(21, 10.0, 0.7, 2));
+    let model = Arc::new(Model::new(body, Formulation::Conventional, &[], None).unwrap());
+    let err = Simulator::with_prescribed(model.clone(), Arc::new(FailsAfter { t_fail: -1.0 })).unwrap_err();
+    assert!(matches!(err, CoreError::Callback { t, .. } if t == 0.0), "{err:?}");
+    let mut sim = Simulator::with_prescribed(model.clone(), Arc::new(FailsAfter { t_fail: 5.0 })).unwrap();
+    let before = sim.state().clone();
+    let late = State { t: 6.0, ..before.clone() };
+    assert!(matches!(sim.set_state(late), Err(CoreError::Callback { .. })));
+    assert_eq!(sim.state(), &before);
+    let bad_controls = State { controls: Controls { modal_force: vec![0.0; 5], ..Default::default() }, ..before.clone() };
+    assert!(matches!(sim.set_state(bad_controls), Err(CoreError::InvalidInput { field, .. }) if field == "modal_force"));
+    assert_eq!(sim.state(), &before);
+    // Steps up to the last good time, then a step that would cross it fails as a whole.
+    for _ in 0..4 {
+        sim.step(1.0, 2).unwrap();
+    }
+    let at_4 = sim.state().clone();
+    assert!(matches!(sim.step(2.0, 2), Err(CoreError::Callback { .. })));
+    assert_eq!(sim.state(), &at_4);
+    // A run reports the failure as its error (here the right-hand side's difference
+    // stencil for ω̇ reaching past 5 s), with the samples before it, and stands at the time
+    // reached.
+    let out = sim.run(10.0, &RunOptions { max_step: 0.1, ..Default::default() }, Some(&[4.5, 9.0])).unwrap();
+    assert!(matches!(out.error, Some(CoreError::Callback { t, .. }) if t > 5.0), "{:?}", out.error);
+    assert_eq!(out.trajectory.t, [4.5]);
+    assert_eq!(out.trajectory.energy.len(), 1);
+    assert!(sim.state().t > 4.5 && sim.state().t < 5.0, "{}", sim.state().t);
 }

@@ -8,7 +8,7 @@ use criterion::{criterion_group, criterion_main, Criterion};
 use sailcore_fe::assembly::Assembly;
 use sailcore_fe::modes::{prestressed_modes, ModeOptions};
 use sailcore_fe::statics::{Solver, StaticOptions};
-use sailcore_fe::{analyze, loads, sail, AnalysisOptions, SailParams};
+use sailcore_fe::{analyze, loads, sail, AnalysisOptions, SailParams, PAPER_PRESSURE};
 
 fn bench_pipeline(c: &mut Criterion) {
     let params = SailParams::default();
@@ -36,7 +36,7 @@ fn bench_pipeline(c: &mut Criterion) {
     let mut solver = Solver::new(&model, &asm).unwrap();
     let mut u1 = zero.clone();
     solver.solve_step("pretension", &mut u1, &zero, &zero, 0.0, &pre, None).unwrap();
-    let fp = loads::pressure(&model, 9.12e-6);
+    let fp = loads::pressure(&model, PAPER_PRESSURE);
     group.bench_function("pressure", |b| {
         b.iter(|| {
             let mut u = u1.clone();

@@ -6,9 +6,7 @@ use sailcore_fe::{analyze, AnalysisOptions, FilmLaw, SailParams};
 fn main() {
     let a = analyze(&SailParams::default(), &AnalysisOptions { n_modes: 6, ..Default::default() }, None).unwrap();
     let m = &a.model;
-    let rot = (0..m.n_nodes()).filter(|&n| m.node_kind[n] == NodeKind::Boom)
-        .map(|n| (0..3).map(|i| a.u[m.dof(n, 3 + i)].powi(2)).sum::<f64>().sqrt()).fold(0.0f64, f64::max);
-    println!("max boom rotation {rot:.3e} rad");
+    println!("max boom rotation {:.3e} rad", a.max_boom_rotation);
     let lin = analyze(&SailParams { film_law: FilmLaw::Linear, ..Default::default() }, &AnalysisOptions { n_modes: 3, ..Default::default() }, None).unwrap();
     println!("linear film: min principal {:.2} / {:.2} Pa", lin.stress_pretension.min_principal, lin.stress_loaded.min_principal);
     let dm = m.dof_mass();

@@ -11,11 +11,12 @@ fn line_with(name: &str, p: &SailParams, opts: AnalysisOptions) {
     match analyze(p, &opts, None) {
         Ok(a) => {
             let f = a.modes.frequencies_hz();
+            let mass = a.body.mass_properties();
             println!(
                 "{name:<28} f1 {:.6} f2 {:.6} f3 {:.6} f4 {:.6} | defl {:.4} | vM min {:.0}/{:.0} | wrinkled {}/{} slack {}/{} | M {:.3} Izz {:.0} | {:.2}s",
                 f[0], f[1], f[2], f[3], a.max_deflection, a.stress_pretension.min_von_mises, a.stress_loaded.min_von_mises,
                 a.stress_pretension.states[1], a.stress_loaded.states[1], a.stress_pretension.states[2], a.stress_loaded.states[2],
-                a.mass_properties.total_mass, a.mass_properties.inertia[2][2], t.elapsed().as_secs_f64()
+                mass.total_mass, mass.inertia[(2, 2)], t.elapsed().as_secs_f64()
             );
         }
         Err(e) => println!("{name:<28} failed: {e}"),

@@ -1,9 +1,10 @@
 //! The whole pipeline: build, pretension, pressure, prestressed modes, export; and the
 //! Table 3 procedure (frequencies against the pressure load, with pseudo inertia relief).
 
+use std::sync::Arc;
 use std::time::Instant;
 
-use sailcore_core::ModalBody;
+use sailcore_core::{ModalBody, PAPER_PRESSURE};
 
 use crate::assembly::Assembly;
 use crate::error::{invalid, Result};
@@ -15,9 +16,6 @@ use crate::params::SailParams;
 use crate::sail;
 use crate::statics::{Progress, Solver, StaticOptions, StaticReport};
 use crate::stress::{film_stress, FilmStress};
-
-/// The paper's solar pressure at 1.5254e11 m, Pa.
-pub const PAPER_PRESSURE: f64 = 9.12e-6;
 
 /// Settings of one analysis.
 #[derive(Clone, Copy, Debug)]
@@ -66,35 +64,6 @@ pub enum ReferenceState {
     Loaded,
 }
 
-/// Rigid-body mass properties from lumped masses.
-#[derive(Clone, Copy, Debug, PartialEq)]
-pub struct MassProperties {
-    /// Total mass, kg.
-    pub total_mass: f64,
-    /// Centre of mass in Oxyz, m.
-    pub center_of_mass: [f64; 3],
-    /// Inertia tensor about O (3×3, row-major), kg m².
-    pub inertia: [[f64; 3]; 3],
-}
-
-/// Mass properties of masses `mass` at `nodes`.
-pub fn mass_properties(nodes: &[[f64; 3]], mass: &[f64]) -> MassProperties {
-    let mut m = 0.0;
-    let mut s = [0.0; 3];
-    let mut j = [[0.0; 3]; 3];
-    for (r, &mi) in nodes.iter().zip(mass) {
-        m += mi;
-        let r2 = r[0] * r[0] + r[1] * r[1] + r[2] * r[2];
-        for a in 0..3 {
-            s[a] += mi * r[a];
-            for b in 0..3 {
-                j[a][b] += mi * (if a == b { r2 } else { 0.0 } - r[a] * r[b]);
-            }
-        }
-    }
-    MassProperties { total_mass: m, center_of_mass: s.map(|v| v / m), inertia: j }
-}
-
 /// Wall-clock split of an analysis, s.
 #[derive(Clone, Copy, Debug, Default)]
 pub struct Timings {
@@ -113,7 +82,7 @@ pub struct Timings {
 /// Everything one analysis produces.
 #[derive(Clone, Debug)]
 pub struct Analysis {
-    /// The model.
+    /// The FE model; its `nodes` are the flat, stress-free reference configuration.
     pub model: Model,
     /// Displacements after pretension (n_dof).
     pub u_pretension: Vec<f64>,
@@ -133,12 +102,12 @@ pub struct Analysis {
     pub max_boom_rotation: f64,
     /// Rigid-body acceleration applied as inertia relief (0 without), m/s².
     pub acceleration: f64,
-    /// Modes (aligned, mass-normalised).
+    /// Modes of the loaded state on all FE dofs (aligned, mass-normalised).
     pub modes: Modes,
-    /// Mass properties in the reference (flat) configuration.
-    pub mass_properties: MassProperties,
-    /// The exported, validated modal body.
-    pub body: ModalBody,
+    /// The modal body, exported and validated once: nodes r_f at the equilibrium chosen by
+    /// [`AnalysisOptions::reference`] (relative to the hub), modes, rotations and normals of
+    /// the loaded state.  Its [`ModalBody::mass_properties`] are the sail's rigid-body ones.
+    pub body: Arc<ModalBody>,
     /// Time split.
     pub timings: Timings,
 }
@@ -224,7 +193,7 @@ pub fn analyze(params: &SailParams, opts: &AnalysisOptions, progress: Progress<'
     timings.pressure = t.elapsed().as_secs_f64();
 
     let t = Instant::now();
-    let mut modes = prestressed_modes(&model, &mut solver, &u, opts.n_modes, &opts.modes)?;
+    let mut modes = prestressed_modes(&model, &mut solver, &u, opts.n_modes, &opts.modes).map_err(|e| e.in_step("modes of the loaded state"))?;
     align(&model, &mut modes, &tips(&model), 1e-6);
     timings.modes = t.elapsed().as_secs_f64();
     if let Some(p) = progress {
@@ -236,7 +205,7 @@ pub fn analyze(params: &SailParams, opts: &AnalysisOptions, progress: Progress<'
         ReferenceState::Pretensioned => &u_pretension,
         ReferenceState::Loaded => &u,
     };
-    let body = ModalBody::new(export::body_data(&model, u_reference, &u, &modes))?;
+    let body = Arc::new(ModalBody::new(export::body_data(&model, u_reference, &u, &modes))?);
     timings.export = t.elapsed().as_secs_f64();
     let stress_pretension = film_stress(&model, &u_pretension);
     let stress_loaded = film_stress(&model, &u);
@@ -250,7 +219,6 @@ pub fn analyze(params: &SailParams, opts: &AnalysisOptions, progress: Progress<'
             p(&format!("warning: boom rotation {max_boom_rotation:.3} rad; the moderate-rotation beam is accurate for rotations << 1 rad"));
         }
     }
-    let mass_properties = mass_properties(&model.nodes, &model.mass);
     Ok(Analysis {
         model,
         u_pretension,
@@ -263,7 +231,6 @@ pub fn analyze(params: &SailParams, opts: &AnalysisOptions, progress: Progress<'
         max_boom_rotation,
         acceleration,
         modes,
-        mass_properties,
         body,
         timings,
     })
@@ -316,7 +283,7 @@ pub fn frequency_table(
             pre.residual_norm
         };
         f_prev = f;
-        let mut modes = prestressed_modes(&model, &mut solver, &u, n_modes, &opts.modes)?;
+        let mut modes = prestressed_modes(&model, &mut solver, &u, n_modes, &opts.modes).map_err(|e| e.in_step(&format!("modes at load {load}")))?;
         align(&model, &mut modes, &tips(&model), 1e-6);
         if let Some(p) = progress {
             p(&format!("load {load}: {:?} Hz", modes.frequencies_hz()));

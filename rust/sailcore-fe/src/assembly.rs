@@ -13,8 +13,6 @@ const SKIP: u32 = u32::MAX;
 /// Pattern and scatter maps of one model.
 #[derive(Clone, Debug)]
 pub struct Assembly {
-    /// Free index of each global dof (n_dof), `usize::MAX` when fixed.
-    pub free_index: Vec<usize>,
     /// Global dof of each free index (n_free).
     pub free_dofs: Vec<usize>,
     /// Lower-triangle pattern of the free tangent (n_free × n_free).
@@ -44,11 +42,9 @@ pub fn beam_dofs(m: &Model, e: usize) -> [usize; 12] {
     std::array::from_fn(|k| m.dof(n[k / 6], k % 6))
 }
 
-/// Output of one evaluation.
+/// Element states found by one evaluation.
 #[derive(Clone, Debug, Default)]
 pub struct Counts {
-    /// Film elements per state: taut, wrinkled, slack.
-    pub film_states: [usize; 3],
     /// Slack cables.
     pub slack_cables: usize,
 }
@@ -121,7 +117,7 @@ impl Assembly {
         }
         let diag = (0..n_free).map(|i| position(i, i)).collect();
         let symbolic = SymbolicSparseColMat::new_checked(n_free, n_free, col_ptr, None, row_idx);
-        Assembly { free_index, free_dofs, symbolic, diag, membrane_pos, cable_pos, beam_pos }
+        Assembly { free_dofs, symbolic, diag, membrane_pos, cable_pos, beam_pos }
     }
 
     /// Number of free dofs.
@@ -151,7 +147,6 @@ impl Assembly {
             let dofs = membrane_dofs(model, e);
             let ue: [[f64; 3]; 3] = std::array::from_fn(|a| std::array::from_fn(|i| u[dofs[3 * a + i]]));
             let out = el.evaluate(&model.film, &ue);
-            counts.film_states[out.state as usize] += 1;
             for (a, &d) in dofs.iter().enumerate() {
                 f_int[d] += out.force[a];
             }

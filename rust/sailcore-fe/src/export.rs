@@ -14,61 +14,61 @@
 use std::cmp::Ordering;
 use std::collections::BinaryHeap;
 
+use nalgebra::Vector3;
 use sailcore_core::BodyData;
 
 use crate::elements::Membrane;
-use crate::mesh::v3;
 use crate::model::Model;
 use crate::modes::Modes;
 
 /// Current nodal positions `X + u` (n_nodes), m.
-pub fn positions(model: &Model, u: &[f64]) -> Vec<[f64; 3]> {
-    (0..model.n_nodes()).map(|n| std::array::from_fn(|i| model.nodes[n][i] + u[model.dof(n, i)])).collect()
+fn positions(model: &Model, u: &[f64]) -> Vec<Vector3<f64>> {
+    (0..model.n_nodes()).map(|n| Vector3::from_fn(|i, _| model.nodes[n][i] + u[model.dof(n, i)])).collect()
 }
 
 /// Area-weighted unit film normals at positions `x` (+z for nodes without film).
-pub fn normals(model: &Model, x: &[[f64; 3]]) -> Vec<[f64; 3]> {
-    let mut acc = vec![[0.0; 3]; model.n_nodes()];
+fn normals(model: &Model, x: &[Vector3<f64>]) -> Vec<Vector3<f64>> {
+    let mut acc = vec![Vector3::zeros(); model.n_nodes()];
     for m in &model.membranes {
         let [a, b, c] = m.nodes;
-        let n2a = v3::cross(v3::sub(x[b], x[a]), v3::sub(x[c], x[a])); // 2 × area × normal
+        let n2a = (x[b] - x[a]).cross(&(x[c] - x[a])); // 2 × area × normal
         for &k in &m.nodes {
-            acc[k] = v3::add(acc[k], n2a);
+            acc[k] += n2a;
         }
     }
-    acc.into_iter().map(|v| if v3::norm(v) > 0.0 { v3::unit(v) } else { [0.0, 0.0, 1.0] }).collect()
+    acc.into_iter().map(|v| v.try_normalize(0.0).unwrap_or_else(Vector3::z)).collect()
 }
 
 /// Nodal rotation vectors of one mode shape (n_dof) at positions `x`.
-pub fn rotations(model: &Model, x: &[[f64; 3]], shape: &[f64]) -> Vec<[f64; 3]> {
-    let mut rot = vec![[0.0; 3]; model.n_nodes()];
+fn rotations(model: &Model, x: &[Vector3<f64>], shape: &[f64]) -> Vec<Vector3<f64>> {
+    let mut rot = vec![Vector3::zeros(); model.n_nodes()];
     let mut weight = vec![0.0; model.n_nodes()];
     for m in &model.membranes {
-        let cur = Membrane::new(m.nodes, [x[m.nodes[0]], x[m.nodes[1]], x[m.nodes[2]]]);
+        let cur = Membrane::new(m.nodes, m.nodes.map(|k| x[k].into()));
         let [g1, g2] = cur.basis;
-        let n = v3::cross(g1, g2);
+        let n = g1.cross(&g2);
         let mut d = [[0.0; 2]; 3]; // d[c][k] = ∂(φ·e_c)/∂ξ_k, e = (g1, g2, n)
         for a in 0..3 {
             let node = m.nodes[a];
-            let phi = [shape[model.dof(node, 0)], shape[model.dof(node, 1)], shape[model.dof(node, 2)]];
-            let p = [v3::dot(phi, g1), v3::dot(phi, g2), v3::dot(phi, n)];
+            let phi = Vector3::from_fn(|i, _| shape[model.dof(node, i)]);
+            let p = [phi.dot(&g1), phi.dot(&g2), phi.dot(&n)];
             for c in 0..3 {
                 for k in 0..2 {
                     d[c][k] += cur.grad[a][k] * p[c];
                 }
             }
         }
-        let theta = v3::add(v3::add(v3::scale(d[2][1], g1), v3::scale(-d[2][0], g2)), v3::scale(0.5 * (d[1][0] - d[0][1]), n));
+        let theta = g1 * d[2][1] - g2 * d[2][0] + n * (0.5 * (d[1][0] - d[0][1]));
         for &k in &m.nodes {
-            rot[k] = v3::add(rot[k], v3::scale(cur.area, theta));
+            rot[k] += theta * cur.area;
             weight[k] += cur.area;
         }
     }
     for node in 0..model.n_nodes() {
         if model.has_rotation[node] {
-            rot[node] = std::array::from_fn(|i| shape[model.dof(node, 3 + i)]);
+            rot[node] = Vector3::from_fn(|i, _| shape[model.dof(node, 3 + i)]);
         } else if weight[node] > 0.0 {
-            rot[node] = v3::scale(1.0 / weight[node], rot[node]);
+            rot[node] /= weight[node];
         }
     }
     rot
@@ -90,11 +90,11 @@ impl Ord for Item {
 
 /// Shortest-path tree from the hub over element edges (Dijkstra on lengths at `x`):
 /// `parents[i]` is the node before `i` on its path, `None` for the hub (and unreachable nodes).
-pub fn path_tree(model: &Model, x: &[[f64; 3]]) -> Vec<Option<usize>> {
+fn path_tree(model: &Model, x: &[Vector3<f64>]) -> Vec<Option<usize>> {
     let n = model.n_nodes();
     let mut adj: Vec<Vec<(usize, f64)>> = vec![Vec::new(); n];
     for [a, b] in model.edges() {
-        let l = v3::norm(v3::sub(x[a], x[b]));
+        let l = (x[a] - x[b]).norm();
         adj[a].push((b, l));
         adj[b].push((a, l));
     }
@@ -120,13 +120,13 @@ pub fn path_tree(model: &Model, x: &[[f64; 3]]) -> Vec<Option<usize>> {
 
 /// The modal body data of `modes`, taken about the equilibrium `u_modes` (n_dof), with the
 /// nodes r_f at the equilibrium `u_reference` (n_dof).
-pub fn body_data(model: &Model, u_reference: &[f64], u_modes: &[f64], modes: &Modes) -> BodyData {
+pub(crate) fn body_data(model: &Model, u_reference: &[f64], u_modes: &[f64], modes: &Modes) -> BodyData {
     let x = positions(model, u_modes);
     let x_ref = positions(model, u_reference);
     let n_nodes = model.n_nodes();
     let n_modes = modes.n_modes();
     let hub = x_ref[model.hub];
-    let nodes: Vec<[f64; 3]> = x_ref.iter().map(|p| v3::sub(*p, hub)).collect();
+    let nodes: Vec<[f64; 3]> = x_ref.iter().map(|p| (p - hub).into()).collect();
     let mut shapes = vec![0.0; n_nodes * 3 * n_modes];
     let mut rots = vec![0.0; n_nodes * 3 * n_modes];
     for k in 0..n_modes {
@@ -146,7 +146,7 @@ pub fn body_data(model: &Model, u_reference: &[f64], u_modes: &[f64], modes: &Mo
         omega: modes.omega.clone(),
         rotations: Some(rots),
         area: Some(model.film_area.clone()),
-        normals: Some(normals(model, &x)),
+        normals: Some(normals(model, &x).into_iter().map(Into::into).collect()),
         probes: model.probes.clone(),
         parents: Some(path_tree(model, &x_ref)),
         normalize: false,
@@ -158,6 +158,10 @@ mod tests {
     use super::*;
     use crate::model::NodeKind;
     use crate::params::SailParams;
+
+    fn reference(model: &Model) -> Vec<Vector3<f64>> {
+        positions(model, &vec![0.0; model.n_dof])
+    }
 
     /// A linear out-of-plane field `w = a x + b y` plus an in-plane rotation `c` gives the
     /// nodal rotation `(b, −a, c)` at every film node (θx = ∂w/∂y, θy = −∂w/∂x).
@@ -171,7 +175,7 @@ mod tests {
             shape[model.dof(n, 1)] = c * x[0];
             shape[model.dof(n, 2)] = a * x[0] + b * x[1];
         }
-        let rot = rotations(&model, &model.nodes, &shape);
+        let rot = rotations(&model, &reference(&model), &shape);
         for n in 0..model.n_nodes() {
             if model.node_kind[n] == NodeKind::Film {
                 for (got, want) in rot[n].iter().zip([b, -a, c]) {
@@ -184,7 +188,7 @@ mod tests {
     #[test]
     fn path_tree_reaches_every_node_from_the_hub() {
         let model = crate::sail::build(&SailParams { film_divisions: 3, ..Default::default() }).unwrap();
-        let parents = path_tree(&model, &model.nodes);
+        let parents = path_tree(&model, &reference(&model));
         for start in 0..model.n_nodes() {
             let mut n = start;
             let mut steps = 0;

@@ -12,7 +12,7 @@ pub mod analysis;
 pub mod assembly;
 pub mod elements;
 pub mod error;
-pub mod export;
+mod export;
 pub mod loads;
 pub mod mesh;
 pub mod model;
@@ -22,7 +22,9 @@ pub mod sail;
 pub mod statics;
 pub mod stress;
 
-pub use analysis::{analyze, frequency_table, Analysis, AnalysisOptions, ReferenceState, PAPER_PRESSURE};
+pub use analysis::{analyze, frequency_table, Analysis, AnalysisOptions, ReferenceState};
 pub use error::{FeError, Result};
 pub use model::Model;
-pub use params::{CornerPlacement, FilmLaw, FilmTiling, Material, SailParams, WrinkleTangent};
+pub use params::{CornerPlacement, FilmLaw, FilmTiling, Material, ParamValue, SailParams, WrinkleTangent};
+/// The paper's solar pressure at 1.5254e11 m, Pa (the core's one definition).
+pub use sailcore_core::PAPER_PRESSURE;

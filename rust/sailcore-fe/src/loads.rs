@@ -1,5 +1,7 @@
 //! External loads: dead solar pressure on the film and pseudo-inertia-relief body forces.
 
+use nalgebra::Vector3;
+
 use crate::model::Model;
 
 /// Dead pressure `p` along +z on the reference film area, `p A0/3` per element node (n_dof), N.
@@ -35,13 +37,11 @@ pub fn inertia_relief(model: &Model, a: f64) -> Vec<f64> {
 /// the (symmetric) tangent: Newton then converges linearly, at a rate ≈ p A/h over the film's
 /// geometric stiffness (≈ 1e-3 here).
 pub fn follower_pressure(model: &Model, u: &[f64], p: f64) -> Vec<f64> {
-    use crate::mesh::v3;
     let mut f = vec![0.0; model.n_dof];
-    let x = |n: usize| -> [f64; 3] { std::array::from_fn(|i| model.nodes[n][i] + u[model.dof(n, i)]) };
+    let x = |n: usize| Vector3::from_fn(|i, _| model.nodes[n][i] + u[model.dof(n, i)]);
     for m in &model.membranes {
-        let [a, b, c] = m.nodes;
-        let (xa, xb, xc) = (x(a), x(b), x(c));
-        let n2a = v3::cross(v3::sub(xb, xa), v3::sub(xc, xa));
+        let [xa, xb, xc] = m.nodes.map(x);
+        let n2a = (xb - xa).cross(&(xc - xa));
         for &k in &m.nodes {
             for i in 0..3 {
                 f[model.dof(k, i)] += p * n2a[i] / 6.0;

@@ -1,40 +1,10 @@
-//! Tiling of one film triangle with 3-node elements, and small vector helpers.
+//! Tiling of one film triangle with 3-node elements.
 
 use std::collections::HashMap;
 
-use crate::params::FilmTiling;
+use nalgebra::Vector3;
 
-/// 3-vector helpers (small fixed arrays; nalgebra is not needed for these).
-pub mod v3 {
-    /// a + b
-    pub fn add(a: [f64; 3], b: [f64; 3]) -> [f64; 3] {
-        [a[0] + b[0], a[1] + b[1], a[2] + b[2]]
-    }
-    /// a − b
-    pub fn sub(a: [f64; 3], b: [f64; 3]) -> [f64; 3] {
-        [a[0] - b[0], a[1] - b[1], a[2] - b[2]]
-    }
-    /// s a
-    pub fn scale(s: f64, a: [f64; 3]) -> [f64; 3] {
-        [s * a[0], s * a[1], s * a[2]]
-    }
-    /// a · b
-    pub fn dot(a: [f64; 3], b: [f64; 3]) -> f64 {
-        a[0] * b[0] + a[1] * b[1] + a[2] * b[2]
-    }
-    /// a × b
-    pub fn cross(a: [f64; 3], b: [f64; 3]) -> [f64; 3] {
-        [a[1] * b[2] - a[2] * b[1], a[2] * b[0] - a[0] * b[2], a[0] * b[1] - a[1] * b[0]]
-    }
-    /// |a|
-    pub fn norm(a: [f64; 3]) -> f64 {
-        dot(a, a).sqrt()
-    }
-    /// a / |a|
-    pub fn unit(a: [f64; 3]) -> [f64; 3] {
-        scale(1.0 / norm(a), a)
-    }
-}
+use crate::params::FilmTiling;
 
 /// A triangulated planar patch.
 #[derive(Clone, Debug, Default)]
@@ -77,12 +47,11 @@ pub fn tile_triangle(corners: [[f64; 3]; 3], tiling: FilmTiling, divisions: usiz
     let d = divisions;
     match tiling {
         FilmTiling::Uniform => {
-            let [c0, c1, c2] = corners;
-            let e1 = v3::sub(c1, c0);
-            let e2 = v3::sub(c2, c0);
+            let [c0, c1, c2] = corners.map(Vector3::from);
+            let (e1, e2) = (c1 - c0, c2 - c0);
             let id = |set: &mut NodeSet, i: usize, j: usize| {
-                let p = v3::add(c0, v3::add(v3::scale(i as f64 / d as f64, e1), v3::scale(j as f64 / d as f64, e2)));
-                set.insert(p)
+                let p = c0 + (e1 * (i as f64 / d as f64) + e2 * (j as f64 / d as f64));
+                set.insert(p.into())
             };
             for j in 0..d {
                 for i in 0..d - j {
@@ -98,20 +67,17 @@ pub fn tile_triangle(corners: [[f64; 3]; 3], tiling: FilmTiling, divisions: usiz
             }
         }
         FilmTiling::Kites => {
-            let g = v3::scale(1.0 / 3.0, v3::add(corners[0], v3::add(corners[1], corners[2])));
+            let cs = corners.map(Vector3::from);
+            let g = (cs[0] + (cs[1] + cs[2])) * (1.0 / 3.0);
             for a in 0..3 {
-                let c = corners[a];
-                let next = v3::scale(0.5, v3::add(c, corners[(a + 1) % 3]));
-                let prev = v3::scale(0.5, v3::add(c, corners[(a + 2) % 3]));
+                let c = cs[a];
+                let next = (c + cs[(a + 1) % 3]) * 0.5;
+                let prev = (c + cs[(a + 2) % 3]) * 0.5;
                 // bilinear map of the kite (c, next, g, prev), counter-clockwise
                 let quad = [c, next, g, prev];
-                let point = |s: f64, t: f64| {
+                let point = |s: f64, t: f64| -> Vector3<f64> {
                     let w = [(1.0 - s) * (1.0 - t), s * (1.0 - t), s * t, (1.0 - s) * t];
-                    let mut p = [0.0; 3];
-                    for k in 0..4 {
-                        p = v3::add(p, v3::scale(w[k], quad[k]));
-                    }
-                    p
+                    (0..4).fold(Vector3::zeros(), |p, k| p + quad[k] * w[k])
                 };
                 let h = 1.0 / d as f64;
                 for j in 0..d {
@@ -120,8 +86,8 @@ pub fn tile_triangle(corners: [[f64; 3]; 3], tiling: FilmTiling, divisions: usiz
                         let p10 = point((i + 1) as f64 * h, j as f64 * h);
                         let p11 = point((i + 1) as f64 * h, (j + 1) as f64 * h);
                         let p01 = point(i as f64 * h, (j + 1) as f64 * h);
-                        let (n00, n10, n11, n01) = (set.insert(p00), set.insert(p10), set.insert(p11), set.insert(p01));
-                        if v3::norm(v3::sub(p11, p00)) <= v3::norm(v3::sub(p10, p01)) {
+                        let (n00, n10, n11, n01) = (set.insert(p00.into()), set.insert(p10.into()), set.insert(p11.into()), set.insert(p01.into()));
+                        if (p11 - p00).norm() <= (p10 - p01).norm() {
                             triangles.push([n00, n10, n11]);
                             triangles.push([n00, n11, n01]);
                         } else {
@@ -145,9 +111,10 @@ mod tests {
         let mut total = 0.0;
         let mut ccw = true;
         for t in &m.triangles {
-            let n = v3::cross(v3::sub(m.nodes[t[1]], m.nodes[t[0]]), v3::sub(m.nodes[t[2]], m.nodes[t[0]]));
-            ccw &= n[2] > 0.0;
-            total += 0.5 * v3::norm(n);
+            let [a, b, c] = t.map(|k| Vector3::from(m.nodes[k]));
+            let n = (b - a).cross(&(c - a));
+            ccw &= n.z > 0.0;
+            total += 0.5 * n.norm();
         }
         (total, ccw)
     }
@@ -158,7 +125,8 @@ mod tests {
         let m = tile_triangle(c, FilmTiling::Kites, 12);
         assert_eq!(m.triangles.len(), 864);
         assert_eq!(m.nodes.len(), 469);
-        let exact = 0.5 * v3::norm(v3::cross(v3::sub(c[1], c[0]), v3::sub(c[2], c[0])));
+        let [c0, c1, c2] = c.map(Vector3::from);
+        let exact = 0.5 * (c1 - c0).cross(&(c2 - c0)).norm();
         let (a, ccw) = area(&m);
         assert!(ccw);
         assert!((a - exact).abs() < 1e-9 * exact);

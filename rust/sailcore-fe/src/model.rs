@@ -184,11 +184,6 @@ impl Model {
         m
     }
 
-    /// Total film area (reference), m².
-    pub fn total_film_area(&self) -> f64 {
-        self.membranes.iter().map(|m| m.area).sum()
-    }
-
     /// Node edges of every element (booms, mast, cables, film triangle edges), deduplicated.
     pub fn edges(&self) -> Vec<[usize; 2]> {
         let mut e: Vec<[usize; 2]> = Vec::new();

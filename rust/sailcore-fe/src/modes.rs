@@ -117,7 +117,10 @@ pub fn prestressed_modes(model: &Model, solver: &mut Solver<'_>, u: &[f64], n_mo
     let sigma = -(2.0 * std::f64::consts::PI * opts.shift_hz).powi(2);
     let (a, _) = solver.tangent(u, -sigma);
     let llt = solver.factor(&a).map_err(|message| FeError::Factorization {
-        context: "K_T − σM of the modal step (an eigenvalue below the shift: unstable or singular equilibrium)".into(),
+        context: format!(
+            "the shifted tangent K_T − σM of the modal step, σ = −(2π·{} Hz)² (an eigenvalue below the shift: unstable or singular equilibrium)",
+            opts.shift_hz
+        ),
         message,
     })?;
     let dm = model.dof_mass();
@@ -125,7 +128,7 @@ pub fn prestressed_modes(model: &Model, solver: &mut Solver<'_>, u: &[f64], n_mo
     let n_massive = m_sqrt.iter().filter(|m| **m > 0.0).count();
     let n_req = (n_modes + opts.extra).min(n_massive);
     if n_modes > n_req {
-        return Err(crate::error::invalid("n_modes", format!("at most {n_massive}"), n_modes));
+        return Err(crate::error::invalid("n_modes", format!("at most {n_massive} (the free degrees of freedom with mass)"), n_modes));
     }
     let op = ShiftInvert { llt, m_sqrt };
     let params = PartialEigenParams { min_dim: (2 * n_req).max(32), max_dim: (4 * n_req).max(64), ..Default::default() };
@@ -136,7 +139,11 @@ pub fn prestressed_modes(model: &Model, solver: &mut Solver<'_>, u: &[f64], n_mo
     let mut buf = MemBuffer::new(req);
     let info = partial_self_adjoint_eigen(vecs.as_mut(), &mut vals, &op, v0.as_ref(), opts.tolerance, Par::Seq, MemStack::new(&mut buf), params);
     if info.n_converged_eigen < n_modes {
-        return Err(FeError::Eigen { converged: info.n_converged_eigen, requested: n_modes });
+        return Err(FeError::Eigen {
+            context: format!("shift-invert Lanczos (Krylov–Schur) at tolerance {:.1e}, shift {} Hz", opts.tolerance, opts.shift_hz),
+            converged: info.n_converged_eigen,
+            requested: n_modes,
+        });
     }
     let n_conv = info.n_converged_eigen.min(n_req);
     // φ = (K − σM)^{-1} M^½ y / θ
@@ -146,7 +153,11 @@ pub fn prestressed_modes(model: &Model, solver: &mut Solver<'_>, u: &[f64], n_mo
     order.sort_by(|&a, &b| vals[b].partial_cmp(&vals[a]).unwrap());
     order.truncate(n_modes);
     if order.len() < n_modes {
-        return Err(FeError::Eigen { converged: order.len(), requested: n_modes });
+        return Err(FeError::Eigen {
+            context: format!("shift-invert Lanczos (pairs at or below the shift {} Hz discarded)", opts.shift_hz),
+            converged: order.len(),
+            requested: n_modes,
+        });
     }
     let n_dof = model.n_dof;
     let mut shapes = vec![0.0; n_modes * n_dof];

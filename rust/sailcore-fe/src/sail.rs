@@ -5,10 +5,12 @@
 //! quadrant's diagonal and `tip_cable_length` from each boom tip (see [`CornerPlacement`]).
 //! One quadrant is meshed, the others are exact 90° rotations of it (C4 symmetry).
 
+use nalgebra::Vector3;
+
 use crate::elements::wrinkling::plane_stress;
 use crate::elements::{Beam, BeamSection, Membrane, MembraneMaterial, Truss};
 use crate::error::Result;
-use crate::mesh::{tile_triangle, v3};
+use crate::mesh::tile_triangle;
 use crate::model::{BeamKind, CableKind, Model, NodeKind, Parts};
 use crate::params::{CornerPlacement, SailParams};
 
@@ -27,14 +29,14 @@ pub fn film_corners(p: &SailParams) -> [[f64; 3]; 3] {
     let l = p.boom_length;
     let s = std::f64::consts::FRAC_1_SQRT_2;
     let c0 = [p.hub_cable_length * s, p.hub_cable_length * s, 0.0];
-    let tip = [l, 0.0, 0.0];
+    let tip = Vector3::new(l, 0.0, 0.0);
     let dir = match p.corner_placement {
-        CornerPlacement::Bisector => v3::unit(v3::add([-1.0, 0.0, 0.0], [-s, s, 0.0])),
-        CornerPlacement::Centroid => v3::unit(v3::sub([l / 3.0, l / 3.0, 0.0], tip)),
+        CornerPlacement::Bisector => Vector3::new(-1.0 - s, s, 0.0).normalize(),
+        CornerPlacement::Centroid => (Vector3::new(l / 3.0, l / 3.0, 0.0) - tip).normalize(),
     };
-    let c1 = v3::add(tip, v3::scale(p.tip_cable_length, dir));
-    let c2 = [c1[1], c1[0], 0.0];
-    [c0, c1, c2]
+    let c1 = tip + dir * p.tip_cable_length;
+    let c2 = [c1.y, c1.x, 0.0];
+    [c0, c1.into(), c2]
 }
 
 struct Builder {

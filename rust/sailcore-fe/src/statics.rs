@@ -67,7 +67,7 @@ pub struct StaticReport {
     pub load_norm: f64,
     /// Regularisation μ of the last accepted iteration (0: plain Newton).
     pub final_regularization: f64,
-    /// Element states at the solution.
+    /// Cable states at the solution.
     pub counts: Counts,
 }
 
@@ -100,7 +100,7 @@ impl<'m> Solver<'m> {
     /// Symbolic factorisation of the pattern (AMD ordering), done once.
     pub fn new(model: &'m Model, asm: &'m Assembly) -> Result<Self> {
         let symbolic = SymbolicLlt::try_new(asm.symbolic.rb(), Side::Lower)
-            .map_err(|e| FeError::Factorization { context: "symbolic Cholesky".into(), message: format!("{e:?}") })?;
+            .map_err(|e| FeError::Factorization { context: "the symbolic Cholesky analysis of the tangent's sparsity pattern (model set-up)".into(), message: format!("{e:?}") })?;
         let dm = model.dof_mass();
         let mass_free = asm.free_dofs.iter().map(|&d| dm[d]).collect();
         Ok(Solver {
@@ -289,7 +289,14 @@ impl<'m> Solver<'m> {
                         p(&format!("{step}: increment to {target:.4} failed (residual {res:.2e} N), halving"));
                     }
                     if dl < opts.min_increment {
-                        return Err(FeError::NoConvergence { step: step.into(), load_factor: target, residual: res, iterations: it });
+                        return Err(FeError::NoConvergence {
+                            step: step.into(),
+                            load_factor: target,
+                            converged_load_factor: lambda,
+                            residual: res,
+                            tolerance: opts.tolerance,
+                            iterations: it,
+                        });
                     }
                 }
             }

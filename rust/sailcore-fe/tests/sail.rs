@@ -5,9 +5,10 @@ use std::sync::OnceLock;
 
 use faer::linalg::solvers::Solve;
 use sailcore_fe::assembly::Assembly;
+use sailcore_fe::model::NodeKind;
 use sailcore_fe::modes::{prestressed_modes, ModeOptions};
 use sailcore_fe::statics::Solver;
-use sailcore_fe::{analyze, frequency_table, sail, Analysis, AnalysisOptions, SailParams};
+use sailcore_fe::{analyze, frequency_table, sail, Analysis, AnalysisOptions, ReferenceState, SailParams, PAPER_PRESSURE};
 
 fn paper() -> &'static Analysis {
     static A: OnceLock<Analysis> = OnceLock::new();
@@ -34,17 +35,51 @@ fn both_static_steps_are_true_equilibria() {
     }
 }
 
+/// Table 2, from the exported body: its nodes are the pretensioned equilibrium (flat: the
+/// prestress is in plane), relative to the hub.
 #[test]
 fn mass_properties_match_table_2() {
-    let m = paper().mass_properties;
+    let a = paper();
+    let m = a.body.mass_properties();
+    assert_eq!(m.total_mass, a.model.mass.iter().sum::<f64>());
     assert!(rel(m.total_mass, 387.72) < 1e-3, "{}", m.total_mass);
-    assert!(rel(m.center_of_mass[2], 1.19416) < 1e-3, "{:?}", m.center_of_mass);
-    assert!(m.center_of_mass[0].abs() < 1e-9 && m.center_of_mass[1].abs() < 1e-9);
-    assert!(rel(m.inertia[0][0], 1.92267e5) < 1e-3 && rel(m.inertia[1][1], 1.92267e5) < 1e-3, "{:?}", m.inertia);
-    assert!(rel(m.inertia[2][2], 3.82635e5) < 1e-3, "{:?}", m.inertia);
+    assert!(rel(m.center_of_mass.z, 1.19416) < 1e-3, "{:?}", m.center_of_mass);
+    // C4 symmetry survives the pretension step
+    assert!(m.center_of_mass.x.abs() < 1e-9 && m.center_of_mass.y.abs() < 1e-9, "{:?}", m.center_of_mass);
+    assert!(rel(m.inertia[(0, 0)], 1.92267e5) < 1e-3 && rel(m.inertia[(1, 1)], 1.92267e5) < 1e-3, "{:?}", m.inertia);
+    assert!(rel(m.inertia[(0, 0)], m.inertia[(1, 1)]) < 1e-12, "{:?}", m.inertia);
+    assert!(rel(m.inertia[(2, 2)], 3.82635e5) < 1e-3, "{:?}", m.inertia);
     for (i, j) in [(0, 1), (0, 2), (1, 2)] {
-        assert!(m.inertia[i][j].abs() < 1e-6);
+        assert!(m.inertia[(i, j)].abs() < 1e-6, "{:?}", m.inertia);
     }
+    // the pretensioned sail is flat: every node but the mast's stays in z = 0
+    let mast = a.body.probe("mast").unwrap();
+    assert!((0..a.body.n_nodes()).filter(|&i| i != mast).all(|i| a.body.node(i).z.abs() < 1e-12));
+}
+
+/// The body carries the nodes of the chosen reference state; the modes are those of the
+/// loaded state either way.
+#[test]
+fn body_reference_state_is_the_chosen_equilibrium() {
+    let p = SailParams { film_divisions: 4, ..Default::default() };
+    let opts = AnalysisOptions { n_modes: 3, ..Default::default() };
+    let pre = analyze(&p, &opts, None).unwrap();
+    let loaded = analyze(&p, &AnalysisOptions { reference: ReferenceState::Loaded, ..opts }, None).unwrap();
+    assert_eq!(pre.body.omega(), loaded.body.omega());
+    assert_eq!(pre.body.modes_flat(), loaded.body.modes_flat());
+    let dof_z = |a: &Analysis, u: &[f64], i: usize| a.model.nodes[i][2] + u[a.model.dof(i, 2)];
+    for i in 0..pre.body.n_nodes() {
+        assert_eq!(pre.body.node(i).z, dof_z(&pre, &pre.u_pretension, i), "node {i}");
+        assert_eq!(loaded.body.node(i).z, dof_z(&loaded, &loaded.u, i), "node {i}");
+    }
+    let zmax = |a: &Analysis| {
+        (0..a.model.n_nodes())
+            .filter(|&i| a.model.node_kind[i] == NodeKind::Film)
+            .map(|i| a.body.node(i).z - a.model.nodes[i][2])
+            .fold(0.0f64, |m, v| if v.abs() > m.abs() { v } else { m })
+    };
+    assert_eq!(zmax(&loaded), loaded.max_deflection);
+    assert_eq!(zmax(&pre), 0.0);
 }
 
 /// Paper: f1 = 0.009245 Hz, max deflection 0.8658 m (within 5%).  Not reached: f2 = f3 =
@@ -109,7 +144,7 @@ fn sparse_modes_agree_with_dense_eigensolution() {
     let model = sail::build(&p).unwrap();
     let asm = Assembly::new(&model);
     let mut solver = Solver::new(&model, &asm).unwrap();
-    let (_, u) = sailcore_fe::analysis::pretension_then_pressure(&model, &mut solver, 9.12e-6).unwrap();
+    let (_, u) = sailcore_fe::analysis::pretension_then_pressure(&model, &mut solver, PAPER_PRESSURE).unwrap();
     let sparse = prestressed_modes(&model, &mut solver, &u, 8, &ModeOptions::default()).unwrap();
 
     let (k, _) = solver.tangent(&u, 0.0);
@@ -145,7 +180,7 @@ fn sparse_modes_agree_with_dense_eigensolution() {
 #[test]
 fn table_3_trend() {
     let loads = [0.0, 0.2, 0.4, 0.6, 0.8, 1.0];
-    let rows = frequency_table(&SailParams::default(), &loads, 9.12e-6, 3, true, None).unwrap();
+    let rows = frequency_table(&SailParams::default(), &loads, PAPER_PRESSURE, 3, true, None).unwrap();
     for w in rows.windows(2) {
         assert!(w[1].frequencies_hz[0] > w[0].frequencies_hz[0], "mode 1 rises");
         assert!(w[1].frequencies_hz[1] > w[0].frequencies_hz[1], "modes 2-3 rise");

@@ -189,7 +189,7 @@ fn assembled_tangent_matches_finite_differences() {
     let model = sailcore_fe::sail::build(&params).unwrap();
     let asm = Assembly::new(&model);
     let mut solver = Solver::new(&model, &asm).unwrap();
-    let (_, u) = sailcore_fe::analysis::pretension_then_pressure(&model, &mut solver, 9.12e-6).unwrap();
+    let (_, u) = sailcore_fe::analysis::pretension_then_pressure(&model, &mut solver, sailcore_fe::PAPER_PRESSURE).unwrap();
     let (k, _) = solver.tangent(&u, 0.0);
     let n_free = asm.n_free();
     // direction: smooth pseudo-random, scaled to 1 µm

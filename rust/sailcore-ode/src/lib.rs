@@ -84,6 +84,8 @@
 //! # Ok::<(), sailcore_ode::OdeError>(())
 //! ```
 
+#[doc(hidden)]
+pub mod alloc_count;
 pub mod controller;
 mod dense;
 pub mod dop853;

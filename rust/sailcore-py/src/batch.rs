@@ -1,101 +1,135 @@
-//! `_core.run_batch`: many independent runs of one simulator's model in parallel in Rust
+//! `run_batch`: many independent runs of one simulator's model in parallel in Rust
 //! (`sailcore_core::batch`), the GIL released for the whole batch.
 
-use std::panic::{catch_unwind, AssertUnwindSafe};
-
-use nalgebra::Vector3;
-use numpy::PyReadonlyArrayDyn;
-use pyo3::exceptions::PyValueError;
+use numpy::PyArray2;
 use pyo3::prelude::*;
 use pyo3::types::PyDict;
 use sailcore_core::batch::{run_batch as core_run_batch, BatchOptions, BatchRun};
 use sailcore_core::{Controls, State};
 
-use crate::convert::flat;
-use crate::errors::{to_py, SailcoreError};
-use crate::simulator::{run_error, run_options, trajectory_dict, PySimulator};
+use crate::convert::{read_array, read_vec3};
+use crate::errors::{guarded, invalid, to_py};
+use crate::simulator::{failure, run_options, PySimulator, PyTrajectory};
 
-/// Held inputs of one run as Python passes them: (force (3,), torque (3,), modal_force (n,)).
-type PyControls = (Vec<f64>, Vec<f64>, Vec<f64>);
+const STATE_FIELDS: [&str; 7] = ["t", "position", "velocity", "quaternion", "omega", "q", "qdot"];
 
-/// Run `B` simulations of `simulator`'s model: initial times `t0` (B,), state vectors
-/// `y0` (B, 13 + 2n), end times `t_end` (B,), and per run held controls
-/// `controls[i] = (force (3,), torque (3,), modal_force (n,))` or, when None, the
-/// simulator's own.  Returns, per run, (samples dict, error or None) as `Simulator.run`;
-/// a rejected input raises at once with `.index` set.  `n_threads = 0`: all cores.
+/// Run B simulations of `simulator`'s model, each from `initial_states[i]` to `t_end[i]`.
+///
+/// `initial_states`: B dicts of `Simulator.set_state` fields (`t` included), each applied
+/// on top of the simulator's current state, or a (B, 13 + 2n) array of state vectors
+/// (blocks as `Model.state_layout`) at the simulator's time.  `controls`: None (the
+/// simulator's held inputs) or B dicts with `force`, `torque` (3,) and `modal_force` (n,).
+/// Returns B Trajectory objects; one whose run failed numerically has `.error` set.  A
+/// rejected input raises at once (InputError with `.index`).  `n_threads = 0`: all cores.
 #[pyfunction]
-#[pyo3(signature = (simulator, t0, y0, t_end, rtol, atol, t_eval=None, max_step=None, first_step=None, max_steps=None, controls=None, n_threads=0, method="RK45"))]
+#[pyo3(signature = (simulator, initial_states, t_end, *, rtol=1e-6, atol=1e-9, t_eval=None, max_step=None, first_step=None, max_steps=None, method="RK45", controls=None, n_threads=0))]
 #[allow(clippy::too_many_arguments)]
-fn run_batch<'py>(
-    py: Python<'py>,
-    simulator: PyRef<'py, PySimulator>,
-    t0: Vec<f64>,
-    y0: PyReadonlyArrayDyn<'py, f64>,
-    t_end: Vec<f64>,
+fn run_batch(
+    py: Python<'_>,
+    simulator: PyRef<'_, PySimulator>,
+    initial_states: &Bound<'_, PyAny>,
+    t_end: &Bound<'_, PyAny>,
     rtol: f64,
     atol: f64,
-    t_eval: Option<Vec<f64>>,
+    t_eval: Option<&Bound<'_, PyAny>>,
     max_step: Option<f64>,
     first_step: Option<f64>,
     max_steps: Option<usize>,
-    controls: Option<Vec<PyControls>>,
-    n_threads: usize,
     method: &str,
-) -> PyResult<Vec<(Bound<'py, PyDict>, Option<PyErr>)>> {
-    let sim = simulator.core();
-    let model = sim.model().clone();
-    if model.is_prescribed() {
-        return Err(PyValueError::new_err(
-            "invalid simulator: expected a model without a prescribed motion (prescribed_omega and \
-             prescribed_acceleration are Python callbacks, which cannot run in parallel), got a prescribed one; \
-             run those simulations one after another with Simulator.run",
+    controls: Option<&Bound<'_, PyAny>>,
+    n_threads: usize,
+) -> PyResult<Vec<PyTrajectory>> {
+    if simulator.is_prescribed() {
+        return Err(invalid(
+            "simulator",
+            "a simulator without a prescribed motion (its callbacks are Python functions, which cannot run in parallel); run those one after another with Simulator.run",
+            "a prescribed one",
         ));
     }
-    let n_runs = t0.len();
-    let dim = model.state_dim();
-    let (ys, _) = flat("y0", &y0, &[Some(n_runs), Some(dim)])?;
-    if t_end.len() != n_runs {
-        return Err(PyValueError::new_err(format!("invalid t_end: expected {n_runs} values (one per run), got {}", t_end.len())));
-    }
-    if let Some(c) = &controls {
-        if c.len() != n_runs {
-            return Err(PyValueError::new_err(format!("invalid controls: expected {n_runs} entries (one per run), got {}", c.len())));
+    let sim = simulator.core();
+    let model = sim.model().clone();
+    let layout = model.layout();
+    let dim = layout.dim();
+    let with_index = |i: usize, e: PyErr| -> PyErr {
+        let _ = e.value(py).setattr("index", i);
+        e
+    };
+    // Initial states.
+    let mut states: Vec<State> = Vec::new();
+    if let Ok(arr) = initial_states.cast::<PyArray2<f64>>() {
+        let (ys, shape) = read_array("initial_states", arr.as_any(), &[None, Some(dim)])?;
+        for row in ys.chunks_exact(dim).take(shape[0]) {
+            states.push(State { t: sim.state().t, y: row.to_vec(), controls: sim.state().controls.clone() });
+        }
+    } else {
+        for (i, item) in initial_states.try_iter()?.enumerate() {
+            let item = item?;
+            let d = item.cast::<PyDict>().map_err(|_| with_index(i, invalid(&format!("initial_states[{i}]"), "a dict of state fields", item.get_type().name().map(|n| n.to_string()).unwrap_or_default())))?;
+            let mut st = sim.state().clone();
+            for (k, v) in d.iter() {
+                let key: String = k.extract()?;
+                if !STATE_FIELDS.contains(&key.as_str()) {
+                    return Err(with_index(i, invalid(&format!("initial_states[{i}]"), &format!("fields among {STATE_FIELDS:?}"), format!("{key:?}"))));
+                }
+                let field = format!("initial_states[{i}].{key}");
+                if key == "t" {
+                    st.t = v.extract::<f64>().map_err(|_| with_index(i, invalid(&field, "a time in s", v.repr().map(|r| r.to_string()).unwrap_or_default())))?;
+                    continue;
+                }
+                let r = layout.range(&key).expect("a layout field");
+                let (vals, _) = read_array(&field, &v, &[Some(r.len())]).map_err(|e| with_index(i, e))?;
+                st.y[r].copy_from_slice(&vals);
+            }
+            states.push(st);
         }
     }
-    let vec3 = |name: &str, i: usize, v: &[f64]| -> PyResult<Vector3<f64>> {
-        match v.len() {
-            3 => Ok(Vector3::new(v[0], v[1], v[2])),
-            len => Err(PyValueError::new_err(format!("invalid controls[{i}].{name}: expected 3 values, got {len}"))),
+    let n_runs = states.len();
+    // End times.
+    let t_ends: Vec<f64> = match t_end.extract::<f64>() {
+        Ok(t) => vec![t; n_runs],
+        Err(_) => {
+            let (v, _) = read_array("t_end", t_end, &[Some(n_runs)])?;
+            v
         }
     };
-    let mut runs = Vec::with_capacity(n_runs);
-    for i in 0..n_runs {
-        let held = match &controls {
-            None => sim.state().controls.clone(),
-            Some(c) => {
-                let (f, tq, m) = &c[i];
-                Controls { force: vec3("force", i, f)?, torque: vec3("torque", i, tq)?, modal_force: m.clone() }
+    // Held inputs.
+    if let Some(c) = controls {
+        let list: Vec<Bound<'_, PyAny>> = c.try_iter()?.collect::<PyResult<_>>()?;
+        if list.len() != n_runs {
+            return Err(invalid("controls", &format!("{n_runs} entries (one per run)"), list.len()));
+        }
+        for (i, (item, st)) in list.iter().zip(states.iter_mut()).enumerate() {
+            let d = item.cast::<PyDict>().map_err(|_| with_index(i, invalid(&format!("controls[{i}]"), "a dict with keys force, torque, modal_force", item.repr().map(|r| r.to_string()).unwrap_or_default())))?;
+            let mut held = Controls { modal_force: vec![0.0; model.n_modes()], ..Controls::default() };
+            for (k, v) in d.iter() {
+                let key: String = k.extract()?;
+                let field = format!("controls[{i}].{key}");
+                match key.as_str() {
+                    "force" => held.force = read_vec3(&field, &v).map_err(|e| with_index(i, e))?,
+                    "torque" => held.torque = read_vec3(&field, &v).map_err(|e| with_index(i, e))?,
+                    "modal_force" => held.modal_force = read_array(&field, &v, &[Some(model.n_modes())]).map_err(|e| with_index(i, e))?.0,
+                    _ => return Err(with_index(i, invalid(&format!("controls[{i}]"), "keys among force, torque, modal_force", format!("{key:?}")))),
+                }
             }
-        };
-        let y = ys[i * dim..(i + 1) * dim].to_vec();
-        runs.push(BatchRun { state: State { t: t0[i], y, controls: held }, t_end: t_end[i] });
+            st.controls = held;
+        }
     }
+    let runs: Vec<BatchRun> = states.into_iter().zip(t_ends).map(|(state, t_end)| BatchRun { state, t_end }).collect();
+    let t_eval = t_eval.map(|te| read_array("t_eval", te, &[None]).map(|v| v.0)).transpose()?;
     let options = BatchOptions { run: run_options(rtol, atol, max_step, first_step, max_steps, method)?, t_eval, n_threads };
-    let outcomes = py.detach(|| catch_unwind(AssertUnwindSafe(|| core_run_batch(&model, &runs, &options))));
-    let outcomes = outcomes.map_err(|_| SailcoreError::new_err("internal error: the Rust core panicked during run_batch (please report)"))?;
-    let n_probes = model.probe_names().count();
+    let outcomes = py.detach(|| guarded("run_batch", || Ok(core_run_batch(&model, &runs, &options))))?;
     let mut out = Vec::with_capacity(n_runs);
     for (i, outcome) in outcomes.into_iter().enumerate() {
         match outcome {
             Ok(o) => {
-                let err = o.error.map(|e| run_error(py, e, None));
-                out.push((trajectory_dict(py, o.trajectory, dim, n_probes)?, err));
+                let err = o.error.map(|e| {
+                    let err = failure(py, e, None);
+                    let _ = err.value(py).setattr("index", i);
+                    err.into_value(py).into_any()
+                });
+                out.push(PyTrajectory::new(o.trajectory, &model, err));
             }
-            Err(e) => {
-                let err = to_py(e);
-                err.value(py).setattr("index", i)?;
-                return Err(err);
-            }
+            Err(e) => return Err(with_index(i, to_py(e))),
         }
     }
     Ok(out)

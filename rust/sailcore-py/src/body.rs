@@ -1,65 +1,157 @@
-//! `_core.ModalBody`: a validated, immutable lumped-mass modal body shared by simulators.
+//! `ModalBody`: the one handle of a validated, immutable lumped-mass modal body (an `Arc`
+//! of the core's `ModalBody`), shared by models, simulators and the FE analysis that made
+//! it.  Its arrays are read-only copies; its files are written by `sailcore.io`.
 
-use std::collections::BTreeMap;
 use std::sync::Arc;
 
-use numpy::PyReadonlyArrayDyn;
-use pyo3::exceptions::PyValueError;
 use pyo3::prelude::*;
-use sailcore_core::{BodyData, ModalBody};
+use pyo3::types::{PyDict, PyType};
+use sailcore_core::{BodyData, MassProperties, ModalBody};
 
-use crate::convert::{array, flat};
-use crate::errors::to_py;
+use crate::convert::{frozen_array, read_array};
+use crate::errors::{invalid, to_py};
 
 #[pyclass(name = "ModalBody", module = "sailcore._core", frozen)]
 pub struct PyModalBody {
     pub inner: Arc<ModalBody>,
 }
 
+/// Rigid-body mass properties of the lumped masses (`ModalBody.mass_properties`).
+#[pyclass(name = "MassProperties", module = "sailcore._core", frozen)]
+pub struct PyMassProperties {
+    inner: MassProperties,
+}
+
+#[pymethods]
+impl PyMassProperties {
+    /// Total mass, kg.
+    #[getter]
+    fn total_mass(&self) -> f64 {
+        self.inner.total_mass
+    }
+    /// Centre of mass in Oxyz (3,), m.
+    #[getter]
+    fn center_of_mass<'py>(&self, py: Python<'py>) -> PyResult<Bound<'py, PyAny>> {
+        frozen_array(py, self.inner.center_of_mass.as_slice(), &[3])
+    }
+    /// Inertia tensor about O (3, 3), kg m².
+    #[getter]
+    fn inertia<'py>(&self, py: Python<'py>) -> PyResult<Bound<'py, PyAny>> {
+        frozen_array(py, &row_major(&self.inner.inertia), &[3, 3])
+    }
+    fn __repr__(&self) -> String {
+        let c = self.inner.center_of_mass;
+        let j = self.inner.inertia;
+        format!(
+            "MassProperties(total_mass={:.6} kg, center_of_mass=({:.6}, {:.6}, {:.6}) m, diag(inertia)=({:.6e}, {:.6e}, {:.6e}) kg m²)",
+            self.inner.total_mass, c.x, c.y, c.z, j[(0, 0)], j[(1, 1)], j[(2, 2)]
+        )
+    }
+}
+
+impl PyMassProperties {
+    /// The mass properties of a core body.
+    pub fn of(body: &ModalBody) -> Self {
+        PyMassProperties { inner: body.mass_properties() }
+    }
+}
+
+fn row_major(m: &nalgebra::Matrix3<f64>) -> Vec<f64> {
+    (0..3).flat_map(|r| (0..3).map(move |c| m[(r, c)])).collect()
+}
+
+impl PyModalBody {
+    pub fn new_handle(inner: Arc<ModalBody>) -> Self {
+        PyModalBody { inner }
+    }
+}
+
+/// Node index of a probe given as a name or an index.
+pub fn probe_node(body: &ModalBody, probe: &Bound<'_, PyAny>) -> PyResult<usize> {
+    if let Ok(name) = probe.extract::<String>() {
+        let names: Vec<&String> = body.probes().keys().collect();
+        return body.probe(&name).ok_or_else(|| invalid("probe", &format!("one of {names:?} or a node index"), format!("{name:?}")));
+    }
+    if probe.is_instance_of::<pyo3::types::PyBool>() {
+        return Err(invalid("probe", "a probe name or a node index", "a bool"));
+    }
+    match probe.extract::<i64>() {
+        Ok(i) if i >= 0 && (i as usize) < body.n_nodes() => Ok(i as usize),
+        Ok(i) => Err(invalid("probe", &format!("a node index in [0, {})", body.n_nodes()), i)),
+        Err(_) => Err(invalid("probe", "a probe name or a node index", probe.repr()?.to_string())),
+    }
+}
+
+fn index_list(field: &str, obj: &Bound<'_, PyAny>) -> PyResult<Vec<i64>> {
+    let (values, _) = read_array(field, obj, &[None])?;
+    values
+        .iter()
+        .enumerate()
+        .map(|(i, &v)| if v.fract() == 0.0 && v.abs() < 9e15 { Ok(v as i64) } else { Err(invalid(field, "integer node indices", format!("{v} at {i}"))) })
+        .collect()
+}
+
 #[pymethods]
 impl PyModalBody {
+    /// Validate the lumped-mass modal data of one flexible body (body frame Oxyz, SI units)
+    /// and build it: `nodes` (N, 3) m, `mass` (N,) kg, `modes` (N, 3, n) mass-normalised
+    /// translational shapes, `omega` (n,) rad/s; optional `rotations` (N, 3, n), `area`
+    /// (N,) m², `normals` (N, 3), `probes` {name: node}, `parents` (N,) path tree (-1 at a
+    /// root), `normalize` (scale each mode to unit modal mass).
     #[new]
     #[pyo3(signature = (nodes, mass, modes, omega, *, rotations=None, area=None, normals=None, probes=None, parents=None, normalize=false))]
     #[allow(clippy::too_many_arguments)]
     fn new(
-        nodes: PyReadonlyArrayDyn<'_, f64>,
-        mass: PyReadonlyArrayDyn<'_, f64>,
-        modes: PyReadonlyArrayDyn<'_, f64>,
-        omega: PyReadonlyArrayDyn<'_, f64>,
-        rotations: Option<PyReadonlyArrayDyn<'_, f64>>,
-        area: Option<PyReadonlyArrayDyn<'_, f64>>,
-        normals: Option<PyReadonlyArrayDyn<'_, f64>>,
-        probes: Option<BTreeMap<String, i64>>,
-        parents: Option<Vec<i64>>,
+        nodes: &Bound<'_, PyAny>,
+        mass: &Bound<'_, PyAny>,
+        modes: &Bound<'_, PyAny>,
+        omega: &Bound<'_, PyAny>,
+        rotations: Option<&Bound<'_, PyAny>>,
+        area: Option<&Bound<'_, PyAny>>,
+        normals: Option<&Bound<'_, PyAny>>,
+        probes: Option<&Bound<'_, PyDict>>,
+        parents: Option<&Bound<'_, PyAny>>,
         normalize: bool,
     ) -> PyResult<Self> {
-        let (nodes, shape) = flat("nodes", &nodes, &[None, Some(3)])?;
+        let (nodes, shape) = read_array("nodes", nodes, &[None, Some(3)])?;
         let n_nodes = shape[0];
-        let (mass, _) = flat("mass", &mass, &[Some(n_nodes)])?;
-        let (omega, shape) = flat("omega", &omega, &[None])?;
-        let n_modes = shape[0];
-        let (modes, _) = flat("modes", &modes, &[Some(n_nodes), Some(3), Some(n_modes)])?;
-        let rotations = rotations.map(|r| flat("rotations", &r, &[Some(n_nodes), Some(3), Some(n_modes)]).map(|v| v.0)).transpose()?;
-        let area = area.map(|a| flat("area", &a, &[Some(n_nodes)]).map(|v| v.0)).transpose()?;
-        let normals = normals
-            .map(|a| flat("normals", &a, &[Some(n_nodes), Some(3)]).map(|v| v.0.chunks(3).map(|c| [c[0], c[1], c[2]]).collect()))
-            .transpose()?;
+        let (mass, _) = read_array("mass", mass, &[Some(n_nodes)])?;
+        let omega = if omega.extract::<f64>().is_ok() && !omega.hasattr("__len__")? {
+            vec![omega.extract::<f64>()?]
+        } else {
+            read_array("omega", omega, &[None])?.0
+        };
+        let n_modes = omega.len();
+        let (modes, _) = read_array("modes", modes, &[Some(n_nodes), Some(3), Some(n_modes)])?;
+        let rotations = rotations.map(|r| read_array("rotations", r, &[Some(n_nodes), Some(3), Some(n_modes)]).map(|v| v.0)).transpose()?;
+        let area = area.map(|a| read_array("area", a, &[Some(n_nodes)]).map(|v| v.0)).transpose()?;
+        let normals =
+            normals.map(|a| read_array("normals", a, &[Some(n_nodes), Some(3)]).map(|v| v.0.chunks(3).map(|c| [c[0], c[1], c[2]]).collect())).transpose()?;
         let mut probe_list = Vec::new();
-        for (name, idx) in probes.unwrap_or_default() {
-            if idx < 0 {
-                return Err(PyValueError::new_err(format!("invalid probes[{name:?}]: expected a node index >= 0, got {idx}")));
+        if let Some(p) = probes {
+            for (name, idx) in p.iter() {
+                let name: String = name.extract().map_err(|_| invalid("probes", "string names", name.repr().map(|r| r.to_string()).unwrap_or_default()))?;
+                let field = format!("probes[{name:?}]");
+                if idx.is_instance_of::<pyo3::types::PyBool>() {
+                    return Err(invalid(&field, "a node index >= 0", "a bool"));
+                }
+                let i: i64 = idx.extract().map_err(|_| invalid(&field, "a node index >= 0", idx.repr().map(|r| r.to_string()).unwrap_or_default()))?;
+                if i < 0 {
+                    return Err(invalid(&field, "a node index >= 0", i));
+                }
+                probe_list.push((name, i as usize));
             }
-            probe_list.push((name, idx as usize));
         }
         let parents = match parents {
             None => None,
             Some(p) => Some(
-                p.iter()
+                index_list("parents", p)?
+                    .iter()
                     .enumerate()
                     .map(|(i, &v)| match v {
                         -1 => Ok(None),
                         v if v >= 0 => Ok(Some(v as usize)),
-                        v => Err(PyValueError::new_err(format!("invalid parents: expected -1 or a node index, got {v} at node {i}"))),
+                        v => Err(invalid("parents", "-1 or a node index", format!("{v} at node {i}"))),
                     })
                     .collect::<PyResult<Vec<_>>>()?,
             ),
@@ -79,35 +171,124 @@ impl PyModalBody {
         Ok(PyModalBody { inner: Arc::new(ModalBody::new(data).map_err(to_py)?) })
     }
 
+    /// Number of modes n.
     #[getter]
     fn n_modes(&self) -> usize {
         self.inner.n_modes()
     }
+    /// Number of nodes N.
     #[getter]
     fn n_nodes(&self) -> usize {
         self.inner.n_nodes()
     }
-    /// Translational modes (N, 3, n) as stored (after any normalisation).
+    /// Undeformed nodal positions r_f (N, 3), body frame, m.
+    #[getter]
+    fn nodes<'py>(&self, py: Python<'py>) -> PyResult<Bound<'py, PyAny>> {
+        let flat: Vec<f64> = self.inner.nodes().iter().flat_map(|v| [v.x, v.y, v.z]).collect();
+        frozen_array(py, &flat, &[self.inner.n_nodes(), 3])
+    }
+    /// Lumped nodal masses (N,), kg.
+    #[getter]
+    fn mass<'py>(&self, py: Python<'py>) -> PyResult<Bound<'py, PyAny>> {
+        frozen_array(py, self.inner.mass(), &[self.inner.n_nodes()])
+    }
+    /// Translational mode shapes Φ (N, 3, n), m per unit q, as stored (after any normalisation).
+    #[getter]
     fn modes<'py>(&self, py: Python<'py>) -> PyResult<Bound<'py, PyAny>> {
-        array(py, self.inner.modes_flat().to_vec(), &[self.inner.n_nodes(), 3, self.inner.n_modes()])
+        frozen_array(py, self.inner.modes_flat(), &[self.inner.n_nodes(), 3, self.inner.n_modes()])
     }
-    /// Nodal rotations (N, 3, n) or None.
+    /// Nodal rotation vectors per unit q (N, 3, n), rad, or None.
+    #[getter]
     fn rotations<'py>(&self, py: Python<'py>) -> PyResult<Option<Bound<'py, PyAny>>> {
-        self.inner.rotations_flat().map(|r| array(py, r.to_vec(), &[self.inner.n_nodes(), 3, self.inner.n_modes()])).transpose()
+        self.inner.rotations_flat().map(|r| frozen_array(py, r, &[self.inner.n_nodes(), 3, self.inner.n_modes()])).transpose()
     }
-    /// Foreshortening path tree (N,), -1 at roots.
-    fn parents(&self) -> Vec<i64> {
-        self.inner.parents().iter().map(|p| p.map_or(-1, |v| v as i64)).collect()
+    /// Modal angular frequencies Ω (n,), rad/s.
+    #[getter]
+    fn omega<'py>(&self, py: Python<'py>) -> PyResult<Bound<'py, PyAny>> {
+        frozen_array(py, self.inner.omega(), &[self.inner.n_modes()])
     }
-    /// (total mass kg, centre of mass (3,) m, inertia about O (3, 3) kg m²).
-    fn mass_properties<'py>(&self, py: Python<'py>) -> PyResult<(f64, Bound<'py, PyAny>, Bound<'py, PyAny>)> {
-        let p = self.inner.mass_properties();
-        let inertia: Vec<f64> = (0..3).flat_map(|r| (0..3).map(move |c| p.inertia[(r, c)])).collect();
-        Ok((p.total_mass, array(py, p.center_of_mass.as_slice().to_vec(), &[3])?, array(py, inertia, &[3, 3])?))
+    /// Modal frequencies Ω/2π (n,), Hz.
+    #[getter]
+    fn frequencies_hz<'py>(&self, py: Python<'py>) -> PyResult<Bound<'py, PyAny>> {
+        let f: Vec<f64> = self.inner.omega().iter().map(|w| w / std::f64::consts::TAU).collect();
+        frozen_array(py, &f, &[self.inner.n_modes()])
     }
-    /// Modal mass matrix M_f (n, n) (Eq. 47).
+    /// Area carried by each node for pressure (N,), m².
+    #[getter]
+    fn area<'py>(&self, py: Python<'py>) -> PyResult<Bound<'py, PyAny>> {
+        frozen_array(py, self.inner.area(), &[self.inner.n_nodes()])
+    }
+    /// Unit nodal normals (N, 3), body frame.
+    #[getter]
+    fn normals<'py>(&self, py: Python<'py>) -> PyResult<Bound<'py, PyAny>> {
+        let flat: Vec<f64> = self.inner.normals().iter().flat_map(|v| [v.x, v.y, v.z]).collect();
+        frozen_array(py, &flat, &[self.inner.n_nodes(), 3])
+    }
+    /// Named nodes {name: node index} (a copy).
+    #[getter]
+    fn probes<'py>(&self, py: Python<'py>) -> PyResult<Bound<'py, PyDict>> {
+        let d = PyDict::new(py);
+        for (name, i) in self.inner.probes() {
+            d.set_item(name, *i)?;
+        }
+        Ok(d)
+    }
+    /// Foreshortening path tree (N,) int64, -1 at roots.
+    #[getter]
+    fn parents<'py>(&self, py: Python<'py>) -> PyResult<Bound<'py, PyAny>> {
+        let p: Vec<i64> = self.inner.parents().iter().map(|p| p.map_or(-1, |v| v as i64)).collect();
+        let a = numpy::PyArray1::from_vec(py, p).into_any();
+        let kwargs = PyDict::new(py);
+        kwargs.set_item("write", false)?;
+        a.call_method("setflags", (), Some(&kwargs))?;
+        Ok(a)
+    }
+    /// Rigid-body mass properties (total mass, centre of mass, inertia about O).
+    #[getter]
+    fn mass_properties(&self) -> PyMassProperties {
+        PyMassProperties::of(&self.inner)
+    }
+    /// Total mass, kg.
+    #[getter]
+    fn total_mass(&self) -> f64 {
+        self.inner.mass_properties().total_mass
+    }
+    /// Centre of mass in Oxyz (3,), m.
+    #[getter]
+    fn center_of_mass<'py>(&self, py: Python<'py>) -> PyResult<Bound<'py, PyAny>> {
+        frozen_array(py, self.inner.mass_properties().center_of_mass.as_slice(), &[3])
+    }
+    /// Inertia tensor about O (3, 3), kg m².
+    #[getter]
+    fn inertia<'py>(&self, py: Python<'py>) -> PyResult<Bound<'py, PyAny>> {
+        frozen_array(py, &row_major(&self.inner.mass_properties().inertia), &[3, 3])
+    }
+    /// Modal mass matrix Σ m Φᵀ Φ (n, n) (Eq. 47).
+    #[getter]
     fn modal_mass<'py>(&self, py: Python<'py>) -> PyResult<Bound<'py, PyAny>> {
         let n = self.inner.n_modes();
-        array(py, self.inner.modal_mass(), &[n, n])
+        frozen_array(py, &self.inner.modal_mass(), &[n, n])
+    }
+    /// Node index of a probe name or a node index.
+    fn probe_index(&self, probe: &Bound<'_, PyAny>) -> PyResult<usize> {
+        probe_node(&self.inner, probe)
+    }
+    /// Write the body to an `.npz` file (`sailcore.io.save_body`).
+    fn save(slf: &Bound<'_, Self>, path: &Bound<'_, PyAny>) -> PyResult<()> {
+        slf.py().import("sailcore.io")?.call_method1("save_body", (slf, path))?;
+        Ok(())
+    }
+    /// Read a body written by `save` (`sailcore.io.load_body`).
+    #[classmethod]
+    fn load<'py>(cls: &Bound<'py, PyType>, path: &Bound<'py, PyAny>) -> PyResult<Bound<'py, PyAny>> {
+        cls.py().import("sailcore.io")?.call_method1("load_body", (path,))
+    }
+    fn __repr__(&self) -> String {
+        format!(
+            "ModalBody(n_nodes={}, n_modes={}, total_mass={:.6} kg)",
+            self.inner.n_nodes(),
+            self.inner.n_modes(),
+            self.inner.mass_properties().total_mass
+        )
     }
 }

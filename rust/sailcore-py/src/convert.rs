@@ -1,23 +1,88 @@
-//! numpy ⇄ Vec conversions with shape checks that name the argument.
+//! numpy ⇄ Rust conversions with shape checks that name the argument.
 
-use numpy::{PyArray1, PyArrayMethods, PyReadonlyArrayDyn, PyUntypedArrayMethods};
-use pyo3::exceptions::PyValueError;
+use nalgebra::Vector3;
+use numpy::{PyArray1, PyArrayDyn, PyArrayMethods, PyUntypedArrayMethods};
 use pyo3::prelude::*;
+use pyo3::types::PyAnyMethods;
 
-/// Flatten a float array in C order after checking its shape against `expected`
-/// (`None` = any length on that axis); returns the data and the actual shape.
-pub fn flat(name: &str, arr: &PyReadonlyArrayDyn<'_, f64>, expected: &[Option<usize>]) -> PyResult<(Vec<f64>, Vec<usize>)> {
-    let shape = arr.shape().to_vec();
-    let ok = shape.len() == expected.len() && shape.iter().zip(expected).all(|(s, e)| e.is_none_or(|e| e == *s));
-    if !ok {
-        let exp: Vec<String> = expected.iter().map(|e| e.map_or("*".to_string(), |v| v.to_string())).collect();
-        return Err(PyValueError::new_err(format!("invalid {name}: expected shape ({}), got {:?}", exp.join(", "), shape)));
+use crate::errors::invalid;
+
+fn describe(obj: &Bound<'_, PyAny>) -> String {
+    let repr = obj.repr().map(|r| r.to_string()).unwrap_or_else(|_| "?".into());
+    if repr.chars().count() > 80 {
+        format!("{}…", repr.chars().take(80).collect::<String>())
+    } else {
+        repr
     }
-    Ok((arr.as_array().iter().copied().collect(), shape))
 }
 
-/// A C-order array of `shape` from a flat vector.
+/// Read any array-like of real numbers (float64 arrays in place, anything else through
+/// `numpy.asarray`) after checking its shape against `expected` (`None`: any length on that
+/// axis); returns the values in C order and the actual shape.  Complex, boolean, string and
+/// object arrays are refused, naming `field`.
+pub fn read_array(field: &str, obj: &Bound<'_, PyAny>, expected: &[Option<usize>]) -> PyResult<(Vec<f64>, Vec<usize>)> {
+    let shape_text = || expected.iter().map(|e| e.map_or("*".to_string(), |v| v.to_string())).collect::<Vec<_>>().join(", ");
+    let check = |shape: &[usize]| -> PyResult<()> {
+        let ok = shape.len() == expected.len() && shape.iter().zip(expected).all(|(s, e)| e.is_none_or(|e| e == *s));
+        if ok {
+            Ok(())
+        } else {
+            Err(invalid(field, &format!("shape ({})", shape_text()), format!("shape {shape:?}")))
+        }
+    };
+    if let Ok(arr) = obj.cast::<PyArrayDyn<f64>>() {
+        let ro = arr.readonly();
+        check(ro.shape())?;
+        return Ok((ro.as_array().iter().copied().collect(), ro.shape().to_vec()));
+    }
+    let py = obj.py();
+    let np = py.import("numpy")?;
+    let arr = np
+        .call_method1("asarray", (obj,))
+        .map_err(|_| invalid(field, &format!("an array of real numbers of shape ({})", shape_text()), describe(obj)))?;
+    let kind: String = arr.getattr("dtype")?.getattr("kind")?.extract()?;
+    if !matches!(kind.as_str(), "i" | "u" | "f") {
+        return Err(invalid(field, &format!("an array of real numbers of shape ({})", shape_text()), describe(obj)));
+    }
+    let arr = np.call_method1("ascontiguousarray", (arr, "float64"))?;
+    let arr = arr.cast_into::<PyArrayDyn<f64>>()?;
+    let ro = arr.readonly();
+    check(ro.shape())?;
+    Ok((ro.as_array().iter().copied().collect(), ro.shape().to_vec()))
+}
+
+/// Three finite numbers (float64 arrays are read in place: the control loop's path).
+pub fn read_vec3(field: &str, obj: &Bound<'_, PyAny>) -> PyResult<Vector3<f64>> {
+    let v = if let Ok(arr) = obj.cast::<PyArray1<f64>>() {
+        let ro = arr.readonly();
+        let a = ro.as_array();
+        if a.len() != 3 {
+            return Err(invalid(field, "3 values", format!("{} values", a.len())));
+        }
+        Vector3::new(a[0], a[1], a[2])
+    } else if let Ok(a) = obj.extract::<[f64; 3]>() {
+        Vector3::from(a)
+    } else {
+        let (v, _) = read_array(field, obj, &[Some(3)])?;
+        Vector3::new(v[0], v[1], v[2])
+    };
+    if v.iter().any(|x| !x.is_finite()) {
+        return Err(invalid(field, "3 finite numbers", format!("{:?}", v.as_slice())));
+    }
+    Ok(v)
+}
+
+/// A C-order float64 array of `shape` from a flat vector.
 pub fn array<'py>(py: Python<'py>, data: Vec<f64>, shape: &[usize]) -> PyResult<Bound<'py, PyAny>> {
     let a = PyArray1::from_vec(py, data);
     Ok(a.reshape(shape.to_vec())?.into_any())
+}
+
+/// A read-only C-order float64 array of `shape` from a flat slice (a copy).
+pub fn frozen_array<'py>(py: Python<'py>, data: &[f64], shape: &[usize]) -> PyResult<Bound<'py, PyAny>> {
+    let a = array(py, data.to_vec(), shape)?;
+    let kwargs = pyo3::types::PyDict::new(py);
+    kwargs.set_item("write", false)?;
+    a.call_method("setflags", (), Some(&kwargs))?;
+    Ok(a)
 }

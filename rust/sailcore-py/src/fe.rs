@@ -1,134 +1,229 @@
-//! `sailcore._core` functions of the FE crate: the sail model's analysis and the Table 3
-//! procedure.  Converts the parameter dict and the results, maps errors, releases the GIL.
+//! `SquareSail` (the parametric structural model of sailcore-fe) and `StructuralResult`
+//! (its analysis: the very `ModalBody` the FE crate built, with its figures).  Converts the
+//! parameters through the crate's one named table, maps errors, releases the GIL.
 
-use numpy::PyArray1;
-use pyo3::exceptions::{PyTypeError, PyValueError};
+use std::sync::Arc;
+
+use pyo3::exceptions::PyTypeError;
 use pyo3::prelude::*;
-use pyo3::types::PyDict;
+use pyo3::types::{PyBool, PyDict};
 use sailcore_fe::statics::StaticReport;
 use sailcore_fe::stress::FilmStress;
-use sailcore_fe::{AnalysisOptions, CornerPlacement, FeError, FilmLaw, FilmTiling, ReferenceState, SailParams, WrinkleTangent};
+use sailcore_fe::{Analysis, AnalysisOptions, ParamValue, ReferenceState, SailParams, PAPER_PRESSURE};
 
-use crate::convert::array;
-use crate::errors::{to_py, SailcoreError};
+use crate::body::{PyMassProperties, PyModalBody};
+use crate::convert::{frozen_array, read_array};
+use crate::errors::{guarded, invalid, to_py};
+use crate::loads::PyStiffnessTable;
 
-fn fe_err(e: FeError) -> PyErr {
-    match e {
-        FeError::InvalidParameter { .. } => PyValueError::new_err(e.to_string()),
-        FeError::Body(c) => to_py(c),
-        other => SailcoreError::new_err(other.to_string()),
+fn param_to_py<'py>(py: Python<'py>, v: ParamValue) -> PyResult<Bound<'py, PyAny>> {
+    Ok(match v {
+        ParamValue::Float(x) => x.into_pyobject(py)?.into_any(),
+        ParamValue::Count(n) => n.into_pyobject(py)?.into_any(),
+        ParamValue::Choice(s) => s.into_pyobject(py)?.into_any(),
+    })
+}
+
+/// A Python value as the kind of parameter `name` is (floats for dimensions, whole numbers
+/// for counts, one of the names for choices); bools are refused everywhere.
+fn param_from_py(name: &str, v: &Bound<'_, PyAny>) -> PyResult<ParamValue> {
+    let kind = SailParams::default().get(name).ok_or_else(|| PyTypeError::new_err(format!("SquareSail got an unknown parameter {name:?}; known: {:?}", SailParams::names())))?;
+    let got = || v.repr().map(|r| r.to_string()).unwrap_or_default();
+    if v.is_instance_of::<PyBool>() {
+        return Err(invalid(name, "a number or a name, not a bool", got()));
+    }
+    match kind {
+        ParamValue::Float(_) => v.extract::<f64>().map(ParamValue::Float).map_err(|_| invalid(name, "a number", got())),
+        ParamValue::Count(_) => v.extract::<usize>().map(ParamValue::Count).map_err(|_| invalid(name, "a whole number >= 0", got())),
+        ParamValue::Choice(_) => {
+            let choices = SailParams::choices(name).unwrap_or(&[]);
+            let s: String = v.extract().map_err(|_| invalid(name, &format!("one of {choices:?}"), got()))?;
+            choices.iter().find(|c| **c == s).map(|c| ParamValue::Choice(c)).ok_or_else(|| invalid(name, &format!("one of {choices:?}"), got()))
+        }
     }
 }
 
-fn bad(field: &str, expected: &str, got: &Bound<'_, PyAny>) -> PyErr {
-    PyValueError::new_err(format!("invalid {field}: expected {expected}, got {}", got.repr().map(|r| r.to_string()).unwrap_or_default()))
-}
-
-fn float(field: &str, v: &Bound<'_, PyAny>) -> PyResult<f64> {
-    v.extract::<f64>().map_err(|_| bad(field, "a number", v))
-}
-
-fn count(field: &str, v: &Bound<'_, PyAny>) -> PyResult<usize> {
-    v.extract::<usize>().map_err(|_| bad(field, "a non-negative integer", v))
-}
-
-fn choice<T: Copy>(field: &str, v: &Bound<'_, PyAny>, options: &[(&str, T)]) -> PyResult<T> {
-    let names: Vec<&str> = options.iter().map(|o| o.0).collect();
-    let s: String = v.extract().map_err(|_| bad(field, &format!("one of {names:?}"), v))?;
-    options.iter().find(|o| o.0 == s).map(|o| o.1).ok_or_else(|| bad(field, &format!("one of {names:?}"), v))
-}
-
-const CORNERS: [(&str, CornerPlacement); 2] = [("centroid", CornerPlacement::Centroid), ("bisector", CornerPlacement::Bisector)];
-const TILINGS: [(&str, FilmTiling); 2] = [("kites", FilmTiling::Kites), ("uniform", FilmTiling::Uniform)];
-const LAWS: [(&str, FilmLaw); 2] = [("tension_field", FilmLaw::TensionField), ("linear", FilmLaw::Linear)];
-const TANGENTS: [(&str, WrinkleTangent); 2] = [("spectral", WrinkleTangent::Spectral), ("projection", WrinkleTangent::Projection)];
-
-fn name_of<T: PartialEq + Copy>(options: &[(&'static str, T)], v: T) -> &'static str {
-    options.iter().find(|o| o.1 == v).map(|o| o.0).unwrap_or("?")
-}
-
-/// The parameters as a flat dict (materials spelled `<part>_density|young|poisson`).
 fn params_dict<'py>(py: Python<'py>, p: &SailParams) -> PyResult<Bound<'py, PyDict>> {
     let d = PyDict::new(py);
-    d.set_item("boom_length", p.boom_length)?;
-    d.set_item("boom_radius", p.boom_radius)?;
-    d.set_item("boom_thickness", p.boom_thickness)?;
-    d.set_item("boom_elements", p.boom_elements)?;
-    d.set_item("film_thickness", p.film_thickness)?;
-    d.set_item("film_divisions", p.film_divisions)?;
-    d.set_item("film_tiling", name_of(&TILINGS, p.film_tiling))?;
-    d.set_item("film_law", name_of(&LAWS, p.film_law))?;
-    d.set_item("wrinkle_tangent", name_of(&TANGENTS, p.wrinkle_tangent))?;
-    d.set_item("residual_stiffness", p.residual_stiffness)?;
-    d.set_item("cable_radius", p.cable_radius)?;
-    d.set_item("hub_cable_length", p.hub_cable_length)?;
-    d.set_item("tip_cable_length", p.tip_cable_length)?;
-    d.set_item("hub_cable_stress", p.hub_cable_stress)?;
-    d.set_item("tip_cable_stress", p.tip_cable_stress)?;
-    d.set_item("corner_placement", name_of(&CORNERS, p.corner_placement))?;
-    d.set_item("mast_length", p.mast_length)?;
-    d.set_item("mast_radius", p.mast_radius)?;
-    d.set_item("mast_thickness", p.mast_thickness)?;
-    d.set_item("mast_elements", p.mast_elements)?;
-    d.set_item("tip_mass", p.tip_mass)?;
-    d.set_item("payload_mass", p.payload_mass)?;
-    d.set_item("hub_mass", p.hub_mass)?;
-    for (part, m) in [("boom", &p.boom_material), ("film", &p.film_material), ("cable", &p.cable_material), ("mast", &p.mast_material)] {
-        d.set_item(format!("{part}_density"), m.density)?;
-        d.set_item(format!("{part}_young"), m.young)?;
-        d.set_item(format!("{part}_poisson"), m.poisson)?;
+    for name in SailParams::names() {
+        d.set_item(*name, param_to_py(py, p.get(name).expect("a listed name"))?)?;
     }
     Ok(d)
 }
 
-fn parse_params(d: &Bound<'_, PyDict>) -> PyResult<SailParams> {
-    let mut p = SailParams::default();
-    for (k, v) in d.iter() {
-        let key: String = k.extract()?;
-        let f = key.as_str();
-        match f {
-            "boom_length" => p.boom_length = float(f, &v)?,
-            "boom_radius" => p.boom_radius = float(f, &v)?,
-            "boom_thickness" => p.boom_thickness = float(f, &v)?,
-            "boom_elements" => p.boom_elements = count(f, &v)?,
-            "film_thickness" => p.film_thickness = float(f, &v)?,
-            "film_divisions" => p.film_divisions = count(f, &v)?,
-            "film_tiling" => p.film_tiling = choice(f, &v, &TILINGS)?,
-            "film_law" => p.film_law = choice(f, &v, &LAWS)?,
-            "wrinkle_tangent" => p.wrinkle_tangent = choice(f, &v, &TANGENTS)?,
-            "residual_stiffness" => p.residual_stiffness = float(f, &v)?,
-            "cable_radius" => p.cable_radius = float(f, &v)?,
-            "hub_cable_length" => p.hub_cable_length = float(f, &v)?,
-            "tip_cable_length" => p.tip_cable_length = float(f, &v)?,
-            "hub_cable_stress" => p.hub_cable_stress = float(f, &v)?,
-            "tip_cable_stress" => p.tip_cable_stress = float(f, &v)?,
-            "corner_placement" => p.corner_placement = choice(f, &v, &CORNERS)?,
-            "mast_length" => p.mast_length = float(f, &v)?,
-            "mast_radius" => p.mast_radius = float(f, &v)?,
-            "mast_thickness" => p.mast_thickness = float(f, &v)?,
-            "mast_elements" => p.mast_elements = count(f, &v)?,
-            "tip_mass" => p.tip_mass = float(f, &v)?,
-            "payload_mass" => p.payload_mass = float(f, &v)?,
-            "hub_mass" => p.hub_mass = float(f, &v)?,
-            _ => {
-                let (part, prop) = f.split_once('_').unwrap_or(("", ""));
-                let m = match part {
-                    "boom" => &mut p.boom_material,
-                    "film" => &mut p.film_material,
-                    "cable" => &mut p.cable_material,
-                    "mast" => &mut p.mast_material,
-                    _ => return Err(PyTypeError::new_err(format!("unknown sail parameter {f:?}"))),
-                };
-                match prop {
-                    "density" => m.density = float(f, &v)?,
-                    "young" => m.young = float(f, &v)?,
-                    "poisson" => m.poisson = float(f, &v)?,
-                    _ => return Err(PyTypeError::new_err(format!("unknown sail parameter {f:?}"))),
-                }
+/// Progress lines on stderr when `verbose`.
+fn progress_sink(verbose: bool) -> Option<&'static (dyn Fn(&str) + Sync)> {
+    fn say(s: &str) {
+        eprintln!("sailcore.structure: {s}");
+    }
+    if verbose {
+        Some(&say)
+    } else {
+        None
+    }
+}
+
+/// The parametric five-point connected square sail (defaults: Li, Ma & Wang 2011, Sec. III).
+///
+/// Every dimension (m), material (`<part>_density` kg/m³, `<part>_young` Pa,
+/// `<part>_poisson` for part in boom, film, cable, mast), prestress (Pa), point mass (kg)
+/// and mesh density is a keyword; `SquareSail.defaults()` lists them.  Choices:
+/// `corner_placement` "centroid" | "bisector", `film_tiling` "kites" | "uniform",
+/// `film_law` "tension_field" | "linear", `wrinkle_tangent` "spectral" | "projection".
+/// Unknown keywords raise TypeError; bad values raise InputError naming the field.
+#[pyclass(name = "SquareSail", module = "sailcore._core", frozen)]
+pub struct PySquareSail {
+    params: SailParams,
+}
+
+#[pymethods]
+impl PySquareSail {
+    #[new]
+    #[pyo3(signature = (**parameters))]
+    fn new(parameters: Option<&Bound<'_, PyDict>>) -> PyResult<Self> {
+        let mut params = SailParams::default();
+        if let Some(d) = parameters {
+            let unknown: Vec<String> =
+                d.keys().iter().filter_map(|k| k.extract::<String>().ok()).filter(|k| !SailParams::names().contains(&k.as_str())).collect();
+            if !unknown.is_empty() {
+                return Err(PyTypeError::new_err(format!("SquareSail got unknown parameters {unknown:?}; known: {:?}", SailParams::names())));
+            }
+            for (k, v) in d.iter() {
+                let name: String = k.extract()?;
+                params.set(&name, param_from_py(&name, &v)?).map_err(to_py)?;
             }
         }
+        Ok(PySquareSail { params })
     }
-    Ok(p)
+
+    /// The paper's parameters {name: value}.
+    #[staticmethod]
+    fn defaults(py: Python<'_>) -> PyResult<Bound<'_, PyDict>> {
+        params_dict(py, &SailParams::default())
+    }
+
+    /// The parameters of this sail {name: value} (a copy).
+    #[getter]
+    fn parameters<'py>(&self, py: Python<'py>) -> PyResult<Bound<'py, PyDict>> {
+        params_dict(py, &self.params)
+    }
+
+    /// Pretension, then `pressure` (Pa, dead load along +z on the film, or along the current
+    /// film normal with `follower`; with `inertia_relief` plus the free sail's rigid-body
+    /// acceleration as a body force), then the `n_modes` lowest prestressed hub-fixed
+    /// modes.  `reference` picks the body's nodal positions r_f: "pretensioned" (the flat
+    /// pretensioned sail, the paper's transient start and Table 2's inertia) or "loaded"
+    /// (the pressure-deformed equilibrium the modes are taken about).  `verbose` reports
+    /// progress on stderr.
+    #[pyo3(signature = (pressure=PAPER_PRESSURE, n_modes=10, *, inertia_relief=false, follower=false, verbose=false, reference="pretensioned"))]
+    #[allow(clippy::too_many_arguments)]
+    fn analyze(
+        &self,
+        py: Python<'_>,
+        pressure: f64,
+        n_modes: usize,
+        inertia_relief: bool,
+        follower: bool,
+        verbose: bool,
+        reference: &str,
+    ) -> PyResult<PyStructuralResult> {
+        let reference = match reference {
+            "pretensioned" => ReferenceState::Pretensioned,
+            "loaded" => ReferenceState::Loaded,
+            other => return Err(invalid("reference", "\"pretensioned\" or \"loaded\"", format!("{other:?}"))),
+        };
+        let opts = AnalysisOptions { pressure, n_modes, inertia_relief, follower, reference, ..Default::default() };
+        let params = &self.params;
+        let analysis = py.detach(|| guarded("SquareSail.analyze", || Ok(sailcore_fe::analyze(params, &opts, progress_sink(verbose)))))?.map_err(to_py)?;
+        PyStructuralResult::new(py, analysis, self.params.clone())
+    }
+
+    /// The Table 3 procedure: frequencies of the first `n_modes` modes at each load factor
+    /// (multiples of `pressure`, ascending), with pseudo inertia relief by default.  Returns
+    /// the StiffnessTable the simulator's load-dependent stiffness uses.
+    #[pyo3(signature = (loads=None, inertia_relief=true, *, n_modes=3, pressure=PAPER_PRESSURE, verbose=false))]
+    fn frequency_table(
+        &self,
+        py: Python<'_>,
+        loads: Option<&Bound<'_, PyAny>>,
+        inertia_relief: bool,
+        n_modes: usize,
+        pressure: f64,
+        verbose: bool,
+    ) -> PyResult<PyStiffnessTable> {
+        let loads = match loads {
+            None => vec![0.0, 0.2, 0.4, 0.6, 0.8, 1.0],
+            Some(l) => read_array("loads", l, &[None])?.0,
+        };
+        let params = &self.params;
+        let rows = py
+            .detach(|| guarded("SquareSail.frequency_table", || Ok(sailcore_fe::frequency_table(params, &loads, pressure, n_modes, inertia_relief, progress_sink(verbose)))))?
+            .map_err(to_py)?;
+        let table = sailcore_core::StiffnessTable {
+            loads: rows.iter().map(|r| r.load).collect(),
+            frequencies_hz: rows.iter().flat_map(|r| r.frequencies_hz.iter().copied()).collect(),
+            n_columns: n_modes,
+            reference_pressure: Some(pressure),
+        };
+        table.validate(n_modes).map_err(to_py)?;
+        Ok(PyStiffnessTable { inner: table })
+    }
+
+    fn __repr__(&self) -> String {
+        let defaults = SailParams::default();
+        let changed: Vec<String> = SailParams::names()
+            .iter()
+            .filter(|n| self.params.get(n) != defaults.get(n))
+            .map(|n| format!("{n}={}", Python::attach(|py| param_to_py(py, self.params.get(n).unwrap()).and_then(|v| Ok(v.repr()?.to_string())).unwrap_or_default())))
+            .collect();
+        format!("SquareSail({})", changed.join(", "))
+    }
+}
+
+/// Extremes of the film's Cauchy stress over its elements (constant-strain triangles).
+#[pyclass(name = "FilmStress", module = "sailcore._core", frozen)]
+pub struct PyFilmStress {
+    /// Pa.
+    #[pyo3(get)]
+    min_von_mises: f64,
+    /// Pa.
+    #[pyo3(get)]
+    max_von_mises: f64,
+    /// Pa; ≥ 0 up to rounding with the tension-field law.
+    #[pyo3(get)]
+    min_principal: f64,
+    /// Number of biaxially stressed elements.
+    #[pyo3(get)]
+    taut: usize,
+    /// Number of uniaxially stressed (wrinkled) elements.
+    #[pyo3(get)]
+    wrinkled: usize,
+    /// Number of stress-free elements.
+    #[pyo3(get)]
+    slack: usize,
+}
+
+impl From<&FilmStress> for PyFilmStress {
+    fn from(s: &FilmStress) -> Self {
+        PyFilmStress {
+            min_von_mises: s.min_von_mises,
+            max_von_mises: s.max_von_mises,
+            min_principal: s.min_principal,
+            taut: s.states[0],
+            wrinkled: s.states[1],
+            slack: s.states[2],
+        }
+    }
+}
+
+#[pymethods]
+impl PyFilmStress {
+    fn __repr__(&self) -> String {
+        format!(
+            "FilmStress(min_von_mises={:.6} Pa, max_von_mises={:.6} Pa, taut={}, wrinkled={}, slack={})",
+            self.min_von_mises, self.max_von_mises, self.taut, self.wrinkled, self.slack
+        )
+    }
 }
 
 fn report_dict<'py>(py: Python<'py>, r: &StaticReport) -> PyResult<Bound<'py, PyDict>> {
@@ -143,135 +238,131 @@ fn report_dict<'py>(py: Python<'py>, r: &StaticReport) -> PyResult<Bound<'py, Py
     Ok(d)
 }
 
-fn stress_dict<'py>(py: Python<'py>, s: &FilmStress) -> PyResult<Bound<'py, PyDict>> {
-    let d = PyDict::new(py);
-    d.set_item("min_von_mises", s.min_von_mises)?;
-    d.set_item("max_von_mises", s.max_von_mises)?;
-    d.set_item("min_principal", s.min_principal)?;
-    d.set_item("taut", s.states[0])?;
-    d.set_item("wrinkled", s.states[1])?;
-    d.set_item("slack", s.states[2])?;
-    Ok(d)
+/// Outcome of `SquareSail.analyze`: `body` (the ModalBody: modes about the final
+/// equilibrium, nodes at the chosen reference equilibrium), `frequencies_hz` (n,),
+/// `max_deflection` (m, film along z), `max_boom_rotation` (rad), `acceleration` (m/s²,
+/// the free sail's rigid-body acceleration under the pressure), `mass_properties`,
+/// `stress_pretension`, `stress_loaded` (FilmStress), `statics` (per step: residual norm
+/// and max, load norm, iterations, increments, slack cables), `residual_norms`, `timings`
+/// (s: build, pretension, pressure, modes, export), `reference_nodes` (N, 3) flat
+/// stress-free positions, `parameters`.
+#[pyclass(name = "StructuralResult", module = "sailcore._core", frozen)]
+pub struct PyStructuralResult {
+    body: Py<PyModalBody>,
+    analysis: Analysis,
+    params: SailParams,
 }
 
-fn progress_sink(verbose: bool) -> Option<&'static (dyn Fn(&str) + Sync)> {
-    fn say(s: &str) {
-        eprintln!("sailcore.structure: {s}");
+impl PyStructuralResult {
+    fn new(py: Python<'_>, analysis: Analysis, params: SailParams) -> PyResult<Self> {
+        let body = Py::new(py, PyModalBody::new_handle(Arc::clone(&analysis.body)))?;
+        Ok(PyStructuralResult { body, analysis, params })
     }
-    if verbose {
-        Some(&say)
-    } else {
-        None
+}
+
+#[pymethods]
+impl PyStructuralResult {
+    /// The modal body the analysis built (the one handle: no copy, no second validation).
+    #[getter]
+    fn body(&self, py: Python<'_>) -> Py<PyModalBody> {
+        self.body.clone_ref(py)
+    }
+    /// Modal frequencies (n,), Hz.
+    #[getter]
+    fn frequencies_hz<'py>(&self, py: Python<'py>) -> PyResult<Bound<'py, PyAny>> {
+        let f: Vec<f64> = self.analysis.body.omega().iter().map(|w| w / std::f64::consts::TAU).collect();
+        frozen_array(py, &f, &[f.len()])
+    }
+    /// Largest film displacement along z, m.
+    #[getter]
+    fn max_deflection(&self) -> f64 {
+        self.analysis.max_deflection
+    }
+    /// Largest boom rotation, rad.
+    #[getter]
+    fn max_boom_rotation(&self) -> f64 {
+        self.analysis.max_boom_rotation
+    }
+    /// Rigid-body acceleration of the free sail under the pressure, m/s².
+    #[getter]
+    fn acceleration(&self) -> f64 {
+        self.analysis.acceleration
+    }
+    /// Mass properties of the body (total mass, centre of mass, inertia about O).
+    #[getter]
+    fn mass_properties(&self) -> PyMassProperties {
+        PyMassProperties::of(&self.analysis.body)
+    }
+    /// Film stress after pretension.
+    #[getter]
+    fn stress_pretension(&self) -> PyFilmStress {
+        PyFilmStress::from(&self.analysis.stress_pretension)
+    }
+    /// Film stress at the final state.
+    #[getter]
+    fn stress_loaded(&self) -> PyFilmStress {
+        PyFilmStress::from(&self.analysis.stress_loaded)
+    }
+    /// (after pretension, after pressure) minimum von Mises stress, Pa: the paper's
+    /// 6854 Pa / 10,030 Pa.
+    #[getter]
+    fn min_von_mises(&self) -> (f64, f64) {
+        (self.analysis.stress_pretension.min_von_mises, self.analysis.stress_loaded.min_von_mises)
+    }
+    /// Per static step ("pretension", "pressure"): residual norm and max (N), load norm,
+    /// iterations, increments, final regularisation, slack cables.
+    #[getter]
+    fn statics<'py>(&self, py: Python<'py>) -> PyResult<Bound<'py, PyDict>> {
+        let d = PyDict::new(py);
+        d.set_item("pretension", report_dict(py, &self.analysis.pretension)?)?;
+        d.set_item("pressure", report_dict(py, &self.analysis.loading)?)?;
+        Ok(d)
+    }
+    /// {"pretension": ‖R‖₂, "pressure": ‖R‖₂} in N on the free dofs.
+    #[getter]
+    fn residual_norms<'py>(&self, py: Python<'py>) -> PyResult<Bound<'py, PyDict>> {
+        let d = PyDict::new(py);
+        d.set_item("pretension", self.analysis.pretension.residual_norm)?;
+        d.set_item("pressure", self.analysis.loading.residual_norm)?;
+        Ok(d)
+    }
+    /// Wall-clock split in s: build, pretension, pressure, modes, export.
+    #[getter]
+    fn timings<'py>(&self, py: Python<'py>) -> PyResult<Bound<'py, PyDict>> {
+        let t = &self.analysis.timings;
+        let d = PyDict::new(py);
+        d.set_item("build", t.build)?;
+        d.set_item("pretension", t.pretension)?;
+        d.set_item("pressure", t.pressure)?;
+        d.set_item("modes", t.modes)?;
+        d.set_item("export", t.export)?;
+        Ok(d)
+    }
+    /// Flat, stress-free node positions (N, 3), m.
+    #[getter]
+    fn reference_nodes<'py>(&self, py: Python<'py>) -> PyResult<Bound<'py, PyAny>> {
+        let flat: Vec<f64> = self.analysis.model.nodes.iter().flat_map(|p| [p[0], p[1], p[2]]).collect();
+        frozen_array(py, &flat, &[self.analysis.model.nodes.len(), 3])
+    }
+    /// The sail's parameters {name: value}.
+    #[getter]
+    fn parameters<'py>(&self, py: Python<'py>) -> PyResult<Bound<'py, PyDict>> {
+        params_dict(py, &self.params)
+    }
+    fn __repr__(&self) -> String {
+        let f: Vec<String> = self.analysis.body.omega().iter().take(3).map(|w| format!("{:.6}", w / std::f64::consts::TAU)).collect();
+        let (a, b) = self.min_von_mises();
+        format!(
+            "StructuralResult(f=[{}, ...] Hz, max_deflection={:.4} m, min_von_mises={a:.0}/{b:.0} Pa)",
+            f.join(", "),
+            self.analysis.max_deflection
+        )
     }
 }
 
-/// Default sail parameters as a dict.
-#[pyfunction]
-fn fe_default_parameters(py: Python<'_>) -> PyResult<Bound<'_, PyDict>> {
-    params_dict(py, &SailParams::default())
-}
-
-/// Run build, pretension, pressure and modes; returns a dict of arrays and figures.
-#[pyfunction]
-#[pyo3(signature = (params, pressure, n_modes, inertia_relief=false, follower=false, verbose=false, reference="pretensioned"))]
-#[allow(clippy::too_many_arguments)]
-fn fe_analyze<'py>(
-    py: Python<'py>,
-    params: &Bound<'py, PyDict>,
-    pressure: f64,
-    n_modes: usize,
-    inertia_relief: bool,
-    follower: bool,
-    verbose: bool,
-    reference: &str,
-) -> PyResult<Bound<'py, PyDict>> {
-    let p = parse_params(params)?;
-    let reference = match reference {
-        "pretensioned" => ReferenceState::Pretensioned,
-        "loaded" => ReferenceState::Loaded,
-        other => {
-            return Err(PyValueError::new_err(format!("invalid reference: expected \"pretensioned\" or \"loaded\", got {other:?}")))
-        }
-    };
-    let opts = AnalysisOptions { pressure, n_modes, inertia_relief, follower, reference, ..Default::default() };
-    let a = py.detach(|| sailcore_fe::analyze(&p, &opts, progress_sink(verbose))).map_err(fe_err)?;
-    let u_reference = match reference {
-        ReferenceState::Pretensioned => &a.u_pretension,
-        ReferenceState::Loaded => &a.u,
-    };
-    let data = sailcore_fe::export::body_data(&a.model, u_reference, &a.u, &a.modes);
-    let n = data.nodes.len();
-    let k = data.omega.len();
-    let d = PyDict::new(py);
-    d.set_item("nodes", array(py, data.nodes.iter().flatten().copied().collect(), &[n, 3])?)?;
-    d.set_item("mass", array(py, data.mass, &[n])?)?;
-    d.set_item("modes", array(py, data.modes, &[n, 3, k])?)?;
-    d.set_item("omega", array(py, data.omega, &[k])?)?;
-    d.set_item("rotations", array(py, data.rotations.unwrap_or_default(), &[n, 3, k])?)?;
-    d.set_item("area", array(py, data.area.unwrap_or_default(), &[n])?)?;
-    d.set_item("normals", array(py, data.normals.unwrap_or_default().iter().flatten().copied().collect(), &[n, 3])?)?;
-    let probes = PyDict::new(py);
-    for (name, i) in &data.probes {
-        probes.set_item(name, *i)?;
-    }
-    d.set_item("probes", probes)?;
-    let parents: Vec<i64> = data.parents.unwrap_or_default().iter().map(|p| p.map_or(-1, |v| v as i64)).collect();
-    d.set_item("parents", PyArray1::from_vec(py, parents))?;
-    let reference: Vec<f64> = a.model.nodes.iter().flatten().copied().collect();
-    d.set_item("reference_nodes", array(py, reference, &[n, 3])?)?;
-    d.set_item("max_deflection", a.max_deflection)?;
-    d.set_item("max_boom_rotation", a.max_boom_rotation)?;
-    d.set_item("acceleration", a.acceleration)?;
-    d.set_item("pretension", report_dict(py, &a.pretension)?)?;
-    d.set_item("loading", report_dict(py, &a.loading)?)?;
-    d.set_item("stress_pretension", stress_dict(py, &a.stress_pretension)?)?;
-    d.set_item("stress_loaded", stress_dict(py, &a.stress_loaded)?)?;
-    let mp = PyDict::new(py);
-    mp.set_item("total_mass", a.mass_properties.total_mass)?;
-    mp.set_item("center_of_mass", array(py, a.mass_properties.center_of_mass.to_vec(), &[3])?)?;
-    mp.set_item("inertia", array(py, a.mass_properties.inertia.iter().flatten().copied().collect(), &[3, 3])?)?;
-    d.set_item("mass_properties", mp)?;
-    let t = PyDict::new(py);
-    t.set_item("build", a.timings.build)?;
-    t.set_item("pretension", a.timings.pretension)?;
-    t.set_item("pressure", a.timings.pressure)?;
-    t.set_item("modes", a.timings.modes)?;
-    t.set_item("export", a.timings.export)?;
-    d.set_item("timings", t)?;
-    d.set_item("parameters", params_dict(py, &p)?)?;
-    Ok(d)
-}
-
-/// The Table 3 procedure; returns a dict with `loads` (L,), `frequencies_hz` (L, n),
-/// `max_deflection` (L,), `residual_norm` (L,).
-#[pyfunction]
-#[pyo3(signature = (params, loads, pressure, n_modes, inertia_relief=true, verbose=false))]
-fn fe_frequency_table<'py>(
-    py: Python<'py>,
-    params: &Bound<'py, PyDict>,
-    loads: Vec<f64>,
-    pressure: f64,
-    n_modes: usize,
-    inertia_relief: bool,
-    verbose: bool,
-) -> PyResult<Bound<'py, PyDict>> {
-    let p = parse_params(params)?;
-    let rows = py
-        .detach(|| sailcore_fe::frequency_table(&p, &loads, pressure, n_modes, inertia_relief, progress_sink(verbose)))
-        .map_err(fe_err)?;
-    let l = rows.len();
-    let d = PyDict::new(py);
-    d.set_item("loads", array(py, rows.iter().map(|r| r.load).collect(), &[l])?)?;
-    d.set_item("frequencies_hz", array(py, rows.iter().flat_map(|r| r.frequencies_hz.clone()).collect(), &[l, n_modes])?)?;
-    d.set_item("max_deflection", array(py, rows.iter().map(|r| r.max_deflection).collect(), &[l])?)?;
-    d.set_item("residual_norm", array(py, rows.iter().map(|r| r.residual_norm).collect(), &[l])?)?;
-    Ok(d)
-}
-
-/// Add the FE functions to `sailcore._core`.
 pub fn register(m: &Bound<'_, PyModule>) -> PyResult<()> {
-    m.add_function(wrap_pyfunction!(fe_default_parameters, m)?)?;
-    m.add_function(wrap_pyfunction!(fe_analyze, m)?)?;
-    m.add_function(wrap_pyfunction!(fe_frequency_table, m)?)?;
+    m.add_class::<PySquareSail>()?;
+    m.add_class::<PyStructuralResult>()?;
+    m.add_class::<PyFilmStress>()?;
     Ok(())
 }

@@ -1,65 +1,158 @@
-//! `_core.Simulator`: the reduced model and its integrator.  Converts arrays, maps errors,
-//! releases the GIL during runs; the physics lives in sailcore-core.
+//! `Model` (the frozen reduced model, shareable), `Simulator` (its mutable state, held
+//! controls and prescribed motion) and `Trajectory` (the samples of a run).  The state's
+//! layout comes from the core's `Layout`; the physics lives in sailcore-core.
 
-use std::panic::{catch_unwind, AssertUnwindSafe};
 use std::sync::{Arc, Mutex};
 
 use nalgebra::Vector3;
-use numpy::{PyArray1, PyArrayMethods, PyReadonlyArrayDyn};
-use pyo3::exceptions::PyValueError;
+use numpy::{PyArray1, PyArrayMethods};
 use pyo3::prelude::*;
-use pyo3::types::PyDict;
+use pyo3::types::{PyDict, PyTuple};
 use sailcore_core::{
-    Controls, CoreError, Formulation, LoadSpec, Method, Model, PrescribedMotion, PressureLaw, RunOptions, Simulator, State, StiffnessTable, Trajectory,
+    CoreError, Formulation, Layout, LoadSpec, Method, Model, PrescribedMotion, RunOptions, Simulator, State, Trajectory,
 };
 
 use crate::body::PyModalBody;
-use crate::convert::{array, flat};
-use crate::errors::{time_of, to_py, SailcoreError};
+use crate::convert::{array, read_array, read_vec3};
+use crate::errors::{guarded, invalid, to_py};
+use crate::loads::{PyPointForce, PySolarPressure, PyStiffnessTable};
 
-/// A prescribed reference motion given by Python callables t -> (3,) [and t -> (3,)].
+/// The frozen reduced model of one body: integral constants of a formulation, loads resolved
+/// against the body, the load-dependent stiffness.  Shared by any number of simulators.
+#[pyclass(name = "Model", module = "sailcore._core", frozen)]
+pub struct PyModel {
+    pub inner: Arc<Model>,
+    body: Py<PyModalBody>,
+    loads: Py<PyTuple>,
+    stiffness_table: Option<Py<PyStiffnessTable>>,
+}
+
+/// The core description of a load handle.
+fn load_spec(i: usize, load: &Bound<'_, PyAny>) -> PyResult<LoadSpec> {
+    if let Ok(p) = load.cast::<PySolarPressure>() {
+        return Ok(p.get().spec());
+    }
+    if let Ok(f) = load.cast::<PyPointForce>() {
+        return Ok(f.get().spec());
+    }
+    let got = load.get_type().name().map(|n| n.to_string()).unwrap_or_default();
+    Err(pyo3::exceptions::PyTypeError::new_err(format!("invalid loads[{i}]: expected SolarPressure or PointForce, got {got}")))
+}
+
+#[pymethods]
+impl PyModel {
+    /// `formulation`: "foreshortening" (Eqs. 4-12, geometric stiffening) or
+    /// "conventional"; `loads`: SolarPressure and PointForce handles; `stiffness_table`:
+    /// a StiffnessTable or None (constant Ω).
+    #[new]
+    #[pyo3(signature = (body, *, formulation="foreshortening", loads=None, stiffness_table=None))]
+    fn new(
+        py: Python<'_>,
+        body: Bound<'_, PyModalBody>,
+        formulation: &str,
+        loads: Option<&Bound<'_, PyAny>>,
+        stiffness_table: Option<Bound<'_, PyStiffnessTable>>,
+    ) -> PyResult<Self> {
+        let formulation = Formulation::from_name(formulation)
+            .ok_or_else(|| invalid("formulation", "\"foreshortening\" or \"conventional\"", format!("{formulation:?}")))?;
+        let handles: Vec<Bound<'_, PyAny>> = match loads {
+            None => Vec::new(),
+            Some(l) => l.try_iter()?.collect::<PyResult<_>>()?,
+        };
+        let specs = handles.iter().enumerate().map(|(i, l)| load_spec(i, l)).collect::<PyResult<Vec<_>>>()?;
+        let table = stiffness_table.as_ref().map(|t| t.get().inner.clone());
+        let inner = Model::new(body.get().inner.clone(), formulation, &specs, table).map_err(to_py)?;
+        Ok(PyModel {
+            inner: Arc::new(inner),
+            body: body.unbind(),
+            loads: PyTuple::new(py, handles)?.unbind(),
+            stiffness_table: stiffness_table.map(Bound::unbind),
+        })
+    }
+    /// The body (the very handle given).
+    #[getter]
+    fn body(&self, py: Python<'_>) -> Py<PyModalBody> {
+        self.body.clone_ref(py)
+    }
+    /// "foreshortening" or "conventional".
+    #[getter]
+    fn formulation(&self) -> &'static str {
+        self.inner.integrals().formulation().name()
+    }
+    /// The load handles, as given.
+    #[getter]
+    fn loads(&self, py: Python<'_>) -> Py<PyTuple> {
+        self.loads.clone_ref(py)
+    }
+    /// The stiffness table as given, or None.
+    #[getter]
+    fn stiffness_table(&self, py: Python<'_>) -> Option<Py<PyStiffnessTable>> {
+        self.stiffness_table.as_ref().map(|t| t.clone_ref(py))
+    }
+    /// Pa that the stiffness table's load factor 1 stands for, as the model resolved it
+    /// (the table's own, else the first SolarPressure's level); None without a table.
+    #[getter]
+    fn stiffness_reference_pressure(&self) -> Option<f64> {
+        self.inner.stiffness_table().and_then(|t| t.reference_pressure)
+    }
+    /// Number of modes n.
+    #[getter]
+    fn n_modes(&self) -> usize {
+        self.inner.n_modes()
+    }
+    /// Probe names in output order.
+    #[getter]
+    fn probe_names(&self) -> Vec<String> {
+        self.inner.probe_names().map(str::to_string).collect()
+    }
+    /// The state vector's blocks {name: (start, stop)} (Eq. 52), from the core's Layout.
+    #[getter]
+    fn state_layout<'py>(&self, py: Python<'py>) -> PyResult<Bound<'py, PyDict>> {
+        let d = PyDict::new(py);
+        for (name, r) in self.inner.layout().blocks() {
+            d.set_item(name, (r.start, r.end))?;
+        }
+        Ok(d)
+    }
+    fn __repr__(&self) -> String {
+        format!("Model({}, n_modes={}, {} loads)", self.formulation(), self.inner.n_modes(), Python::attach(|py| self.loads.bind(py).len()))
+    }
+}
+
+/// A prescribed reference motion given by Python callables t -> (3,).
 #[derive(Debug)]
 struct PyPrescribed {
     omega: Py<PyAny>,
     omega_dot: Option<Py<PyAny>>,
     /// Inertial acceleration of O, t -> (3,); O at rest when absent.
     acceleration: Option<Py<PyAny>>,
-    /// The first Python exception raised by a callback, re-raised after the run.
+    /// The first Python exception raised by a callback, re-raised as the failure's cause.
     error: Mutex<Option<PyErr>>,
 }
 
 impl PyPrescribed {
     fn call(&self, f: &Py<PyAny>, t: f64, what: &str) -> Result<Vector3<f64>, CoreError> {
         Python::attach(|py| {
-            let res = f.call1(py, (t,)).and_then(|v| v.extract::<Vec<f64>>(py));
-            match res {
-                Ok(v) if v.len() == 3 && v.iter().all(|x| x.is_finite()) => Ok(Vector3::new(v[0], v[1], v[2])),
-                Ok(v) => Err(CoreError::Callback { t, message: format!("{what} must return 3 finite numbers, got {v:?}") }),
-                Err(e) => {
-                    let msg = e.to_string();
-                    self.error.lock().unwrap().get_or_insert(e);
-                    Err(CoreError::Callback { t, message: format!("{what} raised {msg}") })
-                }
-            }
+            let res = f.call1(py, (t,)).and_then(|v| read_vec3(&format!("{what}({t})"), v.bind(py)));
+            res.map_err(|e| {
+                let message = format!("{what} failed: {e}");
+                self.error.lock().unwrap_or_else(|p| p.into_inner()).get_or_insert(e);
+                CoreError::Callback { t, message }
+            })
         })
+    }
+    fn take_error(&self) -> Option<PyErr> {
+        self.error.lock().unwrap_or_else(|p| p.into_inner()).take()
     }
 }
 
 impl PrescribedMotion for PyPrescribed {
-    fn angular(&self, t: f64) -> Result<(Vector3<f64>, Vector3<f64>), CoreError> {
-        let w = self.call(&self.omega, t, "prescribed_omega")?;
-        let wd = match &self.omega_dot {
-            Some(f) => self.call(f, t, "prescribed_omega_dot")?,
-            None => {
-                // Fourth-order central difference; error O(h⁴ ω⁽⁵⁾) with h = 1e-3 max(1, |t|).
-                let h = 1e-3 * t.abs().max(1.0);
-                let f = |s| self.call(&self.omega, s, "prescribed_omega");
-                (f(t - 2.0 * h)? - 8.0 * f(t - h)? + 8.0 * f(t + h)? - f(t + 2.0 * h)?) / (12.0 * h)
-            }
-        };
-        Ok((w, wd))
+    fn omega(&self, t: f64) -> Result<Vector3<f64>, CoreError> {
+        self.call(&self.omega, t, "prescribed_omega")
     }
-
+    fn omega_dot(&self, t: f64) -> Option<Result<Vector3<f64>, CoreError>> {
+        self.omega_dot.as_ref().map(|f| self.call(f, t, "prescribed_omega_dot"))
+    }
     fn acceleration(&self, t: f64) -> Result<Vector3<f64>, CoreError> {
         match &self.acceleration {
             Some(f) => self.call(f, t, "prescribed_acceleration"),
@@ -68,51 +161,118 @@ impl PrescribedMotion for PyPrescribed {
     }
 }
 
-fn vec3(name: &str, v: Option<Vec<f64>>) -> PyResult<Vector3<f64>> {
-    match v {
-        None => Ok(Vector3::zeros()),
-        Some(v) if v.len() == 3 => Ok(Vector3::new(v[0], v[1], v[2])),
-        Some(v) => Err(PyValueError::new_err(format!("invalid {name}: expected 3 values, got {}", v.len()))),
+/// The samples of one run (shapes with T samples, n modes, P probes).  `error` is None
+/// when the run reached its end time, else the exception that stopped it.
+#[pyclass(name = "Trajectory", module = "sailcore._core", frozen)]
+pub struct PyTrajectory {
+    inner: Trajectory,
+    layout: Layout,
+    probe_names: Vec<String>,
+    error: Option<Py<PyAny>>,
+}
+
+impl PyTrajectory {
+    pub fn new(inner: Trajectory, model: &Model, error: Option<Py<PyAny>>) -> Self {
+        PyTrajectory { inner, layout: model.layout(), probe_names: model.probe_names().map(str::to_string).collect(), error }
+    }
+    /// Columns `range` of the (T, dim) state samples.
+    fn block<'py>(&self, py: Python<'py>, field: &str) -> PyResult<Bound<'py, PyAny>> {
+        let r = self.layout.range(field).expect("a field of the layout");
+        let dim = self.layout.dim();
+        let t_len = self.inner.t.len();
+        let mut out = Vec::with_capacity(t_len * r.len());
+        for row in self.inner.y.chunks_exact(dim) {
+            out.extend_from_slice(&row[r.clone()]);
+        }
+        array(py, out, &[t_len, r.len()])
     }
 }
 
-/// Three floats from a float64 array (read in place) or any sequence.
-fn read3(name: &str, obj: &Bound<'_, PyAny>) -> PyResult<[f64; 3]> {
-    let bad = |got: String| PyValueError::new_err(format!("invalid {name}: expected 3 values, got {got}"));
-    if let Ok(arr) = obj.cast::<PyArray1<f64>>() {
-        let ro = arr.readonly();
-        let a = ro.as_array();
-        return match a.len() {
-            3 => Ok([a[0], a[1], a[2]]),
-            len => Err(bad(format!("{len}"))),
-        };
+#[pymethods]
+impl PyTrajectory {
+    /// Times (T,), s.
+    #[getter]
+    fn t<'py>(&self, py: Python<'py>) -> PyResult<Bound<'py, PyAny>> {
+        array(py, self.inner.t.clone(), &[self.inner.t.len()])
     }
-    obj.extract::<[f64; 3]>().map_err(|_| bad(obj.repr().map_or_else(|_| "?".into(), |r| r.to_string())))
+    /// Position of O (T, 3), inertial, m.
+    #[getter]
+    fn position<'py>(&self, py: Python<'py>) -> PyResult<Bound<'py, PyAny>> {
+        self.block(py, "position")
+    }
+    /// Velocity of O (T, 3), inertial, m/s.
+    #[getter]
+    fn velocity<'py>(&self, py: Python<'py>) -> PyResult<Bound<'py, PyAny>> {
+        self.block(py, "velocity")
+    }
+    /// Attitude (T, 4), Euler parameters (λ0, λ1, λ2, λ3), body → inertial.
+    #[getter]
+    fn quaternion<'py>(&self, py: Python<'py>) -> PyResult<Bound<'py, PyAny>> {
+        self.block(py, "quaternion")
+    }
+    /// Angular velocity (T, 3), body frame, rad/s.
+    #[getter]
+    fn omega<'py>(&self, py: Python<'py>) -> PyResult<Bound<'py, PyAny>> {
+        self.block(py, "omega")
+    }
+    /// Modal coordinates (T, n).
+    #[getter]
+    fn q<'py>(&self, py: Python<'py>) -> PyResult<Bound<'py, PyAny>> {
+        self.block(py, "q")
+    }
+    /// Modal velocities (T, n), 1/s.
+    #[getter]
+    fn qdot<'py>(&self, py: Python<'py>) -> PyResult<Bound<'py, PyAny>> {
+        self.block(py, "qdot")
+    }
+    /// Energy (T,), J.
+    #[getter]
+    fn energy<'py>(&self, py: Python<'py>) -> PyResult<Bound<'py, PyAny>> {
+        array(py, self.inner.energy.clone(), &[self.inner.t.len()])
+    }
+    /// Linear momentum (T, 3), inertial, N s.
+    #[getter]
+    fn linear_momentum<'py>(&self, py: Python<'py>) -> PyResult<Bound<'py, PyAny>> {
+        array(py, self.inner.linear_momentum.clone(), &[self.inner.t.len(), 3])
+    }
+    /// Angular momentum about the inertial origin (T, 3), inertial, N m s.
+    #[getter]
+    fn angular_momentum<'py>(&self, py: Python<'py>) -> PyResult<Bound<'py, PyAny>> {
+        array(py, self.inner.angular_momentum.clone(), &[self.inner.t.len(), 3])
+    }
+    /// Elastic displacements u_f of every probe (T, P, 3), body frame, m.
+    #[getter]
+    fn probes<'py>(&self, py: Python<'py>) -> PyResult<Bound<'py, PyAny>> {
+        array(py, self.inner.probes.clone(), &[self.inner.t.len(), self.probe_names.len(), 3])
+    }
+    /// Probe names (P), the order of `probes`.
+    #[getter]
+    fn probe_names(&self) -> Vec<String> {
+        self.probe_names.clone()
+    }
+    #[getter]
+    fn nfev(&self) -> usize {
+        self.inner.nfev
+    }
+    #[getter]
+    fn nsteps(&self) -> usize {
+        self.inner.nsteps
+    }
+    #[getter]
+    fn nrejected(&self) -> usize {
+        self.inner.nrejected
+    }
+    /// None when the run reached its end time, else the exception that stopped it.
+    #[getter]
+    fn error(&self, py: Python<'_>) -> Option<Py<PyAny>> {
+        self.error.as_ref().map(|e| e.clone_ref(py))
+    }
+    fn __len__(&self) -> usize {
+        self.inner.t.len()
+    }
 }
 
-#[pyclass(name = "Simulator", module = "sailcore._core")]
-pub struct PySimulator {
-    sim: Simulator,
-    prescribed: Option<Arc<PyPrescribed>>,
-}
-
-pub(crate) fn trajectory_dict<'py>(py: Python<'py>, tr: Trajectory, dim: usize, n_probes: usize) -> PyResult<Bound<'py, PyDict>> {
-    let d = PyDict::new(py);
-    let t_len = tr.t.len();
-    d.set_item("t", array(py, tr.t, &[t_len])?)?;
-    d.set_item("y", array(py, tr.y, &[t_len, dim])?)?;
-    d.set_item("energy", array(py, tr.energy, &[t_len])?)?;
-    d.set_item("linear_momentum", array(py, tr.linear_momentum, &[t_len, 3])?)?;
-    d.set_item("angular_momentum", array(py, tr.angular_momentum, &[t_len, 3])?)?;
-    d.set_item("probes", array(py, tr.probes, &[t_len, n_probes, 3])?)?;
-    d.set_item("nfev", tr.nfev)?;
-    d.set_item("nsteps", tr.nsteps)?;
-    d.set_item("nrejected", tr.nrejected)?;
-    Ok(d)
-}
-
-/// Integrator settings from the Python arguments (`None`: the defaults); `method` is
-/// "RK45" or "DOP853".
+/// Integrator settings from the Python arguments (`None`: the defaults).
 pub(crate) fn run_options(
     rtol: f64,
     atol: f64,
@@ -121,8 +281,7 @@ pub(crate) fn run_options(
     max_steps: Option<usize>,
     method: &str,
 ) -> PyResult<RunOptions> {
-    let method = Method::from_name(method)
-        .ok_or_else(|| PyValueError::new_err(format!("invalid method: expected \"RK45\" or \"DOP853\", got {method:?}")))?;
+    let method = Method::from_name(method).ok_or_else(|| invalid("method", "\"RK45\" or \"DOP853\"", format!("{method:?}")))?;
     let defaults = RunOptions::default();
     Ok(RunOptions {
         rtol,
@@ -134,18 +293,23 @@ pub(crate) fn run_options(
     })
 }
 
-/// The Python exception of a run's numerical failure, with `.t` (time reached) set and the
-/// callback's own exception, if one raised, as its cause.
-pub(crate) fn run_error(py: Python<'_>, e: CoreError, cause: Option<PyErr>) -> PyErr {
-    let t = time_of(&e);
-    let py_err = to_py(e);
+/// The Python exception of a run's numerical failure (`.t` set by the error map), with a
+/// callback's own exception as its cause.
+pub(crate) fn failure(py: Python<'_>, e: CoreError, cause: Option<PyErr>) -> PyErr {
+    let err = to_py(e);
     if let Some(cb) = cause {
-        py_err.set_cause(py, Some(cb));
+        err.set_cause(py, Some(cb));
     }
-    if let Some(t) = t {
-        let _ = py_err.value(py).setattr("t", t);
-    }
-    py_err
+    err
+}
+
+/// The mutable side of a simulation: state, held controls, private scratch, and the
+/// prescribed reference motion if any, over a shared frozen `Model`.
+#[pyclass(name = "Simulator", module = "sailcore._core")]
+pub struct PySimulator {
+    sim: Simulator,
+    model: Py<PyModel>,
+    prescribed: Option<Arc<PyPrescribed>>,
 }
 
 impl PySimulator {
@@ -153,80 +317,90 @@ impl PySimulator {
     pub(crate) fn core(&self) -> &Simulator {
         &self.sim
     }
-
-    fn take_callback_error(&self) -> Option<PyErr> {
-        self.prescribed.as_ref().and_then(|p| p.error.lock().unwrap().take())
+    pub(crate) fn is_prescribed(&self) -> bool {
+        self.prescribed.is_some()
     }
+    /// A run's failure as a Python one, the callback's exception (if one raised) as its cause.
+    fn error(&self, py: Python<'_>, e: CoreError) -> PyErr {
+        failure(py, e, self.prescribed.as_ref().and_then(|p| p.take_error()))
+    }
+    /// Outside a run (construction, set_state, step, invariants): the callback's own
+    /// exception when one raised, else the mapped core error.
+    fn callback_or(&self, e: CoreError) -> PyErr {
+        self.prescribed.as_ref().and_then(|p| p.take_error()).unwrap_or_else(|| to_py(e))
+    }
+    /// The state with the given fields replaced (the rest as now), validated by the core.
+    fn state_with(&self, t: Option<f64>, fields: &[(&str, Option<&Bound<'_, PyAny>>)]) -> PyResult<State> {
+        let layout = self.sim.model().layout();
+        let mut st = self.sim.state().clone();
+        for (name, value) in fields {
+            if let Some(v) = value {
+                let r = layout.range(name).expect("a field of the layout");
+                let (vals, _) = read_array(name, v, &[Some(r.len())])?;
+                if let Some(i) = vals.iter().position(|x| !x.is_finite()) {
+                    return Err(invalid(name, "finite values", format!("{} at index {i}", vals[i])));
+                }
+                st.y[r].copy_from_slice(&vals);
+            }
+        }
+        if let Some(t) = t {
+            st.t = t;
+        }
+        Ok(st)
+    }
+}
+
+/// The (3,) or (n,) block `r` of `y` as a new array.
+fn block<'py>(py: Python<'py>, y: &[f64], r: std::ops::Range<usize>) -> Bound<'py, PyAny> {
+    PyArray1::from_slice(py, &y[r]).into_any()
 }
 
 #[pymethods]
 impl PySimulator {
-    /// `loads`: list of ("pressure", p, varying, luminosity, c) or ("point", node, (fx, fy, fz), follower).
-    /// `stiffness_table`: (loads (L,), frequencies_hz (L, m), reference_pressure) or None.
+    /// A simulator of `model` at rest at t = 0 (identity attitude, undeformed, O at the
+    /// origin).  `prescribed_omega` (t -> (3,) body-frame rad/s) drives the reference frame
+    /// and only q responds; `prescribed_omega_dot` gives its derivative (else the core
+    /// differentiates it); `prescribed_acceleration` (t -> (3,) inertial m/s²) moves O.
     #[new]
-    #[pyo3(signature = (body, formulation, loads, stiffness_table=None, prescribed_omega=None, prescribed_omega_dot=None, prescribed_acceleration=None))]
+    #[pyo3(signature = (model, *, prescribed_omega=None, prescribed_omega_dot=None, prescribed_acceleration=None))]
     fn new(
-        body: &PyModalBody,
-        formulation: &str,
-        loads: Vec<Bound<'_, PyAny>>,
-        stiffness_table: Option<(PyReadonlyArrayDyn<'_, f64>, PyReadonlyArrayDyn<'_, f64>, f64)>,
-        prescribed_omega: Option<Py<PyAny>>,
-        prescribed_omega_dot: Option<Py<PyAny>>,
-        prescribed_acceleration: Option<Py<PyAny>>,
+        model: Bound<'_, PyModel>,
+        prescribed_omega: Option<Bound<'_, PyAny>>,
+        prescribed_omega_dot: Option<Bound<'_, PyAny>>,
+        prescribed_acceleration: Option<Bound<'_, PyAny>>,
     ) -> PyResult<Self> {
+        for (name, f) in [("prescribed_omega", &prescribed_omega), ("prescribed_omega_dot", &prescribed_omega_dot), ("prescribed_acceleration", &prescribed_acceleration)] {
+            if let Some(f) = f {
+                if !f.is_callable() {
+                    return Err(pyo3::exceptions::PyTypeError::new_err(format!("invalid {name}: expected a callable t -> (3,), got {}", f.get_type().name()?)));
+                }
+            }
+        }
         if prescribed_omega.is_none() && (prescribed_omega_dot.is_some() || prescribed_acceleration.is_some()) {
-            return Err(PyValueError::new_err(
-                "invalid prescribed_omega: expected a callable when prescribed_omega_dot or prescribed_acceleration is given, got None",
-            ));
+            return Err(invalid("prescribed_omega", "a callable when prescribed_omega_dot or prescribed_acceleration is given", "None"));
         }
-        let formulation = Formulation::from_name(formulation).ok_or_else(|| {
-            PyValueError::new_err(format!("invalid formulation: expected \"foreshortening\" or \"conventional\", got {formulation:?}"))
-        })?;
-        let mut specs = Vec::with_capacity(loads.len());
-        for (i, load) in loads.iter().enumerate() {
-            let kind: String = load.get_item(0)?.extract()?;
-            match kind.as_str() {
-                "pressure" => {
-                    let (_, p, varying, lum, c): (String, f64, bool, f64, f64) = load.extract()?;
-                    let law = if varying { PressureLaw::Varying { luminosity: lum, speed_of_light: c } } else { PressureLaw::Constant(p) };
-                    specs.push(LoadSpec::SolarPressure(law));
-                }
-                "point" => {
-                    let (_, node, f, follower): (String, usize, Vec<f64>, bool) = load.extract()?;
-                    specs.push(LoadSpec::PointForce { node, force: vec3(&format!("loads[{i}].force"), Some(f))?, follower });
-                }
-                "solar_point" => {
-                    let (_, node, f, follower, p, varying, lum, c): (String, usize, Vec<f64>, bool, f64, bool, f64, f64) = load.extract()?;
-                    let law = if varying { PressureLaw::Varying { luminosity: lum, speed_of_light: c } } else { PressureLaw::Constant(p) };
-                    let force = vec3(&format!("loads[{i}].force"), Some(f))?;
-                    specs.push(LoadSpec::SolarPointForce { node, force, follower, law, reference_pressure: p });
-                }
-                other => return Err(PyValueError::new_err(format!("invalid loads[{i}]: unknown kind {other:?}"))),
+        let core_model = model.get().inner.clone();
+        match prescribed_omega {
+            None => Ok(PySimulator { sim: Simulator::try_new(core_model).map_err(to_py)?, model: model.unbind(), prescribed: None }),
+            Some(omega) => {
+                let p = Arc::new(PyPrescribed {
+                    omega: omega.unbind(),
+                    omega_dot: prescribed_omega_dot.map(Bound::unbind),
+                    acceleration: prescribed_acceleration.map(Bound::unbind),
+                    error: Mutex::new(None),
+                });
+                let motion: Arc<dyn PrescribedMotion> = p.clone();
+                let sim = Simulator::with_prescribed(core_model, motion).map_err(|e| p.take_error().unwrap_or_else(|| to_py(e)))?;
+                Ok(PySimulator { sim, model: model.unbind(), prescribed: Some(p) })
             }
         }
-        let table = match stiffness_table {
-            None => None,
-            Some((loads, freqs, reference_pressure)) => {
-                let (loads, shape) = flat("stiffness_table.loads", &loads, &[None])?;
-                let (frequencies_hz, fshape) = flat("stiffness_table.frequencies_hz", &freqs, &[Some(shape[0]), None])?;
-                Some(StiffnessTable { loads, frequencies_hz, n_columns: fshape[1], reference_pressure })
-            }
-        };
-        let prescribed = prescribed_omega.map(|omega| Arc::new(PyPrescribed {
-            omega,
-            omega_dot: prescribed_omega_dot,
-            acceleration: prescribed_acceleration,
-            error: Mutex::new(None),
-        }));
-        let dyn_prescribed = prescribed.clone().map(|p| p as Arc<dyn PrescribedMotion>);
-        let model = Model::new(body.inner.clone(), formulation, &specs, table, dyn_prescribed).map_err(to_py)?;
-        let mut out = PySimulator { sim: Simulator::new(Arc::new(model)), prescribed };
-        // The initial ω comes from the prescribed motion; surface a failing callback now.
-        let st = out.sim.state().clone();
-        out.sim.set_state(st).map_err(|e| out.take_callback_error().unwrap_or_else(|| to_py(e)))?;
-        Ok(out)
     }
 
+    /// The shared frozen model.
+    #[getter]
+    fn model(&self, py: Python<'_>) -> Py<PyModel> {
+        self.model.clone_ref(py)
+    }
     #[getter]
     fn n_modes(&self) -> usize {
         self.sim.model().n_modes()
@@ -239,67 +413,106 @@ impl PySimulator {
     fn probe_names(&self) -> Vec<String> {
         self.sim.model().probe_names().map(str::to_string).collect()
     }
+    /// Whether the reference motion is prescribed.
     #[getter]
     fn prescribed(&self) -> bool {
-        self.sim.model().is_prescribed()
+        self.prescribed.is_some()
+    }
+    /// Current time, s.
+    #[getter]
+    fn t(&self) -> f64 {
+        self.sim.state().t
     }
 
-    /// (t, y (13 + 2n,)) of the current state.
-    fn get_state<'py>(&self, py: Python<'py>) -> PyResult<(f64, Bound<'py, PyAny>)> {
+    /// The current state: `t`, `position`, `velocity` (inertial), `quaternion`, `omega`
+    /// (body), `q`, `qdot` (new arrays).
+    #[getter]
+    fn state<'py>(&self, py: Python<'py>) -> PyResult<Bound<'py, PyDict>> {
         let st = self.sim.state();
-        Ok((st.t, array(py, st.y.clone(), &[st.y.len()])?))
+        let d = PyDict::new(py);
+        d.set_item("t", st.t)?;
+        for (name, r) in self.sim.model().layout().blocks() {
+            d.set_item(name, block(py, &st.y, r))?;
+        }
+        Ok(d)
     }
 
-    /// Replace t and the state vector; the controls are kept.
-    fn set_state(&mut self, t: f64, y: Vec<f64>) -> PyResult<()> {
-        let controls = self.sim.state().controls.clone();
-        self.sim.set_state(State { t, y, controls }).map_err(|e| self.take_callback_error().unwrap_or_else(|| to_py(e)))
-    }
-
-    /// Hold a force and torque at O (body frame) and modal forces until changed.
-    #[pyo3(signature = (force=None, torque=None, modal_force=None))]
-    fn set_controls(&mut self, force: Option<Vec<f64>>, torque: Option<Vec<f64>>, modal_force: Option<Vec<f64>>) -> PyResult<()> {
-        let old = self.sim.state().controls.clone();
-        let controls = Controls {
-            force: if force.is_some() { vec3("force", force)? } else { old.force },
-            torque: if torque.is_some() { vec3("torque", torque)? } else { old.torque },
-            modal_force: modal_force.unwrap_or(old.modal_force),
-        };
-        self.sim.set_controls(controls).map_err(to_py)
-    }
-
-    /// Integrate to `t_end`; returns (samples dict, error message or None, time reached).
-    #[pyo3(signature = (t_end, rtol, atol, t_eval=None, max_step=None, first_step=None, max_steps=None, method="RK45"))]
+    /// Set any subset of the state (the rest keep their values); the quaternion is
+    /// normalised; with a prescribed motion ω is the prescribed one.  On error nothing
+    /// changes.
+    #[pyo3(signature = (*, t=None, position=None, velocity=None, quaternion=None, omega=None, q=None, qdot=None))]
     #[allow(clippy::too_many_arguments)]
-    fn run<'py>(
+    fn set_state(
         &mut self,
-        py: Python<'py>,
+        t: Option<f64>,
+        position: Option<&Bound<'_, PyAny>>,
+        velocity: Option<&Bound<'_, PyAny>>,
+        quaternion: Option<&Bound<'_, PyAny>>,
+        omega: Option<&Bound<'_, PyAny>>,
+        q: Option<&Bound<'_, PyAny>>,
+        qdot: Option<&Bound<'_, PyAny>>,
+    ) -> PyResult<()> {
+        let st = self.state_with(
+            t,
+            &[("position", position), ("velocity", velocity), ("quaternion", quaternion), ("omega", omega), ("q", q), ("qdot", qdot)],
+        )?;
+        self.sim.set_state(st).map_err(|e| self.callback_or(e))
+    }
+
+    /// The held inputs: `force`, `torque` (3,) at O, body frame (N, N m), `modal_force` (n,).
+    #[getter]
+    fn controls<'py>(&self, py: Python<'py>) -> PyResult<Bound<'py, PyDict>> {
+        let c = &self.sim.state().controls;
+        let d = PyDict::new(py);
+        d.set_item("force", PyArray1::from_slice(py, c.force.as_slice()))?;
+        d.set_item("torque", PyArray1::from_slice(py, c.torque.as_slice()))?;
+        d.set_item("modal_force", PyArray1::from_slice(py, &c.modal_force))?;
+        Ok(d)
+    }
+
+    /// Hold a force and a torque at O (body frame, N and N m) and modal forces (n,) until
+    /// changed; inputs not given keep their values.  On error nothing changes.
+    #[pyo3(signature = (*, force=None, torque=None, modal_force=None))]
+    fn set_controls(&mut self, force: Option<&Bound<'_, PyAny>>, torque: Option<&Bound<'_, PyAny>>, modal_force: Option<&Bound<'_, PyAny>>) -> PyResult<()> {
+        self.hold(force, torque, modal_force)
+    }
+
+    /// Integrate adaptively from the current state to exactly `t_end`; returns the
+    /// Trajectory.  A numerical failure raises IntegrationError with `.t` (time reached)
+    /// and `.trajectory` (the samples up to it); the simulator stays there.
+    #[pyo3(signature = (t_end, *, rtol=1e-6, atol=1e-9, t_eval=None, max_step=None, first_step=None, max_steps=None, method="RK45"))]
+    #[allow(clippy::too_many_arguments)]
+    fn run(
+        &mut self,
+        py: Python<'_>,
         t_end: f64,
         rtol: f64,
         atol: f64,
-        t_eval: Option<Vec<f64>>,
+        t_eval: Option<&Bound<'_, PyAny>>,
         max_step: Option<f64>,
         first_step: Option<f64>,
         max_steps: Option<usize>,
         method: &str,
-    ) -> PyResult<(Bound<'py, PyDict>, Option<PyErr>)> {
+    ) -> PyResult<PyTrajectory> {
         let options = run_options(rtol, atol, max_step, first_step, max_steps, method)?;
+        let t_eval = t_eval.map(|te| read_array("t_eval", te, &[None]).map(|v| v.0)).transpose()?;
         let sim = &mut self.sim;
-        let outcome = py.detach(|| catch_unwind(AssertUnwindSafe(|| sim.run(t_end, &options, t_eval.as_deref()))));
-        let outcome = match outcome {
-            Ok(r) => r.map_err(to_py)?,
-            Err(_) => return Err(SailcoreError::new_err("internal error: the Rust core panicked during run (please report)")),
-        };
-        let dim = self.sim.model().state_dim();
-        let n_probes = self.sim.model().probe_names().count();
-        let err = outcome.error.map(|e| run_error(py, e, self.take_callback_error()));
-        Ok((trajectory_dict(py, outcome.trajectory, dim, n_probes)?, err))
+        let outcome = py.detach(|| guarded("run", || Ok(sim.run(t_end, &options, t_eval.as_deref()))))?.map_err(to_py)?;
+        match outcome.error {
+            None => Ok(PyTrajectory::new(outcome.trajectory, self.sim.model(), None)),
+            Some(e) => {
+                let err = self.error(py, e);
+                let tr = Py::new(py, PyTrajectory::new(outcome.trajectory, self.sim.model(), None))?;
+                err.value(py).setattr("trajectory", tr)?;
+                Err(err)
+            }
+        }
     }
 
-    /// Advance exactly `dt` with `substeps` fixed DP5 steps, the controls held; any of
-    /// `force`, `torque` (3,) and `modal_force` (n,) given are held from now on.  The
-    /// control loop's path: float64 arrays are read in place, nothing is allocated.
-    #[pyo3(signature = (dt, substeps=1, force=None, torque=None, modal_force=None))]
+    /// Advance exactly `dt` with `substeps` fixed Dormand-Prince 5 steps, the controls held;
+    /// any of `force`, `torque` (3,) and `modal_force` (n,) given are held from now on (the
+    /// control loop's path: float64 arrays are read in place, nothing is allocated).
+    #[pyo3(signature = (dt, *, substeps=1, force=None, torque=None, modal_force=None))]
     fn step(
         &mut self,
         dt: f64,
@@ -309,36 +522,43 @@ impl PySimulator {
         modal_force: Option<&Bound<'_, PyAny>>,
     ) -> PyResult<()> {
         if force.is_some() || torque.is_some() || modal_force.is_some() {
-            let force = force.map(|f| read3("force", f)).transpose()?;
-            let torque = torque.map(|f| read3("torque", f)).transpose()?;
-            let res = match modal_force {
-                None => self.sim.update_controls(force.as_ref(), torque.as_ref(), None),
-                Some(m) => match m.cast::<PyArray1<f64>>() {
-                    Ok(arr) => {
-                        let ro = arr.readonly();
-                        match ro.as_slice() {
-                            Ok(slice) => self.sim.update_controls(force.as_ref(), torque.as_ref(), Some(slice)),
-                            Err(_) => self.sim.update_controls(force.as_ref(), torque.as_ref(), Some(&ro.as_array().to_vec())),
-                        }
-                    }
-                    Err(_) => {
-                        let v: Vec<f64> = m.extract().map_err(|_| PyValueError::new_err("invalid modal_force: expected a sequence of floats"))?;
-                        self.sim.update_controls(force.as_ref(), torque.as_ref(), Some(&v))
-                    }
-                },
-            };
-            res.map_err(to_py)?;
+            self.hold(force, torque, modal_force)?;
         }
-        let res = catch_unwind(AssertUnwindSafe(|| self.sim.step(dt, substeps)));
-        match res {
-            Ok(r) => r.map_err(|e| self.take_callback_error().unwrap_or_else(|| to_py(e))),
-            Err(_) => Err(SailcoreError::new_err("internal error: the Rust core panicked during step (please report)")),
-        }
+        let sim = &mut self.sim;
+        guarded("step", || Ok(sim.step(dt, substeps)))?.map_err(|e| self.callback_or(e))
     }
 
-    /// (energy J, linear momentum (3,), angular momentum (3,)) of the current state.
-    fn invariants<'py>(&mut self, py: Python<'py>) -> PyResult<(f64, Bound<'py, PyAny>, Bound<'py, PyAny>)> {
-        let inv = self.sim.invariants().map_err(to_py)?;
-        Ok((inv.energy, array(py, inv.linear_momentum.as_slice().to_vec(), &[3])?, array(py, inv.angular_momentum.as_slice().to_vec(), &[3])?))
+    /// Energy (J) and linear / angular momentum (inertial; about the inertial origin) of
+    /// the current state.
+    fn invariants<'py>(&mut self, py: Python<'py>) -> PyResult<Bound<'py, PyDict>> {
+        let inv = self.sim.invariants().map_err(|e| self.callback_or(e))?;
+        let d = PyDict::new(py);
+        d.set_item("energy", inv.energy)?;
+        d.set_item("linear_momentum", PyArray1::from_slice(py, inv.linear_momentum.as_slice()))?;
+        d.set_item("angular_momentum", PyArray1::from_slice(py, inv.angular_momentum.as_slice()))?;
+        Ok(d)
+    }
+
+    fn __repr__(&self) -> String {
+        format!("Simulator({}, n_modes={}, t={})", self.formulation(), self.n_modes(), self.sim.state().t)
+    }
+}
+
+impl PySimulator {
+    /// Update the held inputs in place (no allocation for float64 arrays).
+    fn hold(&mut self, force: Option<&Bound<'_, PyAny>>, torque: Option<&Bound<'_, PyAny>>, modal_force: Option<&Bound<'_, PyAny>>) -> PyResult<()> {
+        let force = force.map(|f| read_vec3("force", f)).transpose()?.map(|v| [v.x, v.y, v.z]);
+        let torque = torque.map(|f| read_vec3("torque", f)).transpose()?.map(|v| [v.x, v.y, v.z]);
+        let res = match modal_force {
+            None => self.sim.update_controls(force.as_ref(), torque.as_ref(), None),
+            Some(m) => match m.cast::<PyArray1<f64>>().ok().map(|a| a.readonly()) {
+                Some(ro) if ro.as_slice().is_ok() => self.sim.update_controls(force.as_ref(), torque.as_ref(), ro.as_slice().ok()),
+                _ => {
+                    let (v, _) = read_array("modal_force", m, &[None])?;
+                    self.sim.update_controls(force.as_ref(), torque.as_ref(), Some(&v))
+                }
+            },
+        };
+        res.map_err(to_py)
     }
 }

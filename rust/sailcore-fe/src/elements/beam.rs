@@ -9,6 +9,8 @@
 //! about 1e-2 rad); rotations θ are the small-angle nodal rotation dofs, with
 //! `θ_z = v'` and `θ_y = −w'` in the element frame.
 
+use nalgebra::Vector3;
+
 /// Pipe (annulus) section properties.
 #[derive(Clone, Copy, Debug)]
 pub struct BeamSection {
@@ -70,14 +72,13 @@ impl Beam {
     /// Beam from `x1` to `x2`; the second frame axis is normal to the axis and to +z (or +x
     /// for a beam along z).
     pub fn new(nodes: [usize; 2], x1: [f64; 3], x2: [f64; 3], section: BeamSection) -> Self {
-        use crate::mesh::v3;
-        let d = v3::sub(x2, x1);
-        let length = v3::norm(d);
-        let e1 = v3::scale(1.0 / length, d);
-        let reference = if e1[2].abs() > 0.9 { [1.0, 0.0, 0.0] } else { [0.0, 0.0, 1.0] };
-        let e2 = v3::unit(v3::cross(reference, e1));
-        let e3 = v3::cross(e1, e2);
-        Beam { nodes, length, frame: [e1, e2, e3], section }
+        let d = Vector3::from(x2) - Vector3::from(x1);
+        let length = d.norm();
+        let e1 = d / length;
+        let reference = if e1.z.abs() > 0.9 { Vector3::x() } else { Vector3::z() };
+        let e2 = reference.cross(&e1).normalize();
+        let e3 = e1.cross(&e2);
+        Beam { nodes, length, frame: [e1.into(), e2.into(), e3.into()], section }
     }
 
     /// `G` (12×12, local dofs `[u v w θx θy θz]×2`), dimensionless per unit length.

@@ -6,7 +6,8 @@
 //! `f_a = t A0 B_aᵀ Ŝ`, `K_ab = t A0 (B_aᵀ D_t B_b + (∇N_aᵀ S ∇N_b) I3)`.
 
 use super::wrinkling::{self, FilmState};
-use crate::mesh::v3;
+use nalgebra::Vector3;
+
 use crate::params::{FilmLaw, WrinkleTangent};
 
 /// Film material data shared by all membrane elements.
@@ -34,7 +35,7 @@ pub struct Membrane {
     /// Node indices.
     pub nodes: [usize; 3],
     /// Reference in-plane orthonormal basis `g1, g2` (3D unit vectors).
-    pub basis: [[f64; 3]; 2],
+    pub basis: [Vector3<f64>; 2],
     /// Shape-function gradients `∇N_a` in the `g1, g2` frame, 1/m.
     pub grad: [[f64; 2]; 3],
     /// Reference area A0, m².
@@ -50,8 +51,6 @@ pub struct MembraneOut {
     pub stiffness: [[f64; 9]; 9],
     /// 2nd Piola–Kirchhoff stress `[S11, S22, S12]`, Pa.
     pub stress: [f64; 3],
-    /// Green–Lagrange strain `[E11, E22, 2E12]`.
-    pub strain: [f64; 3],
     /// Law state.
     pub state: FilmState,
 }
@@ -59,15 +58,15 @@ pub struct MembraneOut {
 impl Membrane {
     /// Precompute the reference geometry of the triangle `x` (counter-clockwise).
     pub fn new(nodes: [usize; 3], x: [[f64; 3]; 3]) -> Self {
-        let e1 = v3::sub(x[1], x[0]);
-        let e2 = v3::sub(x[2], x[0]);
-        let g1 = v3::unit(e1);
-        let n = v3::unit(v3::cross(e1, e2));
-        let g2 = v3::cross(n, g1);
-        let loc: Vec<[f64; 2]> = x.iter().map(|p| {
-            let r = v3::sub(*p, x[0]);
-            [v3::dot(r, g1), v3::dot(r, g2)]
-        }).collect();
+        let x = x.map(Vector3::from);
+        let (e1, e2) = (x[1] - x[0], x[2] - x[0]);
+        let g1 = e1.normalize();
+        let n = e1.cross(&e2).normalize();
+        let g2 = n.cross(&g1);
+        let loc: [[f64; 2]; 3] = x.map(|p| {
+            let r = p - x[0];
+            [r.dot(&g1), r.dot(&g2)]
+        });
         let two_a = (loc[1][0] - loc[0][0]) * (loc[2][1] - loc[0][1]) - (loc[2][0] - loc[0][0]) * (loc[1][1] - loc[0][1]);
         let grad = [
             [(loc[1][1] - loc[2][1]) / two_a, (loc[2][0] - loc[1][0]) / two_a],
@@ -78,29 +77,30 @@ impl Membrane {
     }
 
     /// Deformation gradient columns `f1, f2` from nodal displacements `u` (m).
-    pub fn deformation(&self, u: &[[f64; 3]; 3]) -> [[f64; 3]; 2] {
-        let mut h = [[0.0; 3]; 2];
+    pub fn deformation(&self, u: &[[f64; 3]; 3]) -> [Vector3<f64>; 2] {
+        let h = self.displacement_gradient(u);
+        [self.basis[0] + h[0], self.basis[1] + h[1]]
+    }
+
+    /// Displacement gradient columns `∂u/∂ξ1, ∂u/∂ξ2` from nodal displacements `u` (m).
+    fn displacement_gradient(&self, u: &[[f64; 3]; 3]) -> [Vector3<f64>; 2] {
+        let mut h = [Vector3::zeros(); 2];
         for a in 0..3 {
             for k in 0..2 {
-                h[k] = v3::add(h[k], v3::scale(self.grad[a][k], u[a]));
+                h[k] += Vector3::from(u[a]) * self.grad[a][k];
             }
         }
-        [v3::add(self.basis[0], h[0]), v3::add(self.basis[1], h[1])]
+        h
     }
 
     /// Green–Lagrange strain `[E11, E22, 2E12]` from displacements (cancellation-free form).
     pub fn strain(&self, u: &[[f64; 3]; 3]) -> [f64; 3] {
-        let mut h = [[0.0; 3]; 2];
-        for a in 0..3 {
-            for k in 0..2 {
-                h[k] = v3::add(h[k], v3::scale(self.grad[a][k], u[a]));
-            }
-        }
-        let [g1, g2] = self.basis;
+        let [h1, h2] = self.displacement_gradient(u);
+        let [g1, g2] = &self.basis;
         [
-            v3::dot(h[0], g1) + 0.5 * v3::dot(h[0], h[0]),
-            v3::dot(h[1], g2) + 0.5 * v3::dot(h[1], h[1]),
-            v3::dot(h[0], g2) + v3::dot(h[1], g1) + v3::dot(h[0], h[1]),
+            h1.dot(g1) + 0.5 * h1.norm_squared(),
+            h2.dot(g2) + 0.5 * h2.norm_squared(),
+            h1.dot(g2) + h2.dot(g1) + h1.dot(&h2),
         ]
     }
 
@@ -150,14 +150,14 @@ impl Membrane {
                 }
             }
         }
-        MembraneOut { force, stiffness: k, stress: s, strain: e, state: law.state }
+        MembraneOut { force, stiffness: k, stress: s, state: law.state }
     }
 
     /// Principal Cauchy stresses `(σ1 ≥ σ2)` for 2nd PK stress `s` at displacements `u`:
     /// the non-zero eigenvalues of `F S Fᵀ / J` are those of `S C / J`.
     pub fn cauchy_principal(&self, s: [f64; 3], u: &[[f64; 3]; 3]) -> (f64, f64) {
         let f = self.deformation(u);
-        let c = [v3::dot(f[0], f[0]), v3::dot(f[1], f[1]), v3::dot(f[0], f[1])];
+        let c = [f[0].norm_squared(), f[1].norm_squared(), f[0].dot(&f[1])];
         let j = (c[0] * c[1] - c[2] * c[2]).sqrt();
         // S C = [[s0 c0 + s2 c2, s0 c2 + s2 c1], [s2 c0 + s1 c2, s2 c2 + s1 c1]]
         let m00 = s[0] * c[0] + s[2] * c[2];
@@ -198,20 +198,8 @@ mod tests {
     }
 
     fn rotation(axis: [f64; 3], angle: f64) -> [[f64; 3]; 3] {
-        let k = v3::unit(axis);
-        let (s, c) = angle.sin_cos();
-        let mut r = [[0.0; 3]; 3];
-        for i in 0..3 {
-            for j in 0..3 {
-                let kk = k[i] * k[j] * (1.0 - c);
-                let cross = match (i, j) {
-                    (0, 1) => -k[2], (1, 0) => k[2], (0, 2) => k[1], (2, 0) => -k[1], (1, 2) => -k[0], (2, 1) => k[0],
-                    _ => 0.0,
-                };
-                r[i][j] = kk + if i == j { c } else { s * cross };
-            }
-        }
-        r
+        let r = nalgebra::Rotation3::from_axis_angle(&nalgebra::Unit::new_normalize(Vector3::from(axis)), angle);
+        std::array::from_fn(|i| std::array::from_fn(|j| r[(i, j)]))
     }
 
     #[test]

@@ -4,7 +4,7 @@
 //! `K22 = (A/L0)[S I + (E_c/L0²) x21 x21ᵀ]`.  A cable whose stress would drop below zero
 //! is slack: no force, no stiffness.
 
-use crate::mesh::v3;
+use nalgebra::Vector3;
 
 /// One truss element.
 #[derive(Clone, Copy, Debug)]
@@ -12,7 +12,7 @@ pub struct Truss {
     /// Node indices.
     pub nodes: [usize; 2],
     /// Reference vector X2 − X1, m.
-    pub x21: [f64; 3],
+    pub x21: Vector3<f64>,
     /// Reference length L0, m.
     pub length: f64,
     /// Cross-section area, m².
@@ -37,22 +37,22 @@ pub struct TrussOut {
 impl Truss {
     /// Truss between reference points `x1`, `x2`.
     pub fn new(nodes: [usize; 2], x1: [f64; 3], x2: [f64; 3], area: f64, young: f64, prestress: f64) -> Self {
-        let x21 = v3::sub(x2, x1);
-        Truss { nodes, x21, length: v3::norm(x21), area, young, prestress }
+        let x21 = Vector3::from(x2) - Vector3::from(x1);
+        Truss { nodes, x21, length: x21.norm(), area, young, prestress }
     }
 
     /// Evaluate at nodal displacements `u1`, `u2` (m).
     pub fn evaluate(&self, u1: [f64; 3], u2: [f64; 3]) -> TrussOut {
-        let du = v3::sub(u2, u1);
+        let du = Vector3::from(u2) - Vector3::from(u1);
         let l2 = self.length * self.length;
-        let e = (v3::dot(self.x21, du) + 0.5 * v3::dot(du, du)) / l2;
+        let e = (self.x21.dot(&du) + 0.5 * du.norm_squared()) / l2;
         let s = self.prestress + self.young * e;
         let mut force = [0.0; 6];
         let mut k = [[0.0; 6]; 6];
         if s <= 0.0 {
             return TrussOut { force, stiffness: k, stress: 0.0 };
         }
-        let x = v3::add(self.x21, du);
+        let x = self.x21 + du;
         let c = self.area / self.length;
         for i in 0..3 {
             force[3 + i] = c * s * x[i];
@@ -93,8 +93,8 @@ mod tests {
         }
         // shortened by more than the prestrain: slack
         let l = t.length;
-        let d = v3::scale(-2.0 * 1.2e8 / 62e9, t.x21);
-        let slack = t.evaluate([0.0; 3], d);
+        let d = t.x21 * (-2.0 * 1.2e8 / 62e9);
+        let slack = t.evaluate([0.0; 3], d.into());
         assert!(slack.stress == 0.0 && slack.force.iter().all(|f| *f == 0.0) && l > 0.0);
     }
 }
