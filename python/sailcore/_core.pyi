@@ -249,7 +249,6 @@ class Simulator:
     def step(
         self,
         dt: float,
-        *,
         substeps: int = 1,
         force: Optional[_Vector] = None,
         torque: Optional[_Vector] = None,

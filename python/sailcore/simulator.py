@@ -130,7 +130,7 @@ class Simulator:
     def step(self, dt: float, *, force=None, torque=None, modal_force=None, substeps: int = 1) -> None:
         """Advance exactly ``dt`` with ``substeps`` fixed Dormand-Prince 5 steps (the control
         path); the given inputs are held from now on."""
-        self._core.step(dt, substeps=substeps, force=force, torque=torque, modal_force=modal_force)
+        self._core.step(dt, substeps, force, torque, modal_force)
 
     def invariants(self) -> dict:
         """Energy (J) and linear / angular momentum (inertial) of the current state."""

@@ -512,7 +512,7 @@ impl PySimulator {
     /// Advance exactly `dt` with `substeps` fixed Dormand-Prince 5 steps, the controls held;
     /// any of `force`, `torque` (3,) and `modal_force` (n,) given are held from now on (the
     /// control loop's path: float64 arrays are read in place, nothing is allocated).
-    #[pyo3(signature = (dt, *, substeps=1, force=None, torque=None, modal_force=None))]
+    #[pyo3(signature = (dt, substeps=1, force=None, torque=None, modal_force=None))]
     fn step(
         &mut self,
         dt: f64,
