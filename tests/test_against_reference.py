@@ -21,6 +21,10 @@ import reference_model as rm  # noqa: E402
 import sailcore  # noqa: E402
 from bodies import boom_cross, cantilever_beam  # noqa: E402
 
+# The comparisons drive the modes to large amplitudes on purpose (every nonlinear term
+# must be exercised), which the simulator rightly warns about.
+pytestmark = pytest.mark.filterwarnings("ignore:a probe moved:RuntimeWarning")
+
 TOL = 1e-7
 RUST_TOL = dict(rtol=1e-11, atol=1e-13)
 REF_TOL = dict(rtol=1e-12, atol=1e-14, method="DOP853")

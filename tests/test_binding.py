@@ -108,6 +108,9 @@ def test_the_stiffness_reference_pressure_is_chosen_by_the_core(body):
     assert sailcore.Model(body, loads=[sailcore.SolarPressure(4e-6)], stiffness_table=own).stiffness_reference_pressure == 2e-6
     with pytest.raises(ValueError, match="stiffness_table"):
         sailcore.Model(body, stiffness_table=table)  # no pressure to drive it
+    for bad in ([-0.5, 1.0], [0.0], []):  # negative, single or no load levels
+        with pytest.raises(ValueError, match="stiffness_table.loads"):
+            sailcore.StiffnessTable(bad, [f[:1]] * len(bad))
     paper = sailcore.StiffnessTable.paper_table_3()
     assert paper.frequencies_hz.shape == (6, 3) and paper.reference_pressure == 9.12e-6
 

@@ -24,12 +24,12 @@ from ._core import (
 from .batch import run_batch
 from .loads import PAPER_PRESSURE
 from .result import Result
-from .simulator import Simulator
+from .simulator import Checkpoint, Simulator
 from .structure import default_sail
 
 __all__ = [
     "ModalBody", "MassProperties", "Model", "Simulator", "Result", "StiffnessTable", "SolarPressure", "PointForce",
-    "SquareSail", "StructuralResult", "default_sail", "run_batch", "PAPER_PRESSURE",
+    "SquareSail", "StructuralResult", "default_sail", "run_batch", "PAPER_PRESSURE", "Checkpoint",
     "SailcoreError", "InputError", "IntegrationError", "SingularMassError", "StructuralError",
 ]
 __version__ = "0.1.0"

@@ -53,7 +53,8 @@ def run_batch(
     A rejected input raises ``InputError`` (a ``ValueError``; ``.index`` names the run).  A
     numerical failure raises the first failing run's ``IntegrationError`` after all runs
     finished, with ``.index``, ``.t``, ``.result`` (that run's samples) and ``.results``
-    (all B results).
+    (all B results).  Ctrl-C stops every run within about 50 ms; the ``KeyboardInterrupt``
+    carries ``.results``, each run's samples up to where it stopped.
     """
     if isinstance(simulator_or_body, Simulator):
         if simulator_options:
@@ -65,11 +66,15 @@ def run_batch(
         raise TypeError(f"invalid simulator_or_body: expected a sailcore.Simulator or ModalBody, got {type(simulator_or_body).__name__}")
     if n_threads is not None and (isinstance(n_threads, bool) or not isinstance(n_threads, int) or n_threads < 1):
         raise ValueError(f"invalid n_threads: expected an integer >= 1 or None, got {n_threads!r}")
-    trajectories = _core.run_batch(
-        sim._core, initial_states, t_end, rtol=rtol, atol=atol, t_eval=t_eval, max_step=max_step,
-        first_step=first_step, max_steps=max_steps, method=method,
-        controls=None if controls is None else list(controls), n_threads=0 if n_threads is None else n_threads,
-    )
+    try:
+        trajectories = _core.run_batch(
+            sim._core, initial_states, t_end, rtol=rtol, atol=atol, t_eval=t_eval, max_step=max_step,
+            first_step=first_step, max_steps=max_steps, method=method,
+            controls=None if controls is None else list(controls), n_threads=0 if n_threads is None else n_threads,
+        )
+    except KeyboardInterrupt as e:  # Ctrl-C: every run's samples up to where it stopped
+        e.results = [Result._from_trajectory(tr, sim.formulation) for tr in getattr(e, "trajectories", ())]
+        raise
     results = [Result._from_trajectory(tr, sim.formulation) for tr in trajectories]
     for i, tr in enumerate(trajectories):
         err = tr.error

@@ -10,6 +10,8 @@ Errors in the input end the program with status 2 and one line on stderr.
 from __future__ import annotations
 
 import argparse
+import difflib
+import math
 import os
 import sys
 import threading
@@ -86,24 +88,59 @@ class _Progress:
         return False
 
 
+class _UsageError(Exception):
+    """A command-line error found by argparse (reported in one line, status 2)."""
+
+
+class _Parser(argparse.ArgumentParser):
+    def error(self, message):  # argparse would print the usage and exit; main reports it
+        raise _UsageError(f"{message} (see '{self.prog} --help')")
+
+
+def _shipped() -> list:
+    return sorted(p.stem for p in EXAMPLES_DIR.glob("*.toml")) if EXAMPLES_DIR.is_dir() else []
+
+
 def _resolve_scenario(arg: str | None):
     if arg is None:
         return parse_scenario(DEFAULT_SCENARIO)
     path = Path(arg)
-    if not path.exists() and path.suffix == "" and (EXAMPLES_DIR / f"{arg}.toml").exists():
+    if not path.exists() and path.suffix == "" and path.name == arg and (EXAMPLES_DIR / f"{arg}.toml").exists():
         path = EXAMPLES_DIR / f"{arg}.toml"
     if not path.exists():
-        raise ScenarioError(f"{arg}: no such scenario file")
+        names = _shipped()
+        close = difflib.get_close_matches(path.stem, names, n=3, cutoff=0.6)
+        hint = f"; did you mean {' or '.join(map(repr, close))}?" if close else ""
+        shipped = f" (shipped scenarios: {', '.join(names)})" if names else ""
+        raise ScenarioError(f"{arg}: no such scenario file{hint}{shipped}")
     return load_scenario(path)
+
+
+def _check_output(opt: str, value: str | None, suffixes: tuple) -> None:
+    """Refuse an output file the run could not write, before the run."""
+    if value is None:
+        return
+    path = Path(value)
+    if path.suffix not in suffixes:
+        raise ScenarioError(f"{opt}: expected a {' or '.join(suffixes)} file, got {value!r}")
+    folder = path.parent
+    if not folder.is_dir():
+        raise ScenarioError(f"{opt}: cannot write {value!r}: no such folder {str(folder)!r}")
+    if not os.access(folder, os.W_OK | os.X_OK):
+        raise ScenarioError(f"{opt}: cannot write {value!r}: folder {str(folder)!r} is not writable")
+    if path.is_dir():
+        raise ScenarioError(f"{opt}: cannot write {value!r}: it is a folder")
 
 
 def _cmd_run(args) -> int:
     scenario = _resolve_scenario(args.scenario)
-    if args.t_end is not None and not args.t_end > 0:
-        raise ScenarioError(f"--t-end: expected a number > 0 (s), got {args.t_end}")
-    for opt, value, suffixes in (("--out", args.out, (".npz", ".csv")), ("--plot", args.plot, (".png", ".pdf", ".svg"))):
-        if value is not None and Path(value).suffix not in suffixes:
-            raise ScenarioError(f"{opt}: expected a {' or '.join(suffixes)} file, got {value!r}")
+    if args.t_end is not None and not (math.isfinite(args.t_end) and args.t_end > 0):
+        raise ScenarioError(f"--t-end: expected a finite number > 0 (s), got {args.t_end!r}")
+    _check_output("--out", args.out, (".npz", ".csv"))
+    _check_output("--plot", args.plot, (".png", ".pdf", ".svg"))
+    if args.body is not None and not Path(args.body).is_file():
+        raise ScenarioError(f"--body: cannot read {args.body!r}: "
+                            f"{'it is a folder' if Path(args.body).is_dir() else 'no such file'}")
     if args.plot:  # fail before the runs, not after
         from .plotting import require_matplotlib
 
@@ -115,8 +152,10 @@ def _cmd_run(args) -> int:
 
         try:
             body = ModalBody.load(args.body)
-        except (OSError, KeyError, ValueError) as exc:
-            raise ScenarioError(f"--body: cannot read a ModalBody from {args.body!r} ({exc})") from None
+        except OSError as exc:
+            raise ScenarioError(f"--body: cannot read {args.body!r} ({exc.strerror or exc})") from None
+        except ValueError as exc:  # InputError: the message names the file and what is wrong with it
+            raise ScenarioError(f"--body: {exc}") from None
         body_label = f"body {Path(args.body).name}"
     else:
         with _Progress(f"building the body ({scenario.body['kind']})", show):
@@ -161,10 +200,9 @@ def _summary(scenario, runs, body_label, cpu_body, probe, args) -> None:
 
 
 def _cmd_modes(args) -> int:
-    if args.n_modes < 1:
-        raise ScenarioError(f"--n-modes: expected an integer >= 1, got {args.n_modes}")
-    if args.out and Path(args.out).suffix != ".npz":
-        raise ScenarioError(f"--out: expected a .npz file, got {args.out!r}")
+    if not 1 <= args.n_modes <= 10_000:
+        raise ScenarioError(f"--n-modes: expected an integer from 1 to 10000, got {args.n_modes}")
+    _check_output("--out", args.out, (".npz",))
     show = args.progress or (sys.stderr.isatty() and not args.quiet)
     with _Progress("building default_sail", show):
         body = default_sail(args.n_modes)
@@ -184,13 +222,13 @@ def _cmd_modes(args) -> int:
 
 
 def _parser() -> argparse.ArgumentParser:
-    p = argparse.ArgumentParser(
+    p = _Parser(
         prog="sailcore",
         description="Reduced flexible solar-sail dynamics (Li, Ma & Wang 2011): run the paper's maneuvers.",
         epilog=(f"Example scenarios: {EXAMPLES_DIR} (translational, rotational, long_term, boom_cross)."
                 if EXAMPLES_DIR.is_dir() else "Example scenarios: examples/ in the source tree."),
     )
-    sub = p.add_subparsers(dest="command", metavar="COMMAND")
+    sub = p.add_subparsers(dest="command", metavar="COMMAND", parser_class=_Parser)
     run = sub.add_parser("run", help="run a maneuver scenario (default: maneuver 1 on default_sail())",
                          description="Run a scenario (TOML) and print a summary; with no scenario, the "
                                      "translational maneuver (Fig. 4) on default_sail().")
@@ -214,8 +252,17 @@ def _parser() -> argparse.ArgumentParser:
 
 
 def main(argv=None) -> int:
+    """Run the command line on ``argv`` (default ``sys.argv[1:]``) and return the exit status:
+    0 done, 1 an internal error (a bug), 2 bad input (one line on stderr), 130 interrupted.
+    It raises nothing for bad input (``--help`` returns 0)."""
     parser = _parser()
-    args = parser.parse_args(argv)
+    try:
+        args = parser.parse_args(argv)
+    except _UsageError as exc:
+        print(f"sailcore: error: {' '.join(str(exc).split())}", file=sys.stderr)
+        return 2
+    except SystemExit as exc:  # --help: argparse printed it
+        return exc.code if isinstance(exc.code, int) else 0
     if args.command is None:
         parser.print_help()
         return 0

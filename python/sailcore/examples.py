@@ -13,9 +13,31 @@ Each returns a ``ModalBody``; its arrays (``nodes``, ``mass``, ``modes``, ``rota
 
 from __future__ import annotations
 
+import operator
+
 from . import _core
 
 __all__ = ["boom_cross", "cantilever_beam", "skewed_cross"]
+
+
+#: Larger counts would only exhaust the memory (the core checks the real limits).
+_MAX_COUNT = 1_000_000
+
+
+def _count(value, name: str):
+    """A count as an int, or a TypeError/ValueError naming it (the core checks the range;
+    this only keeps negative and huge integers from the binding's unsigned conversion and
+    the allocator)."""
+    try:
+        if isinstance(value, bool):
+            raise TypeError
+        n = operator.index(value)
+    except TypeError:
+        raise TypeError(f"invalid {name}: expected an integer, got {type(value).__name__}") from None
+    if not 0 <= n <= _MAX_COUNT:
+        raise ValueError(f"invalid {name}: expected an integer from 0 to {_MAX_COUNT}, "
+                         f"got {n if abs(n) < 10**20 else 'a huge integer'}")
+    return n
 
 
 def boom_cross(boom_length: float = 106.0, n_elements: int = 6, EI: float | None = None,
@@ -34,8 +56,8 @@ def boom_cross(boom_length: float = 106.0, n_elements: int = 6, EI: float | None
     saddle), lowest first.  Probes: "hub", "tip1".."tip4", "payload".
     """
     return _core.example_boom_cross(
-        boom_length=boom_length, n_elements=n_elements, ei=EI, mass_per_length=mass_per_length, tip_mass=tip_mass,
-        hub_mass=hub_mass, payload_mass=payload_mass, mast_length=mast_length, n_modes=n_modes, in_plane=in_plane,
+        boom_length=boom_length, n_elements=_count(n_elements, "n_elements"), ei=EI, mass_per_length=mass_per_length, tip_mass=tip_mass,
+        hub_mass=hub_mass, payload_mass=payload_mass, mast_length=mast_length, n_modes=_count(n_modes, "n_modes"), in_plane=in_plane,
         ei_in_plane=EI_in_plane, sail_area=sail_area,
     )
 
@@ -49,11 +71,12 @@ def cantilever_beam(length: float = 10.0, n_elements: int = 20, EI: float = 1.0e
     ±``cross_half_width`` m on the third axis (a bare beam has no rigid inertia about its
     axis).  Probes: "hub", "root" (node 0), "tip"."""
     return _core.example_cantilever_beam(
-        length=length, n_elements=n_elements, ei=EI, mass_per_length=mass_per_length, n_modes=n_modes, axis=axis,
+        length=length, n_elements=_count(n_elements, "n_elements"), ei=EI, mass_per_length=mass_per_length,
+        n_modes=_count(n_modes, "n_modes"), axis=axis,
         bending=bending, tip_mass=tip_mass, hub_mass=hub_mass, cross_mass=cross_mass, cross_half_width=cross_half_width,
     )
 
 
 def skewed_cross(n_modes: int = 3, per_boom: int = 8, length: float = 30.0):
     """The synthetic skewed four-boom body of the Rust tests and benches."""
-    return _core.example_skewed_cross(n_modes, per_boom, length)
+    return _core.example_skewed_cross(_count(n_modes, "n_modes"), _count(per_boom, "per_boom"), length)

@@ -1,77 +1,282 @@
 """File formats: bodies and results as ``.npz`` (and results as ``.csv``).
 
 The objects are the Rust core's (``ModalBody``) or plain arrays (``Result``); this module
-only writes and reads them.  ``.npz`` files are read with ``allow_pickle=False``.
+only writes and reads them.
+
+Reading never trusts the file: ``.npz`` archives are read with ``allow_pickle=False``, every
+array's header is checked against the archive before any data is read (a damaged header
+cannot ask for terabytes), and every failure to decode a file -- not a zip archive, a
+truncated archive, a ``.npy`` instead of an ``.npz``, a missing array, a wrong shape or
+dtype -- raises one :class:`sailcore.InputError` (a ``ValueError``) whose message starts with
+the file's name and says what is wrong.  A file that cannot be opened at all (missing,
+a folder, no permission) raises the ``OSError`` of the operating system.
+
+Writing is atomic: a file is written to a temporary file in the same folder and moved over
+the target with ``os.replace`` only once it is complete, so an interrupted or failed write
+leaves an existing file as it was (and no temporary file behind).
 """
 
 from __future__ import annotations
 
+import contextlib
+import os
+import secrets
+import stat
+import zipfile
 from pathlib import Path
+from typing import Iterator
 
 import numpy as np
 
-__all__ = ["save_body", "load_body", "save_result", "read_result_npz"]
+__all__ = ["save_body", "load_body", "save_result", "read_result_npz", "atomic_write", "write_npz", "write_csv"]
 
 _RESULT_ARRAYS = ("t", "position", "velocity", "quaternion", "omega", "q", "qdot", "energy",
                   "linear_momentum", "angular_momentum")
+_BODY_ARRAYS = ("nodes", "mass", "modes", "omega", "area", "normals", "parents", "probe_names", "probe_nodes")
+_COUNTS = ("nfev", "nsteps", "nrejected")
+
+
+def _input_error(path, message: str):
+    from ._core import InputError
+
+    return InputError(f"{path}: {message}")
+
+
+# -- writing ---------------------------------------------------------------------------------
+@contextlib.contextmanager
+def atomic_write(path) -> Iterator:
+    """A binary file handle whose contents replace ``path`` only when the block ends without
+    an exception (a temporary file in the same folder, fsynced, then ``os.replace``)."""
+    path = Path(os.fspath(path))
+    folder = path.parent
+    if not folder.is_dir():
+        raise FileNotFoundError(f"{path}: cannot write: no such folder {str(folder)!r}")
+    for _ in range(100):
+        tmp = folder / f".{path.name}.{secrets.token_hex(4)}.tmp"
+        try:
+            fd = os.open(tmp, os.O_WRONLY | os.O_CREAT | os.O_EXCL | getattr(os, "O_BINARY", 0), 0o666)
+            break
+        except FileExistsError:  # pragma: no cover - 32 random bits collided
+            continue
+    else:  # pragma: no cover
+        raise FileExistsError(f"{path}: cannot create a temporary file in {str(folder)!r}")
+    try:
+        with contextlib.suppress(OSError):  # a replaced file keeps its permissions
+            os.chmod(tmp, stat.S_IMODE(os.stat(path).st_mode))
+        with os.fdopen(fd, "wb") as fh:
+            yield fh
+            fh.flush()
+            os.fsync(fh.fileno())
+        os.replace(tmp, path)
+    except BaseException:
+        with contextlib.suppress(OSError):
+            os.unlink(tmp)
+        raise
+
+
+def write_npz(path, arrays: dict) -> None:
+    """``np.savez_compressed`` of ``arrays`` to exactly ``path``, atomically."""
+    with atomic_write(path) as fh:
+        np.savez_compressed(fh, **arrays)
+
+
+def write_csv(path, table: np.ndarray, names: list) -> None:
+    """A header of ``names`` and the rows of ``table`` to ``path``, atomically."""
+    with atomic_write(path) as fh:
+        np.savetxt(fh, table, delimiter=",", header=",".join(names), comments="")
 
 
 def save_body(body, path) -> None:
-    """Write a ``ModalBody`` to an ``.npz`` file (the arrays of its constructor)."""
+    """Write a ``ModalBody`` to an ``.npz`` file (the arrays of its constructor); like
+    ``np.savez``, ``.npz`` is appended to a name that does not end with it."""
+    path = os.fspath(path)
+    if not str(path).endswith(".npz"):
+        path = f"{path}.npz"
     extra = {}
     if body.rotations is not None:
         extra["rotations"] = body.rotations
     probes = body.probes
-    np.savez_compressed(
-        Path(path), nodes=body.nodes, mass=body.mass, modes=body.modes, omega=body.omega,
+    write_npz(path, dict(
+        nodes=body.nodes, mass=body.mass, modes=body.modes, omega=body.omega,
         area=body.area, normals=body.normals, parents=body.parents,
         probe_names=np.array(list(probes.keys()), dtype=str),
         probe_nodes=np.array(list(probes.values()), dtype=np.int64), **extra,
-    )
-
-
-def load_body(path):
-    """Read a ``ModalBody`` written by :func:`save_body` (validated again by the core)."""
-    from ._core import ModalBody
-
-    with np.load(Path(path), allow_pickle=False) as f:
-        probes = dict(zip((str(s) for s in f["probe_names"]), (int(i) for i in f["probe_nodes"])))
-        return ModalBody(
-            f["nodes"], f["mass"], f["modes"], f["omega"],
-            rotations=f["rotations"] if "rotations" in f else None,
-            area=f["area"], normals=f["normals"], probes=probes, parents=f["parents"],
-        )
+    ))
 
 
 def save_result(result, path) -> None:
     """Write a ``Result`` to ``.npz`` (arrays, probes as ``probe_<name>``, counts and the
-    formulation) or ``.csv`` (one column per component)."""
-    path = Path(path)
+    formulation) or ``.csv`` (one column per component), atomically."""
+    path = Path(os.fspath(path))
+    if path.suffix not in (".npz", ".csv"):
+        raise ValueError(f"invalid path: expected a .npz or .csv file, got {str(path)!r}")
     arrays = result.arrays()
     if path.suffix == ".npz":
-        np.savez_compressed(path, nfev=result.nfev, nsteps=result.nsteps, nrejected=result.nrejected,
-                            formulation=result.formulation, **arrays)
-    elif path.suffix == ".csv":
+        write_npz(path, dict(nfev=result.nfev, nsteps=result.nsteps, nrejected=result.nrejected,
+                             formulation=result.formulation, **arrays))
+    else:
         cols, names = [], []
         for k, v in arrays.items():
             v = v.reshape(len(result.t), -1)
             cols.append(v)
             names += [k] if v.shape[1] == 1 else [f"{k}_{i}" for i in range(v.shape[1])]
-        np.savetxt(path, np.hstack(cols), delimiter=",", header=",".join(names), comments="")
-    else:
-        raise ValueError(f"invalid path: expected a .npz or .csv file, got {str(path)!r}")
+        write_csv(path, np.hstack(cols), names)
+
+
+# -- reading ---------------------------------------------------------------------------------
+def _read_npz(path, what: str) -> dict:
+    """Every array of the ``.npz`` archive ``path`` by name, checked header first; an
+    ``InputError`` naming the file for anything that is not a sound archive of arrays."""
+    path = Path(os.fspath(path))
+    with open(path, "rb") as fh:  # OSError (missing, a folder, no permission) as it is
+        head = fh.read(8)
+        fh.seek(0, os.SEEK_END)
+        size = fh.tell()
+    if head.startswith(b"\x93NUMPY"):
+        raise _input_error(path, f"a single .npy array, not a {what} .npz archive")
+    if size == 0:
+        raise _input_error(path, f"empty file, not a {what} .npz archive")
+    if not head.startswith(b"PK"):
+        raise _input_error(path, f"not a {what} .npz archive (not a zip file)")
+    out = {}
+    name = None
+    try:
+        with zipfile.ZipFile(path) as zf:
+            for info in zf.infolist():
+                if not info.filename.endswith(".npy"):
+                    continue
+                name = info.filename[:-4]
+                with zf.open(info) as member:
+                    version = np.lib.format.read_magic(member)
+                    if version == (1, 0):
+                        shape, fortran, dtype = np.lib.format.read_array_header_1_0(member)
+                    elif version == (2, 0):
+                        shape, fortran, dtype = np.lib.format.read_array_header_2_0(member)
+                    else:
+                        raise ValueError(f"unsupported .npy version {version}")
+                    if dtype.hasobject:
+                        raise ValueError("object arrays are not read (allow_pickle=False)")
+                    need = int(np.prod(shape, dtype=object)) * dtype.itemsize
+                    if need > info.file_size:
+                        raise ValueError(f"its header claims {need} bytes, the archive holds {info.file_size}")
+                with zf.open(info) as member:
+                    out[name] = np.lib.format.read_array(member, allow_pickle=False)
+            name = None
+    except Exception as exc:  # any failure to decode the archive is a damaged file
+        where = f" (array {name!r})" if name is not None else ""
+        msg = " ".join(str(exc).split())[:200]
+        raise _input_error(path, f"damaged or not a {what} .npz archive{where}: "
+                                 f"{type(exc).__name__}{': ' + msg if msg else ''}") from exc
+    return out
+
+
+def _shape(a: np.ndarray) -> str:
+    return "(" + ", ".join(str(n) for n in a.shape) + ("," if a.ndim == 1 else "") + ")"
+
+
+def _missing(path, f: dict, names, what: str, hint: str = "") -> None:
+    missing = [k for k in names if k not in f]
+    if missing:
+        s = "s" if len(missing) > 1 else ""
+        raise _input_error(path, f"not a {what} file: missing array{s} {', '.join(map(repr, missing))}{hint}")
+
+
+def _numeric(path, f: dict, names, what: str) -> None:
+    for k in names:
+        if k in f and f[k].dtype.kind not in "iuf":
+            raise _input_error(path, f"not a {what} file: array {k!r} has dtype {f[k].dtype}, expected real numbers")
+
+
+def load_body(path):
+    """Read a ``ModalBody`` written by :func:`save_body` (validated again by the core).
+    ``InputError`` (naming the file) for a damaged file or a file that is not a body."""
+    from ._core import InputError, ModalBody
+
+    f = _read_npz(path, "ModalBody")
+    hint = " (a Result or scenario output file?)" if "t" in f or "variants" in f else ""
+    _missing(path, f, _BODY_ARRAYS, "ModalBody", hint)
+    _numeric(path, f, ("nodes", "mass", "modes", "omega", "area", "normals", "parents", "rotations"), "ModalBody")
+    names, nodes = f["probe_names"], f["probe_nodes"]
+    if names.ndim != 1 or names.dtype.kind not in "US":
+        raise _input_error(path, f"not a ModalBody file: 'probe_names' has shape {_shape(names)} and dtype "
+                                 f"{names.dtype}, expected a 1-D array of strings")
+    if nodes.ndim != 1 or nodes.dtype.kind not in "iu":
+        raise _input_error(path, f"not a ModalBody file: 'probe_nodes' has shape {_shape(nodes)} and dtype "
+                                 f"{nodes.dtype}, expected a 1-D array of integers")
+    if len(names) != len(nodes):
+        raise _input_error(path, f"not a ModalBody file: {len(names)} probe names but {len(nodes)} probe nodes")
+    try:
+        keys = [s.decode() if isinstance(s, bytes) else str(s) for s in names.tolist()]
+    except UnicodeDecodeError:
+        raise _input_error(path, "not a ModalBody file: 'probe_names' are not UTF-8 text") from None
+    if len(set(keys)) != len(keys):
+        dup = next(k for k in keys if keys.count(k) > 1)
+        raise _input_error(path, f"not a ModalBody file: probe name {dup!r} appears twice")
+    try:
+        return ModalBody(
+            f["nodes"], f["mass"], f["modes"], f["omega"], rotations=f.get("rotations"),
+            area=f["area"], normals=f["normals"], probes=dict(zip(keys, (int(i) for i in nodes))),
+            parents=f["parents"],
+        )
+    except (InputError, ValueError, TypeError, OverflowError) as exc:
+        raise _input_error(path, f"not a valid ModalBody: {' '.join(str(exc).split())}") from exc
 
 
 def read_result_npz(path) -> tuple[dict, dict, dict]:
     """The arrays, probes {name: (T, 3)} and metadata (nfev, nsteps, nrejected,
     formulation) of a result ``.npz`` written by :func:`save_result`; only ``.npz`` can be
-    read back (a ``.csv`` has no probe names or counts)."""
-    path = Path(path)
+    read back (a ``.csv`` has no probe names or counts).  ``InputError`` (naming the file)
+    for a damaged file or a file that is not a result."""
+    path = Path(os.fspath(path))
     if path.suffix != ".npz":
         raise ValueError(f"invalid path: only .npz results can be read back, got {str(path)!r}")
-    with np.load(path, allow_pickle=False) as f:
-        arrays = {k: f[k] for k in _RESULT_ARRAYS}
-        probes = {k[len("probe_"):]: f[k] for k in f.files if k.startswith("probe_")}
-        meta: dict = {k: int(f[k]) if k in f.files else 0 for k in ("nfev", "nsteps", "nrejected")}
-        meta["formulation"] = str(f["formulation"]) if "formulation" in f.files else ""
-    return arrays, probes, meta
+    f = _read_npz(path, "Result")
+    hint = ""
+    if "variants" in f:
+        hint = " (a scenario output file: its results are under '<variant>/t', ...)"
+    elif "nodes" in f:
+        hint = " (a ModalBody file? read it with ModalBody.load)"
+    _missing(path, f, _RESULT_ARRAYS, "Result", hint)
+    _numeric(path, f, _RESULT_ARRAYS, "Result")
+    t = f["t"]
+    if t.ndim != 1:
+        raise _input_error(path, f"not a Result file: array 't' has shape {_shape(t)}, expected (T,)")
+    n_t = len(t)
+    n = f["q"].shape[1] if f["q"].ndim == 2 else None
+    expected = {"position": 3, "velocity": 3, "quaternion": 4, "omega": 3, "q": n, "qdot": n, "energy": None,
+                "linear_momentum": 3, "angular_momentum": 3}
+    for k, width in expected.items():
+        a = f[k]
+        if k == "energy":
+            ok, want = a.shape == (n_t,), f"({n_t},)"
+        else:
+            ok = a.ndim == 2 and a.shape[0] == n_t and (width is None or a.shape[1] == width)
+            want = f"({n_t}, {width if width is not None else 'n'})"
+        if not ok:
+            raise _input_error(path, f"not a Result file: array {k!r} has shape {_shape(a)}, expected {want} "
+                                     f"({n_t} samples)")
+    probes = {}
+    for k, a in f.items():
+        if k.startswith("probe_"):
+            if a.shape != (n_t, 3) or a.dtype.kind not in "iuf":
+                raise _input_error(path, f"not a Result file: array {k!r} has shape {_shape(a)} and dtype {a.dtype}, "
+                                         f"expected ({n_t}, 3) real numbers")
+            probes[k[len("probe_"):]] = a
+    meta: dict = {}
+    for k in _COUNTS:
+        a = f.get(k)
+        if a is None:
+            meta[k] = 0
+        elif a.shape != () or a.dtype.kind not in "iu" or int(a) < 0:
+            raise _input_error(path, f"not a Result file: {k!r} is {_short(a)}, expected an integer >= 0")
+        else:
+            meta[k] = int(a)
+    form = f.get("formulation")
+    if form is not None and (form.shape != () or form.dtype.kind not in "US"):
+        raise _input_error(path, f"not a Result file: 'formulation' is {_short(form)}, expected a string")
+    meta["formulation"] = "" if form is None else str(form)
+    return {k: f[k] for k in _RESULT_ARRAYS}, probes, meta
+
+
+def _short(a: np.ndarray) -> str:
+    return f"an array of shape {_shape(a)} and dtype {a.dtype}" if a.shape != () else repr(a.item())[:40]

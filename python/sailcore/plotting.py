@@ -107,7 +107,13 @@ def maneuver_figure(results: Mapping[str, object], *, kind: str = "translational
         axes[0, 0].legend(fontsize="small")
     if title:
         fig.suptitle(title, fontsize="medium")
-    if path is not None:
-        fig.savefig(path, dpi=dpi)
+    if path is not None:  # atomically, like the results: a failed write leaves an old figure as it was
+        from pathlib import Path
+
+        from .io import atomic_write
+
+        fmt = Path(path).suffix.lstrip(".").lower() or None
+        with atomic_write(path) as fh:
+            fig.savefig(fh, dpi=dpi, format=fmt)
         plt.close(fig)
     return fig

@@ -46,6 +46,7 @@ from typing import Any, Callable
 
 import numpy as np
 
+from . import io
 from ._core import ModalBody, PointForce, SolarPressure, StiffnessTable
 from .loads import PAPER_PRESSURE
 from .result import Result
@@ -70,6 +71,7 @@ _STIFFNESS = ("original", "revised")
 _TABLES = ("paper_table_3_relative", "paper_table_3", "fe")
 _KINDS = ("auto", "translational", "rotational")
 _STATE_SIZES = {"position": 3, "velocity": 3, "quaternion": 4, "omega": 3}
+_MAX_SAMPLES = 10_000_000
 
 
 class ScenarioError(ValueError):
@@ -77,8 +79,22 @@ class ScenarioError(ValueError):
 
 
 # -- field readers ----------------------------------------------------------------------------
+def _show(value: Any) -> str:
+    """``value`` for a message, compactly: floats by repr, huge integers by their size, long
+    reprs cut."""
+    if isinstance(value, (float, np.floating)) and not isinstance(value, bool):
+        return repr(float(value))
+    if isinstance(value, (int, np.integer)) and not isinstance(value, bool) and abs(int(value)).bit_length() > 64:
+        return f"an integer of about {int(abs(int(value)).bit_length() * 0.30103) + 1} digits"
+    try:
+        text = repr(value)
+    except ValueError:  # e.g. an integer too large to print
+        return f"a {type(value).__name__}"
+    return text if len(text) <= 80 else f"{text[:70]}... (a {type(value).__name__})"
+
+
 def _fail(where: str, expected: str, got: Any) -> None:
-    raise ScenarioError(f"{where}: expected {expected}, got {got!r}")
+    raise ScenarioError(f"{where or 'scenario'}: expected {expected}, got {_show(got)}")
 
 
 def _table(data: dict, where: str, allowed: tuple, required: tuple = ()) -> dict:
@@ -87,7 +103,8 @@ def _table(data: dict, where: str, allowed: tuple, required: tuple = ()) -> dict
     prefix = f"{where}." if where else ""
     for key in data:
         if key not in allowed:
-            raise ScenarioError(f"{prefix}{key}: unknown key (expected one of {', '.join(allowed)})")
+            name = key if isinstance(key, str) and key.isidentifier() else _show(key)
+            raise ScenarioError(f"{prefix}{name}: unknown key (expected one of {', '.join(allowed)})")
     for key in required:
         if key not in data:
             raise ScenarioError(f"{prefix}{key}: missing (required)")
@@ -95,18 +112,31 @@ def _table(data: dict, where: str, allowed: tuple, required: tuple = ()) -> dict
 
 
 def _number(value, where: str, unit: str = "", *, positive=False, nonneg=False) -> float:
-    if isinstance(value, bool) or not isinstance(value, (int, float)) or not math.isfinite(value):
+    x = math.nan
+    if not isinstance(value, bool) and isinstance(value, (int, float)):
+        try:
+            x = float(value)
+        except OverflowError:  # an integer beyond any float
+            pass
+    if not math.isfinite(x):
         _fail(where, f"a finite number{unit and f' ({unit})'}", value)
-    if positive and value <= 0:
+    if positive and x <= 0:
         _fail(where, f"a number > 0{unit and f' ({unit})'}", value)
-    if nonneg and value < 0:
+    if nonneg and x < 0:
         _fail(where, f"a number >= 0{unit and f' ({unit})'}", value)
-    return float(value)
+    return x
+
+
+#: The largest count a scenario may ask for (n_modes, n_elements, max_steps).
+_MAX_COUNT = {"body.n_modes": 10_000, "body.parameters.n_elements": 100_000}
 
 
 def _integer(value, where: str, minimum: int) -> int:
     if isinstance(value, bool) or not isinstance(value, int) or value < minimum:
         _fail(where, f"an integer >= {minimum}", value)
+    maximum = _MAX_COUNT.get(where, 2**53)
+    if value > maximum:
+        _fail(where, f"an integer from {minimum} to {maximum}", value)
     return int(value)
 
 
@@ -181,12 +211,17 @@ class Scenario:
         if kind == "npz":
             try:
                 return ModalBody.load(spec["path"])
-            except (OSError, KeyError, ValueError) as exc:
-                raise ScenarioError(f"body.path: cannot read a ModalBody from {str(spec['path'])!r} ({exc})") from None
+            except OSError as exc:
+                raise ScenarioError(f"body.path: cannot read {str(spec['path'])!r} ({exc.strerror or exc})") from None
+            except ValueError as exc:  # InputError: the message names the file and the fault
+                raise ScenarioError(f"body.path: {' '.join(str(exc).split())}") from None
         if kind == "boom_cross":
             from . import examples
 
-            return examples.boom_cross(n_modes=spec["n_modes"], **spec["parameters"])
+            try:
+                return examples.boom_cross(n_modes=spec["n_modes"], **spec["parameters"])
+            except (TypeError, ValueError) as exc:
+                raise ScenarioError(f"body.parameters: {' '.join(str(exc).split())}") from None
         if kind == "default_sail":
             return default_sail(n_modes=spec["n_modes"])
         return self._square_sail().analyze(pressure=spec["pressure"], n_modes=spec["n_modes"]).body
@@ -240,7 +275,7 @@ class Scenario:
             try:
                 body.probe_index(spec["probe"])
             except ValueError:
-                raise ScenarioError(f"{where}.probe: expected one of {sorted(body.probes)}, got {spec['probe']!r}") from None
+                raise ScenarioError(f"{where}.probe: expected one of {sorted(body.probes)}, got {_show(spec['probe'])}") from None
             if spec["follower"] and body.rotations is None:
                 raise ScenarioError(f"{where}.follower: the body has no nodal rotations")
             solar = None
@@ -277,11 +312,14 @@ class Scenario:
     def check_probes(self, body: ModalBody) -> None:
         for i, name in enumerate(self.output["probes"]):
             if name not in body.probes:
-                raise ScenarioError(f"output.probes[{i}]: expected one of {sorted(body.probes)}, got {name!r}")
+                raise ScenarioError(f"output.probes[{i}]: expected one of {sorted(body.probes)}, got {_show(name)}")
 
     def sample_times(self, t_end: float | None = None) -> np.ndarray:
         t_end = self.integrator["t_end"] if t_end is None else t_end
         dt = min(self.output["dt"], t_end)
+        if t_end / dt > _MAX_SAMPLES:
+            raise ScenarioError(f"output.dt: {dt!r} s over {t_end!r} s makes {t_end / dt:.3g} samples "
+                                f"(at most {_MAX_SAMPLES:.0e}): expected a larger dt")
         t = np.arange(0.0, t_end + 0.5 * dt, dt)
         t[-1] = min(t[-1], t_end)
         if t[-1] < t_end:
@@ -355,7 +393,7 @@ class RunSet:
                 arrays[f"{k}/cpu_seconds"] = np.array(self.cpu[label])
                 for key, value in res.arrays().items():
                     arrays[f"{k}/{key}"] = value
-            np.savez_compressed(path, **arrays)
+            io.write_npz(path, arrays)
         elif path.suffix == ".csv":
             first = next(iter(self.results.values()))
             cols, names = [first.t[:, None]], ["t"]
@@ -367,7 +405,7 @@ class RunSet:
                     cols.append(value)
                     name = f"{keys[label]}_{key}"
                     names += [name] if value.shape[1] == 1 else [f"{name}_{i}" for i in range(value.shape[1])]
-            np.savetxt(path, np.hstack(cols), delimiter=",", header=",".join(names), comments="")
+            io.write_csv(path, np.hstack(cols), names)
         else:
             raise ScenarioError(f"--out: expected a .npz or .csv file, got {str(path)!r}")
 
@@ -391,6 +429,8 @@ def load_scenario(path) -> Scenario:
         data = tomllib.loads(text)
     except tomllib.TOMLDecodeError as exc:
         raise ScenarioError(f"{path.name}: invalid TOML ({exc})") from None
+    except RecursionError:
+        raise ScenarioError(f"{path.name}: invalid TOML (nested too deeply)") from None
     return parse_scenario(data, base=path.parent, source=path)
 
 
@@ -443,11 +483,12 @@ def _parse_body(d, base: Path) -> dict:
         allowed = tuple(k for k in inspect.signature(examples.boom_cross).parameters if k != "n_modes")
         _table(params, "body.parameters", allowed)
         for key, value in params.items():
-            if isinstance(value, bool) and key == "in_plane":
-                continue
-            _number(value, f"body.parameters.{key}")
-        if "n_elements" in params:
-            _integer(params["n_elements"], "body.parameters.n_elements", 1)
+            if key == "in_plane":
+                _bool(value, "body.parameters.in_plane")
+            elif key == "n_elements":
+                _integer(value, "body.parameters.n_elements", 1)
+            else:
+                _number(value, f"body.parameters.{key}")
     elif kind == "square_sail":
         _table(params, "body.parameters", tuple(sorted(SquareSail.defaults())))
     out["parameters"] = dict(params)
@@ -478,8 +519,12 @@ def _parse_table(d):
         _fail("model.stiffness_table.frequencies_hz", f"{len(loads)} rows (one per load) of equal length", rows)
     freqs = [[_number(v, f"model.stiffness_table.frequencies_hz[{i}][{j}]", "Hz", positive=True) for j, v in enumerate(r)]
              for i, r in enumerate(rows)]
-    ref = table.get("reference_pressure", PAPER_PRESSURE)
-    return StiffnessTable(loads, np.array(freqs), _number(ref, "model.stiffness_table.reference_pressure", "Pa", positive=True))
+    ref = _number(table.get("reference_pressure", PAPER_PRESSURE), "model.stiffness_table.reference_pressure", "Pa",
+                  positive=True)
+    try:
+        return StiffnessTable(loads, np.array(freqs), ref)
+    except (TypeError, ValueError) as exc:
+        raise ScenarioError(f"model.stiffness_table: {' '.join(str(exc).split())}") from None
 
 
 def _parse_loads(items) -> list:
@@ -514,8 +559,11 @@ def _parse_initial(d) -> dict:
     for key, size in _STATE_SIZES.items():
         if key in d:
             out[key] = _vector(d[key], f"initial.{key}", size, units[key])
-    if "quaternion" in out and np.linalg.norm(out["quaternion"]) == 0:
-        _fail("initial.quaternion", "a non-zero quaternion (λ0, λ1, λ2, λ3)", d["quaternion"])
+    if "quaternion" in out:
+        if not np.any(out["quaternion"]):
+            _fail("initial.quaternion", "a non-zero quaternion (λ0, λ1, λ2, λ3)", d["quaternion"])
+        lam = out["quaternion"] / np.max(np.abs(out["quaternion"]))  # no overflow or underflow in its norm
+        out["quaternion"] = lam / np.linalg.norm(lam)
     for key, unit in (("q", "m"), ("qdot", "m/s")):
         if key in d:
             if not isinstance(d[key], list) or not d[key]:

@@ -8,13 +8,45 @@ return a :class:`~sailcore.result.Result`.
 
 from __future__ import annotations
 
+import functools
+from dataclasses import dataclass, field
 from typing import Callable, Iterable
 
 from . import _core
-from ._core import IntegrationError, Model, StiffnessTable
+from ._core import InputError, IntegrationError, Model, StiffnessTable
 from .result import Result
 
-__all__ = ["Simulator", "Result", "StiffnessTable", "Model"]
+__all__ = ["Simulator", "Result", "StiffnessTable", "Model", "Checkpoint"]
+
+
+@dataclass(frozen=True)
+class Checkpoint:
+    """Everything a :class:`Simulator` uses to go on, picklable: the frozen ``model`` (body,
+    formulation, loads, stiffness table), the time ``t`` (s), the state vector ``state``
+    (13 + 2n, exactly, blocks as ``Model.state_layout``), the held inputs ``force``,
+    ``torque`` (3,) and ``modal_force`` (n,), and the prescribed-motion callables (which
+    pickle only if they are module-level functions).  ``Simulator.restore(checkpoint)`` goes
+    on bit for bit."""
+
+    model: Model
+    t: float
+    state: tuple
+    force: tuple
+    torque: tuple
+    modal_force: tuple
+    prescribed: dict = field(default_factory=dict)
+
+
+class _instance_or_class:
+    """A method that also works on the class: ``obj.f(...)`` and ``Cls.f(...)`` (then with
+    ``self = None``)."""
+
+    def __init__(self, f):
+        self.f = f
+        functools.update_wrapper(self, f)
+
+    def __get__(self, obj, cls):
+        return functools.partial(self.f, cls, obj)
 
 
 def _table(stiffness_table):
@@ -41,7 +73,7 @@ class Simulator:
         ``prescribed_acceleration`` (t -> (3,), inertial, m/s²) moves O as well.
     """
 
-    __slots__ = ("_core", "model")
+    __slots__ = ("_core", "model", "_prescribed")
 
     def __init__(
         self,
@@ -63,6 +95,8 @@ class Simulator:
         else:
             raise TypeError(f"invalid body: expected a sailcore.ModalBody or Model, got {type(body).__name__}")
         self.model = model
+        self._prescribed = {k: v for k, v in (("prescribed_omega", prescribed_omega), ("prescribed_omega_dot", prescribed_omega_dot),
+                                              ("prescribed_acceleration", prescribed_acceleration)) if v is not None}
         self._core = _core.Simulator(model, prescribed_omega=prescribed_omega, prescribed_omega_dot=prescribed_omega_dot,
                                      prescribed_acceleration=prescribed_acceleration)
 
@@ -116,11 +150,14 @@ class Simulator:
         "DOP853" (Dormand-Prince 8(5,3), fewer evaluations at tight tolerances).  Leaves the
         simulator at the final state.  On a numerical failure raises ``IntegrationError``
         with ``.t`` (time reached) and ``.result`` (the samples up to it); the simulator
-        stays there."""
+        stays there.  Ctrl-C stops the run within about 50 ms; the ``KeyboardInterrupt``
+        carries ``.t`` and ``.result`` likewise.  A run whose probes move more than 5 % of
+        the body's size warns once (``RuntimeWarning``): the modes describe small
+        deformations."""
         try:
             tr = self._core.run(t_end, rtol=rtol, atol=atol, t_eval=t_eval, max_step=max_step, first_step=first_step,
                                 max_steps=max_steps, method=method)
-        except IntegrationError as e:
+        except (IntegrationError, KeyboardInterrupt) as e:  # the samples reached come along
             tr = getattr(e, "trajectory", None)
             if tr is not None:
                 e.result = Result._from_trajectory(tr, self.formulation)
@@ -135,6 +172,31 @@ class Simulator:
     def invariants(self) -> dict:
         """Energy (J) and linear / angular momentum (inertial) of the current state."""
         return self._core.invariants()
+
+    # -- checkpoints ------------------------------------------------------------------
+    def checkpoint(self) -> Checkpoint:
+        """A picklable snapshot of everything this simulator would use to go on (time, state,
+        held inputs, model, prescribed motion); :meth:`restore` continues bit for bit."""
+        t, y, force, torque, modal_force = self._core._snapshot()
+        return Checkpoint(self.model, t, tuple(y), tuple(force), tuple(torque), tuple(modal_force), dict(self._prescribed))
+
+    @_instance_or_class
+    def restore(cls, self, checkpoint: Checkpoint) -> "Simulator":
+        """Continue from ``checkpoint`` exactly.  On a simulator (``sim.restore(c)``): its
+        state and held inputs become the checkpoint's (its model must have the same
+        formulation and number of modes); on the class (``Simulator.restore(c)``): a new
+        simulator of the checkpoint's model.  Returns the simulator."""
+        if not isinstance(checkpoint, Checkpoint):
+            raise TypeError(f"invalid checkpoint: expected a sailcore.Checkpoint, got {type(checkpoint).__name__}")
+        if self is None:
+            self = cls(checkpoint.model, **checkpoint.prescribed)
+        elif self.model is not checkpoint.model and (self.model.formulation, self.model.n_modes) != (
+                checkpoint.model.formulation, checkpoint.model.n_modes):
+            raise InputError(f"invalid checkpoint: expected one of a {self.model.formulation} model with {self.model.n_modes} modes, "
+                             f"got one of a {checkpoint.model.formulation} model with {checkpoint.model.n_modes}")
+        self._core._restore(checkpoint.t, list(checkpoint.state), list(checkpoint.force), list(checkpoint.torque),
+                            list(checkpoint.modal_force))
+        return self
 
     def __repr__(self) -> str:
         return f"Simulator({self.formulation}, n_modes={self.n_modes}, t={self._core.t:g} s)"

@@ -12,7 +12,8 @@ use std::sync::{Arc, Mutex};
 
 use crate::error::CoreError;
 use crate::model::Model;
-use crate::simulator::{RunOptions, RunOutcome, Simulator, State};
+use crate::interrupt::Interrupt;
+use crate::simulator::{RunOptions, RunOutcome, Simulator, State, Trajectory};
 
 /// One run of a batch: its initial state (t, y, held controls) and its end time.
 #[derive(Clone, Debug, PartialEq)]
@@ -50,18 +51,33 @@ pub fn thread_count(options: &BatchOptions, n_runs: usize) -> usize {
 ///
 /// Runs execute in parallel on [`thread_count`] scoped threads; the caller's thread waits.
 pub fn run_batch(model: &Arc<Model>, runs: &[BatchRun], options: &BatchOptions) -> Vec<Result<RunOutcome, CoreError>> {
+    run_batch_interruptible(model, runs, options, None)
+}
+
+/// [`run_batch`] with a cancellation hook: every run polls `interrupt` as
+/// [`Simulator::set_interrupt`] describes.  Once it fires, the running runs end with
+/// `error = Some(CoreError::Interrupted { t })` and their trajectories up to `t`, and the
+/// runs not yet started come back at once as `Ok` outcomes with an empty trajectory and
+/// `Interrupted { t: state.t }` (their initial time), so every index still has an outcome.
+pub fn run_batch_interruptible(model: &Arc<Model>, runs: &[BatchRun], options: &BatchOptions, interrupt: Option<&Arc<dyn Interrupt>>) -> Vec<Result<RunOutcome, CoreError>> {
     let n_runs = runs.len();
     let slots: Vec<Mutex<Option<Result<RunOutcome, CoreError>>>> = (0..n_runs).map(|_| Mutex::new(None)).collect();
     let next = AtomicUsize::new(0);
     let worker = || {
         // One simulator per thread, re-used from run to run (its workspace is sized once).
         let mut sim = Simulator::new(model.clone());
+        sim.set_interrupt(interrupt.cloned());
         loop {
             let i = next.fetch_add(1, Ordering::Relaxed);
             if i >= n_runs {
                 break;
             }
             let run = &runs[i];
+            if interrupt.is_some_and(|h| h.interrupted()) {
+                let error = Some(CoreError::Interrupted { t: run.state.t });
+                *slots[i].lock().unwrap_or_else(|e| e.into_inner()) = Some(Ok(RunOutcome { trajectory: Trajectory::default(), error }));
+                continue;
+            }
             let outcome = sim
                 .set_state(run.state.clone())
                 .and_then(|()| sim.run(run.t_end, &options.run, options.t_eval.as_deref()));

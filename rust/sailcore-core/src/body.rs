@@ -25,7 +25,7 @@ pub struct BodyData {
     pub mass: Vec<f64>,
     /// Translational mode shapes Φ (n_nodes × 3 × n_modes), body frame, m per unit q.
     pub modes: Vec<f64>,
-    /// Modal angular frequencies Ω (n_modes), rad/s, ≥ 0.
+    /// Modal angular frequencies Ω (n_modes), rad/s, > 0 (a zero-frequency mode is refused).
     pub omega: Vec<f64>,
     /// Nodal rotation vectors per unit q (n_nodes × 3 × n_modes), rad; for a deflection w
     /// along z, θx = ∂w/∂y and θy = −∂w/∂x.  Needed by follower forces.
@@ -113,7 +113,16 @@ impl ModalBody {
         }
         for (k, &w) in data.omega.iter().enumerate() {
             if !(w.is_finite() && w >= 0.0) {
-                return Err(field_error("omega", "finite frequencies >= 0 rad/s", format!("{w} for mode {k}")));
+                return Err(field_error("omega", "finite frequencies > 0 rad/s", format!("{w} for mode {k}")));
+            }
+            // A zero-frequency elastic mode duplicates a rigid-body mode (the body's own
+            // six are the reference motion): the free body's mass system is then singular.
+            if w == 0.0 {
+                return Err(field_error(
+                    "omega",
+                    "finite frequencies > 0 rad/s (a zero-frequency mode duplicates a rigid-body mode, which the floating frame already carries, and makes the free body's mass/stiffness system singular: drop the rigid-body modes)",
+                    format!("0 for mode {k}"),
+                ));
             }
         }
         if let Some(i) = data.modes.iter().position(|v| !v.is_finite()) {
@@ -217,6 +226,11 @@ impl ModalBody {
     /// All undeformed nodal positions (n_nodes).
     pub fn nodes(&self) -> &[Vector3<f64>] {
         &self.nodes
+    }
+    /// The body's size, m: the largest distance max_i |r_f,i| of a node from O (0 for a
+    /// body of one node at O).  Computed on call (one pass over the nodes).
+    pub fn size(&self) -> f64 {
+        self.nodes.iter().fold(0.0f64, |m, r| m.max(r.norm()))
     }
     /// Lumped masses (n_nodes), kg.
     pub fn mass(&self) -> &[f64] {
@@ -442,7 +456,203 @@ fn validate_parents(parents: &[Option<usize>], n_nodes: usize) -> Result<(), Cor
 /// This walks each node back to the reference point through its neighbours, so that the
 /// foreshortening integrals (Eqs. 11-12) run along the structure.  An FE model should pass
 /// the paths along its element connectivity instead.
+///
+/// Exactly: with `d_i = |r_i − r_root|` and the nodes ordered by `d` (a stable sort, so
+/// equal distances keep their index order), node `i`'s candidates are the nodes before it
+/// with `d_j < d_i − tol` (`tol = 1e-12 max(max d, 1)`); its parent is the candidate of
+/// smallest `|r_i − r_j|²`, the earliest in that order among equals, or the root when
+/// there is none.  Nodes with `d_i <= tol` have no parent.
+///
+/// O(N log N) for bodies whose nodes fill their bounding box or a plane or line of it
+/// (nearest candidates by a uniform grid of about N cells); a query whose grid search
+/// grows costlier than scanning its candidates scans them instead, so it is never
+/// asymptotically slower than that scan.  1e5 nodes take ~0.1 s, 1e6 ~1.5 s
+/// (`cargo run --release -p sailcore-core --example default_parents_timing`).
 pub fn default_parents(nodes: &[Vector3<f64>], root: Option<usize>) -> Vec<Option<usize>> {
+    let n = nodes.len();
+    if n == 0 {
+        return Vec::new();
+    }
+    let root = root.unwrap_or_else(|| {
+        (0..n)
+            .min_by(|&a, &b| nodes[a].norm_squared().total_cmp(&nodes[b].norm_squared()))
+            .unwrap_or(0)
+    });
+    let r0 = nodes[root];
+    let dist: Vec<f64> = nodes.iter().map(|p| (p - r0).norm()).collect();
+    let mut order: Vec<usize> = (0..n).collect();
+    order.sort_by(|&a, &b| dist[a].total_cmp(&dist[b]));
+    let mut rank = vec![0usize; n];
+    for (pos, &i) in order.iter().enumerate() {
+        rank[i] = pos;
+    }
+    let mut parents = vec![None; n];
+    let tol = 1e-12 * dist.iter().cloned().fold(0.0, f64::max).max(1.0);
+    let grid = Grid::new(nodes, &order);
+    for (pos, &i) in order.iter().enumerate() {
+        if i == root || dist[i] <= tol {
+            continue;
+        }
+        // Candidates: order[..lim], the nodes with d_j < d_i − tol (a prefix, d sorted).
+        let limit = dist[i] - tol;
+        let lim = order[..pos].partition_point(|&j| dist[j] < limit);
+        let best = grid.nearest(nodes, &order, &rank, i, lim).or_else(|| brute_nearest(nodes, &order[..lim], i));
+        parents[i] = best.map(|(_, j)| j).or(Some(root));
+    }
+    parents
+}
+
+/// The nearest of `candidates` to node `i` by |r_i − r_j|², the first among equals.
+fn brute_nearest(nodes: &[Vector3<f64>], candidates: &[usize], i: usize) -> Option<(f64, usize)> {
+    let mut best: Option<(f64, usize)> = None;
+    for &j in candidates {
+        let d = (nodes[i] - nodes[j]).norm_squared();
+        if best.is_none_or(|(bd, _)| d < bd) {
+            best = Some((d, j));
+        }
+    }
+    best
+}
+
+/// A uniform grid of about N cells over the nodes' bounding box (flat axes get one cell),
+/// each cell listing its nodes by rank in the distance order (CSR).
+struct Grid {
+    lo: Vector3<f64>,
+    h: f64,
+    dims: [usize; 3],
+    /// Cell c's nodes are `entries[start[c]..start[c + 1]]`, ascending rank.
+    start: Vec<usize>,
+    entries: Vec<usize>,
+}
+
+impl Grid {
+    fn new(nodes: &[Vector3<f64>], order: &[usize]) -> Grid {
+        let n = nodes.len();
+        let mut lo = nodes[0];
+        let mut hi = nodes[0];
+        for p in nodes {
+            lo = lo.inf(p);
+            hi = hi.sup(p);
+        }
+        let ext = hi - lo;
+        let emax = ext.amax();
+        // Cell size: about one node per cell over the axes that are not flat.
+        let flat = 1e-9 * emax;
+        let (mut vol, mut d_eff) = (1.0f64, 0i32);
+        for e in ext.iter() {
+            if *e > flat {
+                vol *= e;
+                d_eff += 1;
+            }
+        }
+        let mut h = if d_eff == 0 { 1.0 } else { (vol / n as f64).powf(1.0 / f64::from(d_eff)) };
+        if !(h.is_finite() && h > 0.0) {
+            h = emax.max(1.0);
+        }
+        let dims_for = |h: f64| -> [usize; 3] { [0, 1, 2].map(|a| ((ext[a] / h).floor() as usize).saturating_add(1)) };
+        let mut dims = dims_for(h);
+        while dims.iter().fold(1u128, |m, &d| m * d as u128) > 4 * n as u128 + 8 {
+            h *= 1.5;
+            dims = dims_for(h);
+        }
+        let n_cells = dims[0] * dims[1] * dims[2];
+        let mut grid = Grid { lo, h, dims, start: vec![0; n_cells + 1], entries: vec![0; n] };
+        let cells: Vec<usize> = nodes.iter().map(|p| grid.flat_index(grid.cell_of(p))).collect();
+        for &c in &cells {
+            grid.start[c + 1] += 1;
+        }
+        for c in 0..n_cells {
+            grid.start[c + 1] += grid.start[c];
+        }
+        let mut fill = grid.start.clone();
+        for &j in order {
+            let c = cells[j];
+            grid.entries[fill[c]] = j;
+            fill[c] += 1;
+        }
+        grid
+    }
+
+    fn cell_of(&self, p: &Vector3<f64>) -> [usize; 3] {
+        [0, 1, 2].map(|a| (((p[a] - self.lo[a]) / self.h).floor().max(0.0) as usize).min(self.dims[a] - 1))
+    }
+
+    fn flat_index(&self, c: [usize; 3]) -> usize {
+        (c[2] * self.dims[1] + c[1]) * self.dims[0] + c[0]
+    }
+
+    /// The nearest node of rank < `lim` to node `i` (|r_i − r_j|², the lowest rank among
+    /// equals), by rings of cells around i's cell; `None` when there is none or when the
+    /// search grows costlier than scanning the `lim` candidates (the caller scans them).
+    fn nearest(&self, nodes: &[Vector3<f64>], order: &[usize], rank: &[usize], i: usize, lim: usize) -> Option<(f64, usize)> {
+        if lim == 0 {
+            return None;
+        }
+        if lim <= 32 {
+            return brute_nearest(nodes, &order[..lim], i);
+        }
+        let c = self.cell_of(&nodes[i]);
+        let p = nodes[i];
+        let mut best: Option<(f64, usize, usize)> = None; // (d², rank, node)
+        let max_k = self.dims.iter().copied().max().unwrap_or(1);
+        let budget = 4 * lim + 64;
+        let mut work = 0usize;
+        for k in 0..=max_k {
+            // Every node in ring k or beyond is at least (k − 1)·h away; half a cell of
+            // slack covers the rounding of cell indices: stop when that exceeds the best.
+            if let Some((bd, _, _)) = best {
+                let bound = (k as f64 - 1.5).max(0.0) * self.h;
+                if bound * bound > bd * (1.0 + 1e-9) {
+                    break;
+                }
+            }
+            let range = |a: usize| (c[a].saturating_sub(k), (c[a] + k).min(self.dims[a] - 1));
+            let (x0, x1) = range(0);
+            let (y0, y1) = range(1);
+            let (z0, z1) = range(2);
+            for z in z0..=z1 {
+                for y in y0..=y1 {
+                    let on_shell_yz = z.abs_diff(c[2]) == k || y.abs_diff(c[1]) == k;
+                    let mut visit = |x: usize| {
+                        work += 1;
+                        let cell = self.flat_index([x, y, z]);
+                        for &j in &self.entries[self.start[cell]..self.start[cell + 1]] {
+                            let r = rank[j];
+                            if r >= lim {
+                                break;
+                            }
+                            work += 1;
+                            let d = (p - nodes[j]).norm_squared();
+                            if best.is_none_or(|(bd, br, _)| d < bd || (d == bd && r < br)) {
+                                best = Some((d, r, j));
+                            }
+                        }
+                    };
+                    if on_shell_yz {
+                        (x0..=x1).for_each(&mut visit);
+                    } else {
+                        // Inside the shell only the two x ends of the row belong to ring k.
+                        if c[0] >= k {
+                            visit(c[0] - k);
+                        }
+                        if k > 0 && c[0] + k < self.dims[0] {
+                            visit(c[0] + k);
+                        }
+                    }
+                    if work > budget {
+                        return None;
+                    }
+                }
+            }
+        }
+        best.map(|(d, _, j)| (d, j))
+    }
+}
+
+/// The direct O(N²) form of [`default_parents`], the reference its fast form is tested
+/// against (same result, ties included).
+#[cfg(test)]
+pub(crate) fn default_parents_reference(nodes: &[Vector3<f64>], root: Option<usize>) -> Vec<Option<usize>> {
     let n = nodes.len();
     let root = root.unwrap_or_else(|| {
         (0..n)
@@ -533,6 +743,53 @@ mod tests {
         let mut data = cross_body();
         data.parents = Some(vec![None, Some(2), Some(1), Some(0), Some(0), Some(0)]);
         assert!(ModalBody::new(data).unwrap_err().to_string().contains("cycle"));
+    }
+
+    /// A small deterministic generator (splitmix64), uniform in [0, 1).
+    struct Rng(u64);
+    impl Rng {
+        fn next(&mut self) -> f64 {
+            self.0 = self.0.wrapping_add(0x9E37_79B9_7F4A_7C15);
+            let mut z = self.0;
+            z = (z ^ (z >> 30)).wrapping_mul(0xBF58_476D_1CE4_E5B9);
+            z = (z ^ (z >> 27)).wrapping_mul(0x94D0_49BB_1331_11EB);
+            ((z ^ (z >> 31)) >> 11) as f64 / (1u64 << 53) as f64
+        }
+    }
+
+    #[test]
+    fn fast_default_parents_equal_the_direct_algorithm_ties_included() {
+        let mut rng = Rng(7);
+        let mut cases: Vec<Vec<Vector3<f64>>> = Vec::new();
+        for &n in &[1usize, 2, 5, 40, 300, 2000] {
+            // Uniform in a box.
+            cases.push((0..n).map(|_| Vector3::new(rng.next() * 10.0 - 5.0, rng.next() * 3.0, rng.next())).collect());
+            // Integer lattice points: many equal distances and equidistant candidates.
+            cases.push((0..n).map(|_| Vector3::new((rng.next() * 8.0).floor() - 4.0, (rng.next() * 8.0).floor() - 4.0, (rng.next() * 3.0).floor())).collect());
+            // A flat sail with duplicated nodes and nodes coincident with the root.
+            let mut flat: Vec<Vector3<f64>> = (0..n).map(|_| Vector3::new((rng.next() * 20.0).round() * 0.5, (rng.next() * 20.0).round() * 0.5, 0.0)).collect();
+            if n > 3 {
+                flat[1] = flat[0];
+                flat[n - 1] = flat[2];
+            }
+            cases.push(flat);
+            // A line and a circle around the hub (all candidates the root).
+            cases.push((0..n).map(|k| Vector3::new(((k * 7919) % n) as f64 * 0.25, 0.0, 0.0)).collect());
+            let mut circle: Vec<Vector3<f64>> = (0..n).map(|k| {
+                let a = k as f64 * 2.0 * std::f64::consts::PI / n as f64;
+                Vector3::new(3.0 * a.cos(), 3.0 * a.sin(), 0.0)
+            }).collect();
+            circle.push(Vector3::zeros());
+            cases.push(circle);
+            // A clustered body: a dense hub far from a few outliers.
+            cases.push((0..n).map(|k| if k % 50 == 49 { Vector3::new(1e3 * rng.next(), 0.0, 0.0) } else { Vector3::new(rng.next(), rng.next(), rng.next()) * 1e-3 }).collect());
+        }
+        for (c, nodes) in cases.iter().enumerate() {
+            for root in [None, Some(nodes.len() / 2)] {
+                assert_eq!(default_parents(nodes, root), default_parents_reference(nodes, root), "case {c} ({} nodes), root {root:?}", nodes.len());
+            }
+        }
+        assert!(default_parents(&[], None).is_empty());
     }
 
     #[test]

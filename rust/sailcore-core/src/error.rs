@@ -1,19 +1,70 @@
 //! The one error type of the core crate.
+//!
+//! Numbers in messages print compactly ([`Num`](sailcore_ode::Num)): `0.266` stays `0.266`,
+//! `1e300` does not become 301 digits.
+
+use sailcore_ode::{compact_numbers, Num};
 
 /// Errors of the reduced model: bad input (named field, expected, received) or a numerical
 /// failure (with the time reached).
+///
+/// The `t` of [`SingularMass`](Self::SingularMass), [`Callback`](Self::Callback),
+/// [`Integration`](Self::Integration) and [`Interrupted`](Self::Interrupted) returned by
+/// [`Simulator::run`](crate::Simulator::run) / [`step`](crate::Simulator::step) is the time
+/// the simulator stands at afterwards (the time reached, s), never the stage time of the
+/// failing right-hand-side evaluation.
 #[derive(Debug, Clone, PartialEq, thiserror::Error)]
 pub enum CoreError {
     /// An argument is out of its domain.
-    #[error("invalid {field}: expected {expected}, got {got}")]
+    #[error("invalid {field}: expected {}, got {}", compact_numbers(.expected), compact_numbers(.got))]
     InvalidInput { field: String, expected: String, got: String },
     /// The mass system M(q) (Eq. 28) is singular or not positive definite.
-    #[error("mass matrix not positive definite at t = {t} s (q far outside the modal range?)")]
+    #[error("mass matrix not positive definite at t = {} s (q far outside the modal range?)", Num(*.t))]
     SingularMass { t: f64 },
     /// A user-supplied function (e.g. a prescribed angular velocity) failed.
-    #[error("callback failed at t = {t} s: {message}")]
+    #[error("callback failed at t = {} s: {}", Num(*.t), compact_numbers(.message))]
     Callback { t: f64, message: String },
     /// The integrator failed (step-size underflow, non-finite state, too many steps).
-    #[error("integration failed at t = {t} s: {reason}")]
+    #[error("integration failed at t = {} s: {}", Num(*.t), compact_numbers(.reason))]
     Integration { t: f64, reason: String },
+    /// The run or step was stopped by its [`Interrupt`](crate::Interrupt) hook at time `t`
+    /// (s, the time reached); a run's trajectory holds every sample up to `t`, as for an
+    /// integration failure.
+    #[error("interrupted at t = {} s", Num(*.t))]
+    Interrupted { t: f64 },
+}
+
+impl CoreError {
+    /// The time reached (s) of a numerical failure or interruption; `None` for bad input.
+    pub fn time_reached(&self) -> Option<f64> {
+        match self {
+            CoreError::InvalidInput { .. } => None,
+            CoreError::SingularMass { t } | CoreError::Callback { t, .. } | CoreError::Integration { t, .. } | CoreError::Interrupted { t } => Some(*t),
+        }
+    }
+
+    /// The same error with its time (if it has one) set to `t_reached`, s.
+    pub(crate) fn at_time(mut self, t_reached: f64) -> CoreError {
+        match &mut self {
+            CoreError::InvalidInput { .. } => {}
+            CoreError::SingularMass { t } | CoreError::Callback { t, .. } | CoreError::Integration { t, .. } | CoreError::Interrupted { t } => *t = t_reached,
+        }
+        self
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    #[test]
+    fn messages_print_numbers_compactly() {
+        let e = CoreError::Integration { t: 1e300, reason: format!("bad value {}", -1e-300) };
+        assert_eq!(e.to_string(), "integration failed at t = 1e300 s: bad value -1e-300");
+        assert_eq!(CoreError::SingularMass { t: 0.266 }.to_string(), "mass matrix not positive definite at t = 0.266 s (q far outside the modal range?)");
+        let e = CoreError::InvalidInput { field: "t_end".into(), expected: format!("a finite time >= t = {}", 1e300), got: format!("{}", 1e-300) };
+        assert_eq!(e.to_string(), "invalid t_end: expected a finite time >= t = 1e300, got 1e-300");
+        assert_eq!(CoreError::Interrupted { t: 2.5 }.to_string(), "interrupted at t = 2.5 s");
+        assert_eq!(CoreError::Callback { t: 0.0, message: "boom".into() }.at_time(3.0).time_reached(), Some(3.0));
+    }
 }

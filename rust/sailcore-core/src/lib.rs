@@ -13,6 +13,7 @@ pub mod dynamics;
 pub mod error;
 pub mod examples;
 pub mod integrals;
+pub mod interrupt;
 pub mod loads;
 pub mod model;
 pub mod prescribed;
@@ -21,6 +22,9 @@ pub mod simulator;
 pub use body::{BodyData, MassProperties, ModalBody};
 pub use dynamics::{Controls, Drive, Invariants, Layout, Workspace};
 pub use error::CoreError;
+pub use interrupt::{Interrupt, InterruptFlag, InterruptHandle, POLL_EVALUATIONS};
+/// Compact number printing of messages (re-exported from `sailcore-ode`).
+pub use sailcore_ode::{compact_numbers, Num};
 pub use integrals::{Formulation, ModalIntegrals, NodeTerms};
 pub use loads::{LoadSpec, NodeRef, PressureLaw, SolarScale, StiffnessTable, PAPER_PRESSURE, SOLAR_LUMINOSITY, SPEED_OF_LIGHT};
 pub use model::Model;

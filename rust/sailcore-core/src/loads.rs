@@ -238,8 +238,8 @@ impl StiffnessTable {
         if l < 2 {
             return Err(err("loads", "at least two load levels", format!("{l}")));
         }
-        if self.loads.windows(2).any(|w| !(w[1] > w[0])) || self.loads.iter().any(|v| !v.is_finite()) {
-            return Err(err("loads", "finite, strictly increasing values", format!("{:?}", self.loads)));
+        if self.loads.windows(2).any(|w| !(w[1] > w[0])) || self.loads.iter().any(|v| !(v.is_finite() && *v >= 0.0)) {
+            return Err(err("loads", "finite, non-negative, strictly increasing load factors", format!("{:?}", self.loads)));
         }
         if self.n_columns == 0 || self.n_columns > n_modes || self.frequencies_hz.len() != l * self.n_columns {
             return Err(err(

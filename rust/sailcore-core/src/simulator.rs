@@ -6,10 +6,11 @@ use std::ops::ControlFlow;
 use std::sync::Arc;
 
 use nalgebra::Vector3;
-use sailcore_ode::{Dop853, Dopri5, ExplicitRk, OdeError, OdeSystem, Options, RhsError, RkMethod};
+use sailcore_ode::{Dop853, Dopri5, ExplicitRk, Num, OdeError, OdeSystem, Options, RhsError, RkMethod};
 
 use crate::dynamics::{self, invariants, Controls, Drive, Layout, Workspace};
 use crate::error::CoreError;
+use crate::interrupt::{Interrupt, InterruptHandle, POLL_EVALUATIONS};
 use crate::model::Model;
 use crate::prescribed::PrescribedMotion;
 
@@ -87,13 +88,31 @@ pub struct Trajectory {
     pub angular_momentum: Vec<f64>,
     /// Elastic displacement u_f of every probe (T × P × 3), body frame, m.
     pub probes: Vec<f64>,
+    /// Largest |u_f| over every probe and sample (0 without probes or samples), m: with
+    /// [`ModalBody::size`](crate::ModalBody::size) it tells whether the run left the
+    /// small-deformation range of the modes ([`Trajectory::is_large_deformation`]).
+    pub max_probe_displacement: f64,
     /// Right-hand side evaluations, accepted steps, rejected steps of the run.
     pub nfev: usize,
     pub nsteps: usize,
     pub nrejected: usize,
 }
 
+/// Probe displacements above this fraction of the body's size
+/// ([`ModalBody::size`](crate::ModalBody::size)) are outside the small-deformation range the
+/// modes describe ([`Trajectory::is_large_deformation`]).
+pub const LARGE_DEFORMATION_RATIO: f64 = 0.05;
+
 impl Trajectory {
+    /// Whether the run went far outside the small-deformation range of the modes: the
+    /// largest probe displacement exceeds [`LARGE_DEFORMATION_RATIO`] (5 %) of `body_size`
+    /// (m, normally [`ModalBody::size`](crate::ModalBody::size) of the model's body).  The
+    /// linear modes and, for the conventional formulation, the missing geometric stiffening
+    /// make such results unphysical: a caller should warn.
+    pub fn is_large_deformation(&self, body_size: f64) -> bool {
+        self.max_probe_displacement > LARGE_DEFORMATION_RATIO * body_size
+    }
+
     /// Reserve room for `samples` more samples of a state of `dim` values and `probes` probes.
     fn reserve(&mut self, samples: usize, dim: usize, probes: usize) {
         self.t.reserve(samples);
@@ -119,8 +138,18 @@ struct System<'a> {
     model: &'a Model,
     ws: &'a mut Workspace,
     drive: Drive<'a>,
-    /// The core error behind the integrator's `RhsError`, re-raised as it was.
+    /// The core error behind the integrator's `RhsError`, re-raised with the time reached.
     failure: Option<CoreError>,
+    /// Cancellation hook, polled at evaluation 0 and every `POLL_EVALUATIONS` evaluations.
+    interrupt: Option<&'a InterruptHandle>,
+    /// Evaluations since the system was made.
+    evals: usize,
+}
+
+impl<'a> System<'a> {
+    fn new(model: &'a Model, ws: &'a mut Workspace, drive: Drive<'a>, interrupt: Option<&'a InterruptHandle>) -> Self {
+        System { model, ws, drive, failure: None, interrupt, evals: 0 }
+    }
 }
 
 impl OdeSystem for System<'_> {
@@ -129,6 +158,14 @@ impl OdeSystem for System<'_> {
     }
     #[inline]
     fn rhs(&mut self, t: f64, y: &[f64], dydt: &mut [f64]) -> Result<(), RhsError> {
+        if let Some(hook) = self.interrupt {
+            if self.evals % POLL_EVALUATIONS == 0 && hook.interrupted() {
+                // The time is replaced by the time reached (`CoreError::at_time`).
+                self.failure = Some(CoreError::Interrupted { t });
+                return Err(RhsError::new("interrupted"));
+            }
+        }
+        self.evals += 1;
         dynamics::rhs(self.model, self.ws, t, y, &self.drive, dydt).map_err(|e| {
             let msg = e.to_string();
             self.failure = Some(e);
@@ -149,20 +186,33 @@ pub struct Simulator {
     ws: Workspace,
     /// Scratch state (13 + 2n): a run's initial relative state, a fixed step's working copy.
     scratch: Vec<f64>,
+    /// Scratch modal forces (n): the held ones a failing `step_with` restores.
+    saved_modal: Vec<f64>,
     fixed: Dopri5,
+    /// Cancellation hook of `run` and `step`.
+    interrupt: Option<InterruptHandle>,
 }
 
-/// Scale Euler parameters (4) to unit norm (a zero quaternion is left alone).
+/// Scale Euler parameters (4) to unit norm (a zero quaternion is left alone).  Divides by
+/// the largest |λ_i| first, so that neither 1e155 (whose squares overflow) nor 1e-170
+/// (whose squares underflow) loses the direction.
 fn normalise_quaternion(q: &mut [f64]) {
-    let norm = q.iter().map(|v| v * v).sum::<f64>().sqrt();
-    if norm > 0.0 {
+    let big = q.iter().fold(0.0f64, |m, v| m.max(v.abs()));
+    if big > 0.0 && big.is_finite() {
+        q.iter_mut().for_each(|v| *v /= big);
+        let norm = q.iter().map(|v| v * v).sum::<f64>().sqrt();
         q.iter_mut().for_each(|v| *v /= norm);
     }
 }
 
+/// The core error of an integrator failure; a failure of the right-hand side (`failure`)
+/// is re-raised with the time reached, not its stage time.
 fn map_ode_error(e: OdeError, failure: Option<CoreError>) -> CoreError {
     if let Some(f) = failure {
-        return f;
+        return match e.time_reached() {
+            Some(t) => f.at_time(t),
+            None => f,
+        };
     }
     match e.time_reached() {
         Some(t) => CoreError::Integration { t, reason: e.to_string() },
@@ -173,8 +223,15 @@ fn map_ode_error(e: OdeError, failure: Option<CoreError>) -> CoreError {
     }
 }
 
-fn non_finite_controls() -> CoreError {
-    CoreError::InvalidInput { field: "controls".into(), expected: "finite values".into(), got: "a non-finite value".into() }
+/// The first non-finite held input, named (`force`, `torque`, `modal_force`).
+fn check_finite_controls(force: Option<&[f64]>, torque: Option<&[f64]>, modal_force: Option<&[f64]>) -> Result<(), CoreError> {
+    for (field, values) in [("force", force), ("torque", torque), ("modal_force", modal_force)] {
+        if let Some(i) = values.and_then(|v| v.iter().position(|x| !x.is_finite())) {
+            let got = values.map_or(0.0, |v| v[i]);
+            return Err(CoreError::InvalidInput { field: field.into(), expected: "finite values".into(), got: format!("{got} at index {i}") });
+        }
+    }
+    Ok(())
 }
 
 /// Append the sample of the integrated state `y` (position relative to `origin`) at `t` to
@@ -202,8 +259,9 @@ fn push_sample(traj: &mut Trajectory, lay: Layout, origin: &Vector3<f64>, prescr
 /// alone.  The samples carry their (prescribed) ω, so no callback runs here.
 fn fill_outputs(model: &Model, ws: &mut Workspace, traj: &mut Trajectory) {
     let lay = model.layout();
-    let Trajectory { t, y, energy, linear_momentum, angular_momentum, probes, .. } = traj;
+    let Trajectory { t, y, energy, linear_momentum, angular_momentum, probes, .. } = &mut *traj;
     let controls = Controls::default();
+    let mut max_u2 = 0.0f64;
     for (&t, sample) in t.iter().zip(y.chunks_exact(lay.dim())) {
         let inv = invariants(model, ws, t, sample, &Drive::free(&controls), None).expect("a free state's invariants need no callback");
         energy.push(inv.energy);
@@ -211,9 +269,12 @@ fn fill_outputs(model: &Model, ws: &mut Workspace, traj: &mut Trajectory) {
         angular_momentum.extend_from_slice(inv.angular_momentum.as_slice());
         let q = &sample[lay.q()];
         for (_, node) in &model.probes {
-            probes.extend_from_slice(node.displacement(q).as_slice());
+            let u = node.displacement(q);
+            max_u2 = max_u2.max(u.norm_squared());
+            probes.extend_from_slice(u.as_slice());
         }
     }
+    traj.max_probe_displacement = max_u2.sqrt();
 }
 
 impl Simulator {
@@ -240,7 +301,9 @@ impl Simulator {
             prescribed: None,
             ws,
             scratch: vec![0.0; lay.dim()],
+            saved_modal: vec![0.0; lay.n_modes()],
             fixed,
+            interrupt: None,
         }
     }
 
@@ -268,11 +331,37 @@ impl Simulator {
         &self.state
     }
 
+    /// Install (or, with `None`, remove) the cancellation hook of [`run`](Self::run) and
+    /// [`step`](Self::step): polled at the first right-hand-side evaluation of each call and
+    /// then every [`POLL_EVALUATIONS`] evaluations; when it fires, `run` ends with
+    /// `RunOutcome.error = Some(CoreError::Interrupted { t })` and the trajectory up to the
+    /// time reached `t` (as an integration failure), `step` returns that error with the
+    /// state unchanged.  Clones of the simulator share the hook.
+    pub fn set_interrupt(&mut self, interrupt: Option<Arc<dyn Interrupt>>) {
+        self.interrupt = interrupt.map(InterruptHandle);
+    }
+
+    /// The cancellation hook, if any.
+    pub fn interrupt(&self) -> Option<&Arc<dyn Interrupt>> {
+        self.interrupt.as_ref().map(|h| &h.0)
+    }
+
     /// Replace the state (validated: length, finiteness, a non-zero quaternion, which is
     /// normalised; the controls as [`set_controls`](Self::set_controls)).  With a
     /// prescribed motion, ω is overwritten by the prescribed value.  On error nothing
     /// changes.  Takes the vectors over (no copy).
-    pub fn set_state(&mut self, mut state: State) -> Result<(), CoreError> {
+    pub fn set_state(&mut self, state: State) -> Result<(), CoreError> {
+        self.replace_state(state, false)
+    }
+
+    /// Put back a state this simulator (or one of the same model) had, exactly: validated
+    /// as [`set_state`](Self::set_state) but neither normalised nor overwritten by a
+    /// prescribed ω, so that a checkpoint continues bit for bit.
+    pub fn restore(&mut self, state: State) -> Result<(), CoreError> {
+        self.replace_state(state, true)
+    }
+
+    fn replace_state(&mut self, mut state: State, exact: bool) -> Result<(), CoreError> {
         let lay = self.model.layout();
         let dim = lay.dim();
         if state.y.len() != dim {
@@ -284,16 +373,18 @@ impl Simulator {
         if !state.t.is_finite() {
             return Err(CoreError::InvalidInput { field: "t".into(), expected: "a finite time".into(), got: state.t.to_string() });
         }
-        let qn: f64 = state.y[lay.quaternion()].iter().map(|v| v * v).sum();
-        if !(qn > 0.0) {
+        let q_max = state.y[lay.quaternion()].iter().fold(0.0f64, |m, v| m.max(v.abs()));
+        if !(q_max > 0.0) {
             return Err(CoreError::InvalidInput { field: "quaternion".into(), expected: "a non-zero quaternion".into(), got: "zero".into() });
         }
         let controls = self.checked_controls(state.controls)?;
-        if let Some(p) = &self.prescribed {
-            let w = p.omega(state.t)?;
-            state.y[lay.omega()].copy_from_slice(w.as_slice());
+        if !exact {
+            if let Some(p) = &self.prescribed {
+                let w = p.omega(state.t)?;
+                state.y[lay.omega()].copy_from_slice(w.as_slice());
+            }
+            normalise_quaternion(&mut state.y[lay.quaternion()]);
         }
-        normalise_quaternion(&mut state.y[lay.quaternion()]);
         self.state = State { t: state.t, y: state.y, controls };
         Ok(())
     }
@@ -305,9 +396,7 @@ impl Simulator {
         if modal.len() != n {
             return Err(CoreError::InvalidInput { field: "modal_force".into(), expected: format!("{n} values"), got: format!("{}", modal.len()) });
         }
-        if controls.force.iter().chain(controls.torque.iter()).chain(modal.iter()).any(|v| !v.is_finite()) {
-            return Err(non_finite_controls());
-        }
+        check_finite_controls(Some(controls.force.as_slice()), Some(controls.torque.as_slice()), Some(&modal))?;
         Ok(Controls { force: controls.force, torque: controls.torque, modal_force: modal })
     }
 
@@ -328,10 +417,7 @@ impl Simulator {
                 return Err(CoreError::InvalidInput { field: "modal_force".into(), expected: format!("{n} values"), got: format!("{}", m.len()) });
             }
         }
-        let mut all = force.into_iter().flatten().chain(torque.into_iter().flatten()).chain(modal_force.into_iter().flatten());
-        if all.any(|v| !v.is_finite()) {
-            return Err(non_finite_controls());
-        }
+        check_finite_controls(force.map(|f| &f[..]), torque.map(|f| &f[..]), modal_force)?;
         let c = &mut self.state.controls;
         if let Some(f) = force {
             c.force = Vector3::from(*f);
@@ -362,10 +448,21 @@ impl Simulator {
                 return Err(CoreError::InvalidInput { field: "t_eval".into(), expected: "non-decreasing times".into(), got: "an unsorted array".into() });
             }
             if let (Some(&a), Some(&b)) = (te.first(), te.last()) {
+                // (Messages print numbers compactly: CoreError's Display.)
                 if a < t0 || b > t_end || !a.is_finite() || !b.is_finite() {
                     return Err(CoreError::InvalidInput { field: "t_eval".into(), expected: format!("times within [{t0}, {t_end}]"), got: format!("[{a}, {b}]") });
                 }
             }
+        }
+        // A run that cannot reach t_end within max_steps steps of at most max_step would
+        // only burn time until max_steps ends it: refuse it up front.
+        let min_steps_needed = (t_end - t0) / options.max_step;
+        if options.max_step > 0.0 && min_steps_needed > options.max_steps as f64 {
+            return Err(CoreError::InvalidInput {
+                field: "max_step".into(),
+                expected: format!("a step size >= (t_end - t) / max_steps = {} s (t_end - t = {} s, max_steps = {})", Num((t_end - t0) / options.max_steps as f64), Num(t_end - t0), options.max_steps),
+                got: format!("{} s, which needs at least {} steps", Num(options.max_step), Num(min_steps_needed.ceil())),
+            });
         }
         let dim = self.model.state_dim();
         let opts = Options {
@@ -399,7 +496,7 @@ impl Simulator {
         self.scratch[lay.position()].fill(0.0);
         rk.init(t0, &self.scratch).map_err(|e| map_ode_error(e, None))?;
         let prescribed = self.prescribed.as_deref();
-        let mut sys = System { model: &self.model, ws: &mut self.ws, drive: Drive { controls: &self.state.controls, prescribed, origin }, failure: None };
+        let mut sys = System::new(&self.model, &mut self.ws, Drive { controls: &self.state.controls, prescribed, origin }, self.interrupt.as_ref());
         let mut error = None;
         match t_eval {
             Some(te) => {
@@ -475,25 +572,35 @@ impl Simulator {
                 }
             }
         }
+        // Every failure reports the time the simulator (and the trajectory) reached.
+        let error = error.map(|e| e.at_time(self.state.t));
         Ok(RunOutcome { trajectory: traj, error })
     }
 
-    /// Advance exactly `dt` with `substeps` fixed Dormand-Prince 5 steps (no error control),
-    /// the controls held.  Allocates nothing.  On failure the state is left unchanged.
+    /// Advance exactly `dt` (s, finite, > 0) with `substeps` (≥ 1) fixed Dormand-Prince 5
+    /// steps (no error control), the controls held.  Allocates nothing.  On failure the
+    /// state is left unchanged and the error's `t` is the state's time.  Polls the
+    /// [`set_interrupt`](Self::set_interrupt) hook (at the first evaluation and every
+    /// [`POLL_EVALUATIONS`] evaluations): an interrupted step is a failed step
+    /// ([`CoreError::Interrupted`]).
     pub fn step(&mut self, dt: f64, substeps: usize) -> Result<(), CoreError> {
         if !(dt.is_finite() && dt > 0.0) {
-            return Err(CoreError::InvalidInput { field: "dt".into(), expected: "a finite step > 0 s".into(), got: dt.to_string() });
+            return Err(CoreError::InvalidInput { field: "dt".into(), expected: "a finite step > 0 s".into(), got: Num(dt).to_string() });
         }
+        if substeps == 0 {
+            return Err(CoreError::InvalidInput { field: "substeps".into(), expected: "a number of substeps >= 1".into(), got: "0".into() });
+        }
+        let t = self.state.t;
+        self.step_unchecked(dt, substeps).map_err(|e| e.at_time(t))
+    }
+
+    fn step_unchecked(&mut self, dt: f64, substeps: usize) -> Result<(), CoreError> {
         let lay = self.model.layout();
         self.scratch.copy_from_slice(&self.state.y);
-        let mut sys = System {
-            model: &self.model,
-            ws: &mut self.ws,
-            drive: Drive { controls: &self.state.controls, prescribed: self.prescribed.as_deref(), origin: Vector3::zeros() },
-            failure: None,
-        };
+        let drive = Drive { controls: &self.state.controls, prescribed: self.prescribed.as_deref(), origin: Vector3::zeros() };
+        let mut sys = System::new(&self.model, &mut self.ws, drive, self.interrupt.as_ref());
         let t = self.state.t;
-        let res = self.fixed.step_fixed_substeps(&mut sys, t, &mut self.scratch, dt, substeps.max(1));
+        let res = self.fixed.step_fixed_substeps(&mut sys, t, &mut self.scratch, dt, substeps);
         if let Err(e) = res {
             return Err(map_ode_error(e, sys.failure.take()));
         }
@@ -509,6 +616,35 @@ impl Simulator {
         std::mem::swap(&mut self.state.y, &mut self.scratch);
         self.state.t = t_new;
         Ok(())
+    }
+
+    /// [`update_controls`](Self::update_controls) then [`step`](Self::step), atomically:
+    /// the given inputs (force and torque at O, body frame, N and N m; modal forces (n);
+    /// `None` keeps the held value) are held for the step and kept after it; if the inputs
+    /// are invalid or the step fails, the previous held inputs and the state are left as
+    /// they were.  Allocates nothing.
+    pub fn step_with(&mut self, dt: f64, substeps: usize, force: Option<&[f64; 3]>, torque: Option<&[f64; 3]>, modal_force: Option<&[f64]>) -> Result<(), CoreError> {
+        if !(dt.is_finite() && dt > 0.0) {
+            return Err(CoreError::InvalidInput { field: "dt".into(), expected: "a finite step > 0 s".into(), got: Num(dt).to_string() });
+        }
+        if substeps == 0 {
+            return Err(CoreError::InvalidInput { field: "substeps".into(), expected: "a number of substeps >= 1".into(), got: "0".into() });
+        }
+        let (force0, torque0) = (self.state.controls.force, self.state.controls.torque);
+        if modal_force.is_some() {
+            self.saved_modal.copy_from_slice(&self.state.controls.modal_force);
+        }
+        self.update_controls(force, torque, modal_force)?;
+        let result = self.step(dt, substeps);
+        if result.is_err() {
+            let c = &mut self.state.controls;
+            c.force = force0;
+            c.torque = torque0;
+            if modal_force.is_some() {
+                c.modal_force.copy_from_slice(&self.saved_modal);
+            }
+        }
+        result
     }
 
     /// Energy and momenta of the current state (strain energy with the body's constant Ω²).

@@ -77,6 +77,23 @@ fn step_update_controls_and_invariants_allocate_nothing() {
     assert_eq!(sim.state().controls, held);
 }
 
+#[test]
+fn step_with_allocates_nothing_even_with_an_interrupt_hook() {
+    let model = loaded_model();
+    let mut sim = simulator(&model);
+    sim.set_interrupt(Some(Arc::new(sailcore_core::InterruptFlag::new())));
+    let (n, ()) = count(|| {
+        for i in 0..50 {
+            let f = [1e-3 * i as f64, 0.0, 0.0];
+            let m = [1e-3, 0.0, 0.0, -1e-3 * i as f64];
+            sim.step_with(0.5, 300, Some(&f), Some(&[0.0, 1e-2, 0.0]), Some(&m)).unwrap();
+            sim.step_with(0.5, 1, None, None, None).unwrap();
+        }
+    });
+    assert_eq!(n, 0, "allocations in 100 step_with calls");
+    assert_eq!(sim.state().controls.modal_force, [1e-3, 0.0, 0.0, -49e-3]);
+}
+
 /// A steady spin-up given with its derivative.
 #[derive(Debug)]
 struct Ramp;

@@ -332,10 +332,29 @@ fn a_failing_prescribed_motion_is_reported_and_leaves_the_state_unchanged() {
     assert_eq!(sim.state(), &at_4);
     // A run reports the failure as its error (here the right-hand side's difference
     // stencil for ω̇ reaching past 5 s), with the samples before it, and stands at the time
-    // reached.
+    // reached, which is the error's time (not the stage time past 5 s).
     let out = sim.run(10.0, &RunOptions { max_step: 0.1, ..Default::default() }, Some(&[4.5, 9.0])).unwrap();
-    assert!(matches!(out.error, Some(CoreError::Callback { t, .. }) if t > 5.0), "{:?}", out.error);
+    let t_reached = sim.state().t;
+    assert!(matches!(out.error, Some(CoreError::Callback { t, .. }) if t == t_reached), "{:?}", out.error);
     assert_eq!(out.trajectory.t, [4.5]);
     assert_eq!(out.trajectory.energy.len(), 1);
     assert!(sim.state().t > 4.5 && sim.state().t < 5.0, "{}", sim.state().t);
+}
+
+#[test]
+fn a_failed_run_reports_the_time_the_simulator_and_the_trajectory_reached() {
+    let body = Arc::new(cantilever_exact_mode(21, 10.0, 0.7, 2));
+    let model = Arc::new(Model::new(body, Formulation::Conventional, &[], None).unwrap());
+    let mut sim = Simulator::with_prescribed(model, Arc::new(FailsAfter { t_fail: 0.266 })).unwrap();
+    let out = sim.run(3.0, &RunOptions { max_step: 0.05, ..Default::default() }, None).unwrap();
+    let t = out.error.as_ref().and_then(CoreError::time_reached).expect("a failure");
+    assert!(matches!(out.error, Some(CoreError::Callback { .. })), "{:?}", out.error);
+    assert_eq!(t, sim.state().t);
+    assert_eq!(t, *out.trajectory.t.last().unwrap());
+    assert!(t <= 0.266 && t > 0.2, "{t}");
+    // A failed step reports the time it started from, where the state stays.
+    let before = sim.state().clone();
+    let err = sim.step(1.0, 4).unwrap_err();
+    assert_eq!(err.time_reached(), Some(before.t));
+    assert_eq!(sim.state(), &before);
 }

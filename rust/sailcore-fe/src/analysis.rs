@@ -4,7 +4,7 @@
 use std::sync::Arc;
 use std::time::Instant;
 
-use sailcore_core::{ModalBody, PAPER_PRESSURE};
+use sailcore_core::{Interrupt, InterruptHandle, ModalBody, PAPER_PRESSURE};
 
 use crate::assembly::Assembly;
 use crate::error::{invalid, Result};
@@ -153,17 +153,37 @@ pub fn pretension_then_pressure(model: &Model, solver: &mut Solver<'_>, pressure
 
 /// Run the whole pipeline for `params`.
 pub fn analyze(params: &SailParams, opts: &AnalysisOptions, progress: Progress<'_>) -> Result<Analysis> {
+    analyze_interruptible(params, opts, progress, None)
+}
+
+fn check_n_modes(n_modes: usize) -> Result<()> {
+    if n_modes == 0 {
+        return Err(invalid("n_modes", "at least 1", 0));
+    }
+    if n_modes > crate::MAX_MODES {
+        return Err(invalid(
+            "n_modes",
+            format!("at most {} (the eigensolver's dense projected problem grows as (4 n_modes)^3; more would take minutes to hours)", crate::MAX_MODES),
+            n_modes,
+        ));
+    }
+    Ok(())
+}
+
+/// [`analyze`] with a cancellation hook, polled before every Newton iteration of the
+/// static steps and at every Lanczos iteration of the modal step; when it fires the
+/// analysis ends with [`FeError::Interrupted`](crate::FeError::Interrupted) naming the step.
+pub fn analyze_interruptible(params: &SailParams, opts: &AnalysisOptions, progress: Progress<'_>, interrupt: Option<Arc<dyn Interrupt>>) -> Result<Analysis> {
     if !(opts.pressure.is_finite() && opts.pressure >= 0.0) {
         return Err(invalid("pressure", "a finite pressure >= 0 Pa", opts.pressure));
     }
-    if opts.n_modes == 0 {
-        return Err(invalid("n_modes", "at least 1", 0));
-    }
+    check_n_modes(opts.n_modes)?;
     let mut timings = Timings::default();
     let t = Instant::now();
     let model = sail::build(params)?;
     let asm = Assembly::new(&model);
     let mut solver = Solver::new(&model, &asm)?;
+    solver.interrupt = interrupt.map(InterruptHandle);
     timings.build = t.elapsed().as_secs_f64();
     if let Some(p) = progress {
         p(&format!("model: {} nodes, {} free dofs, {} film elements", model.n_nodes(), asm.n_free(), model.membranes.len()));
@@ -261,6 +281,20 @@ pub fn frequency_table(
     inertia_relief: bool,
     progress: Progress<'_>,
 ) -> Result<Vec<TableRow>> {
+    frequency_table_interruptible(params, loads_, pressure, n_modes, inertia_relief, progress, None)
+}
+
+/// [`frequency_table`] with a cancellation hook (polled as by [`analyze_interruptible`]).
+pub fn frequency_table_interruptible(
+    params: &SailParams,
+    loads_: &[f64],
+    pressure: f64,
+    n_modes: usize,
+    inertia_relief: bool,
+    progress: Progress<'_>,
+    interrupt: Option<Arc<dyn Interrupt>>,
+) -> Result<Vec<TableRow>> {
+    check_n_modes(n_modes)?;
     if loads_.iter().any(|l| !(l.is_finite() && *l >= 0.0)) || loads_.windows(2).any(|w| w[1] < w[0]) {
         return Err(invalid("loads", "finite, non-negative, ascending load factors", format!("{loads_:?}")));
     }
@@ -268,6 +302,7 @@ pub fn frequency_table(
     let model = sail::build(params)?;
     let asm = Assembly::new(&model);
     let mut solver = Solver::new(&model, &asm)?;
+    solver.interrupt = interrupt.map(InterruptHandle);
     let zero = vec![0.0; model.n_dof];
     let mut u = vec![0.0; model.n_dof];
     let pre = solver.solve_step("pretension", &mut u, &zero, &zero, 0.0, &opts.pretension, progress)?;

@@ -12,7 +12,7 @@ use thiserror::Error;
 pub enum FeError {
     /// A model or analysis parameter is unknown, of the wrong kind or out of its admissible
     /// range.
-    #[error("invalid parameter `{field}`: expected {expected}, got {got}")]
+    #[error("invalid parameter `{field}`: expected {}, got {}", sailcore_core::compact_numbers(.expected), sailcore_core::compact_numbers(.got))]
     InvalidParameter {
         /// Parameter name as the user spells it (the Python keyword).
         field: String,
@@ -43,7 +43,7 @@ pub enum FeError {
         iterations: usize,
     },
     /// A sparse factorisation failed.
-    #[error("sparse factorisation failed in {context}: {message}")]
+    #[error("sparse factorisation failed in {context}: {}", sailcore_core::compact_numbers(.message))]
     Factorization {
         /// Which matrix, in which step.
         context: String,
@@ -60,6 +60,13 @@ pub enum FeError {
         /// Requested pairs.
         requested: usize,
     },
+    /// The analysis was stopped by its [`Interrupt`](sailcore_core::Interrupt) hook
+    /// (polled between Newton iterations and eigensolver iterations).
+    #[error("structural analysis interrupted in {step}")]
+    Interrupted {
+        /// Which step ("pretension", "pressure", "modes of the loaded state").
+        step: String,
+    },
     /// The core rejected the exported modal body.
     #[error("the exported modal body was rejected by the core: {0}")]
     Body(#[from] sailcore_core::CoreError),
@@ -72,6 +79,7 @@ impl FeError {
         match self {
             FeError::Factorization { context, message } => FeError::Factorization { context: format!("{step}: {context}"), message },
             FeError::Eigen { context, converged, requested } => FeError::Eigen { context: format!("{step}: {context}"), converged, requested },
+            FeError::Interrupted { step: inner } => FeError::Interrupted { step: format!("{step}: {inner}") },
             other => other,
         }
     }
@@ -108,5 +116,10 @@ mod tests {
         assert_eq!(e.to_string(), "sparse factorisation failed in load 0.4: K_T: not SPD");
         let e = invalid("boom_length", "a finite value > 0", -1.0);
         assert_eq!(e.to_string(), "invalid parameter `boom_length`: expected a finite value > 0, got -1");
+        let e = invalid("boom_length", "a finite value > 0", -1e300);
+        assert_eq!(e.to_string(), "invalid parameter `boom_length`: expected a finite value > 0, got -1e300");
+        let e = FeError::NoConvergence { step: "p".into(), load_factor: 0.5, converged_load_factor: 0.25, residual: 1e300, tolerance: 1e-9, iterations: 3 };
+        assert!(e.to_string().len() < 250, "{e}");
+        assert_eq!(FeError::Interrupted { step: "pretension".into() }.to_string(), "structural analysis interrupted in pretension");
     }
 }

@@ -13,6 +13,7 @@ pub mod assembly;
 pub mod elements;
 pub mod error;
 mod export;
+pub mod limits;
 pub mod loads;
 pub mod mesh;
 pub mod model;
@@ -22,8 +23,9 @@ pub mod sail;
 pub mod statics;
 pub mod stress;
 
-pub use analysis::{analyze, frequency_table, Analysis, AnalysisOptions, ReferenceState};
+pub use analysis::{analyze, analyze_interruptible, frequency_table, frequency_table_interruptible, Analysis, AnalysisOptions, ReferenceState};
 pub use error::{FeError, Result};
+pub use limits::{check_size, estimate_size, SizeEstimate, MAX_BYTES, MAX_MODES, MAX_NODES};
 pub use model::Model;
 pub use params::{CornerPlacement, FilmLaw, FilmTiling, Material, ParamValue, SailParams, WrinkleTangent};
 /// The paper's solar pressure at 1.5254e11 m, Pa (the core's one definition).

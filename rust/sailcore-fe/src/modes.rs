@@ -6,12 +6,16 @@
 //! `θ = 1/(ω² − σ)`; the largest are the lowest modes; massless dofs map to θ = 0.
 //! Shapes follow as `φ = (K_T − σM)^{-1} M^½ y / θ`, so that `φᵀMφ = yᵀy = 1`.
 
+use std::panic::{catch_unwind, AssertUnwindSafe};
+use std::sync::atomic::{AtomicBool, Ordering};
+
 use faer::dyn_stack::{MemBuffer, MemStack, StackReq};
 use faer::linalg::solvers::Solve;
 use faer::matrix_free::eigen::{partial_self_adjoint_eigen, partial_self_adjoint_eigen_scratch, PartialEigenParams};
 use faer::matrix_free::LinOp;
 use faer::sparse::linalg::solvers::Llt;
 use faer::{Col, Mat, MatMut, MatRef, Par};
+use sailcore_core::InterruptHandle;
 
 use crate::error::{FeError, Result};
 use crate::model::Model;
@@ -44,11 +48,24 @@ impl Modes {
     }
 }
 
-/// `A = M^½ (K − σM)^{-1} M^½` on the free dofs.
-#[derive(Debug)]
+/// `A = M^½ (K − σM)^{-1} M^½` on the free dofs.  Polls the interrupt hook at every
+/// application (one Lanczos iteration); once it fires, the application unwinds with the
+/// [`Stop`] payload (`resume_unwind`: no panic message), which `prestressed_modes` catches
+/// and turns into [`FeError::Interrupted`].
 struct ShiftInvert {
     llt: Llt<usize, f64>,
     m_sqrt: Vec<f64>,
+    interrupt: Option<InterruptHandle>,
+    fired: AtomicBool,
+}
+
+/// The unwinding payload of an interrupted eigensolver.
+struct Stop;
+
+impl std::fmt::Debug for ShiftInvert {
+    fn fmt(&self, f: &mut std::fmt::Formatter<'_>) -> std::fmt::Result {
+        f.debug_struct("ShiftInvert").field("n", &self.m_sqrt.len()).finish_non_exhaustive()
+    }
 }
 
 impl LinOp<f64> for ShiftInvert {
@@ -62,6 +79,10 @@ impl LinOp<f64> for ShiftInvert {
         self.m_sqrt.len()
     }
     fn apply(&self, mut out: MatMut<'_, f64>, rhs: MatRef<'_, f64>, _par: Par, _stack: &mut MemStack) {
+        if self.interrupt.as_ref().is_some_and(|h| h.interrupted()) {
+            self.fired.store(true, Ordering::Relaxed);
+            std::panic::resume_unwind(Box::new(Stop));
+        }
         for j in 0..rhs.ncols() {
             for i in 0..rhs.nrows() {
                 out[(i, j)] = self.m_sqrt[i] * rhs[(i, j)];
@@ -112,8 +133,23 @@ fn start_vector(n: usize, seed: u64) -> Col<f64> {
 }
 
 /// The `n_modes` lowest modes of the tangent at `u` (n_dof), hub fixed.
+///
+/// `n_modes` is refused ([`FeError::InvalidParameter`]) above [`MAX_MODES`](crate::MAX_MODES)
+/// (the dense projected eigenproblems of Krylov–Schur grow as (4 n_modes)³), when the
+/// Krylov space it needs (4 (n_modes + extra), at least n_modes + extra + 2) would not be
+/// smaller than the free dofs (faer's Krylov–Schur requires it), or when its workspace
+/// exceeds [`MAX_BYTES`](crate::MAX_BYTES).  A panic inside the eigensolver is mapped to
+/// [`FeError::Eigen`]; the solver's interrupt hook ([`Solver::interrupt`]) is polled at
+/// every Lanczos iteration ([`FeError::Interrupted`]).
 pub fn prestressed_modes(model: &Model, solver: &mut Solver<'_>, u: &[f64], n_modes: usize, opts: &ModeOptions) -> Result<Modes> {
     let n_free = solver.asm.n_free();
+    if n_modes > crate::MAX_MODES {
+        return Err(crate::error::invalid(
+            "n_modes",
+            format!("at most {} (the eigensolver's dense projected problem grows as (4 n_modes)^3; more would take minutes to hours)", crate::MAX_MODES),
+            n_modes,
+        ));
+    }
     let sigma = -(2.0 * std::f64::consts::PI * opts.shift_hz).powi(2);
     let (a, _) = solver.tangent(u, -sigma);
     let llt = solver.factor(&a).map_err(|message| FeError::Factorization {
@@ -130,14 +166,51 @@ pub fn prestressed_modes(model: &Model, solver: &mut Solver<'_>, u: &[f64], n_mo
     if n_modes > n_req {
         return Err(crate::error::invalid("n_modes", format!("at most {n_massive} (the free degrees of freedom with mass)"), n_modes));
     }
-    let op = ShiftInvert { llt, m_sqrt };
-    let params = PartialEigenParams { min_dim: (2 * n_req).max(32), max_dim: (4 * n_req).max(64), ..Default::default() };
+    // Krylov–Schur needs n_req < min_dim < max_dim < n_free (faer panics on a Krylov space
+    // as large as the problem).
+    let max_dim = (4 * n_req).max(64).min(n_free.saturating_sub(1));
+    let min_dim = (2 * n_req).max(32).min(max_dim.saturating_sub(1));
+    if min_dim <= n_req {
+        let most = n_free.saturating_sub(opts.extra + 3).min(n_massive.saturating_sub(opts.extra));
+        return Err(crate::error::invalid(
+            "n_modes",
+            format!("at most {most} for this model ({n_free} free dofs: the eigensolver's Krylov space of n_modes + {} + 2 vectors must be smaller than the free dofs)", opts.extra),
+            n_modes,
+        ));
+    }
+    let workspace = 8.0 * n_free as f64 * (2 * max_dim + 2) as f64 + 8.0 * 3.0 * (max_dim as f64 + 1.0).powi(2);
+    if workspace > crate::MAX_BYTES as f64 {
+        return Err(crate::error::invalid(
+            "n_modes",
+            format!("fewer modes: the eigensolver's workspace must stay within {} GiB", crate::MAX_BYTES >> 30),
+            format!("{n_modes}, which needs about {workspace:.3e} bytes"),
+        ));
+    }
+    let op = ShiftInvert { llt, m_sqrt, interrupt: solver.interrupt.clone(), fired: AtomicBool::new(false) };
+    if op.interrupt.as_ref().is_some_and(|h| h.interrupted()) {
+        return Err(FeError::Interrupted { step: "the eigensolver".into() });
+    }
+    let params = PartialEigenParams { min_dim, max_dim, ..Default::default() };
     let mut vecs = Mat::<f64>::zeros(n_free, n_req);
     let mut vals = vec![0.0; n_req];
     let v0 = start_vector(n_free, opts.seed);
-    let req = partial_self_adjoint_eigen_scratch(&op, n_req, Par::Seq, params);
-    let mut buf = MemBuffer::new(req);
-    let info = partial_self_adjoint_eigen(vecs.as_mut(), &mut vals, &op, v0.as_ref(), opts.tolerance, Par::Seq, MemStack::new(&mut buf), params);
+    // No panic of faer's eigensolver may escape: map it to FeError::Eigen.
+    let solved = catch_unwind(AssertUnwindSafe(|| {
+        let req = partial_self_adjoint_eigen_scratch(&op, n_req, Par::Seq, params);
+        let mut buf = MemBuffer::new(req);
+        partial_self_adjoint_eigen(vecs.as_mut(), &mut vals, &op, v0.as_ref(), opts.tolerance, Par::Seq, MemStack::new(&mut buf), params)
+    }));
+    if op.fired.load(Ordering::Relaxed) {
+        return Err(FeError::Interrupted { step: "the eigensolver".into() });
+    }
+    let info = solved.map_err(|payload| {
+        let detail = payload.downcast_ref::<&str>().map(|s| s.to_string()).or_else(|| payload.downcast_ref::<String>().cloned()).unwrap_or_default();
+        FeError::Eigen {
+            context: format!("shift-invert Lanczos (Krylov–Schur, Krylov space {min_dim}..{max_dim} of {n_free} free dofs): the eigensolver failed ({detail})"),
+            converged: 0,
+            requested: n_modes,
+        }
+    })?;
     if info.n_converged_eigen < n_modes {
         return Err(FeError::Eigen {
             context: format!("shift-invert Lanczos (Krylov–Schur) at tolerance {:.1e}, shift {} Hz", opts.tolerance, opts.shift_hz),

@@ -57,6 +57,8 @@ impl Builder {
 /// Build the model from validated parameters.
 pub fn build(p: &SailParams) -> Result<Model> {
     p.validate()?;
+    // Refuse sizes that would abort on allocation (limits.rs) before allocating anything.
+    crate::limits::check_size(p)?;
     let mut b = Builder { nodes: Vec::new(), kind: Vec::new(), rot: Vec::new() };
     let hub = b.add([0.0; 3], NodeKind::Hub, true);
     let boom = BeamSection::pipe(p.boom_radius, p.boom_thickness, p.boom_material.young, p.boom_material.poisson, p.boom_material.density);

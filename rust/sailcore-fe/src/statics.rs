@@ -13,6 +13,8 @@ use faer::sparse::linalg::solvers::{Llt, SymbolicLlt};
 use faer::prelude::Reborrow;
 use faer::{Mat, Side};
 
+use sailcore_core::InterruptHandle;
+
 use crate::assembly::{Assembly, Counts};
 use crate::error::{FeError, Result};
 use crate::model::Model;
@@ -83,6 +85,11 @@ pub struct Solver<'m> {
     /// Follower pressure of a step at load factor 1, Pa (0: none).
     pub follower_pressure: f64,
     follower_now: f64,
+    /// Cancellation hook polled before every Newton iteration and every eigensolver
+    /// (Lanczos) iteration; when it fires the step fails with [`FeError::Interrupted`].
+    pub interrupt: Option<InterruptHandle>,
+    /// Set by `equilibrate` when it stopped for the hook.
+    interrupted: bool,
 }
 
 /// `R_free = (F_ext − F_int)` on free dofs.
@@ -112,6 +119,8 @@ impl<'m> Solver<'m> {
             k_vals: vec![0.0; asm.nnz()],
             follower_pressure: 0.0,
             follower_now: 0.0,
+            interrupt: None,
+            interrupted: false,
         })
     }
 
@@ -152,6 +161,10 @@ impl<'m> Solver<'m> {
         for it in 0..opts.max_iterations {
             if r_norm <= opts.tolerance {
                 return Ok(it);
+            }
+            if self.interrupt.as_ref().is_some_and(|h| h.interrupted()) {
+                self.interrupted = true;
+                return Err((it, r_norm));
             }
             // factor K_T + μM, raising μ until it is positive definite
             let mut attempts = 0;
@@ -284,6 +297,9 @@ impl<'m> Solver<'m> {
                 Err((it, res)) => {
                     report.iterations += it;
                     u.copy_from_slice(&u_saved);
+                    if std::mem::take(&mut self.interrupted) {
+                        return Err(FeError::Interrupted { step: format!("{step} (at load factor {lambda:.4}, equilibrium kept)") });
+                    }
                     dl *= 0.5;
                     if let Some(p) = progress {
                         p(&format!("{step}: increment to {target:.4} failed (residual {res:.2e} N), halving"));

@@ -79,7 +79,7 @@ impl<M: RkMethod> ExplicitRk<M> {
             status = IntegrateStatus::Stopped;
         }
         if self.t < t_end && status == IntegrateStatus::Finished {
-            self.stop_time = Some(t_end);
+            self.set_stop_unchecked(t_end);
             let mut n_steps = 0usize;
             loop {
                 if n_steps == self.options.max_num_steps {

@@ -5,6 +5,7 @@
 //! Normal termination (the end time reached, a callback asking to stop) is a status
 //! ([`IntegrateStatus`](crate::IntegrateStatus)), never an error.
 
+use crate::num::{compact_numbers, Num};
 use crate::stats::Stats;
 
 /// A failure of the system's right-hand side, e.g. a singular mass matrix.
@@ -32,9 +33,10 @@ impl RhsError {
 /// the state held by the integrator is the one at `t`.
 #[derive(Debug, Clone, PartialEq, thiserror::Error)]
 pub enum OdeError {
-    /// The step size fell below `10 * ulp(t)` (scipy's `TOO_SMALL_STEP`): the problem is
+    /// The step size fell below `10 * ulp(t)` (scipy's `TOO_SMALL_STEP`), or below `ε` times the span
+    /// to the stop time (an absolute floor that also works near t = 0): the problem is
     /// stiff, singular, or the tolerances cannot be met in floating point.
-    #[error("required step size {h:e} is less than spacing between numbers at t = {t}")]
+    #[error("required step size {} is less than spacing between numbers at t = {}", Num(*.h), Num(*.t))]
     StepSizeTooSmall {
         /// Time reached.
         t: f64,
@@ -42,13 +44,13 @@ pub enum OdeError {
         h: f64,
     },
     /// A state or derivative became NaN or infinite.
-    #[error("non-finite state or derivative at t = {t}")]
+    #[error("non-finite state or derivative at t = {}", Num(*.t))]
     NonFiniteState {
         /// Time reached.
         t: f64,
     },
     /// The driver took `max_num_steps` accepted steps without reaching the end time.
-    #[error("too many steps: {max_num_steps} steps taken, t = {t} reached")]
+    #[error("too many steps: {max_num_steps} steps taken, t = {} reached", Num(*.t))]
     TooManySteps {
         /// Time reached.
         t: f64,
@@ -56,7 +58,7 @@ pub enum OdeError {
         max_num_steps: usize,
     },
     /// The right-hand side returned an error.
-    #[error("right-hand side failed at t = {t_eval} (time reached {t}): {message}")]
+    #[error("right-hand side failed at t = {} (time reached {}): {}", Num(*.t_eval), Num(*.t), compact_numbers(.message))]
     RhsFailure {
         /// Time reached (last accepted state).
         t: f64,
@@ -67,7 +69,7 @@ pub enum OdeError {
         message: String,
     },
     /// An option or argument is out of its domain; names the field.
-    #[error("invalid `{field}`: expected {expected}, got {got}")]
+    #[error("invalid `{field}`: expected {}, got {}", compact_numbers(.expected), compact_numbers(.got))]
     InvalidOption {
         /// The field or argument name, e.g. `"rtol"`.
         field: &'static str,
@@ -80,7 +82,7 @@ pub enum OdeError {
     #[error("integrator not initialised: call init(t0, y0) first")]
     NotInitialised,
     /// Interpolation requested outside the last step `[t_old, t_new]`.
-    #[error("t = {t} outside the last step [{t_old}, {t_new}]")]
+    #[error("t = {} outside the last step [{}, {}]", Num(*.t), Num(*.t_old), Num(*.t_new))]
     OutOfRange {
         /// Requested time.
         t: f64,

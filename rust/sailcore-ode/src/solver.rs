@@ -64,6 +64,12 @@ pub struct ExplicitRk<M: RkMethod> {
     /// Step size proposed for the next attempt (`None`: select automatically).
     pub(crate) h_abs: Option<f64>,
     pub(crate) stop_time: Option<f64>,
+    /// Absolute floor of the smallest step size, s: `ε |t_stop − t|` of the last stop
+    /// time set (0 after `init`).  scipy's `10 |nextafter(t, ∞) − t|` alone is ~5e-323
+    /// near t = 0, so a run from t = 0 whose steps underflow would otherwise creep on
+    /// for ever; a step below one ulp of the span to integrate cannot make progress.
+    /// Away from t = 0 (|t| ≥ span / 10) scipy's rule is the larger and governs.
+    pub(crate) min_step_floor: f64,
 
     /// Stages, shape `(N_STAGES_EXTENDED, n)`, stage-major.
     pub(crate) k: Vec<f64>,
@@ -106,6 +112,7 @@ impl<M: RkMethod> ExplicitRk<M> {
             y_old: vec![0.0; n],
             h_abs: None,
             stop_time: None,
+            min_step_floor: 0.0,
             k: vec![0.0; M::N_STAGES_EXTENDED * n],
             y_stage: vec![0.0; n],
             y_new: vec![0.0; n],
@@ -143,6 +150,7 @@ impl<M: RkMethod> ExplicitRk<M> {
         self.y.copy_from_slice(y0);
         self.h_abs = self.options.first_step;
         self.stop_time = None;
+        self.min_step_floor = 0.0;
         self.initialised = true;
         self.need_f = true;
         self.has_step = false;
@@ -168,8 +176,15 @@ impl<M: RkMethod> ExplicitRk<M> {
                 t_stop,
             ));
         }
-        self.stop_time = Some(t_stop);
+        self.set_stop_unchecked(t_stop);
         Ok(())
+    }
+
+    /// Sets the stop time (`> t`, finite, checked by the caller) and the floor of the
+    /// smallest step from the span to it.
+    pub(crate) fn set_stop_unchecked(&mut self, t_stop: f64) {
+        self.stop_time = Some(t_stop);
+        self.min_step_floor = f64::EPSILON * (t_stop - self.t).abs();
     }
 
     /// Removes the stop time, if any.
@@ -358,7 +373,7 @@ impl<M: RkMethod> ExplicitRk<M> {
             },
         };
         let max_step = self.options.max_step;
-        let min_step = min_step(t);
+        let min_step = min_step(t).max(self.min_step_floor);
         if h_abs > max_step {
             h_abs = max_step;
         } else if h_abs < min_step {

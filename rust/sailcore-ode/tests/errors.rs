@@ -329,3 +329,49 @@ fn a_step_can_be_retried_after_an_rhs_failure() {
         );
     }
 }
+
+/// `y' = -y`, always fine.
+struct Decay;
+impl OdeSystem for Decay {
+    fn dim(&self) -> usize {
+        1
+    }
+    fn rhs(&mut self, _t: f64, y: &[f64], dy: &mut [f64]) -> Result<(), RhsError> {
+        dy[0] = -y[0];
+        Ok(())
+    }
+}
+
+#[test]
+fn step_size_underflow_fires_near_t_zero() {
+    // max_step far below ε of the span: scipy's 10 ulp(0) ~ 5e-323 would let this run
+    // for 1e300 steps; with the absolute floor ε |t_end − t0| the first step is raised to
+    // the floor (scipy's clipping order) and the second, clipped to max_step, fails.
+    let opts = Options { max_step: 1e-300, ..Options::with_tol(1e-6, 1e-9) };
+    let mut rk = Dopri5::new(1, opts).unwrap();
+    rk.init(0.0, &[1.0]).unwrap();
+    let e = rk.integrate(&mut Decay, 1.0, &[], |_, _, _| ControlFlow::Continue(())).unwrap_err();
+    assert!(matches!(e.source, OdeError::StepSizeTooSmall { t, h } if t <= 1e-15 && h == 1e-300), "{:?}", e.source);
+    assert!(e.t <= 1e-15);
+    assert!(e.stats.nsteps <= 1);
+    // The message prints its numbers compactly.
+    let m = e.source.to_string();
+    assert!(m.contains("1e-300") && m.len() < 100, "{m}");
+    // The stepping API with a stop time has the same floor; without one, scipy's rule.
+    rk.init(0.0, &[1.0]).unwrap();
+    rk.set_stop_time(1.0).unwrap();
+    let r = rk.step(&mut Decay).and_then(|_| rk.step(&mut Decay));
+    assert!(matches!(r, Err(OdeError::StepSizeTooSmall { .. })), "{r:?}");
+    rk.init(0.0, &[1.0]).unwrap();
+    assert!(rk.step(&mut Decay).is_ok());
+}
+
+#[test]
+fn huge_values_print_compactly_in_messages() {
+    let e = Dopri5::new(1, Options { max_step: -1e300, ..Options::default() }).unwrap_err();
+    assert_eq!(e.to_string(), "invalid `max_step`: expected > 0, got -1e300");
+    let e = OdeError::TooManySteps { t: 1e300, max_num_steps: 10 };
+    assert_eq!(e.to_string(), "too many steps: 10 steps taken, t = 1e300 reached");
+    let e = OdeError::RhsFailure { t: 0.266, t_eval: 2.199, message: format!("bad value {}", 1e-300) };
+    assert_eq!(e.to_string(), "right-hand side failed at t = 2.199 (time reached 0.266): bad value 1e-300");
+}

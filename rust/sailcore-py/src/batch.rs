@@ -4,12 +4,13 @@
 use numpy::PyArray2;
 use pyo3::prelude::*;
 use pyo3::types::PyDict;
-use sailcore_core::batch::{run_batch as core_run_batch, BatchOptions, BatchRun};
+use sailcore_core::batch::{run_batch_interruptible, BatchOptions, BatchRun};
 use sailcore_core::{Controls, State};
 
-use crate::convert::{read_array, read_vec3};
+use crate::convert::{count, read_array, read_vec3};
 use crate::errors::{guarded, invalid, to_py};
-use crate::simulator::{failure, run_options, PySimulator, PyTrajectory};
+use crate::signals::watched;
+use crate::simulator::{failure, run_options, warn_large_deformation, PySimulator, PyTrajectory};
 
 const STATE_FIELDS: [&str; 7] = ["t", "position", "velocity", "quaternion", "omega", "q", "qdot"];
 
@@ -34,11 +35,13 @@ fn run_batch(
     t_eval: Option<&Bound<'_, PyAny>>,
     max_step: Option<f64>,
     first_step: Option<f64>,
-    max_steps: Option<usize>,
+    max_steps: Option<i128>,
     method: &str,
     controls: Option<&Bound<'_, PyAny>>,
-    n_threads: usize,
+    n_threads: i128,
 ) -> PyResult<Vec<PyTrajectory>> {
+    let max_steps = max_steps.map(|m| count("max_steps", m, 1)).transpose()?;
+    let n_threads = count("n_threads", n_threads, 0)?;
     if simulator.is_prescribed() {
         return Err(invalid(
             "simulator",
@@ -46,7 +49,7 @@ fn run_batch(
             "a prescribed one",
         ));
     }
-    let sim = simulator.core();
+    let sim = simulator.lock()?;
     let model = sim.model().clone();
     let layout = model.layout();
     let dim = layout.dim();
@@ -62,7 +65,10 @@ fn run_batch(
             states.push(State { t: sim.state().t, y: row.to_vec(), controls: sim.state().controls.clone() });
         }
     } else {
-        for (i, item) in initial_states.try_iter()?.enumerate() {
+        let items = initial_states.try_iter().map_err(|_| {
+            invalid("initial_states", "a list of dicts of state fields or a (B, 13 + 2n) array", initial_states.repr().map(|r| r.to_string()).unwrap_or_default())
+        })?;
+        for (i, item) in items.enumerate() {
             let item = item?;
             let d = item.cast::<PyDict>().map_err(|_| with_index(i, invalid(&format!("initial_states[{i}]"), "a dict of state fields", item.get_type().name().map(|n| n.to_string()).unwrap_or_default())))?;
             let mut st = sim.state().clone();
@@ -114,11 +120,26 @@ fn run_batch(
             st.controls = held;
         }
     }
+    drop(sim);
     let runs: Vec<BatchRun> = states.into_iter().zip(t_ends).map(|(state, t_end)| BatchRun { state, t_end }).collect();
     let t_eval = t_eval.map(|te| read_array("t_eval", te, &[None]).map(|v| v.0)).transpose()?;
     let options = BatchOptions { run: run_options(rtol, atol, max_step, first_step, max_steps, method)?, t_eval, n_threads };
-    let outcomes = py.detach(|| guarded("run_batch", || Ok(core_run_batch(&model, &runs, &options))))?;
+    // Ctrl-C: the runs go on worker threads while this thread watches Python's signals.
+    let (outcomes, raised) = guarded("run_batch", || Ok(watched(py, |hook| run_batch_interruptible(&model, &runs, &options, Some(&hook)))))?;
+    if let Some(raised) = raised {
+        // Ctrl-C: the KeyboardInterrupt carries every run's samples up to where it stopped.
+        let partial = outcomes
+            .into_iter()
+            .filter_map(Result::ok)
+            .map(|o| Py::new(py, PyTrajectory::new(o.trajectory, &model, None)))
+            .collect::<PyResult<Vec<_>>>()?;
+        raised.value(py).setattr("trajectories", partial)?;
+        return Err(raised);
+    }
     let mut out = Vec::with_capacity(n_runs);
+    if let Some(o) = outcomes.iter().flatten().find(|o| o.trajectory.is_large_deformation(model.body().size())) {
+        warn_large_deformation(py, &o.trajectory, &model)?;
+    }
     for (i, outcome) in outcomes.into_iter().enumerate() {
         match outcome {
             Ok(o) => {

@@ -283,6 +283,22 @@ impl PyModalBody {
     fn load<'py>(cls: &Bound<'py, PyType>, path: &Bound<'py, PyAny>) -> PyResult<Bound<'py, PyAny>> {
         cls.py().import("sailcore.io")?.call_method1("load_body", (path,))
     }
+    /// Pickle as the constructor arrays (`sailcore._pickle.body`; validated again on load).
+    fn __reduce__<'py>(slf: &Bound<'py, Self>) -> PyResult<(Bound<'py, PyAny>, (Bound<'py, PyDict>,))> {
+        let py = slf.py();
+        let b = slf.get();
+        let d = PyDict::new(py);
+        d.set_item("nodes", b.nodes(py)?)?;
+        d.set_item("mass", b.mass(py)?)?;
+        d.set_item("modes", b.modes(py)?)?;
+        d.set_item("omega", b.omega(py)?)?;
+        d.set_item("rotations", b.rotations(py)?)?;
+        d.set_item("area", b.area(py)?)?;
+        d.set_item("normals", b.normals(py)?)?;
+        d.set_item("probes", b.probes(py)?)?;
+        d.set_item("parents", b.parents(py)?)?;
+        Ok((py.import("sailcore._pickle")?.getattr("body")?, (d,)))
+    }
     fn __repr__(&self) -> String {
         format!(
             "ModalBody(n_nodes={}, n_modes={}, total_mass={:.6} kg)",

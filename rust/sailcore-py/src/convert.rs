@@ -86,3 +86,15 @@ pub fn frozen_array<'py>(py: Python<'py>, data: &[f64], shape: &[usize]) -> PyRe
     a.call_method("setflags", (), Some(&kwargs))?;
     Ok(a)
 }
+
+/// A count or index ≥ `min` given as a Python int (floats are refused by the extraction
+/// already; negative values would be an `OverflowError` for `usize`): `InputError` naming
+/// `field` otherwise.
+pub fn count(field: &str, value: i128, min: i128) -> PyResult<usize> {
+    if value >= min {
+        // Beyond the machine's range means "no limit" (e.g. max_steps = 2**70).
+        Ok(usize::try_from(value).unwrap_or(usize::MAX))
+    } else {
+        Err(invalid(field, &format!("a whole number >= {min}"), value))
+    }
+}

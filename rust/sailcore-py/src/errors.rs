@@ -52,7 +52,8 @@ fn input_error_type(py: Python<'_>) -> PyResult<&Bound<'_, PyType>> {
 
 /// A bad argument: `InputError` with "invalid {field}: expected {expected}, got {got}".
 pub fn input_error(message: impl Into<String>) -> PyErr {
-    let message = message.into();
+    // Numbers print compactly (Rust's `{}` writes 1e300 with 301 digits).
+    let message = sailcore_core::compact_numbers(&message.into());
     Python::attach(|py| match input_error_type(py) {
         Ok(ty) => PyErr::from_type(ty.clone(), message),
         Err(e) => e,
@@ -91,6 +92,7 @@ pub fn to_py(err: impl Into<Failure>) -> PyErr {
                 CoreError::InvalidInput { .. } => (input_error(message), None),
                 CoreError::SingularMass { t } => (SingularMassError::new_err(message), Some(t)),
                 CoreError::Integration { t, .. } | CoreError::Callback { t, .. } => (IntegrationError::new_err(message), Some(t)),
+                CoreError::Interrupted { t } => (pyo3::exceptions::PyKeyboardInterrupt::new_err(message), Some(t)),
             };
             if let Some(t) = t {
                 Python::attach(|py| {

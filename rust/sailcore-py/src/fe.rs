@@ -12,9 +12,11 @@ use sailcore_fe::stress::FilmStress;
 use sailcore_fe::{Analysis, AnalysisOptions, ParamValue, ReferenceState, SailParams, PAPER_PRESSURE};
 
 use crate::body::{PyMassProperties, PyModalBody};
-use crate::convert::{frozen_array, read_array};
+use crate::convert::{count, frozen_array, read_array};
 use crate::errors::{guarded, invalid, to_py};
 use crate::loads::PyStiffnessTable;
+use crate::signals::SignalCheck;
+use sailcore_core::Interrupt;
 
 fn param_to_py<'py>(py: Python<'py>, v: ParamValue) -> PyResult<Bound<'py, PyAny>> {
     Ok(match v {
@@ -121,12 +123,13 @@ impl PySquareSail {
         &self,
         py: Python<'_>,
         pressure: f64,
-        n_modes: usize,
+        n_modes: i128,
         inertia_relief: bool,
         follower: bool,
         verbose: bool,
         reference: &str,
     ) -> PyResult<PyStructuralResult> {
+        let n_modes = count("n_modes", n_modes, 1)?;
         let reference = match reference {
             "pretensioned" => ReferenceState::Pretensioned,
             "loaded" => ReferenceState::Loaded,
@@ -134,7 +137,11 @@ impl PySquareSail {
         };
         let opts = AnalysisOptions { pressure, n_modes, inertia_relief, follower, reference, ..Default::default() };
         let params = &self.params;
-        let analysis = py.detach(|| guarded("SquareSail.analyze", || Ok(sailcore_fe::analyze(params, &opts, progress_sink(verbose)))))?.map_err(to_py)?;
+        let signals = SignalCheck::new();
+        let hook: Arc<dyn Interrupt> = signals.clone();
+        let analysis = py
+            .detach(|| guarded("SquareSail.analyze", || Ok(sailcore_fe::analyze_interruptible(params, &opts, progress_sink(verbose), Some(hook)))))?
+            .map_err(|e| signals.take().unwrap_or_else(|| to_py(e)))?;
         PyStructuralResult::new(py, analysis, self.params.clone())
     }
 
@@ -147,18 +154,25 @@ impl PySquareSail {
         py: Python<'_>,
         loads: Option<&Bound<'_, PyAny>>,
         inertia_relief: bool,
-        n_modes: usize,
+        n_modes: i128,
         pressure: f64,
         verbose: bool,
     ) -> PyResult<PyStiffnessTable> {
+        let n_modes = count("n_modes", n_modes, 1)?;
         let loads = match loads {
             None => vec![0.0, 0.2, 0.4, 0.6, 0.8, 1.0],
             Some(l) => read_array("loads", l, &[None])?.0,
         };
         let params = &self.params;
+        let signals = SignalCheck::new();
+        let hook: Arc<dyn Interrupt> = signals.clone();
         let rows = py
-            .detach(|| guarded("SquareSail.frequency_table", || Ok(sailcore_fe::frequency_table(params, &loads, pressure, n_modes, inertia_relief, progress_sink(verbose)))))?
-            .map_err(to_py)?;
+            .detach(|| {
+                guarded("SquareSail.frequency_table", || {
+                    Ok(sailcore_fe::frequency_table_interruptible(params, &loads, pressure, n_modes, inertia_relief, progress_sink(verbose), Some(hook)))
+                })
+            })?
+            .map_err(|e| signals.take().unwrap_or_else(|| to_py(e)))?;
         let table = sailcore_core::StiffnessTable {
             loads: rows.iter().map(|r| r.load).collect(),
             frequencies_hz: rows.iter().flat_map(|r| r.frequencies_hz.iter().copied()).collect(),

@@ -12,6 +12,7 @@ mod errors;
 mod examples;
 mod fe;
 mod loads;
+mod signals;
 mod simulator;
 
 /// Body → inertial rotation matrices A (T, 3, 3) of unit Euler parameters (T, 4)

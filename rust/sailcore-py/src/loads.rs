@@ -291,6 +291,9 @@ impl PyStiffnessTable {
     fn reference_pressure(&self) -> Option<f64> {
         self.inner.reference_pressure
     }
+    fn __getnewargs__<'py>(&self, py: Python<'py>) -> PyResult<(Bound<'py, PyAny>, Bound<'py, PyAny>, Option<f64>)> {
+        Ok((self.loads(py)?, self.frequencies_hz(py)?, self.inner.reference_pressure))
+    }
     fn __repr__(&self) -> String {
         format!(
             "StiffnessTable(loads={:?}, {} modes, reference_pressure={:?})",

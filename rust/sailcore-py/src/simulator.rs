@@ -2,20 +2,22 @@
 //! controls and prescribed motion) and `Trajectory` (the samples of a run).  The state's
 //! layout comes from the core's `Layout`; the physics lives in sailcore-core.
 
-use std::sync::{Arc, Mutex};
+use std::sync::atomic::{AtomicBool, Ordering};
+use std::sync::{Arc, Mutex, MutexGuard, TryLockError};
 
 use nalgebra::Vector3;
 use numpy::{PyArray1, PyArrayMethods};
 use pyo3::prelude::*;
 use pyo3::types::{PyDict, PyTuple};
 use sailcore_core::{
-    CoreError, Formulation, Layout, LoadSpec, Method, Model, PrescribedMotion, RunOptions, Simulator, State, Trajectory,
+    CoreError, Formulation, Interrupt, Layout, LoadSpec, Method, Model, PrescribedMotion, RunOptions, Simulator, Trajectory,
 };
 
 use crate::body::PyModalBody;
-use crate::convert::{array, read_array, read_vec3};
-use crate::errors::{guarded, invalid, to_py};
+use crate::convert::{array, count, read_array, read_vec3};
+use crate::errors::{guarded, invalid, to_py, SailcoreError};
 use crate::loads::{PyPointForce, PySolarPressure, PyStiffnessTable};
+use crate::signals::SignalCheck;
 
 /// The frozen reduced model of one body: integral constants of a formulation, loads resolved
 /// against the body, the load-dependent stiffness.  Shared by any number of simulators.
@@ -113,6 +115,15 @@ impl PyModel {
             d.set_item(name, (r.start, r.end))?;
         }
         Ok(d)
+    }
+    /// Pickle as body, formulation, loads and stiffness table (`sailcore._pickle.model`).
+    #[allow(clippy::type_complexity)]
+    fn __reduce__<'py>(
+        slf: &Bound<'py, Self>,
+    ) -> PyResult<(Bound<'py, PyAny>, (Py<PyModalBody>, &'static str, Py<PyTuple>, Option<Py<PyStiffnessTable>>))> {
+        let py = slf.py();
+        let m = slf.get();
+        Ok((py.import("sailcore._pickle")?.getattr("model")?, (m.body(py), m.formulation(), m.loads(py), m.stiffness_table(py))))
     }
     fn __repr__(&self) -> String {
         format!("Model({}, n_modes={}, {} loads)", self.formulation(), self.inner.n_modes(), Python::attach(|py| self.loads.bind(py).len()))
@@ -281,6 +292,11 @@ pub(crate) fn run_options(
     max_steps: Option<usize>,
     method: &str,
 ) -> PyResult<RunOptions> {
+    for (field, v) in [("rtol", rtol), ("atol", atol)] {
+        if !(v.is_finite() && v > 0.0) {
+            return Err(invalid(field, "a finite tolerance > 0", v));
+        }
+    }
     let method = Method::from_name(method).ok_or_else(|| invalid("method", "\"RK45\" or \"DOP853\"", format!("{method:?}")))?;
     let defaults = RunOptions::default();
     Ok(RunOptions {
@@ -305,17 +321,57 @@ pub(crate) fn failure(py: Python<'_>, e: CoreError, cause: Option<PyErr>) -> PyE
 
 /// The mutable side of a simulation: state, held controls, private scratch, and the
 /// prescribed reference motion if any, over a shared frozen `Model`.
-#[pyclass(name = "Simulator", module = "sailcore._core")]
+///
+/// One simulator is used by one thread at a time: a call while another thread's call on the
+/// same simulator is under way (a `run` releases the GIL) raises `SailcoreError` at once
+/// instead of waiting (waiting could deadlock on the GIL).  Simulators of one `Model` are
+/// independent and may run in parallel.
+#[pyclass(name = "Simulator", module = "sailcore._core", frozen)]
 pub struct PySimulator {
-    sim: Simulator,
+    inner: Mutex<Simulator>,
     model: Py<PyModel>,
     prescribed: Option<Arc<PyPrescribed>>,
+    /// Ctrl-C: the core's interrupt hook of this simulator.
+    signals: Arc<SignalCheck>,
+    /// Whether this simulator warned about a large deformation already (once is enough).
+    warned: AtomicBool,
+}
+
+/// Warn (`RuntimeWarning`) that a trajectory left the small-deformation range of the modes.
+pub(crate) fn warn_large_deformation(py: Python<'_>, tr: &Trajectory, model: &Model) -> PyResult<()> {
+    let size = model.body().size();
+    if !tr.is_large_deformation(size) {
+        return Ok(());
+    }
+    let formulation = model.integrals().formulation().name();
+    let hint = if formulation == "conventional" { "; the conventional formulation has no geometric stiffening: try formulation='foreshortening'" } else { "" };
+    let message = sailcore_core::compact_numbers(&format!(
+        "a probe moved {:.4} m, {:.0} % of the body's size ({:.4} m), far outside the small-deformation range of the modes ({formulation} formulation){hint}",
+        tr.max_probe_displacement,
+        100.0 * tr.max_probe_displacement / size,
+        size
+    ));
+    let category = py.get_type::<pyo3::exceptions::PyRuntimeWarning>();
+    let message = std::ffi::CString::new(message).unwrap_or_default();
+    PyErr::warn(py, &category, &message, 2)
+}
+
+/// The (3,) or (n,) block `r` of `y` as a new array.
+fn block<'py>(py: Python<'py>, y: &[f64], r: std::ops::Range<usize>) -> Bound<'py, PyAny> {
+    PyArray1::from_slice(py, &y[r]).into_any()
 }
 
 impl PySimulator {
-    /// The core simulator (model, state, held controls).
-    pub(crate) fn core(&self) -> &Simulator {
-        &self.sim
+    /// The core simulator, for this thread alone; `SailcoreError` when another thread is in
+    /// a call on it.
+    pub(crate) fn lock(&self) -> PyResult<MutexGuard<'_, Simulator>> {
+        match self.inner.try_lock() {
+            Ok(g) => Ok(g),
+            Err(TryLockError::Poisoned(p)) => Ok(p.into_inner()),
+            Err(TryLockError::WouldBlock) => Err(SailcoreError::new_err(
+                "this Simulator is in use by another thread: use one Simulator per thread (simulators may share a Model)",
+            )),
+        }
     }
     pub(crate) fn is_prescribed(&self) -> bool {
         self.prescribed.is_some()
@@ -324,35 +380,37 @@ impl PySimulator {
     fn error(&self, py: Python<'_>, e: CoreError) -> PyErr {
         failure(py, e, self.prescribed.as_ref().and_then(|p| p.take_error()))
     }
-    /// Outside a run (construction, set_state, step, invariants): the callback's own
-    /// exception when one raised, else the mapped core error.
+    /// Outside a run (construction, set_state, step, invariants): a signal handler's
+    /// exception (Ctrl-C) or the callback's own when one raised, else the mapped core error.
     fn callback_or(&self, e: CoreError) -> PyErr {
-        self.prescribed.as_ref().and_then(|p| p.take_error()).unwrap_or_else(|| to_py(e))
-    }
-    /// The state with the given fields replaced (the rest as now), validated by the core.
-    fn state_with(&self, t: Option<f64>, fields: &[(&str, Option<&Bound<'_, PyAny>>)]) -> PyResult<State> {
-        let layout = self.sim.model().layout();
-        let mut st = self.sim.state().clone();
-        for (name, value) in fields {
-            if let Some(v) = value {
-                let r = layout.range(name).expect("a field of the layout");
-                let (vals, _) = read_array(name, v, &[Some(r.len())])?;
-                if let Some(i) = vals.iter().position(|x| !x.is_finite()) {
-                    return Err(invalid(name, "finite values", format!("{} at index {i}", vals[i])));
-                }
-                st.y[r].copy_from_slice(&vals);
+        if matches!(e, CoreError::Interrupted { .. }) {
+            if let Some(raised) = self.signals.take() {
+                return raised;
             }
         }
-        if let Some(t) = t {
-            st.t = t;
-        }
-        Ok(st)
+        self.prescribed.as_ref().and_then(|p| p.take_error()).unwrap_or_else(|| to_py(e))
     }
-}
-
-/// The (3,) or (n,) block `r` of `y` as a new array.
-fn block<'py>(py: Python<'py>, y: &[f64], r: std::ops::Range<usize>) -> Bound<'py, PyAny> {
-    PyArray1::from_slice(py, &y[r]).into_any()
+    /// Update the held inputs in place (no allocation for float64 arrays).
+    fn hold(
+        sim: &mut Simulator,
+        force: Option<&Bound<'_, PyAny>>,
+        torque: Option<&Bound<'_, PyAny>>,
+        modal_force: Option<&Bound<'_, PyAny>>,
+    ) -> PyResult<()> {
+        let force = force.map(|f| read_vec3("force", f)).transpose()?.map(|v| [v.x, v.y, v.z]);
+        let torque = torque.map(|f| read_vec3("torque", f)).transpose()?.map(|v| [v.x, v.y, v.z]);
+        let res = match modal_force {
+            None => sim.update_controls(force.as_ref(), torque.as_ref(), None),
+            Some(m) => match m.cast::<PyArray1<f64>>().ok().map(|a| a.readonly()) {
+                Some(ro) if ro.as_slice().is_ok() => sim.update_controls(force.as_ref(), torque.as_ref(), ro.as_slice().ok()),
+                _ => {
+                    let (v, _) = read_array("modal_force", m, &[None])?;
+                    sim.update_controls(force.as_ref(), torque.as_ref(), Some(&v))
+                }
+            },
+        };
+        res.map_err(to_py)
+    }
 }
 
 #[pymethods]
@@ -380,8 +438,8 @@ impl PySimulator {
             return Err(invalid("prescribed_omega", "a callable when prescribed_omega_dot or prescribed_acceleration is given", "None"));
         }
         let core_model = model.get().inner.clone();
-        match prescribed_omega {
-            None => Ok(PySimulator { sim: Simulator::try_new(core_model).map_err(to_py)?, model: model.unbind(), prescribed: None }),
+        let (mut sim, prescribed) = match prescribed_omega {
+            None => (Simulator::try_new(core_model).map_err(to_py)?, None),
             Some(omega) => {
                 let p = Arc::new(PyPrescribed {
                     omega: omega.unbind(),
@@ -391,9 +449,13 @@ impl PySimulator {
                 });
                 let motion: Arc<dyn PrescribedMotion> = p.clone();
                 let sim = Simulator::with_prescribed(core_model, motion).map_err(|e| p.take_error().unwrap_or_else(|| to_py(e)))?;
-                Ok(PySimulator { sim, model: model.unbind(), prescribed: Some(p) })
+                (sim, Some(p))
             }
-        }
+        };
+        let signals = SignalCheck::new();
+        let hook: Arc<dyn Interrupt> = signals.clone();
+        sim.set_interrupt(Some(hook));
+        Ok(PySimulator { inner: Mutex::new(sim), model: model.unbind(), prescribed, signals, warned: AtomicBool::new(false) })
     }
 
     /// The shared frozen model.
@@ -403,15 +465,15 @@ impl PySimulator {
     }
     #[getter]
     fn n_modes(&self) -> usize {
-        self.sim.model().n_modes()
+        self.model.get().inner.n_modes()
     }
     #[getter]
     fn formulation(&self) -> &'static str {
-        self.sim.model().integrals().formulation().name()
+        self.model.get().inner.integrals().formulation().name()
     }
     #[getter]
     fn probe_names(&self) -> Vec<String> {
-        self.sim.model().probe_names().map(str::to_string).collect()
+        self.model.get().inner.probe_names().map(str::to_string).collect()
     }
     /// Whether the reference motion is prescribed.
     #[getter]
@@ -420,18 +482,19 @@ impl PySimulator {
     }
     /// Current time, s.
     #[getter]
-    fn t(&self) -> f64 {
-        self.sim.state().t
+    fn t(&self) -> PyResult<f64> {
+        Ok(self.lock()?.state().t)
     }
 
     /// The current state: `t`, `position`, `velocity` (inertial), `quaternion`, `omega`
     /// (body), `q`, `qdot` (new arrays).
     #[getter]
     fn state<'py>(&self, py: Python<'py>) -> PyResult<Bound<'py, PyDict>> {
-        let st = self.sim.state();
+        let sim = self.lock()?;
+        let st = sim.state();
         let d = PyDict::new(py);
         d.set_item("t", st.t)?;
-        for (name, r) in self.sim.model().layout().blocks() {
+        for (name, r) in sim.model().layout().blocks() {
             d.set_item(name, block(py, &st.y, r))?;
         }
         Ok(d)
@@ -443,7 +506,7 @@ impl PySimulator {
     #[pyo3(signature = (*, t=None, position=None, velocity=None, quaternion=None, omega=None, q=None, qdot=None))]
     #[allow(clippy::too_many_arguments)]
     fn set_state(
-        &mut self,
+        &self,
         t: Option<f64>,
         position: Option<&Bound<'_, PyAny>>,
         velocity: Option<&Bound<'_, PyAny>>,
@@ -452,17 +515,30 @@ impl PySimulator {
         q: Option<&Bound<'_, PyAny>>,
         qdot: Option<&Bound<'_, PyAny>>,
     ) -> PyResult<()> {
-        let st = self.state_with(
-            t,
-            &[("position", position), ("velocity", velocity), ("quaternion", quaternion), ("omega", omega), ("q", q), ("qdot", qdot)],
-        )?;
-        self.sim.set_state(st).map_err(|e| self.callback_or(e))
+        let mut sim = self.lock()?;
+        let layout = sim.model().layout();
+        let mut st = sim.state().clone();
+        for (name, value) in [("position", position), ("velocity", velocity), ("quaternion", quaternion), ("omega", omega), ("q", q), ("qdot", qdot)] {
+            if let Some(v) = value {
+                let r = layout.range(name).expect("a field of the layout");
+                let (vals, _) = read_array(name, v, &[Some(r.len())])?;
+                if let Some(i) = vals.iter().position(|x| !x.is_finite()) {
+                    return Err(invalid(name, "finite values", format!("{:e} at index {i}", vals[i])));
+                }
+                st.y[r].copy_from_slice(&vals);
+            }
+        }
+        if let Some(t) = t {
+            st.t = t;
+        }
+        sim.set_state(st).map_err(|e| self.callback_or(e))
     }
 
     /// The held inputs: `force`, `torque` (3,) at O, body frame (N, N m), `modal_force` (n,).
     #[getter]
     fn controls<'py>(&self, py: Python<'py>) -> PyResult<Bound<'py, PyDict>> {
-        let c = &self.sim.state().controls;
+        let sim = self.lock()?;
+        let c = &sim.state().controls;
         let d = PyDict::new(py);
         d.set_item("force", PyArray1::from_slice(py, c.force.as_slice()))?;
         d.set_item("torque", PyArray1::from_slice(py, c.torque.as_slice()))?;
@@ -473,8 +549,8 @@ impl PySimulator {
     /// Hold a force and a torque at O (body frame, N and N m) and modal forces (n,) until
     /// changed; inputs not given keep their values.  On error nothing changes.
     #[pyo3(signature = (*, force=None, torque=None, modal_force=None))]
-    fn set_controls(&mut self, force: Option<&Bound<'_, PyAny>>, torque: Option<&Bound<'_, PyAny>>, modal_force: Option<&Bound<'_, PyAny>>) -> PyResult<()> {
-        self.hold(force, torque, modal_force)
+    fn set_controls(&self, force: Option<&Bound<'_, PyAny>>, torque: Option<&Bound<'_, PyAny>>, modal_force: Option<&Bound<'_, PyAny>>) -> PyResult<()> {
+        Self::hold(&mut *self.lock()?, force, torque, modal_force)
     }
 
     /// Integrate adaptively from the current state to exactly `t_end`; returns the
@@ -483,7 +559,7 @@ impl PySimulator {
     #[pyo3(signature = (t_end, *, rtol=1e-6, atol=1e-9, t_eval=None, max_step=None, first_step=None, max_steps=None, method="RK45"))]
     #[allow(clippy::too_many_arguments)]
     fn run(
-        &mut self,
+        &self,
         py: Python<'_>,
         t_end: f64,
         rtol: f64,
@@ -491,18 +567,35 @@ impl PySimulator {
         t_eval: Option<&Bound<'_, PyAny>>,
         max_step: Option<f64>,
         first_step: Option<f64>,
-        max_steps: Option<usize>,
+        max_steps: Option<i128>,
         method: &str,
     ) -> PyResult<PyTrajectory> {
+        let max_steps = max_steps.map(|m| count("max_steps", m, 1)).transpose()?;
         let options = run_options(rtol, atol, max_step, first_step, max_steps, method)?;
         let t_eval = t_eval.map(|te| read_array("t_eval", te, &[None]).map(|v| v.0)).transpose()?;
-        let sim = &mut self.sim;
+        let mut guard = self.lock()?;
+        let sim = &mut *guard;
         let outcome = py.detach(|| guarded("run", || Ok(sim.run(t_end, &options, t_eval.as_deref()))))?.map_err(to_py)?;
+        let model = guard.model().clone();
+        drop(guard);
+        if outcome.trajectory.is_large_deformation(model.body().size()) && !self.warned.swap(true, Ordering::Relaxed) {
+            warn_large_deformation(py, &outcome.trajectory, &model)?;
+        }
         match outcome.error {
-            None => Ok(PyTrajectory::new(outcome.trajectory, self.sim.model(), None)),
+            None => Ok(PyTrajectory::new(outcome.trajectory, &model, None)),
             Some(e) => {
-                let err = self.error(py, e);
-                let tr = Py::new(py, PyTrajectory::new(outcome.trajectory, self.sim.model(), None))?;
+                let t = e.time_reached();
+                let err = match (&e, self.signals.take()) {
+                    // Ctrl-C: the KeyboardInterrupt itself, with the time and samples reached.
+                    (CoreError::Interrupted { .. }, Some(raised)) => {
+                        if let Some(t) = t {
+                            raised.value(py).setattr("t", t)?;
+                        }
+                        raised
+                    }
+                    _ => self.error(py, e),
+                };
+                let tr = Py::new(py, PyTrajectory::new(outcome.trajectory, &model, None))?;
                 err.value(py).setattr("trajectory", tr)?;
                 Err(err)
             }
@@ -514,24 +607,42 @@ impl PySimulator {
     /// control loop's path: float64 arrays are read in place, nothing is allocated).
     #[pyo3(signature = (dt, substeps=1, force=None, torque=None, modal_force=None))]
     fn step(
-        &mut self,
+        &self,
         dt: f64,
-        substeps: usize,
+        substeps: i128,
         force: Option<&Bound<'_, PyAny>>,
         torque: Option<&Bound<'_, PyAny>>,
         modal_force: Option<&Bound<'_, PyAny>>,
     ) -> PyResult<()> {
-        if force.is_some() || torque.is_some() || modal_force.is_some() {
-            self.hold(force, torque, modal_force)?;
+        let substeps = count("substeps", substeps, 1)?;
+        let mut guard = self.lock()?;
+        let sim = &mut *guard;
+        if force.is_none() && torque.is_none() && modal_force.is_none() {
+            return guarded("step", || Ok(sim.step(dt, substeps)))?.map_err(|e| self.callback_or(e));
         }
-        let sim = &mut self.sim;
-        guarded("step", || Ok(sim.step(dt, substeps)))?.map_err(|e| self.callback_or(e))
+        // New inputs are held only if the step succeeds (`step_with` restores them).
+        let force = force.map(|f| read_vec3("force", f)).transpose()?.map(|v| [v.x, v.y, v.z]);
+        let torque = torque.map(|f| read_vec3("torque", f)).transpose()?.map(|v| [v.x, v.y, v.z]);
+        let res = match modal_force {
+            None => guarded("step", || Ok(sim.step_with(dt, substeps, force.as_ref(), torque.as_ref(), None)))?,
+            Some(m) => match m.cast::<PyArray1<f64>>().ok().map(|a| a.readonly()) {
+                Some(ro) if ro.as_slice().is_ok() => {
+                    let slice = ro.as_slice().ok();
+                    guarded("step", || Ok(sim.step_with(dt, substeps, force.as_ref(), torque.as_ref(), slice)))?
+                }
+                _ => {
+                    let (v, _) = read_array("modal_force", m, &[None])?;
+                    guarded("step", || Ok(sim.step_with(dt, substeps, force.as_ref(), torque.as_ref(), Some(&v))))?
+                }
+            },
+        };
+        res.map_err(|e| self.callback_or(e))
     }
 
     /// Energy (J) and linear / angular momentum (inertial; about the inertial origin) of
     /// the current state.
-    fn invariants<'py>(&mut self, py: Python<'py>) -> PyResult<Bound<'py, PyDict>> {
-        let inv = self.sim.invariants().map_err(|e| self.callback_or(e))?;
+    fn invariants<'py>(&self, py: Python<'py>) -> PyResult<Bound<'py, PyDict>> {
+        let inv = self.lock()?.invariants().map_err(|e| self.callback_or(e))?;
         let d = PyDict::new(py);
         d.set_item("energy", inv.energy)?;
         d.set_item("linear_momentum", PyArray1::from_slice(py, inv.linear_momentum.as_slice()))?;
@@ -539,26 +650,24 @@ impl PySimulator {
         Ok(d)
     }
 
-    fn __repr__(&self) -> String {
-        format!("Simulator({}, n_modes={}, t={})", self.formulation(), self.n_modes(), self.sim.state().t)
+    /// (t, state vector (13 + 2n,) exactly, force (3,), torque (3,), modal_force (n,)):
+    /// what `Simulator.checkpoint` keeps.
+    #[allow(clippy::type_complexity)]
+    fn _snapshot(&self) -> PyResult<(f64, Vec<f64>, [f64; 3], [f64; 3], Vec<f64>)> {
+        let sim = self.lock()?;
+        let st = sim.state();
+        let c = &st.controls;
+        Ok((st.t, st.y.clone(), [c.force.x, c.force.y, c.force.z], [c.torque.x, c.torque.y, c.torque.z], c.modal_force.clone()))
     }
-}
 
-impl PySimulator {
-    /// Update the held inputs in place (no allocation for float64 arrays).
-    fn hold(&mut self, force: Option<&Bound<'_, PyAny>>, torque: Option<&Bound<'_, PyAny>>, modal_force: Option<&Bound<'_, PyAny>>) -> PyResult<()> {
-        let force = force.map(|f| read_vec3("force", f)).transpose()?.map(|v| [v.x, v.y, v.z]);
-        let torque = torque.map(|f| read_vec3("torque", f)).transpose()?.map(|v| [v.x, v.y, v.z]);
-        let res = match modal_force {
-            None => self.sim.update_controls(force.as_ref(), torque.as_ref(), None),
-            Some(m) => match m.cast::<PyArray1<f64>>().ok().map(|a| a.readonly()) {
-                Some(ro) if ro.as_slice().is_ok() => self.sim.update_controls(force.as_ref(), torque.as_ref(), ro.as_slice().ok()),
-                _ => {
-                    let (v, _) = read_array("modal_force", m, &[None])?;
-                    self.sim.update_controls(force.as_ref(), torque.as_ref(), Some(&v))
-                }
-            },
-        };
-        res.map_err(to_py)
+    /// Put back a `_snapshot` exactly (no normalisation: the run goes on bit for bit).
+    fn _restore(&self, t: f64, y: Vec<f64>, force: [f64; 3], torque: [f64; 3], modal_force: Vec<f64>) -> PyResult<()> {
+        let controls = sailcore_core::Controls { force: force.into(), torque: torque.into(), modal_force };
+        self.lock()?.restore(sailcore_core::State { t, y, controls }).map_err(|e| self.callback_or(e))
+    }
+
+    fn __repr__(&self) -> String {
+        let t = self.lock().map(|s| format!("{}", s.state().t)).unwrap_or_else(|_| "busy".into());
+        format!("Simulator({}, n_modes={}, t={t})", self.formulation(), self.n_modes())
     }
 }

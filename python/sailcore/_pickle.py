@@ -1,0 +1,18 @@
+"""Rebuilders of the core's frozen objects for pickle (``__reduce__`` of ModalBody and Model):
+a pickled body is its constructor arrays, validated again when it is loaded."""
+
+from __future__ import annotations
+
+from . import _core
+
+
+def body(arrays: dict):
+    """A ModalBody from the arrays of its constructor (``nodes``, ``mass``, ``modes``,
+    ``omega`` and the optional ones)."""
+    a = dict(arrays)
+    return _core.ModalBody(a.pop("nodes"), a.pop("mass"), a.pop("modes"), a.pop("omega"), **a)
+
+
+def model(body, formulation: str, loads: tuple, stiffness_table):
+    """A Model from its body, formulation, loads and stiffness table."""
+    return _core.Model(body, formulation=formulation, loads=loads, stiffness_table=stiffness_table)
