@@ -156,3 +156,11 @@ def test_attitude_matrices_against_scipy():
     ours = _core.attitude_matrices(quats)
     theirs = Rotation.from_quat(np.roll(quats, -1, axis=1)).as_matrix()  # scipy: scalar last, normalises
     np.testing.assert_allclose(ours, theirs, atol=1e-14)
+
+
+def test_type_errors_name_the_argument(body):
+    sim = sailcore.Simulator(body)
+    for call, name in ((lambda: sim.run("10"), "t_end"), (lambda: sim.step(0.1, substeps=1.5), "substeps"),
+                       (lambda: sim.run(1.0, rtol="a"), "rtol"), (lambda: sim.set_state(t="x"), "t")):
+        with pytest.raises(TypeError, match=f"^invalid {name}: "):
+            call()

@@ -37,6 +37,16 @@ class Checkpoint:
     prescribed: dict = field(default_factory=dict)
 
 
+def _named(e: TypeError) -> TypeError:
+    """The binding's TypeError with the argument it names (pyo3 keeps it in a note:
+    "while processing 't_end'") moved into the message: "invalid t_end: must be real
+    number, not str"."""
+    for note in getattr(e, "__notes__", ()):
+        if note.startswith("while processing "):
+            return TypeError(f"invalid {note[len('while processing '):].strip(chr(39))}: {e}")
+    return e
+
+
 class _instance_or_class:
     """A method that also works on the class: ``obj.f(...)`` and ``Cls.f(...)`` (then with
     ``self = None``)."""
@@ -129,7 +139,10 @@ class Simulator:
     def set_state(self, **values) -> None:
         """Set any subset of ``t``, ``position``, ``velocity``, ``quaternion``, ``omega``,
         ``q``, ``qdot``; the rest keep their values.  The quaternion is normalised."""
-        self._core.set_state(**values)
+        try:
+            self._core.set_state(**values)
+        except TypeError as e:
+            raise _named(e) from None
 
     @property
     def controls(self) -> dict:
@@ -138,7 +151,10 @@ class Simulator:
 
     def set_controls(self, *, force=None, torque=None, modal_force=None) -> None:
         """Hold a force and a torque at O (body frame, N and N m) and modal forces (n,)."""
-        self._core.set_controls(force=force, torque=torque, modal_force=modal_force)
+        try:
+            self._core.set_controls(force=force, torque=torque, modal_force=modal_force)
+        except TypeError as e:
+            raise _named(e) from None
 
     # -- integration ------------------------------------------------------------------
     def run(self, t_end: float, *, rtol: float = 1e-6, atol: float = 1e-9, t_eval=None,
@@ -162,12 +178,17 @@ class Simulator:
             if tr is not None:
                 e.result = Result._from_trajectory(tr, self.formulation)
             raise
+        except TypeError as e:
+            raise _named(e) from None
         return Result._from_trajectory(tr, self.formulation)
 
     def step(self, dt: float, *, force=None, torque=None, modal_force=None, substeps: int = 1) -> None:
         """Advance exactly ``dt`` with ``substeps`` fixed Dormand-Prince 5 steps (the control
         path); the given inputs are held from now on."""
-        self._core.step(dt, substeps, force, torque, modal_force)
+        try:
+            self._core.step(dt, substeps, force, torque, modal_force)
+        except TypeError as e:
+            raise _named(e) from None
 
     def invariants(self) -> dict:
         """Energy (J) and linear / angular momentum (inertial) of the current state."""
