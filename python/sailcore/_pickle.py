@@ -13,6 +13,6 @@ def body(arrays: dict):
     return _core.ModalBody(a.pop("nodes"), a.pop("mass"), a.pop("modes"), a.pop("omega"), **a)
 
 
-def model(body, formulation: str, loads: tuple, stiffness_table):
-    """A Model from its body, formulation, loads and stiffness table."""
-    return _core.Model(body, formulation=formulation, loads=loads, stiffness_table=stiffness_table)
+def model(body, formulation: str, loads: tuple, stiffness_table, damping=None):
+    """A Model from its body, formulation, loads, stiffness table and damping ratios."""
+    return _core.Model(body, formulation=formulation, loads=loads, stiffness_table=stiffness_table, damping=damping)

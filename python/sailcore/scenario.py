@@ -201,6 +201,7 @@ class Scenario:
     integrator: dict
     output: dict
     source: Path | None = None
+    damping: Any = None
     _tables: dict = field(default_factory=dict, repr=False)
 
     # -- body --------------------------------------------------------------------------
@@ -293,7 +294,12 @@ class Scenario:
     def simulator(self, body: ModalBody, loads, variant: Variant) -> Simulator:
         """A Simulator of one variant, at the scenario's initial state."""
         table = self._stiffness_table(body) if variant.stiffness == "revised" else None
-        sim = Simulator(body, formulation=variant.formulation, loads=loads, stiffness_table=table)
+        try:
+            sim = Simulator(body, formulation=variant.formulation, loads=loads, stiffness_table=table, damping=self.damping)
+        except ValueError as exc:
+            if self.damping is not None and "damping" in str(exc):
+                raise ScenarioError(f"model.damping: {exc}") from None
+            raise
         state = dict(self.initial)
         for key in ("q", "qdot"):
             if key in state and len(state[key]) != body.n_modes:
@@ -446,6 +452,7 @@ def parse_scenario(data: dict, *, base=None, source=None) -> Scenario:
         body=_parse_body(data.get("body", {}), base),
         variants=_parse_variants(data.get("model", {})),
         stiffness_table=_parse_table(data.get("model", {})),
+        damping=_parse_damping(data.get("model", {})),
         loads=_parse_loads(data.get("loads", [])),
         initial=_parse_initial(data.get("initial", {})),
         integrator=_parse_integrator(data.get("integrator", {})),
@@ -496,10 +503,22 @@ def _parse_body(d, base: Path) -> dict:
 
 
 def _parse_variants(d) -> list:
-    _table(d, "model", ("formulations", "stiffness", "stiffness_table"))
+    _table(d, "model", ("formulations", "stiffness", "stiffness_table", "damping"))
     forms = _string_list(d.get("formulations", ["foreshortening"]), "model.formulations", _FORMULATIONS)
     stiff = _string_list(d.get("stiffness", ["original"]), "model.stiffness", _STIFFNESS)
     return [Variant(f, s) for f, s in itertools.product(forms, stiff)]
+
+
+def _parse_damping(d):
+    """``model.damping``: a modal damping ratio for all modes, or a list (one per mode)."""
+    if "damping" not in d:
+        return None
+    z = d["damping"]
+    if isinstance(z, list):
+        if not z:
+            _fail("model.damping", "a ratio >= 0 or a non-empty list of ratios (one per mode)", z)
+        return [_number(v, f"model.damping[{i}]", nonneg=True) for i, v in enumerate(z)]
+    return _number(z, "model.damping", nonneg=True)
 
 
 def _parse_table(d):

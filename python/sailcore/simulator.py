@@ -77,6 +77,8 @@ class Simulator:
     loads : SolarPressure and PointForce instances.
     stiffness_table : StiffnessTable, or (loads, frequencies_hz[, reference_pressure]);
         makes K_f follow the solar pressure by Lagrange interpolation (Sec. IV.C).
+    damping : modal viscous damping ratio ζ (of critical), one for all modes or one per mode;
+        adds −2 ζ_k Ω_k q̇_k to the modal equations.  None (default): undamped, as the paper.
     prescribed_omega : callable t -> (3,) body-frame angular velocity driving the frame;
         O stays at rest and only q responds.  ``prescribed_omega_dot`` gives its derivative,
         else the core differentiates it (fourth-order central difference).
@@ -92,16 +94,17 @@ class Simulator:
         formulation: str = "foreshortening",
         loads: Iterable = (),
         stiffness_table=None,
+        damping=None,
         prescribed_omega: Callable | None = None,
         prescribed_omega_dot: Callable | None = None,
         prescribed_acceleration: Callable | None = None,
     ):
         if isinstance(body, Model):
-            if formulation != "foreshortening" or tuple(loads) or stiffness_table is not None:
-                raise TypeError("invalid arguments: a Model fixes formulation, loads and stiffness_table; pass a ModalBody to set them")
+            if formulation != "foreshortening" or tuple(loads) or stiffness_table is not None or damping is not None:
+                raise TypeError("invalid arguments: a Model fixes formulation, loads, stiffness_table and damping; pass a ModalBody to set them")
             model = body
         elif isinstance(body, _core.ModalBody):
-            model = Model(body, formulation=formulation, loads=tuple(loads), stiffness_table=_table(stiffness_table))
+            model = Model(body, formulation=formulation, loads=tuple(loads), stiffness_table=_table(stiffness_table), damping=damping)
         else:
             raise TypeError(f"invalid body: expected a sailcore.ModalBody or Model, got {type(body).__name__}")
         self.model = model

@@ -335,6 +335,12 @@ pub fn rhs(model: &Model, ws: &mut Workspace, t: f64, y: &[f64], drive: &Drive<'
 
     let ModalSums { s, j, jdot_w, qd_c_qd, crdot_qd, ct_qd, cr_qd, pressure_torque } =
         modal_pass(ints, ws, q, qd, &omega, &controls.modal_force, pressure);
+    // Modal viscous damping (not in the paper): −2 ζ_k Ω_k q̇_k with the current Ω_k.
+    if let Some(zeta) = &model.damping {
+        for ((f, &z), (&k, &v)) in ws.qf.iter_mut().zip(zeta).zip(ws.k_diag.iter().zip(qd)) {
+            *f -= 2.0 * z * k.sqrt() * v;
+        }
+    }
 
     // Generalised external forces (Eqs. 19-21): pressure, point forces, held controls.
     let mut gf = GeneralisedForce {

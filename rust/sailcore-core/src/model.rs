@@ -28,6 +28,8 @@ pub struct Model {
     pub(crate) stiffness: Option<LoadStiffness>,
     /// Probe name and node terms, in the body's probe order.
     pub(crate) probes: Vec<(String, NodeTerms)>,
+    /// Modal damping ratios ζ (n), or `None` for the undamped model (the paper's).
+    pub(crate) damping: Option<Vec<f64>>,
 }
 
 /// A stiffness table resolved against the loads.
@@ -146,7 +148,7 @@ impl Model {
         let stiffness = stiffness_table.map(|t| resolve_stiffness(t, loads, n)).transpose()?;
         let probes = body.probes().iter().map(|(name, &i)| (name.clone(), ints.node_terms(&body, i))).collect();
         let k_base = body.omega().iter().map(|w| w * w).collect();
-        Ok(Model { body, ints, specs: loads.to_vec(), loads: terms, k_base, stiffness, probes })
+        Ok(Model { body, ints, specs: loads.to_vec(), loads: terms, k_base, stiffness, probes, damping: None })
     }
 
     /// The body this model was built from.
@@ -172,6 +174,33 @@ impl Model {
     /// The loads, as given to [`Model::new`].
     pub fn loads(&self) -> &[LoadSpec] {
         &self.specs
+    }
+    /// The model with modal viscous damping: ratio ζ_k of critical per mode, one value for
+    /// all modes or one per mode.  The modal equations gain −2 ζ_k Ω_k q̇_k, with Ω_k the
+    /// current frequency (the stiffness table's when the model has one); rigid-body motion is
+    /// not damped.  All zeros is the undamped model.  ζ must be finite and ≥ 0.
+    pub fn with_damping(mut self, ratios: &[f64]) -> Result<Model, CoreError> {
+        let n = self.n_modes();
+        let zeta: Vec<f64> = match ratios.len() {
+            1 => vec![ratios[0]; n],
+            len if len == n => ratios.to_vec(),
+            len => {
+                return Err(CoreError::InvalidInput {
+                    field: "damping".into(),
+                    expected: format!("one ratio or {n} (one per mode)"),
+                    got: format!("{len} values"),
+                })
+            }
+        };
+        if let Some(z) = zeta.iter().find(|z| !(z.is_finite() && **z >= 0.0)) {
+            return Err(CoreError::InvalidInput { field: "damping".into(), expected: "finite ratios >= 0".into(), got: crate::Num(*z).to_string() });
+        }
+        self.damping = if zeta.iter().all(|z| *z == 0.0) { None } else { Some(zeta) };
+        Ok(self)
+    }
+    /// Modal damping ratios ζ (n), or `None` when undamped.
+    pub fn damping(&self) -> Option<&[f64]> {
+        self.damping.as_deref()
     }
     /// The stiffness table, its `reference_pressure` resolved (always `Some`).
     pub fn stiffness_table(&self) -> Option<&StiffnessTable> {

@@ -146,6 +146,39 @@ fn single_mode_with_the_frame_at_rest_is_a_harmonic_oscillator() {
 }
 
 #[test]
+fn a_damped_single_mode_decays_as_the_closed_form() {
+    // q̈ + 2ζΩ q̇ + Ω² q = 0, q(0) = q0, q̇(0) = 0:
+    // q = q0 e^{−ζΩt} (cos Ω_d t + ζ/√(1−ζ²) sin Ω_d t), Ω_d = Ω √(1 − ζ²).
+    let (omega, zeta, q0) = (0.7, 0.03, 0.3);
+    let body = Arc::new(cantilever_exact_mode(31, 10.0, omega, 2));
+    for formulation in [Formulation::Conventional, Formulation::Foreshortening] {
+        let prescribed: Arc<dyn PrescribedMotion> = Arc::new(Spin { rate: 0.0, ramp: 1.0 });
+        let model = Arc::new(Model::new(body.clone(), formulation, &[], None).unwrap().with_damping(&[zeta]).unwrap());
+        assert_eq!(model.damping(), Some(&[zeta][..]));
+        let lay = model.layout();
+        let mut sim = Simulator::with_prescribed(model, prescribed).unwrap();
+        let mut st = sim.state().clone();
+        st.y[lay.q().start] = q0;
+        sim.set_state(st).unwrap();
+        let t_eval: Vec<f64> = (0..=40).map(|i| 2.5 * i as f64).collect();
+        let tr = sim.run(100.0, &RunOptions { rtol: 1e-10, atol: 1e-12, ..Default::default() }, Some(&t_eval)).unwrap().trajectory;
+        let wd = omega * (1.0 - zeta * zeta).sqrt();
+        for (i, &t) in tr.t.iter().enumerate() {
+            let q = tr.y[i * lay.dim() + lay.q().start];
+            let exact = q0 * (-zeta * omega * t).exp() * ((wd * t).cos() + zeta / (1.0 - zeta * zeta).sqrt() * (wd * t).sin());
+            assert!((q - exact).abs() < 1e-8, "{formulation:?} q({t}) = {q}, closed form {exact}");
+        }
+        // At t = 100 s the amplitude fell by e^{−ζΩt} = e^{−2.1}: the damping acts.
+        assert!(tr.y[40 * lay.dim() + lay.q().start].abs() < 0.2 * q0);
+    }
+    // Bad ratios are named; zeros are the undamped model.
+    let model = || Model::new(body.clone(), Formulation::Foreshortening, &[], None).unwrap();
+    assert!(matches!(model().with_damping(&[-0.1]), Err(CoreError::InvalidInput { field, .. }) if field == "damping"));
+    assert!(matches!(model().with_damping(&[0.1, 0.2]), Err(CoreError::InvalidInput { field, .. }) if field == "damping"));
+    assert!(model().with_damping(&[0.0]).unwrap().damping().is_none());
+}
+
+#[test]
 fn spin_up_diverges_without_foreshortening_and_stiffens_with_it() {
     // Beam along x bending along y, spun about z (normal to the bending plane) to twice its
     // first frequency: the conventional model loses stiffness, Ω² − ω² < 0, and diverges;

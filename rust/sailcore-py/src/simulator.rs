@@ -47,13 +47,14 @@ impl PyModel {
     /// "conventional"; `loads`: SolarPressure and PointForce handles; `stiffness_table`:
     /// a StiffnessTable or None (constant Ω).
     #[new]
-    #[pyo3(signature = (body, *, formulation="foreshortening", loads=None, stiffness_table=None))]
+    #[pyo3(signature = (body, *, formulation="foreshortening", loads=None, stiffness_table=None, damping=None))]
     fn new(
         py: Python<'_>,
         body: Bound<'_, PyModalBody>,
         formulation: &str,
         loads: Option<&Bound<'_, PyAny>>,
         stiffness_table: Option<Bound<'_, PyStiffnessTable>>,
+        damping: Option<&Bound<'_, PyAny>>,
     ) -> PyResult<Self> {
         let formulation = Formulation::from_name(formulation)
             .ok_or_else(|| invalid("formulation", "\"foreshortening\" or \"conventional\"", format!("{formulation:?}")))?;
@@ -63,7 +64,14 @@ impl PyModel {
         };
         let specs = handles.iter().enumerate().map(|(i, l)| load_spec(i, l)).collect::<PyResult<Vec<_>>>()?;
         let table = stiffness_table.as_ref().map(|t| t.get().inner.clone());
-        let inner = Model::new(body.get().inner.clone(), formulation, &specs, table).map_err(to_py)?;
+        let mut inner = Model::new(body.get().inner.clone(), formulation, &specs, table).map_err(to_py)?;
+        if let Some(d) = damping {
+            let ratios = match d.extract::<f64>() {
+                Ok(z) if !d.is_instance_of::<pyo3::types::PyBool>() => vec![z],
+                _ => read_array("damping", d, &[None])?.0,
+            };
+            inner = inner.with_damping(&ratios).map_err(to_py)?;
+        }
         Ok(PyModel {
             inner: Arc::new(inner),
             body: body.unbind(),
@@ -102,6 +110,11 @@ impl PyModel {
     fn n_modes(&self) -> usize {
         self.inner.n_modes()
     }
+    /// Modal damping ratios ζ (n,), or None when undamped.
+    #[getter]
+    fn damping<'py>(&self, py: Python<'py>) -> PyResult<Option<Bound<'py, PyAny>>> {
+        self.inner.damping().map(|z| array(py, z.to_vec(), &[z.len()])).transpose()
+    }
     /// Probe names in output order.
     #[getter]
     fn probe_names(&self) -> Vec<String> {
@@ -120,10 +133,10 @@ impl PyModel {
     #[allow(clippy::type_complexity)]
     fn __reduce__<'py>(
         slf: &Bound<'py, Self>,
-    ) -> PyResult<(Bound<'py, PyAny>, (Py<PyModalBody>, &'static str, Py<PyTuple>, Option<Py<PyStiffnessTable>>))> {
+    ) -> PyResult<(Bound<'py, PyAny>, (Py<PyModalBody>, &'static str, Py<PyTuple>, Option<Py<PyStiffnessTable>>, Option<Py<PyAny>>))> {
         let py = slf.py();
         let m = slf.get();
-        Ok((py.import("sailcore._pickle")?.getattr("model")?, (m.body(py), m.formulation(), m.loads(py), m.stiffness_table(py))))
+        Ok((py.import("sailcore._pickle")?.getattr("model")?, (m.body(py), m.formulation(), m.loads(py), m.stiffness_table(py), m.damping(py)?.map(Bound::unbind))))
     }
     fn __repr__(&self) -> String {
         format!("Model({}, n_modes={}, {} loads)", self.formulation(), self.inner.n_modes(), Python::attach(|py| self.loads.bind(py).len()))
