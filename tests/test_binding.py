@@ -164,3 +164,8 @@ def test_type_errors_name_the_argument(body):
                        (lambda: sim.run(1.0, rtol="a"), "rtol"), (lambda: sim.set_state(t="x"), "t")):
         with pytest.raises(TypeError, match=f"^invalid {name}: "):
             call()
+
+
+def test_a_panic_of_the_core_is_a_sailcore_error_not_a_panic_exception():
+    with pytest.raises(sailcore.SailcoreError, match="internal error"):
+        examples.skewed_cross(n_modes=40, per_boom=2)  # dependent synthetic shapes

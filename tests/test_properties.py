@@ -434,11 +434,10 @@ def test_a_huge_max_steps_means_no_limit():
     raises_naming("max_steps", sim().run, 1.0, max_steps=-2**70)
 
 
-def test_zero_atol_runs_or_is_refused():
-    try:
-        sim().run(1.0, atol=0.0)
-    except ValueError as exc:
-        assert "atol" in str(exc)
+def test_zero_tolerances_are_refused():
+    """atol = 0 failed at t = 0 on a state of zeros (a zero error scale); tolerances must be > 0."""
+    for kw in ({"atol": 0.0}, {"rtol": 0.0}, {"atol": -1e-9}):
+        raises_naming(next(iter(kw)), sim().run, 1.0, **kw)
 
 
 def test_a_non_finite_modal_force_is_named():

@@ -7,7 +7,7 @@ use pyo3::prelude::*;
 use sailcore_core::examples::{self, BoomCross, CantileverBeam};
 
 use crate::body::PyModalBody;
-use crate::errors::{invalid, to_py};
+use crate::errors::{guarded, invalid, to_py};
 
 fn axis(field: &str, name: &str) -> PyResult<usize> {
     match name {
@@ -84,7 +84,10 @@ fn example_skewed_cross(n_modes: usize, per_boom: usize, length: f64) -> PyResul
     if per_boom == 0 || !(length.is_finite() && length > 0.0) {
         return Err(invalid("per_boom/length", "per_boom >= 1 and length > 0 m", format!("{per_boom}, {length}")));
     }
-    Ok(PyModalBody::new_handle(Arc::new(examples::skewed_cross(n_modes, per_boom, length))))
+    // The synthetic shapes become dependent beyond about 10 modes (the builder then panics
+    // on its own validation): the guard turns that into a SailcoreError, not a PanicException.
+    let body = guarded("example_skewed_cross", || Ok(examples::skewed_cross(n_modes, per_boom, length)))?;
+    Ok(PyModalBody::new_handle(Arc::new(body)))
 }
 
 pub fn register(m: &Bound<'_, PyModule>) -> PyResult<()> {
