@@ -9,6 +9,7 @@ configuration (TOML scenarios), the command line, the plots and the file formats
 from ._core import (
     InputError,
     IntegrationError,
+    LinearModel,
     MassProperties,
     Model,
     ModalBody,
@@ -29,7 +30,7 @@ from .structure import default_sail
 
 __all__ = [
     "ModalBody", "MassProperties", "Model", "Simulator", "Result", "StiffnessTable", "SolarPressure", "PointForce",
-    "SquareSail", "StructuralResult", "default_sail", "run_batch", "PAPER_PRESSURE", "Checkpoint",
+    "SquareSail", "StructuralResult", "default_sail", "run_batch", "PAPER_PRESSURE", "Checkpoint", "LinearModel",
     "SailcoreError", "InputError", "IntegrationError", "SingularMassError", "StructuralError",
 ]
 __version__ = "0.1.0"

@@ -197,6 +197,86 @@ class Simulator:
         """Energy (J) and linear / angular momentum (inertial) of the current state."""
         return self._core.invariants()
 
+    # -- what a controller senses (cheap reads of the current state, new arrays) ---------
+    @property
+    def t(self) -> float:
+        """Current time, s."""
+        return self._core.t
+
+    @property
+    def position(self):
+        """O's position (3,), inertial, m."""
+        return self._core.position
+
+    @property
+    def velocity(self):
+        """O's velocity (3,), inertial, m/s."""
+        return self._core.velocity
+
+    @property
+    def quaternion(self):
+        """Euler parameters (λ0, λ1, λ2, λ3) of the attitude, body → inertial (4,)."""
+        return self._core.quaternion
+
+    @property
+    def omega(self):
+        """Body rates ω (3,), body frame, rad/s."""
+        return self._core.omega
+
+    @property
+    def q(self):
+        """Modal coordinates (n,)."""
+        return self._core.q
+
+    @property
+    def qdot(self):
+        """Modal rates (n,)."""
+        return self._core.qdot
+
+    def probe(self, name: str):
+        """Elastic displacement u_f (3,) of the probe ``name`` now, body frame, m (Eq. 10)."""
+        return self._core.probe(name)
+
+    # -- recording a stepping run ----------------------------------------------------------
+    def start_recording(self) -> None:
+        """Record the current state and the state after every :meth:`step` from now on (a
+        :meth:`run` returns its own Result and is not recorded); restarts a recording."""
+        self._core.start_recording()
+
+    def stop_recording(self) -> Result | None:
+        """Stop recording; the recorded states as a :class:`Result` (energy, momenta, probes
+        filled in), or None when nothing was being recorded."""
+        tr = self._core.stop_recording()
+        return None if tr is None else Result._from_trajectory(tr, self.formulation)
+
+    @property
+    def recording(self) -> bool:
+        """Whether steps are being recorded."""
+        return self._core.recording
+
+    # -- linear models ---------------------------------------------------------------------
+    def linearize(self, *, inputs=("torque",), outputs=("attitude", "omega"), state=None):
+        """The linear model δẋ = A δx + B δu, δy = C δx + D δu about the current state, or
+        about it with the blocks in ``state`` (a dict like :attr:`state`) replaced, the held
+        inputs at their values.  Exact derivatives of the Rust right-hand side (dual numbers).
+
+        inputs : "torque", "force" (3 each, at O, body frame), "force:PROBE" (3, at a probe
+            node, body frame, e.g. a tip vane), "modal_force" (n).
+        outputs : "attitude" (small rotation vector from the nominal attitude, body frame),
+            "omega", "position", "velocity", "q", "qdot", "probe:PROBE" (elastic
+            displacement, body frame).
+        Returns a ``LinearModel`` with ``A``, ``B``, ``C``, ``D`` (read-only numpy arrays),
+        ``state_names``, ``input_names``, ``output_names``, ``residual`` (the nominal
+        accelerations: zero at an equilibrium) and ``to_statespace()`` (python-control).
+        The states are ``[position (3), attitude (3), q (n), velocity (3), omega (3), qdot
+        (n)]``, deviations from the nominal state (docs/formulation.md §7).
+        """
+        if isinstance(inputs, str) or isinstance(outputs, str):
+            raise TypeError("invalid inputs/outputs: expected a sequence of names, e.g. inputs=('torque',), got a str")
+        if state is not None and not isinstance(state, dict):
+            raise TypeError(f"invalid state: expected a dict like Simulator.state, got {type(state).__name__}")
+        return self._core.linearize(list(inputs), list(outputs), state)
+
     # -- checkpoints ------------------------------------------------------------------
     def checkpoint(self) -> Checkpoint:
         """A picklable snapshot of everything this simulator would use to go on (time, state,

@@ -19,10 +19,10 @@
 
 use std::ops::Range;
 
-use nalgebra::{Matrix3, Matrix6, Quaternion, UnitQuaternion, Vector3, Vector6};
+use nalgebra::{Matrix3, Matrix6, Quaternion, RealField, UnitQuaternion, Vector3, Vector6};
 
 use crate::error::CoreError;
-use crate::integrals::{ModalIntegrals, Sym3};
+use crate::integrals::ModalIntegrals;
 use crate::loads::{GeneralisedForce, LoadTerm};
 use crate::model::Model;
 use crate::prescribed::{self, PrescribedMotion};
@@ -94,30 +94,71 @@ impl Layout {
     }
 }
 
+/// The scalar the right-hand side is written in: `f64` for simulation, and a dual number
+/// (`num_dual::Dual64`) for its exact derivatives (the Jacobians of `linear.rs`).  One
+/// definition of the equations serves both; for `f64` the conversions of the constants
+/// below compile to nothing.
+pub trait Real: RealField + Copy {
+    /// A constant of the model (f64) as this scalar.
+    fn of(x: f64) -> Self;
+}
+
+impl Real for f64 {
+    #[inline(always)]
+    fn of(x: f64) -> f64 {
+        x
+    }
+}
+
+impl Real for num_dual::Dual64 {
+    #[inline(always)]
+    fn of(x: f64) -> Self {
+        num_dual::Dual64::from(x)
+    }
+}
+
+/// A constant of the model (f64) as the scalar `T`.
+#[inline(always)]
+pub(crate) fn c<T: Real>(x: f64) -> T {
+    T::of(x)
+}
+
+/// A constant 3-vector of the model as `T`.
+#[inline(always)]
+pub(crate) fn cv<T: Real>(v: &Vector3<f64>) -> Vector3<T> {
+    Vector3::new(c(v.x), c(v.y), c(v.z))
+}
+
 /// The 3-vector in `y[r]` (`r` a 3-long block of [`Layout`]).
 #[inline(always)]
-fn vec3_at(y: &[f64], r: Range<usize>) -> Vector3<f64> {
+fn vec3_at<T: Real>(y: &[T], r: Range<usize>) -> Vector3<T> {
     let v = &y[r];
     Vector3::new(v[0], v[1], v[2])
 }
 
 /// Inputs held between control updates: a force and a torque at O (body frame, N and N m)
 /// and generalised modal forces (n).
-#[derive(Clone, Debug, Default, PartialEq)]
-pub struct Controls {
-    pub force: Vector3<f64>,
-    pub torque: Vector3<f64>,
+#[derive(Clone, Debug, PartialEq)]
+pub struct Controls<T: Real = f64> {
+    pub force: Vector3<T>,
+    pub torque: Vector3<T>,
     /// (n) or empty for none.
-    pub modal_force: Vec<f64>,
+    pub modal_force: Vec<T>,
+}
+
+impl<T: Real> Default for Controls<T> {
+    fn default() -> Self {
+        Controls { force: Vector3::zeros(), torque: Vector3::zeros(), modal_force: Vec::new() }
+    }
 }
 
 /// What drives one evaluation of [`rhs`] or [`invariants`] besides the model: the held
 /// inputs, an optional prescribed reference motion and the origin of the position block.
 /// The model holds neither: one model serves many simulators.
 #[derive(Clone, Copy, Debug)]
-pub struct Drive<'a> {
+pub struct Drive<'a, T: Real = f64> {
     /// Held force and torque at O and modal forces (not used by [`invariants`]).
-    pub controls: &'a Controls,
+    pub controls: &'a Controls<T>,
     /// A reference motion imposed on the body frame: ω, ω̇ and O's acceleration come from
     /// it (the ω block of y is not read) and only q responds (docs/formulation.md §6).
     /// `None`: free motion.
@@ -129,9 +170,9 @@ pub struct Drive<'a> {
     pub origin: Vector3<f64>,
 }
 
-impl<'a> Drive<'a> {
+impl<'a, T: Real> Drive<'a, T> {
     /// Free motion under `controls`, y absolute.
-    pub fn free(controls: &'a Controls) -> Self {
+    pub fn free(controls: &'a Controls<T>) -> Self {
         Drive { controls, prescribed: None, origin: Vector3::zeros() }
     }
 }
@@ -144,7 +185,7 @@ impl<'a> Drive<'a> {
 /// last bit for about one state in seven: this keeps every trajectory bit-for-bit what it
 /// was (and costs the same, 4 ns).
 #[inline]
-pub fn attitude_matrix(l: &[f64]) -> Matrix3<f64> {
+pub fn attitude_matrix<T: Real>(l: &[T]) -> Matrix3<T> {
     let norm = (l[0] * l[0] + l[1] * l[1] + l[2] * l[2] + l[3] * l[3]).sqrt();
     let unit = Quaternion::new(l[0] / norm, l[1] / norm, l[2] / norm, l[3] / norm);
     UnitQuaternion::new_unchecked(unit).to_rotation_matrix().into_inner()
@@ -152,65 +193,65 @@ pub fn attitude_matrix(l: &[f64]) -> Matrix3<f64> {
 
 /// Scratch of the right-hand side, sized once from the model (no allocation per call).
 #[derive(Clone, Debug)]
-pub struct Workspace {
+pub struct Workspace<T: Real = f64> {
     /// Columns of C_t (n) and C_r (n) at the current q.
-    ct: Vec<Vector3<f64>>,
-    cr: Vec<Vector3<f64>>,
+    ct: Vec<Vector3<T>>,
+    cr: Vec<Vector3<T>>,
     /// Q_f, then q̈ (n).
-    qf: Vec<f64>,
+    qf: Vec<T>,
     /// Current K_f diagonal (n).
-    k_diag: Vec<f64>,
+    k_diag: Vec<T>,
     /// Zeros (n): q̇ for callers that only need the mass terms.
-    zeros: Vec<f64>,
+    zeros: Vec<T>,
 }
 
-impl Workspace {
+impl<T: Real> Workspace<T> {
     /// Scratch for `model` (the only allocation of the right-hand side's path).
     pub fn new(model: &Model) -> Self {
         let n = model.ints.n;
         Workspace {
             ct: vec![Vector3::zeros(); n],
             cr: vec![Vector3::zeros(); n],
-            qf: vec![0.0; n],
-            k_diag: model.k_base.clone(),
-            zeros: vec![0.0; n],
+            qf: vec![T::zero(); n],
+            k_diag: model.k_base.iter().map(|&k| c(k)).collect(),
+            zeros: vec![T::zero(); n],
         }
     }
 }
 
 #[inline(always)]
-fn sym_mul(m: &Sym3, v: &Vector3<f64>) -> Vector3<f64> {
+fn sym_mul<T: Real>(m: &[T; 6], v: &Vector3<T>) -> Vector3<T> {
     Vector3::new(m[0] * v.x + m[3] * v.y + m[4] * v.z, m[3] * v.x + m[1] * v.y + m[5] * v.z, m[4] * v.x + m[5] * v.y + m[2] * v.z)
 }
 
 #[inline(always)]
-fn sym_matrix(m: &Sym3) -> Matrix3<f64> {
+fn sym_matrix<T: Real>(m: &[T; 6]) -> Matrix3<T> {
     Matrix3::new(m[0], m[3], m[4], m[3], m[1], m[5], m[4], m[5], m[2])
 }
 
 #[inline(always)]
-fn v3(a: &[f64; 3]) -> Vector3<f64> {
-    Vector3::new(a[0], a[1], a[2])
+fn v3<T: Real>(a: &[f64; 3]) -> Vector3<T> {
+    Vector3::new(c(a[0]), c(a[1]), c(a[2]))
 }
 
 /// What one pass over the mode pairs yields besides the columns of C_t, C_r (left in the
 /// workspace) and the modal right-hand side (in `ws.qf`).
-struct ModalSums {
+struct ModalSums<T: Real> {
     /// S_f (Eq. 31), kg m.
-    s: Vector3<f64>,
+    s: Vector3<T>,
     /// J_f (Eq. 34), kg m².
-    j: Matrix3<f64>,
+    j: Matrix3<T>,
     /// J̇_f ω, with J̇_f = Σ_k q̇_k (J1_k + 2 Σ_l q_l J2_kl).
-    jdot_w: Vector3<f64>,
+    jdot_w: Vector3<T>,
     /// [q̇ᵀ C_a q̇]_a (Eq. 35).
-    qd_c_qd: Vector3<f64>,
+    qd_c_qd: Vector3<T>,
     /// Ċ_r q̇ = Σ_kl q̇_k q̇_l X_kl (Eq. 36).
-    crdot_qd: Vector3<f64>,
+    crdot_qd: Vector3<T>,
     /// C_t q̇, C_r q̇.
-    ct_qd: Vector3<f64>,
-    cr_qd: Vector3<f64>,
+    ct_qd: Vector3<T>,
+    cr_qd: Vector3<T>,
     /// Σ A ρ × n per unit pressure: ar + Σ_k q_k (aphi_k + Σ_l q_l aquad_kl) (Eq. 20).
-    pressure_torque: Vector3<f64>,
+    pressure_torque: Vector3<T>,
 }
 
 /// One pass over the modes and mode pairs (O(n²), every constant read once, contiguously):
@@ -220,74 +261,79 @@ struct ModalSums {
 /// `Q_f,k = F_k + p (bq_k − Σ_l bh_kl q_l) − K_k q_k + ½ ∂_k(ωᵀJω) + 2 Σ_l (ω·W_kl) q̇_l`
 /// with `F` = `modal_force` (n, or empty) and `p` the total uniform pressure.
 #[allow(clippy::needless_range_loop)] // fixed-size kernels: indices read clearer than zips
-fn modal_pass(ints: &ModalIntegrals, ws: &mut Workspace, q: &[f64], qd: &[f64], omega: &Vector3<f64>, modal_force: &[f64], p: f64) -> ModalSums {
+// Kept out of line: inlined into the right-hand side it costs 9 % more instructions at
+// n = 20 (register pressure; callgrind, docs/performance.md).
+#[inline(never)]
+fn modal_pass<T: Real>(ints: &ModalIntegrals, ws: &mut Workspace<T>, q: &[T], qd: &[T], omega: &Vector3<T>, modal_force: &[T], p: T) -> ModalSums<T> {
     let n = ints.n;
     let (w0, w1, w2) = (omega.x, omega.y, omega.z);
+    let (zero, half, two) = (T::zero(), c::<T>(0.5), c::<T>(2.0));
     // ωᵀ S ω = ww · S for a symmetric S stored as Sym3.
-    let ww: Sym3 = [w0 * w0, w1 * w1, w2 * w2, 2.0 * w0 * w1, 2.0 * w0 * w2, 2.0 * w1 * w2];
-    let mut s = ints.s0;
-    let mut j6: Sym3 = [0.0; 6];
-    let mut jdot6: Sym3 = [0.0; 6];
+    let ww: [T; 6] = [w0 * w0, w1 * w1, w2 * w2, two * w0 * w1, two * w0 * w2, two * w1 * w2];
+    let mut s = cv(&ints.s0);
+    let mut j6 = [zero; 6];
+    let mut jdot6 = [zero; 6];
     let mut qd_c_qd = Vector3::zeros();
     let mut crdot_qd = Vector3::zeros();
     let mut ct_qd = Vector3::zeros();
     let mut cr_qd = Vector3::zeros();
-    let mut ptq = ints.ar;
+    let mut ptq = cv(&ints.ar);
     let pairs = &ints.pairs[..n * n];
     let (q, qd) = (&q[..n], &qd[..n]);
     for k in 0..n {
         let mc = &ints.modes[k];
         let (qk, qdk) = (q[k], qd[k]);
         // Σ_l of C_a q, C_a q̇, J2 q, X q, X q̇, W q̇, aquad q, bh q over row k.
-        let mut cq = [0.0; 3];
-        let mut cqd = [0.0; 3];
-        let mut jq: Sym3 = [0.0; 6];
-        let mut xq = [0.0; 3];
-        let mut xqd = [0.0; 3];
-        let mut wqd = [0.0; 3];
-        let mut aq = [0.0; 3];
-        let mut bhq = 0.0;
+        let mut cq = [zero; 3];
+        let mut cqd = [zero; 3];
+        let mut jq = [zero; 6];
+        let mut xq = [zero; 3];
+        let mut xqd = [zero; 3];
+        let mut wqd = [zero; 3];
+        let mut aq = [zero; 3];
+        let mut bhq = zero;
         for ((pc, &ql), &qdl) in pairs[k * n..(k + 1) * n].iter().zip(q).zip(qd) {
             for a in 0..3 {
-                cq[a] += pc.c[a] * ql;
-                cqd[a] += pc.c[a] * qdl;
-                xq[a] += pc.x[a] * ql;
-                xqd[a] += pc.x[a] * qdl;
-                wqd[a] += pc.w[a] * qdl;
-                aq[a] += pc.aquad[a] * ql;
+                cq[a] += c::<T>(pc.c[a]) * ql;
+                cqd[a] += c::<T>(pc.c[a]) * qdl;
+                xq[a] += c::<T>(pc.x[a]) * ql;
+                xqd[a] += c::<T>(pc.x[a]) * qdl;
+                wqd[a] += c::<T>(pc.w[a]) * qdl;
+                aq[a] += c::<T>(pc.aquad[a]) * ql;
             }
             for e in 0..6 {
-                jq[e] += pc.j2[e] * ql;
+                jq[e] += c::<T>(pc.j2[e]) * ql;
             }
-            bhq += pc.bh * ql;
+            bhq += c::<T>(pc.bh) * ql;
         }
         // S_f = S_0 + G q − ½ [qᵀ C_a q]_a (Eq. 31); C_t = G − [qᵀ C_a]_a (Eq. 32);
         // C_r = C_r0 + Σ_l q_l X_kl (Eq. 33).
-        let g = v3(&mc.g);
-        let cq = v3(&cq);
-        s += g * qk - 0.5 * qk * cq;
+        let g = v3::<T>(&mc.g);
+        let cq = Vector3::new(cq[0], cq[1], cq[2]);
+        s += g * qk - cq * (half * qk);
         let ct = g - cq;
-        let cr = v3(&mc.cr0) + v3(&xq);
+        let cr = v3::<T>(&mc.cr0) + Vector3::new(xq[0], xq[1], xq[2]);
         ws.ct[k] = ct;
         ws.cr[k] = cr;
         ct_qd += ct * qdk;
         cr_qd += cr * qdk;
-        qd_c_qd += v3(&cqd) * qdk;
-        crdot_qd += v3(&xqd) * qdk;
-        ptq += (v3(&mc.aphi) + v3(&aq)) * qk;
+        qd_c_qd += Vector3::new(cqd[0], cqd[1], cqd[2]) * qdk;
+        crdot_qd += Vector3::new(xqd[0], xqd[1], xqd[2]) * qdk;
+        ptq += (v3::<T>(&mc.aphi) + Vector3::new(aq[0], aq[1], aq[2])) * qk;
         // J_f = J_0 + Σ q_k (J1_k + jq_k) (Eq. 34); J̇_f = Σ q̇_k (J1_k + 2 jq_k);
         // ½ ∂_k(ωᵀJω) = ω·(½ J1_k + jq_k) ω.
-        let mut half_dj = 0.0;
+        let mut half_dj = zero;
         for e in 0..6 {
-            j6[e] += qk * (mc.j1[e] + jq[e]);
-            jdot6[e] += qdk * (mc.j1[e] + 2.0 * jq[e]);
-            half_dj += ww[e] * (0.5 * mc.j1[e] + jq[e]);
+            let j1 = c::<T>(mc.j1[e]);
+            j6[e] += qk * (j1 + jq[e]);
+            jdot6[e] += qdk * (j1 + two * jq[e]);
+            half_dj += ww[e] * (half * j1 + jq[e]);
         }
-        let force = modal_force.get(k).copied().unwrap_or(0.0);
-        let gyro = 2.0 * (w0 * wqd[0] + w1 * wqd[1] + w2 * wqd[2]);
-        ws.qf[k] = force + p * (mc.bq - bhq) - ws.k_diag[k] * qk + half_dj + gyro;
+        let force = modal_force.get(k).copied().unwrap_or(zero);
+        let gyro = two * (w0 * wqd[0] + w1 * wqd[1] + w2 * wqd[2]);
+        ws.qf[k] = force + p * (c::<T>(mc.bq) - bhq) - ws.k_diag[k] * qk + half_dj + gyro;
     }
-    let j = ints.j0 + sym_matrix(&j6);
+    let j = ints.j0.map(c::<T>) + sym_matrix(&j6);
     let jdot_w = sym_mul(&jdot6, omega);
     ModalSums { s, j, jdot_w, qd_c_qd, crdot_qd, ct_qd, cr_qd, pressure_torque: ptq }
 }
@@ -297,13 +343,22 @@ fn modal_pass(ints: &ModalIntegrals, ws: &mut Workspace, q: &[f64], qd: &[f64], 
 /// `y`, `dydt`: (13 + 2n), [`Layout`] (the position block relative to `drive.origin`);
 /// `drive.controls.modal_force`: (n) or empty.  With `drive.prescribed`, ω and ω̇ come from
 /// the prescribed motion and only q responds.  Allocates nothing.
+/// [`rhs_generic`] in `f64`.
+#[inline]
 pub fn rhs(model: &Model, ws: &mut Workspace, t: f64, y: &[f64], drive: &Drive<'_>, dydt: &mut [f64]) -> Result<(), CoreError> {
+    rhs_generic(model, ws, t, y, drive, dydt)
+}
+
+/// The right-hand side of Eq. 51 in any scalar [`Real`]: `f64` for simulation ([`rhs`]), a
+/// dual number for its exact derivatives (the Jacobians of [`crate::linear`]).  The one
+/// definition of the equations of motion.
+pub fn rhs_generic<T: Real>(model: &Model, ws: &mut Workspace<T>, t: f64, y: &[T], drive: &Drive<'_, T>, dydt: &mut [T]) -> Result<(), CoreError> {
     let ints = &model.ints;
     let n = ints.n;
     let lay = Layout::new(n);
     let lam = &y[lay.quaternion()];
     let a = attitude_matrix(lam);
-    let pos = drive.origin + vec3_at(y, lay.position());
+    let pos = cv::<T>(&drive.origin) + vec3_at(y, lay.position());
     let q = &y[lay.q()];
     let qd = &y[lay.qdot()];
     let controls = drive.controls;
@@ -311,14 +366,14 @@ pub fn rhs(model: &Model, ws: &mut Workspace, t: f64, y: &[f64], drive: &Drive<'
         Some(p) => {
             let (w, wd) = prescribed::angular(p, t)?;
             let acc = p.acceleration(t)?;
-            (w, Some((wd, acc)))
+            (cv(&w), Some((cv(&wd), cv(&acc))))
         }
         None => (vec3_at(y, lay.omega()), None),
     };
 
     // Uniform solar pressure (Eqs. 54-55): its level, which also drives the stiffness table
     // (the first pressure load); its generalised forces come out of the modal pass.
-    let mut pressure = 0.0;
+    let mut pressure = T::zero();
     for (idx, load) in model.loads.iter().enumerate() {
         if let LoadTerm::Pressure(law) = load {
             let p = law.pressure(&a, &pos);
@@ -326,7 +381,7 @@ pub fn rhs(model: &Model, ws: &mut Workspace, t: f64, y: &[f64], drive: &Drive<'
                 if st.pressure_load == idx {
                     // Eq. 54 turns negative when the back of the film is lit; the film is loaded (and
                     // stiffened) by the magnitude.
-                    st.table.interpolate_into(p.abs() / st.reference_pressure, &mut ws.k_diag);
+                    st.table.interpolate_into(p.abs() / c(st.reference_pressure), &mut ws.k_diag);
                 }
             }
             pressure += p;
@@ -338,14 +393,14 @@ pub fn rhs(model: &Model, ws: &mut Workspace, t: f64, y: &[f64], drive: &Drive<'
     // Modal viscous damping (not in the paper): −2 ζ_k Ω_k q̇_k with the current Ω_k.
     if let Some(zeta) = &model.damping {
         for ((f, &z), (&k, &v)) in ws.qf.iter_mut().zip(zeta).zip(ws.k_diag.iter().zip(qd)) {
-            *f -= 2.0 * z * k.sqrt() * v;
+            *f -= c::<T>(2.0 * z) * k.sqrt() * v;
         }
     }
 
     // Generalised external forces (Eqs. 19-21): pressure, point forces, held controls.
     let mut gf = GeneralisedForce {
-        force: controls.force + pressure * ints.a0,
-        torque: controls.torque + pressure * pressure_torque,
+        force: controls.force + cv::<T>(&ints.a0) * pressure,
+        torque: controls.torque + pressure_torque * pressure,
         modal: &mut ws.qf,
     };
     for load in &model.loads {
@@ -355,7 +410,7 @@ pub fn rhs(model: &Model, ws: &mut Workspace, t: f64, y: &[f64], drive: &Drive<'
 
     // Q_t (Eq. 35), Q_r (Eq. 36) in the body frame.
     let jw = j * omega;
-    let q_t = force + qd_c_qd - omega.cross(&omega.cross(&s)) - 2.0 * omega.cross(&ct_qd);
+    let q_t = force + qd_c_qd - omega.cross(&omega.cross(&s)) - omega.cross(&ct_qd) * c::<T>(2.0);
     let q_r = torque - omega.cross(&jw) - jdot_w - crdot_qd - omega.cross(&cr_qd);
 
     let (acc_b, omega_dot) = match prescribed {
@@ -375,10 +430,11 @@ pub fn rhs(model: &Model, ws: &mut Workspace, t: f64, y: &[f64], drive: &Drive<'
     let (l0, l1, l2, l3) = (lam[0], lam[1], lam[2], lam[3]);
     let (w1, w2, w3) = (omega.x, omega.y, omega.z);
     let dlam = &mut dydt[lay.quaternion()];
-    dlam[0] = 0.5 * (-l1 * w1 - l2 * w2 - l3 * w3);
-    dlam[1] = 0.5 * (l0 * w1 - l3 * w2 + l2 * w3);
-    dlam[2] = 0.5 * (l3 * w1 + l0 * w2 - l1 * w3);
-    dlam[3] = 0.5 * (-l2 * w1 + l1 * w2 + l0 * w3);
+    let half = c::<T>(0.5);
+    dlam[0] = half * (-l1 * w1 - l2 * w2 - l3 * w3);
+    dlam[1] = half * (l0 * w1 - l3 * w2 + l2 * w3);
+    dlam[2] = half * (l3 * w1 + l0 * w2 - l1 * w3);
+    dlam[3] = half * (-l2 * w1 + l1 * w2 + l0 * w3);
     let acc = a * acc_b;
     dydt[lay.velocity()].copy_from_slice(acc.as_slice());
     dydt[lay.omega()].copy_from_slice(omega_dot.as_slice());
@@ -396,15 +452,15 @@ pub fn rhs(model: &Model, ws: &mut Workspace, t: f64, y: &[f64], drive: &Drive<'
 /// Solve M [a_b; ω̇; q̈] = [Q_t; Q_r; Q_f] (Eq. 26) by the Schur complement on the rigid
 /// block: with M_f = I (Eq. 47), (A₆ − B Bᵀ) x = Q₆ − B Q_f, q̈ = Q_f − Bᵀ x, where
 /// B = [C_t; C_r] (6 × n).  O(n) work plus a 6 × 6 Cholesky.  q̈ is left in `ws.qf`.
-fn solve_mass_system(
+fn solve_mass_system<T: Real>(
     mass: f64,
-    s: &Vector3<f64>,
-    j: &Matrix3<f64>,
-    ws: &mut Workspace,
-    q_t: Vector3<f64>,
-    q_r: Vector3<f64>,
+    s: &Vector3<T>,
+    j: &Matrix3<T>,
+    ws: &mut Workspace<T>,
+    q_t: Vector3<T>,
+    q_r: Vector3<T>,
     t: f64,
-) -> Result<(Vector3<f64>, Vector3<f64>), CoreError> {
+) -> Result<(Vector3<T>, Vector3<T>), CoreError> {
     // A₆ (Eq. 28, rigid block), then A₆ − Σ_k b_k b_kᵀ and Q₆ − Σ_k b_k Q_f,k.
     // Σ_k b_k b_kᵀ by 3 × 3 blocks (C_t C_tᵀ, C_r C_tᵀ, C_r C_rᵀ) and Σ_k b_k Q_f,k.
     let (mut tt, mut rt, mut rr) = (Matrix3::zeros(), Matrix3::zeros(), Matrix3::zeros());
@@ -417,7 +473,7 @@ fn solve_mass_system(
         br += cr * f;
     }
     let mut m6 = Matrix6::zeros();
-    m6.fixed_view_mut::<3, 3>(0, 0).copy_from(&(Matrix3::from_diagonal_element(mass) - tt));
+    m6.fixed_view_mut::<3, 3>(0, 0).copy_from(&(Matrix3::from_diagonal_element(c(mass)) - tt));
     m6.fixed_view_mut::<3, 3>(3, 0).copy_from(&(s.cross_matrix() - rt));
     m6.fixed_view_mut::<3, 3>(3, 3).copy_from(&(j - rr));
     // The upper right block is the transpose of the lower left one (M is symmetric).
@@ -433,7 +489,7 @@ fn solve_mass_system(
 }
 
 /// The blocks S_f, J_f of M(q) (Eqs. 31, 34); C_t, C_r are left in the workspace.
-fn mass_terms(model: &Model, ws: &mut Workspace, q: &[f64], qd: Option<&[f64]>) -> ModalSums {
+fn mass_terms(model: &Model, ws: &mut Workspace, q: &[f64], qd: Option<&[f64]>) -> ModalSums<f64> {
     let zeros = std::mem::take(&mut ws.zeros);
     let sums = modal_pass(&model.ints, ws, q, qd.unwrap_or(&zeros), &Vector3::zeros(), &[], 0.0);
     ws.zeros = zeros;

@@ -11,6 +11,7 @@
 use nalgebra::{Matrix3, Vector3};
 
 use crate::body::ModalBody;
+use crate::dynamics::{c, cv, Real};
 
 /// Which displacement field the reduced model uses (Sec. II.A).
 #[derive(Clone, Copy, Debug, PartialEq, Eq, Hash)]
@@ -122,23 +123,23 @@ pub struct NodeTerms {
 
 impl NodeTerms {
     /// Elastic displacement u_f = Φ q − ½ [qᵀ H^a q]_a (Eq. 10), body frame, m.
-    pub fn displacement(&self, q: &[f64]) -> Vector3<f64> {
+    pub fn displacement<T: Real>(&self, q: &[T]) -> Vector3<T> {
         let n = q.len();
         let mut u = Vector3::zeros();
         for k in 0..n {
-            u += self.phi[k] * q[k];
+            u += cv::<T>(&self.phi[k]) * q[k];
         }
         for a in 0..3 {
             let h = &self.h[a];
-            let mut s = 0.0;
+            let mut s = T::zero();
             for k in 0..n {
-                let mut row = 0.0;
+                let mut row = T::zero();
                 for l in 0..n {
-                    row += h[k * n + l] * q[l];
+                    row += c::<T>(h[k * n + l]) * q[l];
                 }
                 s += q[k] * row;
             }
-            u[a] -= 0.5 * s;
+            u[a] -= c::<T>(0.5) * s;
         }
         u
     }

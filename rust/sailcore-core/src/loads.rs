@@ -3,7 +3,7 @@
 use nalgebra::{Matrix3, Rotation3, Vector3};
 
 use crate::body::ModalBody;
-use crate::dynamics::attitude_matrix;
+use crate::dynamics::{attitude_matrix, c, cv, Real};
 use crate::error::CoreError;
 use crate::integrals::{ModalIntegrals, NodeTerms};
 
@@ -97,24 +97,26 @@ pub(crate) enum LoadTerm {
 }
 
 /// Generalised forces in the body frame: F_t (N), F_r (N m about O), F_f (n).
-pub(crate) struct GeneralisedForce<'a> {
-    pub force: Vector3<f64>,
-    pub torque: Vector3<f64>,
-    pub modal: &'a mut [f64],
+pub(crate) struct GeneralisedForce<'a, T: Real> {
+    pub force: Vector3<T>,
+    pub torque: Vector3<T>,
+    pub modal: &'a mut [T],
 }
 
 impl PressureLaw {
     /// Effective pressure p_O (n_z · R̂_O) (Pa), given the attitude matrix A (body →
     /// inertial) and R_O (inertial, m).
-    pub fn pressure(&self, a: &Matrix3<f64>, position: &Vector3<f64>) -> f64 {
+    ///
+    /// Generic over the scalar (f64, or a dual number for exact derivatives).
+    pub fn pressure<T: Real>(&self, a: &Matrix3<T>, position: &Vector3<T>) -> T {
         match *self {
-            PressureLaw::Constant(p) => p,
+            PressureLaw::Constant(p) => c(p),
             PressureLaw::Varying { luminosity, speed_of_light } => {
                 let r2 = position.norm_squared();
-                if r2 == 0.0 {
-                    return 0.0;
+                if r2 == T::zero() {
+                    return T::zero();
                 }
-                let p0 = 2.0 * luminosity / (4.0 * std::f64::consts::PI * speed_of_light * r2); // Eq. 55
+                let p0 = c::<T>(2.0 * luminosity) / (c::<T>(4.0 * std::f64::consts::PI * speed_of_light) * r2); // Eq. 55
                 let nz = a.column(2).into_owned();
                 p0 * nz.dot(position) / r2.sqrt() // Eq. 54
             }
@@ -146,49 +148,53 @@ impl LoadTerm {
     /// node).  Pressure loads add nothing here: their forces are polynomials in q whose
     /// coefficients are integral constants, assembled in the modal pass of the right-hand
     /// side (`dynamics::modal_pass`; docs/formulation.md §5).
-    pub(crate) fn accumulate(
+    pub(crate) fn accumulate<T: Real>(
         &self,
         ints: &ModalIntegrals,
-        a: &Matrix3<f64>,
-        position: &Vector3<f64>,
-        q: &[f64],
-        out: &mut GeneralisedForce<'_>,
+        a: &Matrix3<T>,
+        position: &Vector3<T>,
+        q: &[T],
+        out: &mut GeneralisedForce<'_, T>,
     ) {
-        let n = ints.n;
-        match self {
-            LoadTerm::Pressure(_) => {}
-            LoadTerm::Point { node, force, follower, scale } => {
-                let force = match scale {
-                    Some(SolarScale { law, reference_pressure }) => force * (law.pressure(a, position) / reference_pressure),
-                    None => *force,
-                };
-                let f = if *follower {
-                    let mut theta = Vector3::zeros();
-                    for k in 0..n {
-                        theta += q[k] * node.theta[k];
-                    }
-                    // The node's finite rotation θ = Θ q (rotation vector, Rodrigues' formula).
-                    Rotation3::new(theta) * force
-                } else {
-                    force
-                };
-                let rho = node.r + node.displacement(q);
-                out.force += f;
-                out.torque += rho.cross(&f);
-                // Ψᵀ f with Ψ = Φ − [qᵀ H^a]_a (Eq. 22).
-                for k in 0..n {
-                    let mut v = node.phi[k].dot(&f);
-                    for ax in 0..3 {
-                        let h = &node.h[ax];
-                        let mut hq = 0.0;
-                        for l in 0..n {
-                            hq += h[k * n + l] * q[l];
-                        }
-                        v -= f[ax] * hq;
-                    }
-                    out.modal[k] += v;
-                }
+        if let LoadTerm::Point { node, force, follower, scale } = self {
+            let force = match scale {
+                Some(SolarScale { law, reference_pressure }) => cv::<T>(force) * (law.pressure(a, position) / c(*reference_pressure)),
+                None => cv(force),
+            };
+            node.generalised_force(ints.n, q, force, *follower, out);
+        }
+    }
+}
+
+impl NodeTerms {
+    /// Add the generalised force of a force `force` (N, body frame) at this node, at q, into
+    /// `out` (Eqs. 19-22 for one node); `follower` turns it with the node's finite rotation.
+    pub(crate) fn generalised_force<T: Real>(&self, n: usize, q: &[T], force: Vector3<T>, follower: bool, out: &mut GeneralisedForce<'_, T>) {
+        let f = if follower {
+            let mut theta = Vector3::zeros();
+            for k in 0..n {
+                theta += cv::<T>(&self.theta[k]) * q[k];
             }
+            // The node's finite rotation θ = Θ q (rotation vector, Rodrigues' formula).
+            Rotation3::new(theta) * force
+        } else {
+            force
+        };
+        let rho = cv::<T>(&self.r) + self.displacement(q);
+        out.force += f;
+        out.torque += rho.cross(&f);
+        // Ψᵀ f with Ψ = Φ − [qᵀ H^a]_a (Eq. 22).
+        for k in 0..n {
+            let mut v = cv::<T>(&self.phi[k]).dot(&f);
+            for ax in 0..3 {
+                let h = &self.h[ax];
+                let mut hq = T::zero();
+                for l in 0..n {
+                    hq += c::<T>(h[k * n + l]) * q[l];
+                }
+                v -= f[ax] * hq;
+            }
+            out.modal[k] += v;
         }
     }
 }
@@ -261,25 +267,27 @@ impl StiffnessTable {
 
     /// Lagrange interpolation of Ω² for every tabulated mode at `load` (clamped to the
     /// table's range, since a high-degree polynomial does not extrapolate), into `k_diag`.
-    pub fn interpolate_into(&self, load: f64, k_diag: &mut [f64]) {
-        let x = load.clamp(self.loads[0], *self.loads.last().unwrap());
+    ///
+    /// Generic over the scalar (f64, or a dual number for exact derivatives).
+    pub fn interpolate_into<T: Real>(&self, load: T, k_diag: &mut [T]) {
+        let x = load.clamp(c(self.loads[0]), c(*self.loads.last().unwrap()));
         let m = self.n_columns;
         for v in k_diag.iter_mut().take(m) {
-            *v = 0.0;
+            *v = T::zero();
         }
         for (j, &xj) in self.loads.iter().enumerate() {
-            let mut basis = 1.0;
+            let mut basis = T::one();
             for (i, &xi) in self.loads.iter().enumerate() {
                 if i != j {
-                    basis *= (x - xi) / (xj - xi);
+                    basis *= (x - c(xi)) / c(xj - xi);
                 }
             }
-            for (c, v) in k_diag.iter_mut().take(m).enumerate() {
-                *v += basis * self.frequencies_hz[j * m + c];
+            for (col, v) in k_diag.iter_mut().take(m).enumerate() {
+                *v += basis * c(self.frequencies_hz[j * m + col]);
             }
         }
         for v in k_diag.iter_mut().take(m) {
-            let w = 2.0 * std::f64::consts::PI * *v;
+            let w = c::<T>(2.0 * std::f64::consts::PI) * *v;
             *v = w * w;
         }
     }

@@ -191,6 +191,8 @@ pub struct Simulator {
     fixed: Dopri5,
     /// Cancellation hook of `run` and `step`.
     interrupt: Option<InterruptHandle>,
+    /// The samples of a stepping run, while recording ([`start_recording`](Self::start_recording)).
+    recording: Option<Trajectory>,
 }
 
 /// Scale Euler parameters (4) to unit norm (a zero quaternion is left alone).  Divides by
@@ -304,6 +306,7 @@ impl Simulator {
             saved_modal: vec![0.0; lay.n_modes()],
             fixed,
             interrupt: None,
+            recording: None,
         }
     }
 
@@ -615,7 +618,44 @@ impl Simulator {
         normalise_quaternion(&mut self.scratch[lay.quaternion()]);
         std::mem::swap(&mut self.state.y, &mut self.scratch);
         self.state.t = t_new;
+        if let Some(rec) = &mut self.recording {
+            // The state is the truth already (unit quaternion, prescribed ω): no callback.
+            push_sample(rec, lay, &Vector3::zeros(), None, t_new, &self.state.y)?;
+        }
         Ok(())
+    }
+
+    /// Record every state from now on: the current one, then the state after each
+    /// successful [`step`](Self::step) or [`step_with`](Self::step_with) (a `run` returns
+    /// its own trajectory and is not recorded).  A recording already going on starts over.
+    pub fn start_recording(&mut self) {
+        let lay = self.model.layout();
+        let mut rec = Trajectory::default();
+        rec.reserve(1024, lay.dim(), self.model.probes.len());
+        push_sample(&mut rec, lay, &Vector3::zeros(), None, self.state.t, &self.state.y).expect("no callback runs for a stored state");
+        self.recording = Some(rec);
+    }
+
+    /// Whether states are being recorded.
+    pub fn is_recording(&self) -> bool {
+        self.recording.is_some()
+    }
+
+    /// Stop recording and return the recorded states as a [`Trajectory`] (energy, momenta
+    /// and probe displacements filled in; `nsteps` the steps taken, each its own sample;
+    /// `nfev` is 0: fixed steps count no evaluations here), or `None` when not recording.
+    pub fn stop_recording(&mut self) -> Option<Trajectory> {
+        let mut rec = self.recording.take()?;
+        rec.nsteps = rec.t.len().saturating_sub(1);
+        fill_outputs(&self.model, &mut self.ws, &mut rec);
+        Some(rec)
+    }
+
+    /// Elastic displacement u_f (body frame, m) of the probe `name` in the current state
+    /// (Eq. 10), or `None` if the body has no such probe.  Allocates nothing.
+    pub fn probe_displacement(&self, name: &str) -> Option<Vector3<f64>> {
+        let (_, node) = self.model.probes.iter().find(|(p, _)| p == name)?;
+        Some(node.displacement(&self.state.y[self.model.layout().q()]))
     }
 
     /// [`update_controls`](Self::update_controls) then [`step`](Self::step), atomically:
@@ -645,6 +685,22 @@ impl Simulator {
             }
         }
         result
+    }
+
+    /// The linear model about `state` (the current state when `None`), its held inputs at
+    /// their nominal values: A, B, C, D in the minimal coordinates of [`crate::linear`], with
+    /// exact derivatives.  Free motion only: a simulator with a prescribed reference motion
+    /// is refused.
+    pub fn linearize(&self, state: Option<&State>, inputs: &[crate::linear::Input], outputs: &[crate::linear::Output]) -> Result<crate::linear::LinearModel, CoreError> {
+        if self.prescribed.is_some() {
+            return Err(CoreError::InvalidInput {
+                field: "linearize".into(),
+                expected: "a simulator of free motion".into(),
+                got: "a simulator with a prescribed reference motion".into(),
+            });
+        }
+        let state = state.unwrap_or(&self.state);
+        crate::linear::linearize(&self.model, state.t, &state.y, &state.controls, inputs, outputs)
     }
 
     /// Energy and momenta of the current state (strain energy with the body's constant Ω²).

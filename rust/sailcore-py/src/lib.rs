@@ -11,6 +11,7 @@ mod convert;
 mod errors;
 mod examples;
 mod fe;
+mod linear;
 mod loads;
 mod signals;
 mod simulator;
@@ -46,6 +47,7 @@ fn _core(m: &Bound<'_, PyModule>) -> PyResult<()> {
     m.add_class::<simulator::PyModel>()?;
     m.add_class::<simulator::PySimulator>()?;
     m.add_class::<simulator::PyTrajectory>()?;
+    m.add_class::<linear::PyLinearModel>()?;
     m.add_function(wrap_pyfunction!(attitude_matrices, m)?)?;
     fe::register(m)?;
     batch::register(m)?;

@@ -10,12 +10,13 @@ use numpy::{PyArray1, PyArrayMethods};
 use pyo3::prelude::*;
 use pyo3::types::{PyDict, PyTuple};
 use sailcore_core::{
-    CoreError, Formulation, Interrupt, Layout, LoadSpec, Method, Model, PrescribedMotion, RunOptions, Simulator, Trajectory,
+    CoreError, Formulation, Input, Interrupt, Layout, LoadSpec, Method, Model, Output, PrescribedMotion, RunOptions, Simulator, State, Trajectory,
 };
 
 use crate::body::PyModalBody;
 use crate::convert::{array, count, read_array, read_vec3};
 use crate::errors::{guarded, invalid, to_py, SailcoreError};
+use crate::linear::PyLinearModel;
 use crate::loads::{PyPointForce, PySolarPressure, PyStiffnessTable};
 use crate::signals::SignalCheck;
 
@@ -374,7 +375,32 @@ fn block<'py>(py: Python<'py>, y: &[f64], r: std::ops::Range<usize>) -> Bound<'p
     PyArray1::from_slice(py, &y[r]).into_any()
 }
 
+/// Replace the blocks of `st` named in `values` (checked: shape and finite), and its time.
+fn overwrite(st: &mut State, layout: Layout, t: Option<f64>, values: &[(&str, Option<&Bound<'_, PyAny>>)]) -> PyResult<()> {
+    for (name, value) in values {
+        if let Some(v) = value {
+            let r = layout.range(name).expect("a field of the layout");
+            let (vals, _) = read_array(name, v, &[Some(r.len())])?;
+            if let Some(i) = vals.iter().position(|x| !x.is_finite()) {
+                return Err(invalid(name, "finite values", format!("{:e} at index {i}", vals[i])));
+            }
+            st.y[r].copy_from_slice(&vals);
+        }
+    }
+    if let Some(t) = t {
+        st.t = t;
+    }
+    Ok(())
+}
+
 impl PySimulator {
+    /// The block `field` of the current state as a new array.
+    fn current<'py>(&self, py: Python<'py>, field: &str) -> PyResult<Bound<'py, PyAny>> {
+        let sim = self.lock()?;
+        let r = sim.model().layout().range(field).expect("a field of the layout");
+        Ok(block(py, &sim.state().y, r))
+    }
+
     /// The core simulator, for this thread alone; `SailcoreError` when another thread is in
     /// a call on it.
     pub(crate) fn lock(&self) -> PyResult<MutexGuard<'_, Simulator>> {
@@ -529,22 +555,117 @@ impl PySimulator {
         qdot: Option<&Bound<'_, PyAny>>,
     ) -> PyResult<()> {
         let mut sim = self.lock()?;
-        let layout = sim.model().layout();
         let mut st = sim.state().clone();
-        for (name, value) in [("position", position), ("velocity", velocity), ("quaternion", quaternion), ("omega", omega), ("q", q), ("qdot", qdot)] {
-            if let Some(v) = value {
-                let r = layout.range(name).expect("a field of the layout");
-                let (vals, _) = read_array(name, v, &[Some(r.len())])?;
-                if let Some(i) = vals.iter().position(|x| !x.is_finite()) {
-                    return Err(invalid(name, "finite values", format!("{:e} at index {i}", vals[i])));
+        let values = [("position", position), ("velocity", velocity), ("quaternion", quaternion), ("omega", omega), ("q", q), ("qdot", qdot)];
+        overwrite(&mut st, sim.model().layout(), t, &values)?;
+        sim.set_state(st).map_err(|e| self.callback_or(e))
+    }
+
+    /// The linear model about the current state, or about it with the blocks of `state`
+    /// (a dict of any of `t`, `position`, `velocity`, `quaternion`, `omega`, `q`, `qdot`, as
+    /// `Simulator.state`) replaced.  `inputs`: "torque", "force" (at O, body frame),
+    /// "force:PROBE" (at a probe node, body frame), "modal_force"; `outputs`: "attitude",
+    /// "omega", "position", "velocity", "q", "qdot", "probe:PROBE".  Exact derivatives.
+    #[pyo3(signature = (inputs, outputs, state=None))]
+    fn linearize(&self, py: Python<'_>, inputs: Vec<String>, outputs: Vec<String>, state: Option<&Bound<'_, PyDict>>) -> PyResult<PyLinearModel> {
+        let ins = inputs
+            .iter()
+            .map(|name| Input::from_name(name).ok_or_else(|| invalid("inputs", "\"torque\", \"force\", \"force:PROBE\" or \"modal_force\"", format!("{name:?}"))))
+            .collect::<PyResult<Vec<_>>>()?;
+        let outs = outputs
+            .iter()
+            .map(|name| {
+                Output::from_name(name).ok_or_else(|| invalid("outputs", "\"attitude\", \"omega\", \"position\", \"velocity\", \"q\", \"qdot\" or \"probe:PROBE\"", format!("{name:?}")))
+            })
+            .collect::<PyResult<Vec<_>>>()?;
+        let sim = self.lock()?;
+        let lin = match state {
+            None => guarded("linearize", || Ok(sim.linearize(None, &ins, &outs)))?,
+            Some(d) => {
+                let mut st = sim.state().clone();
+                let mut t = None;
+                let mut values: Vec<(&str, Option<&Bound<'_, PyAny>>)> = Vec::new();
+                let mut items = Vec::new();
+                for (k, v) in d.iter() {
+                    let key: String = k.extract().map_err(|_| invalid("state", "a dict with str keys", k.repr().map(|r| r.to_string()).unwrap_or_default()))?;
+                    items.push((key, v));
                 }
-                st.y[r].copy_from_slice(&vals);
+                for (key, v) in &items {
+                    match key.as_str() {
+                        "t" => t = Some(v.extract::<f64>().map_err(|_| invalid("state.t", "a time in s", v.repr().map(|r| r.to_string()).unwrap_or_default()))?),
+                        name if Layout::FIELDS.contains(&name) => values.push((Layout::FIELDS.iter().find(|f| **f == name).expect("a field"), Some(v))),
+                        other => return Err(invalid("state", "keys among t, position, quaternion, q, velocity, omega, qdot", format!("{other:?}"))),
+                    }
+                }
+                overwrite(&mut st, sim.model().layout(), t, &values)?;
+                let lay = sim.model().layout();
+                let norm = st.y[lay.quaternion()].iter().map(|v| v * v).sum::<f64>().sqrt();
+                if !(norm > 0.0) {
+                    return Err(invalid("state.quaternion", "a nonzero quaternion", "zero"));
+                }
+                guarded("linearize", || Ok(sim.linearize(Some(&st), &ins, &outs)))?
             }
         }
-        if let Some(t) = t {
-            st.t = t;
+        .map_err(to_py)?;
+        PyLinearModel::new(py, lin)
+    }
+
+    /// O's position, inertial, m (3,), of the current state (a new array).
+    #[getter]
+    fn position<'py>(&self, py: Python<'py>) -> PyResult<Bound<'py, PyAny>> {
+        self.current(py, "position")
+    }
+    /// O's velocity, inertial, m/s (3,).
+    #[getter]
+    fn velocity<'py>(&self, py: Python<'py>) -> PyResult<Bound<'py, PyAny>> {
+        self.current(py, "velocity")
+    }
+    /// Euler parameters (λ0, λ1, λ2, λ3) of the attitude, body → inertial (4,).
+    #[getter]
+    fn quaternion<'py>(&self, py: Python<'py>) -> PyResult<Bound<'py, PyAny>> {
+        self.current(py, "quaternion")
+    }
+    /// Body rates ω, body frame, rad/s (3,).
+    #[getter]
+    fn omega<'py>(&self, py: Python<'py>) -> PyResult<Bound<'py, PyAny>> {
+        self.current(py, "omega")
+    }
+    /// Modal coordinates q (n,).
+    #[getter]
+    fn q<'py>(&self, py: Python<'py>) -> PyResult<Bound<'py, PyAny>> {
+        self.current(py, "q")
+    }
+    /// Modal rates q̇ (n,).
+    #[getter]
+    fn qdot<'py>(&self, py: Python<'py>) -> PyResult<Bound<'py, PyAny>> {
+        self.current(py, "qdot")
+    }
+    /// Elastic displacement u_f (3,) of the probe `name` in the current state, body frame,
+    /// m (Eq. 10): what a strain or laser sensor at that node reads.
+    fn probe<'py>(&self, py: Python<'py>, name: &str) -> PyResult<Bound<'py, PyAny>> {
+        let sim = self.lock()?;
+        match sim.probe_displacement(name) {
+            Some(u) => Ok(PyArray1::from_slice(py, u.as_slice()).into_any()),
+            None => Err(invalid("name", &format!("a probe of the body ({})", sim.model().probe_names().collect::<Vec<_>>().join(", ")), format!("{name:?}"))),
         }
-        sim.set_state(st).map_err(|e| self.callback_or(e))
+    }
+
+    /// Record every state from now on (the current one, then one per `step`); a recording
+    /// already going on starts over.
+    fn start_recording(&self) -> PyResult<()> {
+        self.lock()?.start_recording();
+        Ok(())
+    }
+    /// Stop recording; the recorded states as a Trajectory (None when not recording).
+    fn stop_recording(&self) -> PyResult<Option<PyTrajectory>> {
+        let mut sim = self.lock()?;
+        let model = sim.model().clone();
+        Ok(sim.stop_recording().map(|tr| PyTrajectory::new(tr, &model, None)))
+    }
+    /// Whether `step`s are being recorded.
+    #[getter]
+    fn recording(&self) -> PyResult<bool> {
+        Ok(self.lock()?.is_recording())
     }
 
     /// The held inputs: `force`, `torque` (3,) at O, body frame (N, N m), `modal_force` (n,).
