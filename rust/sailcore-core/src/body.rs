@@ -43,6 +43,50 @@ pub struct BodyData {
     /// Scale every mode to unit modal mass instead of rejecting a body whose modes are not
     /// mass-normalised (off-diagonal terms must still vanish within tolerance).
     pub normalize: bool,
+    /// Element connectivity of the structure the modes come from (for viewers: VTK files
+    /// and mode-shape pictures); the dynamics never use it.
+    pub connectivity: Option<Connectivity>,
+}
+
+/// Element connectivity of a body's mesh, as node indices: what a viewer draws between the
+/// nodes.  It carries no stiffness or mass (those are already in the modes and the lumped
+/// masses): it only says which nodes a film triangle, a beam or a cable joins.
+#[derive(Clone, Debug, Default, PartialEq, Eq)]
+pub struct Connectivity {
+    /// Film (membrane) triangles, three distinct node indices each.
+    pub film: Vec<[usize; 3]>,
+    /// Beam elements (booms, mast), two distinct node indices each.
+    pub beams: Vec<[usize; 2]>,
+    /// Cable (truss) elements, two distinct node indices each.
+    pub cables: Vec<[usize; 2]>,
+}
+
+impl Connectivity {
+    /// Total number of cells (triangles, beams and cables).
+    pub fn n_cells(&self) -> usize {
+        self.film.len() + self.beams.len() + self.cables.len()
+    }
+
+    /// Check every index against `n_nodes` and refuse a cell that repeats a node.
+    fn validate(&self, n_nodes: usize) -> Result<(), CoreError> {
+        fn check(field: &str, cells: &[impl AsRef<[usize]>], n_nodes: usize) -> Result<(), CoreError> {
+            for (c, cell) in cells.iter().enumerate() {
+                let cell = cell.as_ref();
+                if let Some(&i) = cell.iter().find(|&&i| i >= n_nodes) {
+                    return Err(field_error(field, format!("node indices < {n_nodes}"), format!("{i} in cell {c}")));
+                }
+                for a in 0..cell.len() {
+                    if cell[a + 1..].contains(&cell[a]) {
+                        return Err(field_error(field, "distinct nodes in each cell", format!("{cell:?} in cell {c}")));
+                    }
+                }
+            }
+            Ok(())
+        }
+        check("connectivity[\"film\"]", &self.film, n_nodes)?;
+        check("connectivity[\"beams\"]", &self.beams, n_nodes)?;
+        check("connectivity[\"cables\"]", &self.cables, n_nodes)
+    }
 }
 
 /// A validated lumped-mass modal body (see [`BodyData`] for the meaning of each array).
@@ -59,6 +103,7 @@ pub struct ModalBody {
     normals: Vec<Vector3<f64>>,
     probes: BTreeMap<String, usize>,
     parents: Vec<Option<usize>>,
+    connectivity: Option<Connectivity>,
 }
 
 /// Rigid-body mass properties of a body, from its lumped masses.
@@ -181,6 +226,9 @@ impl ModalBody {
             }
             probes.insert(name, idx);
         }
+        if let Some(c) = &data.connectivity {
+            c.validate(n_nodes)?;
+        }
         let nodes: Vec<Vector3<f64>> = data.nodes.iter().map(|p| Vector3::from(*p)).collect();
 
         let mut body = ModalBody {
@@ -195,6 +243,7 @@ impl ModalBody {
             normals,
             probes,
             parents: Vec::new(),
+            connectivity: data.connectivity,
         };
         let props = body.mass_properties();
         if !(props.total_mass > 0.0) {
@@ -259,6 +308,10 @@ impl ModalBody {
     /// Foreshortening path tree (n_nodes): parent of each node, `None` at a root.
     pub fn parents(&self) -> &[Option<usize>] {
         &self.parents
+    }
+    /// Element connectivity of the mesh, if given (viewers only).
+    pub fn connectivity(&self) -> Option<&Connectivity> {
+        self.connectivity.as_ref()
     }
     /// Whether nodal rotations were given.
     pub fn has_rotations(&self) -> bool {
@@ -694,6 +747,27 @@ mod tests {
             nodes: vec![[0.0, 0.0, 0.0], [1.0, 0.0, 0.0], [0.0, 1.0, 0.0], [-1.0, 0.0, 0.0], [0.0, -1.0, 0.0], [0.0, 0.0, 2.0]],
             mass: vec![1.0, 2.0, 2.0, 2.0, 2.0, 3.0],
             ..Default::default()
+        }
+    }
+
+    #[test]
+    fn connectivity_is_kept_and_checked() {
+        let mut data = cross_body();
+        data.connectivity = Some(Connectivity { film: vec![[0, 1, 2]], beams: vec![[0, 5]], cables: vec![[3, 4]] });
+        let body = ModalBody::new(data.clone()).unwrap();
+        assert_eq!(body.connectivity(), data.connectivity.as_ref());
+        assert_eq!(body.connectivity().unwrap().n_cells(), 3);
+        assert!(ModalBody::new(cross_body()).unwrap().connectivity().is_none());
+        for (bad, field, got) in [
+            (Connectivity { film: vec![[0, 1, 6]], ..Default::default() }, "connectivity[\"film\"]", "6 in cell 0"),
+            (Connectivity { beams: vec![[0, 1], [2, 2]], ..Default::default() }, "connectivity[\"beams\"]", "[2, 2] in cell 1"),
+            (Connectivity { cables: vec![[9, 0]], ..Default::default() }, "connectivity[\"cables\"]", "9 in cell 0"),
+        ] {
+            data.connectivity = Some(bad);
+            match ModalBody::new(data.clone()) {
+                Err(CoreError::InvalidInput { field: f, got: g, .. }) => assert!(f == field && g == got, "{f}: {g}"),
+                other => panic!("{other:?}"),
+            }
         }
     }
 

@@ -26,7 +26,7 @@
 
 use nalgebra::{DMatrix, SymmetricEigen};
 
-use crate::body::{BodyData, ModalBody};
+use crate::body::{BodyData, Connectivity, ModalBody};
 use crate::error::CoreError;
 
 fn invalid(field: &str, expected: impl Into<String>, got: impl Into<String>) -> CoreError {
@@ -320,6 +320,7 @@ pub fn cantilever_beam(p: &CantileverBeam) -> Result<ModalBody, CoreError> {
     let n_nodes = nodes.len();
     ModalBody::new(BodyData {
         nodes,
+        connectivity: Some(Connectivity { beams: (1..nb).map(|i| [i - 1, i]).collect(), ..Default::default() }),
         mass,
         modes,
         omega: fe.omega[..n].to_vec(),
@@ -517,8 +518,11 @@ pub fn boom_cross(p: &BoomCross) -> Result<ModalBody, CoreError> {
     for k in 0..4 {
         probes.push((format!("tip{}", k + 1), (k + 1) * ne));
     }
+    // Viewers draw the booms along the path tree and the rigid mast to the payload.
+    let beams = (1..n_nodes).filter_map(|i| parents[i].map(|j| [j, i])).collect();
     ModalBody::new(BodyData {
         nodes,
+        connectivity: Some(Connectivity { beams, ..Default::default() }),
         mass,
         modes,
         omega,

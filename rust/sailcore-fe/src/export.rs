@@ -15,7 +15,7 @@ use std::cmp::Ordering;
 use std::collections::BinaryHeap;
 
 use nalgebra::Vector3;
-use sailcore_core::BodyData;
+use sailcore_core::{BodyData, Connectivity};
 
 use crate::elements::Membrane;
 use crate::model::Model;
@@ -118,6 +118,15 @@ fn path_tree(model: &Model, x: &[Vector3<f64>]) -> Vec<Option<usize>> {
     parent
 }
 
+/// The mesh a viewer draws: film triangles, beams (booms and mast), cables.
+fn connectivity(model: &Model) -> Connectivity {
+    Connectivity {
+        film: model.membranes.iter().map(|m| m.nodes).collect(),
+        beams: model.beams.iter().map(|b| b.nodes).collect(),
+        cables: model.cables.iter().map(|c| c.nodes).collect(),
+    }
+}
+
 /// The modal body data of `modes`, taken about the equilibrium `u_modes` (n_dof), with the
 /// nodes r_f at the equilibrium `u_reference` (n_dof).
 pub(crate) fn body_data(model: &Model, u_reference: &[f64], u_modes: &[f64], modes: &Modes) -> BodyData {
@@ -141,6 +150,7 @@ pub(crate) fn body_data(model: &Model, u_reference: &[f64], u_modes: &[f64], mod
     }
     BodyData {
         nodes,
+        connectivity: Some(connectivity(model)),
         mass: model.mass.clone(),
         modes: shapes,
         omega: modes.omega.clone(),
@@ -201,5 +211,19 @@ mod tests {
         }
         let tip = model.probe("tip1").unwrap();
         assert_eq!(parents[tip], Some(tip - 1), "the tip's path runs along its boom");
+    }
+
+    /// The exported mesh is the model's: every element once, and its cells cover the film
+    /// area (Σ of the reference triangle areas = the film area carried by the nodes).
+    #[test]
+    fn connectivity_lists_every_element() {
+        let model = crate::sail::build(&SailParams { film_divisions: 3, ..Default::default() }).unwrap();
+        let c = connectivity(&model);
+        assert_eq!((c.film.len(), c.beams.len(), c.cables.len()), (model.membranes.len(), model.beams.len(), model.cables.len()));
+        assert_eq!(c.cables.len(), 12, "four hub cables and eight tip cables");
+        let x = reference(&model);
+        let area: f64 = c.film.iter().map(|&[a, b, k]| 0.5 * (x[b] - x[a]).cross(&(x[k] - x[a])).norm()).sum();
+        let carried: f64 = model.film_area.iter().sum();
+        assert!((area - carried).abs() < 1e-9 * carried, "{area} vs {carried}");
     }
 }
