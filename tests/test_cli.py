@@ -55,9 +55,14 @@ def test_csv_output_loads_back(tmp_path, body_file):
                        "--out", "r.csv", "-q", cwd=tmp_path)
     assert out.returncode == 0, out.stderr
     assert out.stdout == ""
-    data = np.genfromtxt(tmp_path / "r.csv", delimiter=",", names=True)
-    assert data["t"][-1] == 5.0
-    assert "foreshortening_probe_tip1_2" in data.dtype.names and "conventional_energy" in data.dtype.names
+    header = (tmp_path / "r.csv").read_text().splitlines()[0].split(",")
+    table = np.loadtxt(tmp_path / "r.csv", delimiter=",", skiprows=1)
+    column = dict(zip(header, table.T))
+    assert header[0] == "t [s]" and column["t [s]"][-1] == 5.0
+    assert {"foreshortening_probe_tip1_2 [m]", "conventional_energy [J]", "conventional_q_0 [m kg^0.5]",
+            "foreshortening_hub_displacement [m]", "foreshortening_hub_angle_1 [rad]"} <= set(header)
+    # Every column says its unit.
+    assert all(name.endswith("]") and " [" in name for name in header)
 
 
 def test_a_scenario_can_name_a_shipped_example(tmp_path, body_file):

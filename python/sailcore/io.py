@@ -1,4 +1,13 @@
-"""File formats: bodies and results as ``.npz`` (and results as ``.csv``).
+"""File formats: bodies and results as ``.npz`` (and results as ``.csv``); VTK for ParaView
+(:func:`write_vtk`, in :mod:`sailcore.viewers`).
+
+Units: every file says them.  A ``.csv`` header names each column ``name [unit]``
+(``t [s]``, ``position_0 [m]``, ``q_0 [m kg^0.5]``); an ``.npz`` holds a ``units`` array of
+(name, unit) rows (``dict(np.load(path)["units"])``).  All values are SI; a modal
+coordinate q is in m kg^0.5 because the modes are normalised to unit modal mass.  Results
+also carry the derived quantities the figures plot: ``hub_displacement`` and
+``hub_velocity`` along the initial sail normal, and ``hub_angle`` (T, 3), the rotation
+vector of the attitude relative to the initial one, in the initial body axes.
 
 The objects are the Rust core's (``ModalBody``) or plain arrays (``Result``); this module
 only writes and reads them.
@@ -28,12 +37,72 @@ from typing import Iterator
 
 import numpy as np
 
-__all__ = ["save_body", "load_body", "save_result", "read_result_npz", "atomic_write", "write_npz", "write_csv"]
+__all__ = ["save_body", "load_body", "save_result", "read_result_npz", "atomic_write", "write_npz", "write_csv",
+           "UNITS", "unit_of", "units_array", "derived_arrays", "csv_columns", "write_vtk"]
 
 _RESULT_ARRAYS = ("t", "position", "velocity", "quaternion", "omega", "q", "qdot", "energy",
                   "linear_momentum", "angular_momentum")
 _BODY_ARRAYS = ("nodes", "mass", "modes", "omega", "area", "normals", "parents", "probe_names", "probe_nodes")
 _COUNTS = ("nfev", "nsteps", "nrejected")
+_CONNECTIVITY = ("film", "beams", "cables")
+
+#: SI unit of every array the files hold, by name ("1" for dimensionless); ``probe_<name>``
+#: arrays are displacements (m).
+UNITS = {
+    # results
+    "t": "s", "position": "m", "velocity": "m/s", "quaternion": "1", "omega": "rad/s",
+    "q": "m kg^0.5", "qdot": "m kg^0.5/s", "energy": "J", "linear_momentum": "kg m/s",
+    "angular_momentum": "kg m^2/s", "hub_displacement": "m", "hub_velocity": "m/s", "hub_angle": "rad",
+    "nfev": "1", "nsteps": "1", "nrejected": "1", "cpu_seconds": "s",
+    # bodies
+    "nodes": "m", "mass": "kg", "modes": "m kg^-0.5", "rotations": "rad kg^-0.5", "area": "m^2",
+    "normals": "1", "parents": "1", "probe_nodes": "1",
+    "connectivity_film": "1", "connectivity_beams": "1", "connectivity_cables": "1",
+}
+
+
+def unit_of(name: str) -> str:
+    """The SI unit of the array ``name`` (a key of :data:`UNITS`, or ``probe_<name>``: m);
+    a ``<variant>/`` prefix is ignored.  ``KeyError`` for an unknown name."""
+    base = name.rsplit("/", 1)[-1]
+    if base.startswith("probe_") and base not in ("probe_nodes", "probe_names"):
+        return "m"
+    return UNITS[base]
+
+
+def units_array(names) -> np.ndarray:
+    """The (K, 2) string array of (name, unit) rows stored as ``units`` in an ``.npz``, for
+    the names that have a unit (not the text arrays such as ``probe_names``)."""
+    rows = []
+    for n in names:
+        with contextlib.suppress(KeyError):
+            rows.append((n, unit_of(n)))
+    return np.array(rows, dtype=str).reshape(-1, 2)
+
+
+def derived_arrays(result) -> dict:
+    """The quantities the figures plot, by name: ``hub_displacement`` (T,) m and
+    ``hub_velocity`` (T,) m/s of O along the initial body z axis, ``hub_angle`` (T, 3) rad
+    (:func:`sailcore.plotting.hub_rotation_vector`)."""
+    from .plotting import hub_displacement, hub_rotation_vector, hub_velocity
+
+    if len(result.t) == 0:
+        return {"hub_displacement": np.zeros(0), "hub_velocity": np.zeros(0), "hub_angle": np.zeros((0, 3))}
+    return {"hub_displacement": hub_displacement(result), "hub_velocity": hub_velocity(result),
+            "hub_angle": hub_rotation_vector(result)}
+
+
+def csv_columns(arrays: dict, n_t: int, prefix: str = "") -> tuple:
+    """The columns (T, K) and header names ``<prefix><name>[_<i>] [<unit>]`` of ``arrays``
+    (name -> (T,) or (T, k) array) for a ``.csv``."""
+    cols, names = [], []
+    for k, v in arrays.items():
+        v = np.asarray(v).reshape(n_t, -1)
+        cols.append(v)
+        unit = f" [{unit_of(k)}]"
+        name = f"{prefix}{k}"
+        names += [name + unit] if v.shape[1] == 1 else [f"{name}_{i}{unit}" for i in range(v.shape[1])]
+    return (np.hstack(cols) if cols else np.zeros((n_t, 0))), names
 
 
 def _input_error(path, message: str):
@@ -95,13 +164,16 @@ def save_body(body, path) -> None:
     extra = {}
     if body.rotations is not None:
         extra["rotations"] = body.rotations
+    if body.connectivity is not None:
+        extra.update({f"connectivity_{k}": v for k, v in body.connectivity.items()})
     probes = body.probes
-    write_npz(path, dict(
+    arrays = dict(
         nodes=body.nodes, mass=body.mass, modes=body.modes, omega=body.omega,
         area=body.area, normals=body.normals, parents=body.parents,
         probe_names=np.array(list(probes.keys()), dtype=str),
         probe_nodes=np.array(list(probes.values()), dtype=np.int64), **extra,
-    ))
+    )
+    write_npz(path, dict(arrays, units=units_array(arrays)))
 
 
 def save_result(result, path) -> None:
@@ -110,17 +182,12 @@ def save_result(result, path) -> None:
     path = Path(os.fspath(path))
     if path.suffix not in (".npz", ".csv"):
         raise ValueError(f"invalid path: expected a .npz or .csv file, got {str(path)!r}")
-    arrays = result.arrays()
+    arrays = dict(result.arrays(), **derived_arrays(result))
     if path.suffix == ".npz":
         write_npz(path, dict(nfev=result.nfev, nsteps=result.nsteps, nrejected=result.nrejected,
-                             formulation=result.formulation, **arrays))
+                             formulation=result.formulation, units=units_array(arrays), **arrays))
     else:
-        cols, names = [], []
-        for k, v in arrays.items():
-            v = v.reshape(len(result.t), -1)
-            cols.append(v)
-            names += [k] if v.shape[1] == 1 else [f"{k}_{i}" for i in range(v.shape[1])]
-        write_csv(path, np.hstack(cols), names)
+        write_csv(path, *csv_columns(arrays, len(result.t)))
 
 
 # -- reading ---------------------------------------------------------------------------------
@@ -196,6 +263,16 @@ def load_body(path):
     hint = " (a Result or scenario output file?)" if "t" in f or "variants" in f else ""
     _missing(path, f, _BODY_ARRAYS, "ModalBody", hint)
     _numeric(path, f, ("nodes", "mass", "modes", "omega", "area", "normals", "parents", "rotations"), "ModalBody")
+    connectivity = None
+    if any(f"connectivity_{k}" in f for k in _CONNECTIVITY):
+        connectivity = {}
+        for k in _CONNECTIVITY:
+            a = f.get(f"connectivity_{k}")
+            if a is not None:
+                if a.dtype.kind not in "iu":
+                    raise _input_error(path, f"not a ModalBody file: 'connectivity_{k}' has dtype {a.dtype}, "
+                                             "expected integer node indices")
+                connectivity[k] = a
     names, nodes = f["probe_names"], f["probe_nodes"]
     if names.ndim != 1 or names.dtype.kind not in "US":
         raise _input_error(path, f"not a ModalBody file: 'probe_names' has shape {_shape(names)} and dtype "
@@ -216,7 +293,7 @@ def load_body(path):
         return ModalBody(
             f["nodes"], f["mass"], f["modes"], f["omega"], rotations=f.get("rotations"),
             area=f["area"], normals=f["normals"], probes=dict(zip(keys, (int(i) for i in nodes))),
-            parents=f["parents"],
+            parents=f["parents"], connectivity=connectivity,
         )
     except (InputError, ValueError, TypeError, OverflowError) as exc:
         raise _input_error(path, f"not a valid ModalBody: {' '.join(str(exc).split())}") from exc
@@ -276,6 +353,14 @@ def read_result_npz(path) -> tuple[dict, dict, dict]:
         raise _input_error(path, f"not a Result file: 'formulation' is {_short(form)}, expected a string")
     meta["formulation"] = "" if form is None else str(form)
     return {k: f[k] for k in _RESULT_ARRAYS}, probes, meta
+
+
+def write_vtk(directory, body, result=None, **options) -> list:
+    """VTK files of ``body`` (and of ``result``) for ParaView: see
+    :func:`sailcore.viewers.write_vtk` (needs meshio: ``pip install 'sailcore[vtk]'``)."""
+    from .viewers import write_vtk as _write_vtk
+
+    return _write_vtk(directory, body, result, **options)
 
 
 def _short(a: np.ndarray) -> str:

@@ -49,10 +49,10 @@ def hub_velocity(result) -> np.ndarray:
     return result.velocity @ n0
 
 
-def hub_angle(result, axis: str = "y") -> np.ndarray:
-    """Rotation of the body frame from its initial attitude (T,), rad: the component along
-    the initial body ``axis`` of the rotation vector 2 atan2(|λ_vec|, λ0) λ_vec/|λ_vec| of
-    the relative Euler parameters."""
+def hub_rotation_vector(result) -> np.ndarray:
+    """Rotation of the body frame from its initial attitude (T, 3), rad: the rotation
+    vector 2 atan2(|λ_vec|, λ0) λ_vec/|λ_vec| of the relative Euler parameters λ(0)* ⊗ λ(t),
+    in the initial body axes (the shorter way round: angles in [-π, π])."""
     lam = result.quaternion / np.linalg.norm(result.quaternion, axis=1, keepdims=True)
     c = lam[0] * np.array([1.0, -1.0, -1.0, -1.0])  # conjugate of the initial attitude
     rel = np.column_stack([  # c ⊗ λ (Hamilton product, scalar first)
@@ -64,12 +64,130 @@ def hub_angle(result, axis: str = "y") -> np.ndarray:
     angle = 2 * np.arctan2(s, rel[:, 0])
     with np.errstate(invalid="ignore", divide="ignore"):
         unit = np.where(s[:, None] > 0, rel[:, 1:] / s[:, None], 0.0)
-    return angle * unit[:, _AXIS[axis]]
+    return angle[:, None] * unit
+
+
+def hub_angle(result, axis: str = "y") -> np.ndarray:
+    """Rotation of the body frame from its initial attitude (T,), rad: the component along
+    the initial body ``axis`` of :func:`hub_rotation_vector`."""
+    return hub_rotation_vector(result)[:, _axis(axis)]
+
+
+def _axis(axis: str) -> int:
+    try:
+        return _AXIS[axis]
+    except (KeyError, TypeError):
+        raise ValueError(f"invalid axis: expected 'x', 'y' or 'z', got {axis!r}") from None
 
 
 def hub_angular_velocity(result, axis: str = "y") -> np.ndarray:
     """Body-frame angular velocity component about ``axis`` (T,), rad/s."""
-    return result.omega[:, _AXIS[axis]]
+    return result.omega[:, _axis(axis)]
+
+
+def mode_shape_figure(body, k: int, *, mode_scale: float | None = None, path=None, dpi: int = 100,
+                      elev: float = 28.0, azim: float = -60.0):
+    """Mode ``k`` (0-based) of ``body`` in 3-D: the undeformed mesh in light grey, the
+    deformed one (exaggerated so that the largest nodal displacement is ``mode_scale`` m,
+    default 10 % of the body size: :func:`sailcore.viewers.mode_display_scale`) with its
+    film coloured by the mode's deflection along the nodal normal, Φ_k · n in m kg^-0.5 per
+    unit modal coordinate (by |Φ_k| when the mode moves mostly in plane), beams in black,
+    cables in grey; a body without connectivity is drawn as coloured points.  Saved to
+    ``path`` (PNG, ``dpi``) when given; returns the matplotlib Figure."""
+    from .viewers import mode_display_scale
+
+    plt = require_matplotlib()
+    from mpl_toolkits.mplot3d.art3d import Line3DCollection, Poly3DCollection
+
+    if isinstance(k, bool) or not isinstance(k, (int, np.integer)) or not 0 <= k < body.n_modes:
+        raise ValueError(f"invalid mode: expected an index from 0 to {body.n_modes - 1}, got {k!r}")
+    nodes = np.asarray(body.nodes)
+    phi = np.asarray(body.modes)[:, :, k]
+    normal_part = np.einsum("ij,ij->i", phi, np.asarray(body.normals))
+    mostly_normal = np.sum(normal_part ** 2) >= 0.5 * np.sum(phi ** 2)
+    value = normal_part if mostly_normal else np.linalg.norm(phi, axis=1)
+    scale = mode_display_scale(body, k, mode_scale)
+    x = nodes + scale * phi
+    vmax = float(np.max(np.abs(value))) or 1.0
+    norm = plt.Normalize(-vmax if mostly_normal else 0.0, vmax)
+    cmap = plt.get_cmap("coolwarm" if mostly_normal else "viridis")
+    conn = body.connectivity or {}
+    film = np.asarray(conn.get("film", np.zeros((0, 3), dtype=int)))
+    fig = plt.figure(figsize=(7.6, 5.4), constrained_layout=True)
+    ax = fig.add_subplot(projection="3d")
+    if len(film):
+        ax.add_collection3d(Poly3DCollection(nodes[film], facecolors=(0.85, 0.85, 0.85, 0.25), edgecolors="none"))
+        surface = Poly3DCollection(x[film], facecolors=cmap(norm(value[film].mean(axis=1))),
+                                   edgecolors=(0, 0, 0, 0.15), linewidths=0.2)
+        ax.add_collection3d(surface)
+    for kind, color, width in (("beams", "black", 1.6), ("cables", "0.45", 0.8)):
+        lines = np.asarray(conn.get(kind, np.zeros((0, 2), dtype=int)))
+        if len(lines):
+            ax.add_collection3d(Line3DCollection(nodes[lines], colors=[(0.6, 0.6, 0.6, 0.5)], linewidths=0.6))
+            ax.add_collection3d(Line3DCollection(x[lines], colors=color, linewidths=width))
+    if not len(film):
+        ax.scatter(*x.T, c=value, cmap=cmap, norm=norm, s=12, depthshade=False)
+    lo, hi = np.minimum(nodes.min(0), x.min(0)), np.maximum(nodes.max(0), x.max(0))
+    span = hi - lo
+    size = max(float(span.max()), 1e-12)
+    centre = (lo + hi) / 2
+    half = np.maximum(span, 0.3 * size) / 2  # flat bodies keep some height
+    for set_lim, c, h in zip((ax.set_xlim, ax.set_ylim, ax.set_zlim), centre, half):
+        set_lim(c - h, c + h)
+    ax.set_box_aspect(tuple(2 * half), zoom=1.15)
+    from matplotlib.ticker import MaxNLocator
+
+    for axis, n in ((ax.xaxis, 5), (ax.yaxis, 5), (ax.zaxis, 3)):
+        axis.set_major_locator(MaxNLocator(n))
+    ax.view_init(elev=elev, azim=azim)
+    ax.set_xlabel("x (m)")
+    ax.set_ylabel("y (m)")
+    ax.set_zlabel("z (m)")
+    mappable = plt.cm.ScalarMappable(norm=norm, cmap=cmap)
+    label = "deflection along the normal, Φ·n" if mostly_normal else "displacement |Φ|"
+    fig.colorbar(mappable, ax=ax, shrink=0.6, pad=0.1, label=f"{label} (m kg$^{{-1/2}}$)")
+    f_hz = float(body.frequencies_hz[k])
+    ax.set_title(f"mode {k + 1}: {f_hz:.6g} Hz (period {1 / f_hz:.4g} s)\n"
+                 f"displacements drawn ×{scale:.3g} (largest {scale * np.max(np.linalg.norm(phi, axis=1)):.3g} m)",
+                 fontsize="medium")
+    if path is not None:
+        _save(fig, path, dpi)
+    return fig
+
+
+def mode_shape_figures(body, directory, *, modes=None, mode_scale: float | None = None, dpi: int = 100,
+                       prefix: str = "mode") -> list:
+    """One PNG per mode of ``body`` (all, or the 0-based indices ``modes``), drawn by
+    :func:`mode_shape_figure`, written to ``directory`` as ``<prefix>_<k>.png`` (k from 1);
+    returns the paths."""
+    from pathlib import Path
+
+    directory = Path(directory)
+    if not directory.is_dir():
+        raise FileNotFoundError(f"{directory}: cannot write the mode figures: no such folder")
+    plt = require_matplotlib()
+    indices = range(body.n_modes) if modes is None else list(modes)
+    width = len(str(body.n_modes))
+    paths = []
+    for k in indices:
+        path = directory / f"{prefix}_{int(k) + 1:0{width}d}.png"
+        fig = mode_shape_figure(body, k, mode_scale=mode_scale, path=path, dpi=dpi)
+        plt.close(fig)
+        paths.append(path)
+    return paths
+
+
+def _save(fig, path, dpi: int) -> None:
+    """Write ``fig`` to ``path`` atomically (its format from the suffix) and close it."""
+    from pathlib import Path
+
+    from .io import atomic_write
+
+    plt = require_matplotlib()
+    fmt = Path(path).suffix.lstrip(".").lower() or None
+    with atomic_write(path) as fh:
+        fig.savefig(fh, dpi=dpi, format=fmt)
+    plt.close(fig)
 
 
 def maneuver_figure(results: Mapping[str, object], *, kind: str = "translational", probe: str = "tip1",

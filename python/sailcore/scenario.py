@@ -385,8 +385,10 @@ class RunSet:
 
     def save(self, path) -> None:
         """Write every variant to one ``.npz`` (keys ``<key>/<array>``, plus ``variants``, the
-        keys, and ``labels``) or one ``.csv`` (columns ``<key>_<array>_<i>`` after a shared
-        ``t``); ``<key>`` is :attr:`Variant.key`, e.g. ``foreshortening_revised``."""
+        keys, ``labels`` and ``units``) or one ``.csv`` (columns ``<key>_<array>_<i> [unit]``
+        after a shared ``t [s]``); ``<key>`` is :attr:`Variant.key`, e.g.
+        ``foreshortening_revised``; the arrays include the derived ones of
+        :func:`sailcore.io.derived_arrays`."""
         path = Path(path)
         keys = {v.label: v.key for v in self.scenario.variants}
         if path.suffix == ".npz":
@@ -397,20 +399,17 @@ class RunSet:
                 arrays[f"{k}/nsteps"] = np.array(res.nsteps)
                 arrays[f"{k}/nfev"] = np.array(res.nfev)
                 arrays[f"{k}/cpu_seconds"] = np.array(self.cpu[label])
-                for key, value in res.arrays().items():
+                for key, value in dict(res.arrays(), **io.derived_arrays(res)).items():
                     arrays[f"{k}/{key}"] = value
-            io.write_npz(path, arrays)
+            io.write_npz(path, dict(arrays, units=io.units_array(arrays)))
         elif path.suffix == ".csv":
             first = next(iter(self.results.values()))
-            cols, names = [first.t[:, None]], ["t"]
+            cols, names = [first.t[:, None]], [f"t [{io.unit_of('t')}]"]
             for label, res in self.results.items():
-                for key, value in res.arrays().items():
-                    if key == "t":
-                        continue
-                    value = value.reshape(len(res.t), -1)
-                    cols.append(value)
-                    name = f"{keys[label]}_{key}"
-                    names += [name] if value.shape[1] == 1 else [f"{name}_{i}" for i in range(value.shape[1])]
+                arrays = {k: v for k, v in dict(res.arrays(), **io.derived_arrays(res)).items() if k != "t"}
+                c, n = io.csv_columns(arrays, len(res.t), prefix=f"{keys[label]}_")
+                cols.append(c)
+                names += n
             io.write_csv(path, np.hstack(cols), names)
         else:
             raise ScenarioError(f"--out: expected a .npz or .csv file, got {str(path)!r}")

@@ -359,6 +359,53 @@ impl ModalIntegrals {
         self.mass
     }
 
+    /// Elastic displacements u_f = Φ q − ½ [qᵀ H^a q]_a (Eq. 10) of every node, body frame,
+    /// m, for each sample of `q` (T × n, row-major): a flat (T × n_nodes × 3) array.  The
+    /// same field as [`NodeTerms::displacement`] (and the probes), computed for all nodes
+    /// at once: the foreshortening ½ qᵀ H q is accumulated down the path tree, each segment
+    /// adding e (qᵀ L gᵀg q), O(N n²) per sample.  Viewers draw the deformed body with it.
+    pub fn nodal_displacements(&self, body: &ModalBody, q: &[f64]) -> Vec<f64> {
+        let n = self.n;
+        let n_nodes = body.n_nodes();
+        let n_samples = if n == 0 { 0 } else { q.len() / n };
+        let mut out = vec![0.0; n_samples * n_nodes * 3];
+        let (segs, order) = if self.formulation == Formulation::Foreshortening {
+            (segments(body), topological_order(body.parents()))
+        } else {
+            (Vec::new(), Vec::new())
+        };
+        let mut seg_of = vec![usize::MAX; n_nodes];
+        for (k, seg) in segs.iter().enumerate() {
+            seg_of[seg.child] = k;
+        }
+        let mut short = vec![Vector3::zeros(); n_nodes]; // [qᵀ H^a q]_a down the path
+        for (qs, u) in q.chunks_exact(n.max(1)).zip(out.chunks_exact_mut(n_nodes * 3)) {
+            for i in 0..n_nodes {
+                let mut v = Vector3::zeros();
+                for (k, &qk) in qs.iter().enumerate() {
+                    v += body.mode(i, k) * qk;
+                }
+                u[3 * i..3 * i + 3].copy_from_slice(v.as_slice());
+            }
+            for &i in &order {
+                let Some(p) = body.parents()[i] else {
+                    short[i] = Vector3::zeros();
+                    continue;
+                };
+                let mut h = short[p];
+                if let Some(seg) = segs.get(seg_of[i]) {
+                    let quad: f64 = (0..n).map(|k| qs[k] * (0..n).map(|l| seg.b[k * n + l] * qs[l]).sum::<f64>()).sum();
+                    h += seg.e * quad;
+                }
+                short[i] = h;
+                for a in 0..3 {
+                    u[3 * i + a] -= 0.5 * h[a];
+                }
+            }
+        }
+        out
+    }
+
     /// Kinematic terms of one node: r, Φ, Θ and (foreshortening) H along its path.
     pub fn node_terms(&self, body: &ModalBody, node: usize) -> NodeTerms {
         let n = self.n;
@@ -406,6 +453,31 @@ mod tests {
         let body = crate::examples::cantilever_exact_mode(nodes, len, 1.0, 2);
         let scale = body.mode(nodes - 1, 0).z / crate::examples::cantilever_exact_shape(len)(len);
         (body, scale)
+    }
+
+    /// All nodes at once agree with the node-by-node terms the probes use (Eq. 10).
+    #[test]
+    fn nodal_displacements_match_the_node_terms() {
+        let body = crate::examples::skewed_cross(3, 6, 20.0);
+        let q = [0.7, -1.3, 0.4, 2.0, 0.1, -0.5];
+        for formulation in [Formulation::Foreshortening, Formulation::Conventional] {
+            let integrals = ModalIntegrals::new(&body, formulation);
+            let all = integrals.nodal_displacements(&body, &q);
+            assert_eq!(all.len(), 2 * body.n_nodes() * 3);
+            let mut largest_h = 0.0f64;
+            for (s, qs) in q.chunks(3).enumerate() {
+                for i in 0..body.n_nodes() {
+                    let terms = integrals.node_terms(&body, i);
+                    let want = terms.displacement(qs);
+                    let got = Vector3::from_column_slice(&all[(s * body.n_nodes() + i) * 3..][..3]);
+                    assert!((got - want).norm() <= 1e-12 * (1.0 + want.norm()), "{formulation:?} node {i}: {got} vs {want}");
+                    let linear: Vector3<f64> = (0..3).map(|k| terms.phi[k] * qs[k]).sum();
+                    largest_h = largest_h.max((want - linear).norm());
+                }
+            }
+            // The check must see the foreshortening where there is one.
+            assert_eq!(largest_h > 1e-6, formulation == Formulation::Foreshortening, "{largest_h}");
+        }
     }
 
     #[test]

@@ -6,7 +6,7 @@ use std::sync::Arc;
 
 use pyo3::prelude::*;
 use pyo3::types::{PyDict, PyType};
-use sailcore_core::{BodyData, MassProperties, ModalBody};
+use sailcore_core::{BodyData, Connectivity, MassProperties, ModalBody};
 
 use crate::convert::{frozen_array, read_array};
 use crate::errors::{invalid, to_py};
@@ -91,15 +91,65 @@ fn index_list(field: &str, obj: &Bound<'_, PyAny>) -> PyResult<Vec<i64>> {
         .collect()
 }
 
+/// Cells of one kind: an (k, `width`) array of integer node indices >= 0 (an empty
+/// sequence for none); the core checks them against the nodes.
+fn cells<const W: usize>(field: &str, obj: &Bound<'_, PyAny>) -> PyResult<Vec<[usize; W]>> {
+    if obj.len().ok() == Some(0) {
+        return Ok(Vec::new());
+    }
+    let (values, _) = read_array(field, obj, &[None, Some(W)])?;
+    let mut out = Vec::with_capacity(values.len() / W);
+    for (c, chunk) in values.chunks(W).enumerate() {
+        let mut cell = [0usize; W];
+        for (slot, &v) in cell.iter_mut().zip(chunk) {
+            if !(v.fract() == 0.0 && (0.0..9e15).contains(&v)) {
+                return Err(invalid(field, "integer node indices >= 0", format!("{v} in cell {c}")));
+            }
+            *slot = v as usize;
+        }
+        out.push(cell);
+    }
+    Ok(out)
+}
+
+/// The core connectivity of a `{"film": (k, 3), "beams": (k, 2), "cables": (k, 2)}` dict
+/// (any subset of the keys).
+fn read_connectivity(obj: &Bound<'_, PyAny>) -> PyResult<Connectivity> {
+    let d = obj.cast::<PyDict>().map_err(|_| invalid("connectivity", "a dict with keys \"film\", \"beams\", \"cables\"", obj.get_type().name().map(|n| n.to_string()).unwrap_or_default()))?;
+    let mut c = Connectivity::default();
+    for (key, value) in d.iter() {
+        let key: String = key.extract().map_err(|_| invalid("connectivity", "string keys", key.repr().map(|r| r.to_string()).unwrap_or_default()))?;
+        let field = format!("connectivity[{key:?}]");
+        match key.as_str() {
+            "film" => c.film = cells::<3>(&field, &value)?,
+            "beams" => c.beams = cells::<2>(&field, &value)?,
+            "cables" => c.cables = cells::<2>(&field, &value)?,
+            _ => return Err(invalid("connectivity", "keys \"film\", \"beams\", \"cables\"", format!("{key:?}"))),
+        }
+    }
+    Ok(c)
+}
+
+/// A read-only (k, W) int64 array of cells.
+fn cell_array<'py, const W: usize>(py: Python<'py>, cells: &[[usize; W]]) -> PyResult<Bound<'py, PyAny>> {
+    let flat: Vec<i64> = cells.iter().flatten().map(|&i| i as i64).collect();
+    let a = numpy::PyArray1::from_vec(py, flat).into_any().call_method1("reshape", ((cells.len(), W),))?;
+    let kwargs = PyDict::new(py);
+    kwargs.set_item("write", false)?;
+    a.call_method("setflags", (), Some(&kwargs))?;
+    Ok(a)
+}
+
 #[pymethods]
 impl PyModalBody {
     /// Validate the lumped-mass modal data of one flexible body (body frame Oxyz, SI units)
     /// and build it: `nodes` (N, 3) m, `mass` (N,) kg, `modes` (N, 3, n) mass-normalised
     /// translational shapes, `omega` (n,) rad/s; optional `rotations` (N, 3, n), `area`
     /// (N,) m², `normals` (N, 3), `probes` {name: node}, `parents` (N,) path tree (-1 at a
-    /// root), `normalize` (scale each mode to unit modal mass).
+    /// root), `normalize` (scale each mode to unit modal mass), `connectivity` (the mesh
+    /// for viewers: {"film": (k, 3), "beams": (k, 2), "cables": (k, 2)} node indices).
     #[new]
-    #[pyo3(signature = (nodes, mass, modes, omega, *, rotations=None, area=None, normals=None, probes=None, parents=None, normalize=false))]
+    #[pyo3(signature = (nodes, mass, modes, omega, *, rotations=None, area=None, normals=None, probes=None, parents=None, normalize=false, connectivity=None))]
     #[allow(clippy::too_many_arguments)]
     fn new(
         nodes: &Bound<'_, PyAny>,
@@ -112,6 +162,7 @@ impl PyModalBody {
         probes: Option<&Bound<'_, PyDict>>,
         parents: Option<&Bound<'_, PyAny>>,
         normalize: bool,
+        connectivity: Option<&Bound<'_, PyAny>>,
     ) -> PyResult<Self> {
         let (nodes, shape) = read_array("nodes", nodes, &[None, Some(3)])?;
         let n_nodes = shape[0];
@@ -156,7 +207,9 @@ impl PyModalBody {
                     .collect::<PyResult<Vec<_>>>()?,
             ),
         };
+        let connectivity = connectivity.filter(|c| !c.is_none()).map(read_connectivity).transpose()?;
         let data = BodyData {
+            connectivity,
             nodes: nodes.chunks(3).map(|c| [c[0], c[1], c[2]]).collect(),
             mass,
             modes,
@@ -243,6 +296,17 @@ impl PyModalBody {
         a.call_method("setflags", (), Some(&kwargs))?;
         Ok(a)
     }
+    /// The mesh for viewers, {"film": (k, 3), "beams": (k, 2), "cables": (k, 2)} int64
+    /// node indices (read-only), or None when the body was built without it.
+    #[getter]
+    fn connectivity<'py>(&self, py: Python<'py>) -> PyResult<Option<Bound<'py, PyDict>>> {
+        let Some(c) = self.inner.connectivity() else { return Ok(None) };
+        let d = PyDict::new(py);
+        d.set_item("film", cell_array(py, &c.film)?)?;
+        d.set_item("beams", cell_array(py, &c.beams)?)?;
+        d.set_item("cables", cell_array(py, &c.cables)?)?;
+        Ok(Some(d))
+    }
     /// Rigid-body mass properties (total mass, centre of mass, inertia about O).
     #[getter]
     fn mass_properties(&self) -> PyMassProperties {
@@ -297,6 +361,7 @@ impl PyModalBody {
         d.set_item("normals", b.normals(py)?)?;
         d.set_item("probes", b.probes(py)?)?;
         d.set_item("parents", b.parents(py)?)?;
+        d.set_item("connectivity", b.connectivity(py)?)?;
         Ok((py.import("sailcore._pickle")?.getattr("body")?, (d,)))
     }
     fn __repr__(&self) -> String {

@@ -129,6 +129,26 @@ impl PyModel {
         }
         Ok(d)
     }
+    /// Elastic displacements u_f (Eq. 10, with this model's formulation) of every node,
+    /// body frame, m: (N, 3) for modal coordinates `q` (n,), (T, N, 3) for (T, n).  The
+    /// field the probes sample, for all nodes (viewers draw the deformed body with it).
+    fn nodal_displacements<'py>(&self, py: Python<'py>, q: &Bound<'py, PyAny>) -> PyResult<Bound<'py, PyAny>> {
+        let n = self.inner.n_modes();
+        let ndim: usize = py.import("numpy")?.call_method1("ndim", (q,))?.extract()?;
+        let expected: &[Option<usize>] = if ndim == 1 { &[Some(n)] } else { &[None, Some(n)] };
+        let (values, shape) = read_array("q", q, expected)?;
+        if let Some(i) = values.iter().position(|v| !v.is_finite()) {
+            return Err(invalid("q", "finite modal coordinates", format!("{} at {i}", values[i])));
+        }
+        let body = self.inner.body();
+        let u = py.detach(|| self.inner.integrals().nodal_displacements(body, &values));
+        let n_nodes = body.n_nodes();
+        if ndim == 1 {
+            array(py, u, &[n_nodes, 3])
+        } else {
+            array(py, u, &[shape[0], n_nodes, 3])
+        }
+    }
     /// Pickle as body, formulation, loads and stiffness table (`sailcore._pickle.model`).
     #[allow(clippy::type_complexity)]
     fn __reduce__<'py>(
