@@ -1,6 +1,6 @@
 """The ``sailcore`` command line: run a maneuver, plot it, list the sail's modes.
 
-    sailcore run [SCENARIO] [--out results.npz|.csv] [--plot figure.png]
+    sailcore run [SCENARIO] [--out results.npz|.csv] [--plot figure.png] [--probe NAME] [--dpi N]
     sailcore modes [--out FILE.npz]
 
 With no scenario, ``run`` runs the translational maneuver (Fig. 4) on ``default_sail()``.
@@ -101,12 +101,25 @@ def _shipped() -> list:
     return sorted(p.stem for p in EXAMPLES_DIR.glob("*.toml")) if EXAMPLES_DIR.is_dir() else []
 
 
+def _shipped_path(arg: str) -> Path | None:
+    """The shipped scenario that ``arg`` names when no such file exists here: ``NAME``,
+    ``NAME.toml`` or ``examples/NAME.toml`` (the source tree's path, which works outside a
+    checkout too: the scenarios ship inside the package, ``sailcore/scenarios``)."""
+    path = Path(arg)
+    if path.suffix not in ("", ".toml") or len(path.parts) > 2:
+        return None
+    if len(path.parts) == 2 and path.parts[0] != "examples":
+        return None
+    candidate = EXAMPLES_DIR / f"{path.stem}.toml"
+    return candidate if candidate.is_file() else None
+
+
 def _resolve_scenario(arg: str | None):
     if arg is None:
         return parse_scenario(DEFAULT_SCENARIO)
     path = Path(arg)
-    if not path.exists() and path.suffix == "" and path.name == arg and (EXAMPLES_DIR / f"{arg}.toml").exists():
-        path = EXAMPLES_DIR / f"{arg}.toml"
+    if not path.exists():
+        path = _shipped_path(arg) or path
     if not path.exists():
         names = _shipped()
         close = difflib.get_close_matches(path.stem, names, n=3, cutoff=0.6)
@@ -141,6 +154,8 @@ def _cmd_run(args) -> int:
     if args.body is not None and not Path(args.body).is_file():
         raise ScenarioError(f"--body: cannot read {args.body!r}: "
                             f"{'it is a folder' if Path(args.body).is_dir() else 'no such file'}")
+    if not 10 <= args.dpi <= 1200:
+        raise ScenarioError(f"--dpi: expected an integer from 10 to 1200, got {args.dpi}")
     if args.plot:  # fail before the runs, not after
         from .plotting import require_matplotlib
 
@@ -162,38 +177,94 @@ def _cmd_run(args) -> int:
             body = scenario.build_body()
         body_label = scenario.body_label()
     cpu_body = time.process_time() - cpu0
+    probes = _plot_probes(scenario, body, args.probe)
     with _Progress(f"running {scenario.name}", show) as bar:
         runs = scenario.run(body, t_end=args.t_end, progress=bar.update if show else None)
-    probe = scenario.output["probes"][0] if scenario.output["probes"] else "tip1"
     if args.out:
         runs.save(args.out)
     if args.plot:
-        from .plotting import maneuver_figure
-
-        maneuver_figure(runs.results, kind=scenario.kind, probe=probe, angle_axis=scenario.output["angle_axis"],
-                        title=f"{scenario.description or scenario.name}\n{body_label}, {runs.body.n_modes} modes", path=args.plot)
+        _figure(scenario, runs, probes, body_label, args)
     if not args.quiet:
-        _summary(scenario, runs, body_label, cpu_body, probe, args)
+        _summary(scenario, runs, body_label, cpu_body, probes, args)
     return 0
 
 
-def _summary(scenario, runs, body_label, cpu_body, probe, args) -> None:
+def _plot_probes(scenario, body, chosen) -> list:
+    """The probes to plot and summarise: ``--probe`` (repeatable; ``all``: every output
+    probe of the scenario), by default the first output probe and every probe a point force
+    acts on (the rotational maneuvers' loaded tip 3)."""
+    output = list(scenario.output["probes"]) or ["tip1"]
+    if chosen:
+        names = []
+        for name in chosen:
+            for n in (output if name == "all" else [name]):
+                if n not in names:
+                    names.append(n)
+    else:
+        names = output[:1]
+        for load in scenario.loads:
+            if load["type"] == "point_force" and isinstance(load["probe"], str) and load["probe"] not in names:
+                names.append(load["probe"])
+    for name in names:
+        if name not in body.probes:
+            close = difflib.get_close_matches(name, list(body.probes), n=1)
+            hint = f"; did you mean {close[0]!r}?" if close else ""
+            raise ScenarioError(f"--probe: expected one of {sorted(body.probes)} or 'all', got {name!r}{hint}")
+    return names
+
+
+def _display_labels(scenario) -> dict:
+    """Legend labels: the variant labels, with the stiffness named ("original": constant
+    modal stiffness, "revised": from the stiffness table) when the scenario compares them."""
+    if len({v.stiffness for v in scenario.variants}) < 2:
+        return {v.label: v.label for v in scenario.variants}
+    return {v.label: f"{v.formulation}, {v.stiffness}" for v in scenario.variants}
+
+
+def _figure(scenario, runs, probes, body_label, args) -> None:
+    from .plotting import maneuver_figure, rigid_acceleration
+
+    names = _display_labels(scenario)
+    results = {names.get(label, label): res for label, res in runs.results.items()}
+    labels = list(results)
+    difference = None
+    if len(labels) == 2 and np.array_equal(results[labels[0]].t, results[labels[1]].t):
+        difference = tuple(labels)
+    accel = None
+    if scenario.kind == "translational" and not any(l.get("varying") for l in scenario.loads):
+        accel = rigid_acceleration(runs.body, scenario.resolve_loads(runs.body))
+    maneuver_figure(results, kind=scenario.kind, probe=probes, angle_axis=scenario.output["angle_axis"],
+                    title=f"{scenario.description or scenario.name}\n{body_label}, {runs.body.n_modes} modes",
+                    path=args.plot, dpi=args.dpi, difference=difference, rigid_acceleration=accel)
+
+
+def _signed_peak(y: np.ndarray) -> float:
+    """The sample of largest magnitude, with its sign."""
+    return float(y[np.argmax(np.abs(y))]) if len(y) else 0.0
+
+
+def _summary(scenario, runs, body_label, cpu_body, probes, args) -> None:
     from .plotting import hub_angle, hub_displacement
 
     print(f"sailcore: {scenario.name}: {scenario.description or scenario.kind} — {body_label} "
           f"({runs.body.n_modes} modes, {runs.body.total_mass:.2f} kg), {runs.t_end:g} s simulated")
     if cpu_body > 0.05:
         print(f"  body built in {cpu_body:.2f} s CPU")
+    names = _display_labels(scenario)
+    width = max(len(n) for n in names.values()) if names else 28
     for label, res in runs.results.items():
-        u = res.probe(probe)
         if scenario.kind == "rotational":
-            hub = f"hub angle {np.degrees(hub_angle(res, scenario.output['angle_axis'])[-1]):.4g} deg"
+            axis = scenario.output["angle_axis"]
+            hub = f"hub angle about {axis} {np.degrees(hub_angle(res, axis)[-1]):+.4g} deg"
         else:
-            hub = f"hub displacement {hub_displacement(res)[-1]:.5g} m"
+            hub = f"hub displacement {hub_displacement(res)[-1]:+.5g} m"
         cpu = runs.cpu[label]
         cpu = f"{cpu:.3f} s" if cpu >= 0.1 else f"{1e3 * cpu:.2g} ms"
-        print(f"  {label:<28s} CPU {cpu}, {res.nsteps} steps; {hub}; "
-              f"peak {probe} deflection {np.max(np.abs(u[:, 2])):.4g} m, stretching {np.max(np.abs(u[:, 0])):.3g} m")
+        print(f"  {names.get(label, label):<{width}s} CPU {cpu}, {res.nsteps} steps; {hub} at {res.t[-1]:g} s")
+        for probe in probes:
+            u = res.probe(probe)
+            print(f"  {'':<{width}s} peak {probe} deflection u_z {_signed_peak(u[:, 2]):+.4g} m, "
+                  f"stretching u_x {1e3 * _signed_peak(u[:, 0]):+.3g} mm")
     for opt, value in (("results", args.out), ("figure", args.plot)):
         if value:
             print(f"  {opt}: {value}")
@@ -233,9 +304,13 @@ def _parser() -> argparse.ArgumentParser:
                          description="Run a scenario (TOML) and print a summary; with no scenario, the "
                                      "translational maneuver (Fig. 4) on default_sail().")
     run.add_argument("scenario", nargs="?", metavar="SCENARIO",
-                     help="scenario file (.toml) or the name of a shipped example")
+                     help="scenario file (.toml), or a shipped example: NAME or examples/NAME.toml")
     run.add_argument("--out", metavar="FILE", help="write the results (.npz or .csv)")
     run.add_argument("--plot", metavar="FILE.png", help="write the four-panel figure (needs matplotlib)")
+    run.add_argument("--probe", action="append", metavar="NAME",
+                     help="probe to plot and summarise (repeatable; 'all': every output probe of the scenario; "
+                          "default: the first output probe and the probes a point force acts on)")
+    run.add_argument("--dpi", type=int, default=90, metavar="N", help="resolution of a PNG figure (default 90)")
     run.add_argument("--body", metavar="FILE.npz", help="use this saved ModalBody instead of the scenario's body")
     run.add_argument("--t-end", type=float, metavar="S", help="override integrator.t_end (s)")
     run.add_argument("--progress", action="store_true", help="show the progress bar even when not on a terminal")

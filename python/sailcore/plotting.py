@@ -10,7 +10,9 @@ from typing import Mapping
 
 import numpy as np
 
-__all__ = ["require_matplotlib", "attitude_matrix", "hub_displacement", "hub_velocity", "hub_angle", "hub_angular_velocity", "maneuver_figure"]
+__all__ = ["require_matplotlib", "attitude_matrix", "hub_displacement", "hub_velocity", "hub_rotation_vector",
+           "hub_angle", "hub_angular_velocity", "hub_deviation", "rigid_acceleration", "maneuver_figure",
+           "mode_shape_figure", "mode_shape_figures"]
 
 _AXIS = {"x": 0, "y": 1, "z": 2}
 
@@ -190,48 +192,150 @@ def _save(fig, path, dpi: int) -> None:
     plt.close(fig)
 
 
-def maneuver_figure(results: Mapping[str, object], *, kind: str = "translational", probe: str = "tip1",
-                    angle_axis: str = "y", title: str | None = None, path=None, dpi: int = 90):
+def hub_deviation(result, acceleration: float) -> np.ndarray:
+    """Hub displacement minus the rigid parabola, x_O(t) − a t²/2 (T,), m, along the initial
+    sail normal, for a rigid acceleration ``acceleration`` = F/m (m/s²) of the constant
+    load F on the total mass m: the elastic lag of the hub behind the rigid motion (the
+    centre of mass follows the parabola; the hub trails by the sail's deflection)."""
+    t = result.t - result.t[0]
+    return hub_displacement(result) - 0.5 * float(acceleration) * t ** 2
+
+
+def rigid_acceleration(body, loads) -> float:
+    """F/m (m/s²) along the body z axis (the initial sail normal) of constant loads on the
+    undeformed ``body``: a ``SolarPressure`` p gives p Σ aᵢ (nᵢ · z), a ``PointForce`` its
+    z component; m is the total mass."""
+    from ._core import PointForce, SolarPressure
+
+    force = 0.0
+    for load in loads:
+        if isinstance(load, SolarPressure):
+            force += load.pressure * float(np.sum(np.asarray(body.area) * np.asarray(body.normals)[:, 2]))
+        elif isinstance(load, PointForce):
+            force += float(np.asarray(load.force)[2])
+        else:
+            raise TypeError(f"invalid load: expected SolarPressure or PointForce, got {type(load).__name__}")
+    return force / body.total_mass
+
+
+_STYLES = ["-", "--", "-.", ":"]
+
+
+def maneuver_figure(results: Mapping[str, object], *, kind: str = "translational", probe="tip1",
+                    angle_axis: str = "y", title: str | None = None, path=None, dpi: int = 90,
+                    difference: tuple | None = None, rigid_acceleration: float | None = None):
     """The paper's four-panel figure of a maneuver, the runs of ``results`` (label -> Result)
-    overlaid: a) hub displacement (or angle), b) hub velocity (or angular velocity),
-    c) stretching u_x and d) deflection u_z of ``probe`` (body frame).  Saved to ``path``
-    (PNG) when given; returns the matplotlib Figure."""
+    overlaid (one line style per run): a) hub displacement (m) or angle (deg) about
+    ``angle_axis``, b) hub velocity (m/s) or angular velocity (deg/s), c) stretching u_x
+    (mm) and d) deflection u_z (m) of ``probe`` (body frame) -- a probe name or a list of
+    them (one colour per probe).  Extra panels below, when asked for:
+
+    - ``rigid_acceleration`` = F/m (m/s², :func:`rigid_acceleration`), translational only:
+      e) the hub's deviation from F t²/2m (mm, :func:`hub_deviation`), where the elastic
+      lag lives;
+    - ``difference=(a, b)``, two labels of ``results`` sampled at the same times: the
+      difference b − a of the hub quantity of a) (rotational) and of the deflection d),
+      which is too small to see between the overlaid curves.
+
+    Saved to ``path`` (PNG, PDF or SVG; ``dpi`` for PNG) when given; returns the matplotlib
+    Figure."""
     if kind not in ("translational", "rotational"):
         raise ValueError(f"invalid kind: expected 'translational' or 'rotational', got {kind!r}")
+    probes = [probe] if isinstance(probe, str) else list(probe)
+    if not probes:
+        raise ValueError("invalid probe: expected a probe name or a non-empty list of them")
+    if difference is not None:
+        difference = tuple(difference)
+        missing = [d for d in difference if d not in results]
+        if len(difference) != 2 or missing:
+            raise ValueError(f"invalid difference: expected two of {list(results)}, got {difference!r}")
+        ta, tb = results[difference[0]].t, results[difference[1]].t
+        if ta.shape != tb.shape or not np.allclose(ta, tb, rtol=0, atol=1e-9 * max(1.0, float(np.max(np.abs(ta))))):
+            raise ValueError(f"invalid difference: {difference[0]!r} and {difference[1]!r} are not sampled "
+                             "at the same times")
+    if rigid_acceleration is not None and kind != "translational":
+        raise ValueError("invalid rigid_acceleration: only for the translational figure")
     plt = require_matplotlib()
-    fig, axes = plt.subplots(2, 2, figsize=(9.0, 6.4), sharex=True, constrained_layout=True)
-    styles = ["-", "--", "-.", ":"]
-    for i, (label, res) in enumerate(results.items()):
-        style = {"linestyle": styles[i % len(styles)], "linewidth": 1.3, "label": label}
+    _axis(angle_axis)
+
+    def hub(res):
         if kind == "translational":
-            a, b = hub_displacement(res), hub_velocity(res)
+            return hub_displacement(res), hub_velocity(res)
+        return np.degrees(hub_angle(res, angle_axis)), np.degrees(hub_angular_velocity(res, angle_axis))
+
+    extras = []  # (y label, [(t, y, run index, probe index or None)])
+    if rigid_acceleration is not None:
+        extras.append((f"hub displacement − F t²/2m (mm)\n(F/m = {rigid_acceleration:.4g} m/s²)",
+                       [(r.t, 1e3 * hub_deviation(r, rigid_acceleration), i, None)
+                        for i, r in enumerate(results.values())]))
+    if difference is not None:
+        a, b = (results[d] for d in difference)
+        short = f"{_short_label(difference[1])} − {_short_label(difference[0])}"
+        if kind == "rotational":
+            extras.append((f"hub angle difference (deg)\n{short}", [(a.t, hub(b)[0] - hub(a)[0], None, None)]))
+        extras.append((f"deflection difference u_z (m)\n{short}",
+                       [(a.t, b.probe(p)[:, 2] - a.probe(p)[:, 2], None, j) for j, p in enumerate(probes)]))
+    rows = 2 + (len(extras) + 1) // 2
+    fig, axes = plt.subplots(rows, 2, figsize=(9.0, 3.2 * rows), sharex=True, constrained_layout=True)
+    many = len(probes) > 1
+    colors = plt.rcParams["axes.prop_cycle"].by_key()["color"]
+
+    def style(run, j):
+        """Line style by run, colour by probe (several probes) or by run (one probe); the
+        difference curves (run None) are solid, black for one probe."""
+        if many:
+            color = "k" if j is None else colors[j % len(colors)]
         else:
-            a, b = np.degrees(hub_angle(res, angle_axis)), np.degrees(hub_angular_velocity(res, angle_axis))
-        u = res.probe(probe)
-        for ax, y in zip(axes.flat, (a, b, u[:, 0] * 1e3, u[:, 2])):
-            ax.plot(res.t, y, **style)
+            color = "k" if run is None else colors[run % len(colors)]
+        return {"linestyle": "-" if run is None else _STYLES[run % len(_STYLES)], "linewidth": 1.3, "color": color}
+
+    for i, res in enumerate(results.values()):
+        a, b = hub(res)
+        axes[0, 0].plot(res.t, a, **style(i, None))
+        axes[0, 1].plot(res.t, b, **style(i, None))
+        for j, p in enumerate(probes):
+            u = res.probe(p)
+            axes[1, 0].plot(res.t, u[:, 0] * 1e3, **style(i, j))
+            axes[1, 1].plot(res.t, u[:, 2], **style(i, j))
+    where = probes[0] if not many else "probes"
     if kind == "translational":
-        ylabels = ("hub displacement (m)", "hub velocity (m/s)")
+        ylabels = ["hub displacement (m)", "hub velocity (m/s)"]
     else:
-        ylabels = (f"hub angle about {angle_axis} (deg)", f"hub angular velocity ω_{angle_axis} (deg/s)")
-    ylabels += (f"stretching at {probe}, u_x (mm)", f"deflection at {probe}, u_z (m)")
-    for ax, letter, ylabel in zip(axes.flat, "abcd", ylabels):
+        ylabels = [f"hub angle about {angle_axis} (deg)", f"hub angular velocity ω_{angle_axis} (deg/s)"]
+    ylabels += [f"stretching at {where}, u_x (mm)", f"deflection at {where}, u_z (m)"]
+    for n, (ylabel, lines) in enumerate(extras):
+        ax = axes.flat[4 + n]
+        for t, y, run, j in lines:
+            ax.plot(t, y, **style(run, j))
+        ylabels.append(ylabel)
+    for n, (ax, ylabel) in enumerate(zip(axes.flat, ylabels)):
         ax.set_ylabel(ylabel)
-        ax.set_title(f"{letter})", loc="left", fontsize="medium")
+        ax.set_title(f"{'abcdefgh'[n]})", loc="left", fontsize="medium")
         ax.grid(True, alpha=0.3)
-    for ax in axes[1]:
+    for ax in list(axes.flat)[4 + len(extras):]:
+        ax.set_visible(False)
+    for ax in axes[-1]:
         ax.set_xlabel("time (s)")
-    if len(results) > 1:
-        axes[0, 0].legend(fontsize="small")
+    if len(extras) % 2:
+        axes[-2, 1].xaxis.set_tick_params(labelbottom=True)
+        axes[-2, 1].set_xlabel("time (s)")
+    from matplotlib.lines import Line2D
+
+    handles = []
+    if len(results) > 1 or many:
+        handles += [Line2D([], [], **style(i, None), label=label) for i, label in enumerate(results)]
+    if many:
+        handles += [Line2D([], [], color=colors[j % len(colors)], linewidth=1.3, label=p) for j, p in enumerate(probes)]
+    if handles:
+        axes[0, 0].legend(handles=handles, fontsize="small")
     if title:
         fig.suptitle(title, fontsize="medium")
     if path is not None:  # atomically, like the results: a failed write leaves an old figure as it was
-        from pathlib import Path
-
-        from .io import atomic_write
-
-        fmt = Path(path).suffix.lstrip(".").lower() or None
-        with atomic_write(path) as fh:
-            fig.savefig(fh, dpi=dpi, format=fmt)
-        plt.close(fig)
+        _save(fig, path, dpi)
     return fig
+
+
+def _short_label(label: str) -> str:
+    """"foreshortening, revised (...)" -> "revised": the part that tells two runs apart."""
+    head = label.split(" (")[0]
+    return head.rsplit(", ", 1)[-1]
