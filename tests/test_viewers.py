@@ -102,6 +102,24 @@ def test_a_run_as_a_time_series_in_the_inertial_frame(sail, turning, tmp_path):
     assert np.max(np.abs(u[:, 2])) > 1e-3  # the check saw a deformed sail
 
 
+def test_far_from_the_origin_the_positions_are_relative_to_the_start(sail, tmp_path):
+    """Maneuver 3 runs 1.5e11 m from the sun: by default the series is written relative to
+    where O starts (inertial axes), so that single-precision rendering keeps millimetres."""
+    start = np.array([0.0, 0.0, 1.5254e11])
+    sim = sailcore.Simulator(sail, loads=[sailcore.SolarPressure(varying=True)])
+    sim.set_state(position=start)
+    res = sim.run(10.0, t_eval=[0.0, 5.0, 10.0])
+    shifted = meshio.read(sailcore.io.write_vtk(tmp_path / "a", sail, res)[-2])
+    absolute = meshio.read(sailcore.io.write_vtk(tmp_path / "b", sail, res, shift_origin=False)[-2])
+    np.testing.assert_allclose(absolute.points - start, shifted.points, rtol=0, atol=1e-4)
+    np.testing.assert_allclose(absolute.points[:, 2], start[2], rtol=1e-9)
+    a = attitude(res.quaternion[-1] / np.linalg.norm(res.quaternion[-1]))
+    tip = sail.probes["tip1"]
+    np.testing.assert_allclose(shifted.points[tip], res.position[-1] - start + a @ (sail.nodes[tip] + res.probe("tip1")[-1]),
+                               rtol=0, atol=1e-9)
+    assert np.max(np.abs(shifted.points)) < 200.0  # metres, not 1.5e11
+
+
 def hub_turned(result):
     return float(np.max(np.linalg.norm(plotting.hub_rotation_vector(result), axis=1)))
 

@@ -16,8 +16,10 @@
   elastic displacement of the run's formulation (Eq. 10; the probes' own field, from
   ``Model.nodal_displacements``), and the point data ``elastic_displacement`` (u_f, body
   frame, m) and ``normal_deflection`` (u_f · n, m); and ``<name>.pvd``, the time series
-  (timesteps in s) that ParaView animates.  ``frame="body"`` draws r_f + u_f instead (the
-  elastic motion alone, without the rigid motion).
+  (timesteps in s) that ParaView animates; the positions are relative to the first
+  sample's R_O unless ``shift_origin=False`` (a viewer renders in single precision: the
+  long-term maneuver runs 1.5e11 m from the inertial origin).  ``frame="body"`` draws
+  r_f + u_f instead (the elastic motion alone, without the rigid motion).
 
 The cells are the body's ``connectivity`` (film triangles, beams and cables, with a cell
 datum ``part``: 1 film, 2 beam, 3 cable); a body without one is written as points
@@ -91,15 +93,19 @@ def deformed_positions(body, result, *, frame: str = "inertial", formulation: st
     return _place(body, result, elastic_displacements(body, result, formulation=formulation), frame)
 
 
-def _place(body, result, u_f: np.ndarray, frame: str) -> np.ndarray:
-    """r_f + u_f (body frame) or R_O + A (r_f + u_f) (inertial frame), (T, N, 3)."""
+def _place(body, result, u_f: np.ndarray, frame: str, origin=None) -> np.ndarray:
+    """r_f + u_f (body frame) or (R_O − origin) + A (r_f + u_f) (inertial frame), (T, N, 3);
+    the origin is taken off R_O first, so that no precision is lost far from it."""
     x = np.asarray(body.nodes)[None, :, :] + u_f
     if frame == "body":
         return x
     from .plotting import attitude_matrix
 
     a = attitude_matrix(result.quaternion)  # (T, 3, 3), body -> inertial (Eq. 50)
-    return np.asarray(result.position)[:, None, :] + np.einsum("tij,tnj->tni", a, x)
+    r_o = np.asarray(result.position, dtype=float)
+    if origin is not None:
+        r_o = r_o - np.asarray(origin, dtype=float)
+    return r_o[:, None, :] + np.einsum("tij,tnj->tni", a, x)
 
 
 def elastic_displacements(body, result, *, formulation: str | None = None) -> np.ndarray:
@@ -144,11 +150,16 @@ def _write_pvd(path: Path, entries: list) -> None:
 
 
 def write_vtk(directory, body, result=None, *, name: str = "result", stride: int = 1, frame: str = "inertial",
-              mode_scale: float | None = None) -> list:
+              mode_scale: float | None = None, shift_origin: bool = True) -> list:
     """Write ``body.vtu``, ``mode_<k>.vtu`` and ``modes.pvd`` of ``body``, and with a
     ``result`` the time series ``<name>_<i>.vtu`` (every ``stride``-th sample, the last one
     always) and ``<name>.pvd``, into ``directory`` (created if missing, its parent must
     exist); returns the written paths (the module docstring says what each holds).
+
+    ``shift_origin`` (inertial frame): write the positions relative to the first sample's
+    R_O, i.e. in the inertial axes with their origin moved to where O starts, so that a run
+    far from the inertial origin (maneuver 3 starts 1.5e11 m from the sun) stays within the
+    single precision a viewer renders with; ``False`` writes R_O + A (r_f + u_f) as is.
     Needs meshio (``pip install 'sailcore[vtk]'``)."""
     meshio = require_meshio()
     if not isinstance(name, str) or not name or any(c in name for c in '/\\:*?"<>|') or name.startswith("."):
@@ -198,7 +209,8 @@ def write_vtk(directory, body, result=None, *, name: str = "result", stride: int
             samples.append(len(t) - 1)
         picked = _Samples(result, samples)
         u_f = elastic_displacements(body, picked)
-        x = _place(body, picked, u_f, frame)
+        origin = np.asarray(result.position)[0] if shift_origin and len(t) else None
+        x = _place(body, picked, u_f, frame, origin)
         width = max(len(str(len(t) - 1)), 4)
         entries = []
         for j, i in enumerate(samples):
