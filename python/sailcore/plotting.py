@@ -1,7 +1,17 @@
-"""The paper's four-panel figures (Figs. 4, 5, 7) from Results, with matplotlib (Agg).
+"""Figures with matplotlib (Agg), and the quantities they plot (docs/viewers.md).
+
+- :func:`maneuver_figure`: the paper's four-panel figures (Figs. 4, 5, 7) of Results, any
+  probes, with optional panels of the hub's deviation from F t²/2m (translational) and of
+  the difference of two runs (e.g. "revised" − "original" stiffness);
+- :func:`mode_shape_figure` / :func:`mode_shape_figures`: a mode in 3-D, the film coloured
+  by its deflection along the normal (one PNG per mode);
+- the plotted quantities, without matplotlib: :func:`hub_displacement`,
+  :func:`hub_velocity`, :func:`hub_rotation_vector`, :func:`hub_angle`,
+  :func:`hub_angular_velocity`, :func:`hub_deviation`, :func:`rigid_acceleration`,
+  :func:`attitude_matrix`.
 
 matplotlib is optional (``pip install 'sailcore[plot]'``); it is imported only when a figure
-is made.
+is made, and figures are written atomically.
 """
 
 from __future__ import annotations
