@@ -121,7 +121,8 @@ def elastic_displacements(body, result, *, formulation: str | None = None) -> np
 
 
 def _write_mesh(meshio, path: Path, points, blocks, parts, point_data: dict) -> None:
-    """One ``.vtu`` (binary, zlib-compressed), atomically."""
+    """One ``.vtu`` (binary, zlib-compressed), atomically (meshio's VTU writer takes a file
+    name, not a handle: a temporary name in the same folder, then ``os.replace``)."""
     mesh = meshio.Mesh(np.ascontiguousarray(points, dtype=float), blocks,
                        point_data={k: np.ascontiguousarray(v, dtype=float) for k, v in point_data.items()},
                        cell_data={"part": parts})
