@@ -367,7 +367,7 @@ impl ModalIntegrals {
     pub fn nodal_displacements(&self, body: &ModalBody, q: &[f64]) -> Vec<f64> {
         let n = self.n;
         let n_nodes = body.n_nodes();
-        let n_samples = if n == 0 { 0 } else { q.len() / n };
+        let n_samples = q.len().checked_div(n).unwrap_or(0);
         let mut out = vec![0.0; n_samples * n_nodes * 3];
         let (segs, order) = if self.formulation == Formulation::Foreshortening {
             (segments(body), topological_order(body.parents()))
