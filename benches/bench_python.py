@@ -150,6 +150,23 @@ def main(argv=None):
     print(f"force as (3,) ndarray {w_arr * 1e6:6.2f} us/call; as tuple {w_tup * 1e6:6.2f} us/call; no input {w_plain * 1e6:6.2f} us/call")
     print(f"RATIO one NumPy DP5 step (6 rhs evaluations, {6 * t_rhs * 1e6:.0f} us) / sailcore step: {6 * t_rhs / w_arr:7.0f}x")
 
+    # A controller's loop: the torque in, then what it senses (issue 10: <= 3 us for n = 3).
+    torques = [np.ascontiguousarray(f) for f in forces]
+
+    def loop_rates():
+        for u in torques:
+            sim.step(0.1, torque=u)
+            sim.omega
+
+    def loop_attitude_rates_probe():
+        for u in torques:
+            sim.step(0.1, torque=u)
+            sim.quaternion, sim.omega, sim.probe("tip1")
+
+    w_rates = timed(loop_rates, 5)[0] / n_calls
+    w_sense = timed(loop_attitude_rates_probe, 5)[0] / n_calls
+    print(f"step(torque=u) + omega read {w_rates * 1e6:6.2f} us/call; + quaternion, omega, probe('tip1') {w_sense * 1e6:6.2f} us/call")
+
     # --- batch ---------------------------------------------------------------------------
     n_runs = 8 if args.quick else 16
     t_batch = t_end
