@@ -43,6 +43,23 @@ pub struct BodyData {
     /// Scale every mode to unit modal mass instead of rejecting a body whose modes are not
     /// mass-normalised (off-diagonal terms must still vanish within tolerance).
     pub normalize: bool,
+    /// Re-solve modes that are not orthonormal on the lumped masses as the Ritz problem in
+    /// their span (`K_r = diag(Ω²)` in the given normalisation, `M_r = Φᵀ M Φ`; see
+    /// [`ritz_orthonormalize`] and `docs/formulation.md`).  Applied after `normalize`.
+    pub orthonormalize: bool,
+}
+
+/// Relative frequency change of an orthonormalisation above which the binding warns: the
+/// given shapes were far from eigenvectors of the lumped-mass problem.
+pub const FREQUENCY_SHIFT_WARNING: f64 = 0.01;
+
+/// What [`BodyData::orthonormalize`] did: the frequencies before and after the Ritz solve.
+#[derive(Clone, Debug, PartialEq)]
+pub struct Orthonormalization {
+    /// The given frequencies Ω (n_modes), rad/s, sorted ascending.
+    pub given_omega: Vec<f64>,
+    /// Relative change of each sorted frequency, (Ω_ritz − Ω_given) / Ω_given (n_modes).
+    pub frequency_shift: Vec<f64>,
 }
 
 /// A validated lumped-mass modal body (see [`BodyData`] for the meaning of each array).
@@ -59,6 +76,7 @@ pub struct ModalBody {
     normals: Vec<Vector3<f64>>,
     probes: BTreeMap<String, usize>,
     parents: Vec<Option<usize>>,
+    orthonormalization: Option<Orthonormalization>,
 }
 
 /// Rigid-body mass properties of a body, from its lumped masses.
@@ -195,12 +213,13 @@ impl ModalBody {
             normals,
             probes,
             parents: Vec::new(),
+            orthonormalization: None,
         };
         let props = body.mass_properties();
         if !(props.total_mass > 0.0) {
             return Err(field_error("mass", "a positive total mass", format!("{}", props.total_mass)));
         }
-        body.check_mass_normalisation(data.normalize)?;
+        body.check_mass_normalisation(data.normalize, data.orthonormalize)?;
         body.parents = match data.parents {
             Some(p) => {
                 validate_parents(&p, n_nodes)?;
@@ -273,6 +292,12 @@ impl ModalBody {
         self.rotations.as_deref()
     }
 
+    /// The frequencies before and after the Ritz solve, when the body was built with
+    /// [`BodyData::orthonormalize`] (`None` otherwise).
+    pub fn orthonormalization(&self) -> Option<&Orthonormalization> {
+        self.orthonormalization.as_ref()
+    }
+
     /// Translational mode shape of mode `k` at node `i`: φ_k(r_i), body frame, m per unit q.
     #[inline]
     pub fn mode(&self, i: usize, k: usize) -> Vector3<f64> {
@@ -331,7 +356,7 @@ impl ModalBody {
         mf
     }
 
-    fn check_mass_normalisation(&mut self, normalize: bool) -> Result<(), CoreError> {
+    fn check_mass_normalisation(&mut self, normalize: bool, orthonormalize: bool) -> Result<(), CoreError> {
         let n = self.n_modes;
         if n == 0 {
             return Ok(());
@@ -353,6 +378,19 @@ impl ModalBody {
                 }
             }
         }
+        if orthonormalize {
+            let ritz = ritz_orthonormalize(&self.modal_mass(), &self.omega)?;
+            let given_omega = {
+                let mut w = self.omega.clone();
+                w.sort_by(f64::total_cmp);
+                w
+            };
+            self.modes = combine(&self.modes, n, &ritz.x);
+            self.rotations = self.rotations.as_ref().map(|r| combine(r, n, &ritz.x));
+            let frequency_shift = ritz.omega.iter().zip(&given_omega).map(|(w, g)| (w - g) / g).collect();
+            self.omega = ritz.omega;
+            self.orthonormalization = Some(Orthonormalization { given_omega, frequency_shift });
+        }
         let mf = self.modal_mass();
         let mut worst = (0.0_f64, 0, 0);
         for k in 0..n {
@@ -365,19 +403,94 @@ impl ModalBody {
             }
         }
         if worst.0 > MASS_NORMALISATION_TOLERANCE {
-            let hint = if normalize || worst.1 != worst.2 {
-                "the modes are not mass-orthogonal"
+            let hint = if worst.1 != worst.2 {
+                "the modes are not orthogonal on the lumped masses (modes normalised on another mass matrix, e.g. an FE program's consistent one): pass orthonormalize=True to re-solve them as a Ritz problem in their span"
+            } else if normalize {
+                "pass orthonormalize=True to re-solve the modes as a Ritz problem in their span"
             } else {
-                "pass normalize=True to scale each mode to unit modal mass"
+                "pass normalize=True to scale each mode to unit modal mass, or orthonormalize=True to re-solve the modes as a Ritz problem in their span"
             };
             return Err(field_error(
                 "modes",
-                format!("mass-normalised modes, Φᵀ M Φ = I within {MASS_NORMALISATION_TOLERANCE:e} (Eq. 47)"),
+                format!("mass-normalised modes, Φᵀ M Φ = I within {MASS_NORMALISATION_TOLERANCE:e} on the lumped masses (Eq. 47)"),
                 format!("M_f[{}, {}] off by {:.3e}; {hint}", worst.1, worst.2, worst.0),
             ));
         }
         Ok(())
     }
+}
+
+/// Smallest eigenvalue of `M_r = Φᵀ M Φ` relative to its largest below which the given modes
+/// count as linearly dependent on the lumped masses.
+pub const DEPENDENT_MODES_TOLERANCE: f64 = 1e-10;
+
+/// The Ritz solution in the span of given modes: `x` (n × n, column-major, mode j = column j)
+/// combines the given shapes into the new ones, `omega` their frequencies (ascending).
+#[derive(Clone, Debug)]
+pub struct RitzSolution {
+    /// Combination matrix X (n × n): φ'_j = Σ_k φ_k X[k, j].
+    pub x: nalgebra::DMatrix<f64>,
+    /// New frequencies, rad/s, ascending.
+    pub omega: Vec<f64>,
+}
+
+/// Orthonormalise modes on the lumped masses by the Ritz problem in their span.
+///
+/// The given shapes Φ are taken as eigenvectors of the source program's own (K, M_s) in its
+/// normalisation, so `K_r = Φᵀ K Φ = diag(Ω²)` exactly; on the lumped masses
+/// `M_r = Φᵀ M Φ` (`modal_mass`, row-major n × n).  The generalized symmetric eigenproblem
+/// `K_r x = λ M_r x` is solved by Cholesky `M_r = L Lᵀ` and the symmetric eigenproblem of
+/// `L⁻¹ K_r L⁻ᵀ`; then `X = L⁻ᵀ V` gives `Xᵀ M_r X = I`, `Xᵀ K_r X = diag(λ)`.
+/// Modes whose `M_r` is (nearly) singular are linearly dependent: refused.
+pub fn ritz_orthonormalize(modal_mass: &[f64], omega: &[f64]) -> Result<RitzSolution, CoreError> {
+    use nalgebra::DMatrix;
+    let n = omega.len();
+    let mr = DMatrix::from_row_slice(n, n, modal_mass);
+    let mr = (&mr + mr.transpose()) * 0.5;
+    let eig = SymmetricEigen::new(mr.clone()).eigenvalues;
+    let (min, max) = (eig.min(), eig.max());
+    if !(min > DEPENDENT_MODES_TOLERANCE * max) {
+        // The eigenvector of the smallest eigenvalue names the combination that vanishes.
+        let full = SymmetricEigen::new(mr.clone());
+        let j = full.eigenvalues.imin();
+        let v = full.eigenvectors.column(j);
+        let mut terms: Vec<(usize, f64)> = v.iter().copied().enumerate().filter(|(_, c)| c.abs() > 1e-3 * v.amax()).collect();
+        terms.sort_by(|a, b| b.1.abs().total_cmp(&a.1.abs()));
+        let names: Vec<String> = terms.iter().take(4).map(|(k, _)| k.to_string()).collect();
+        return Err(field_error(
+            "modes",
+            "linearly independent mode shapes (on the lumped masses)",
+            format!(
+                "linearly dependent modes: Φᵀ M Φ has eigenvalues from {min:.3e} to {max:.3e} (ratio below {DEPENDENT_MODES_TOLERANCE:e}); modes {} combine to (nearly) zero: drop one of them",
+                names.join(", ")
+            ),
+        ));
+    }
+    let chol = nalgebra::Cholesky::new(mr).ok_or_else(|| field_error("modes", "linearly independent mode shapes", "a modal mass matrix that is not positive definite"))?;
+    let l = chol.l();
+    let kr = DMatrix::from_diagonal(&nalgebra::DVector::from_iterator(n, omega.iter().map(|w| w * w)));
+    // C = L⁻¹ K_r L⁻ᵀ
+    let linv_k = l.solve_lower_triangular(&kr).expect("L is regular");
+    let c = l.solve_lower_triangular(&linv_k.transpose()).expect("L is regular");
+    let c = (&c + c.transpose()) * 0.5;
+    let se = SymmetricEigen::new(c);
+    let mut order: Vec<usize> = (0..n).collect();
+    order.sort_by(|&a, &b| se.eigenvalues[a].total_cmp(&se.eigenvalues[b]));
+    let v = DMatrix::from_fn(n, n, |i, j| se.eigenvectors[(i, order[j])]);
+    let x = l.transpose().solve_upper_triangular(&v).expect("L is regular");
+    let omega = order.iter().map(|&j| se.eigenvalues[j].max(0.0).sqrt()).collect();
+    Ok(RitzSolution { x, omega })
+}
+
+/// New flattened shapes (n_nodes × 3 × n) from old ones: each row of `n` mode values times X.
+fn combine(flat: &[f64], n: usize, x: &nalgebra::DMatrix<f64>) -> Vec<f64> {
+    let mut out = vec![0.0; flat.len()];
+    for (row, dst) in flat.chunks(n).zip(out.chunks_mut(n)) {
+        for j in 0..n {
+            dst[j] = (0..n).map(|k| row[k] * x[(k, j)]).sum();
+        }
+    }
+    out
 }
 
 impl ModalBody {
@@ -733,6 +846,115 @@ mod tests {
         let body = ModalBody::new(data).unwrap();
         assert!((body.modal_mass()[0] - 1.0).abs() < 1e-15);
         assert!((body.mode(1, 0).z - 1.0 / 2f64.sqrt()).abs() < 1e-15);
+    }
+
+    /// A chain of three z-springs: K, the lumped masses M_l = diag(1, 2, 3) and a
+    /// "program" mass M_s = M_l plus consistent-like coupling; the modes of (K, M_s)
+    /// normalised on M_s, as an FE program would export them.
+    fn chain_with_program_modes() -> (BodyData, nalgebra::DMatrix<f64>, nalgebra::DMatrix<f64>) {
+        use nalgebra::DMatrix;
+        let k = DMatrix::from_row_slice(3, 3, &[200.0, -100.0, 0.0, -100.0, 200.0, -100.0, 0.0, -100.0, 100.0]);
+        let ml = DMatrix::from_diagonal(&nalgebra::DVector::from_vec(vec![1.0, 2.0, 3.0]));
+        let ms = &ml + DMatrix::from_row_slice(3, 3, &[0.1, 0.05, 0.0, 0.05, 0.2, 0.08, 0.0, 0.08, 0.1]);
+        let (w, phi) = generalized(&k, &ms);
+        let mut modes = vec![0.0; 3 * 3 * 3];
+        for i in 0..3 {
+            for j in 0..3 {
+                modes[(i * 3 + 2) * 3 + j] = phi[(i, j)];
+            }
+        }
+        let data = BodyData {
+            nodes: vec![[1.0, 0.0, 0.0], [0.0, 1.0, 0.0], [-1.0, -1.0, 0.5]],
+            mass: vec![1.0, 2.0, 3.0],
+            modes,
+            omega: w,
+            ..Default::default()
+        };
+        (data, k, ml)
+    }
+
+    /// Reference generalized eigensolver (Cholesky + symmetric), shapes M-normalised.
+    fn generalized(k: &nalgebra::DMatrix<f64>, m: &nalgebra::DMatrix<f64>) -> (Vec<f64>, nalgebra::DMatrix<f64>) {
+        let n = k.nrows();
+        let l = nalgebra::Cholesky::new(m.clone()).unwrap().l();
+        let li = l.clone().try_inverse().unwrap();
+        let se = SymmetricEigen::new(&li * k * li.transpose());
+        let mut order: Vec<usize> = (0..n).collect();
+        order.sort_by(|&a, &b| se.eigenvalues[a].total_cmp(&se.eigenvalues[b]));
+        let v = nalgebra::DMatrix::from_fn(n, n, |i, j| se.eigenvectors[(i, order[j])]);
+        (order.iter().map(|&j| se.eigenvalues[j].sqrt()).collect(), li.transpose() * v)
+    }
+
+    #[test]
+    fn modes_of_another_mass_matrix_are_refused_naming_orthonormalize() {
+        let (data, _, _) = chain_with_program_modes();
+        let err = ModalBody::new(data.clone()).unwrap_err().to_string();
+        assert!(err.contains("modes") && err.contains("orthonormalize=True") && err.contains("lumped masses"), "{err}");
+        // normalize alone cannot fix the off-diagonal terms
+        let err = ModalBody::new(BodyData { normalize: true, ..data }).unwrap_err().to_string();
+        assert!(err.contains("orthonormalize=True"), "{err}");
+    }
+
+    #[test]
+    fn ritz_in_the_full_span_gives_the_lumped_mass_eigenproblem() {
+        // With as many modes as dofs the span is the whole space: the Ritz solution is the
+        // exact eigensolution of (K, M_l), whatever mass the given modes were normalised on.
+        let (data, k, ml) = chain_with_program_modes();
+        let given = data.omega.clone();
+        let body = ModalBody::new(BodyData { orthonormalize: true, ..data }).unwrap();
+        let (w_exact, phi_exact) = generalized(&k, &ml);
+        for j in 0..3 {
+            assert!((body.omega()[j] - w_exact[j]).abs() < 1e-10 * w_exact[j], "{:?} vs {w_exact:?}", body.omega());
+            // the shape is the exact one up to sign
+            let dot: f64 = (0..3).map(|i| body.mode(i, j).z * ml[(i, i)] * phi_exact[(i, j)]).sum();
+            assert!((dot.abs() - 1.0).abs() < 1e-10, "mode {j}: {dot}");
+        }
+        let mf = body.modal_mass();
+        for a in 0..3 {
+            for b in 0..3 {
+                assert!((mf[a * 3 + b] - if a == b { 1.0 } else { 0.0 }).abs() < 1e-12);
+            }
+        }
+        let report = body.orthonormalization().unwrap();
+        assert_eq!(report.given_omega, given);
+        for j in 0..3 {
+            assert!((report.frequency_shift[j] - (w_exact[j] - given[j]) / given[j]).abs() < 1e-12);
+        }
+        // a heavier program mass gives lower frequencies: the lumped ones are higher
+        assert!(report.frequency_shift.iter().all(|&s| s > 0.0), "{report:?}");
+    }
+
+    #[test]
+    fn orthonormal_modes_are_unchanged_by_orthonormalize() {
+        let (data, k, ml) = chain_with_program_modes();
+        let (w, phi) = generalized(&k, &ml);
+        let mut modes = vec![0.0; 27];
+        for i in 0..3 {
+            for j in 0..3 {
+                modes[(i * 3 + 2) * 3 + j] = phi[(i, j)];
+            }
+        }
+        let body = ModalBody::new(BodyData { modes, omega: w.clone(), orthonormalize: true, ..data }).unwrap();
+        let report = body.orthonormalization().unwrap();
+        assert!(report.frequency_shift.iter().all(|s| s.abs() < 1e-12), "{report:?}");
+        for j in 0..3 {
+            assert!((body.omega()[j] - w[j]).abs() < 1e-12 * w[j]);
+        }
+    }
+
+    #[test]
+    fn dependent_modes_are_refused() {
+        let (mut data, _, _) = chain_with_program_modes();
+        // mode 2 := mode 0 + mode 1
+        for row in data.modes.chunks_mut(3) {
+            row[2] = row[0] + row[1];
+        }
+        data.orthonormalize = true;
+        let err = ModalBody::new(data).unwrap_err().to_string();
+        // the vanishing combination is φ0 + φ1 − φ2: all three are named
+        assert!(err.contains("linearly dependent") && err.contains("drop one"), "{err}");
+        let named = err.split("modes ").nth(1).unwrap();
+        assert!(["0", "1", "2"].iter().all(|k| named.contains(k)), "{err}");
     }
 
     #[test]

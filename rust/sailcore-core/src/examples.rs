@@ -329,6 +329,7 @@ pub fn cantilever_beam(p: &CantileverBeam) -> Result<ModalBody, CoreError> {
         probes: vec![("hub".into(), 0), ("root".into(), 0), ("tip".into(), ne)],
         parents: Some(parents),
         normalize: false,
+        orthonormalize: false,
     })
 }
 
@@ -528,6 +529,7 @@ pub fn boom_cross(p: &BoomCross) -> Result<ModalBody, CoreError> {
         probes,
         parents: Some(parents),
         normalize: false,
+        orthonormalize: false,
     })
 }
 
@@ -710,6 +712,7 @@ pub fn cantilever_exact_mode(nodes: usize, length: f64, omega: f64, bending_axis
         probes: vec![("hub".into(), 0), ("tip".into(), nodes - 1)],
         parents: Some(parents),
         normalize: true,
+        orthonormalize: false,
         ..Default::default()
     })
     .expect("the cantilever fixture is valid")

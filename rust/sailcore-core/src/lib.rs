@@ -19,7 +19,7 @@ pub mod model;
 pub mod prescribed;
 pub mod simulator;
 
-pub use body::{BodyData, MassProperties, ModalBody};
+pub use body::{BodyData, MassProperties, ModalBody, Orthonormalization};
 pub use dynamics::{Controls, Drive, Invariants, Layout, Workspace};
 pub use error::CoreError;
 pub use interrupt::{Interrupt, InterruptFlag, InterruptHandle, POLL_EVALUATIONS};

@@ -150,6 +150,7 @@ pub(crate) fn body_data(model: &Model, u_reference: &[f64], u_modes: &[f64], mod
         probes: model.probes.clone(),
         parents: Some(path_tree(model, &x_ref)),
         normalize: false,
+        orthonormalize: false,
     }
 }
 

@@ -97,9 +97,11 @@ impl PyModalBody {
     /// and build it: `nodes` (N, 3) m, `mass` (N,) kg, `modes` (N, 3, n) mass-normalised
     /// translational shapes, `omega` (n,) rad/s; optional `rotations` (N, 3, n), `area`
     /// (N,) m², `normals` (N, 3), `probes` {name: node}, `parents` (N,) path tree (-1 at a
-    /// root), `normalize` (scale each mode to unit modal mass).
+    /// root), `normalize` (scale each mode to unit modal mass), `orthonormalize` (re-solve
+    /// modes that are not orthonormal on the lumped masses as the Ritz problem in their span;
+    /// `frequency_shift` reports the change, a `UserWarning` when above 1 %).
     #[new]
-    #[pyo3(signature = (nodes, mass, modes, omega, *, rotations=None, area=None, normals=None, probes=None, parents=None, normalize=false))]
+    #[pyo3(signature = (nodes, mass, modes, omega, *, rotations=None, area=None, normals=None, probes=None, parents=None, normalize=false, orthonormalize=false))]
     #[allow(clippy::too_many_arguments)]
     fn new(
         nodes: &Bound<'_, PyAny>,
@@ -112,6 +114,8 @@ impl PyModalBody {
         probes: Option<&Bound<'_, PyDict>>,
         parents: Option<&Bound<'_, PyAny>>,
         normalize: bool,
+        orthonormalize: bool,
+        py: Python<'_>,
     ) -> PyResult<Self> {
         let (nodes, shape) = read_array("nodes", nodes, &[None, Some(3)])?;
         let n_nodes = shape[0];
@@ -167,8 +171,23 @@ impl PyModalBody {
             probes: probe_list,
             parents,
             normalize,
+            orthonormalize,
         };
-        Ok(PyModalBody { inner: Arc::new(ModalBody::new(data).map_err(to_py)?) })
+        let body = ModalBody::new(data).map_err(to_py)?;
+        if let Some(o) = body.orthonormalization() {
+            let (k, worst) = o.frequency_shift.iter().enumerate().fold((0, 0.0f64), |a, (k, s)| if s.abs() > a.1.abs() { (k, *s) } else { a });
+            if worst.abs() > sailcore_core::body::FREQUENCY_SHIFT_WARNING {
+                let message = sailcore_core::compact_numbers(&format!(
+                    "orthonormalize: the Ritz solve on the lumped masses moved mode {k}'s frequency by {:+.3} % (from {:.6} to {:.6} rad/s); the given modes are far from eigenvectors of the lumped-mass problem (see ModalBody.frequency_shift)",
+                    100.0 * worst,
+                    o.given_omega[k],
+                    body.omega()[k]
+                ));
+                let category = py.get_type::<pyo3::exceptions::PyUserWarning>();
+                PyErr::warn(py, &category, &std::ffi::CString::new(message).unwrap_or_default(), 1)?;
+            }
+        }
+        Ok(PyModalBody { inner: Arc::new(body) })
     }
 
     /// Number of modes n.
@@ -212,6 +231,18 @@ impl PyModalBody {
     fn frequencies_hz<'py>(&self, py: Python<'py>) -> PyResult<Bound<'py, PyAny>> {
         let f: Vec<f64> = self.inner.omega().iter().map(|w| w / std::f64::consts::TAU).collect();
         frozen_array(py, &f, &[self.inner.n_modes()])
+    }
+    /// Relative frequency change (Ω_ritz − Ω_given) / Ω_given of each mode (n,), sorted
+    /// ascending, when built with `orthonormalize=True`; None otherwise.
+    #[getter]
+    fn frequency_shift<'py>(&self, py: Python<'py>) -> PyResult<Option<Bound<'py, PyAny>>> {
+        self.inner.orthonormalization().map(|o| frozen_array(py, &o.frequency_shift, &[self.inner.n_modes()])).transpose()
+    }
+    /// The frequencies as given (n,), rad/s, sorted ascending, when built with
+    /// `orthonormalize=True`; None otherwise.
+    #[getter]
+    fn given_omega<'py>(&self, py: Python<'py>) -> PyResult<Option<Bound<'py, PyAny>>> {
+        self.inner.orthonormalization().map(|o| frozen_array(py, &o.given_omega, &[self.inner.n_modes()])).transpose()
     }
     /// Area carried by each node for pressure (N,), m².
     #[getter]

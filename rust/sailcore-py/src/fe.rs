@@ -183,6 +183,15 @@ impl PySquareSail {
         Ok(PyStiffnessTable { inner: table })
     }
 
+    /// The CalculiX input deck (`.inp` text) of this sail and of the analysis `analyze` runs:
+    /// the cable pretension and the `pressure` step (Pa, dead along +z), both nonlinear, then
+    /// the `n_modes` lowest prestressed modes (`sailcore_fe::calculix`; `docs/formats.md`).
+    #[pyo3(signature = (pressure=PAPER_PRESSURE, n_modes=10))]
+    fn calculix_deck(&self, pressure: f64, n_modes: i128) -> PyResult<String> {
+        let n_modes = count("n_modes", n_modes, 1)?;
+        sailcore_fe::calculix_deck(&self.params, &sailcore_fe::DeckOptions { pressure, n_modes }).map_err(to_py)
+    }
+
     fn __repr__(&self) -> String {
         let defaults = SailParams::default();
         let changed: Vec<String> = SailParams::names()
