@@ -248,6 +248,9 @@ def _parser() -> argparse.ArgumentParser:
     modes.add_argument("--progress", action="store_true", help="show the progress indicator even when not on a terminal")
     modes.add_argument("-q", "--quiet", action="store_true", help="print nothing on success")
     modes.set_defaults(func=_cmd_modes)
+    from .cli_interop import register as register_interop  # import, export (cli_interop.py)
+
+    register_interop(sub)
     return p
 
 

@@ -384,7 +384,8 @@ def read_calculix(deck_path, frd_path, *, probes: Optional[dict] = None) -> Impo
     index = {n: i for i, n in enumerate(keep)}
     coords, frd_elements, modes = read_frd(frd_path)
     if not modes:
-        raise _input_error(frd_path, "no modes: no DISP results of a *FREQUENCY step (MODE records) in the file")
+        raise _input_error(frd_path, "no modes: no DISP results of a *FREQUENCY step (MODE records) in the file "
+                                     "(did CalculiX stop before the frequency step? see its .sta and output)")
     modes.sort(key=lambda m: m[0])
     shells, beams = _expanded_nodes(deck, coords, frd_elements, set(keep))
     missing = [n for n in keep if n not in modes[0][3] and n not in beams and n not in shells]
