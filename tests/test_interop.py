@@ -217,13 +217,19 @@ def test_nastran_op2_round_trip(tmp_path):
         pytest.skip(f"pyNastran is not usable here: {type(exc).__name__}: {exc}")
     from nastran_fixture import write_sol103
 
-    body = examples.boom_cross(n_elements=4, n_modes=3)
+    body = examples.skewed_cross(n_modes=3, per_boom=4)
     op2, bdf = write_sol103(tmp_path, body)
     imported = interop.read_nastran(op2, bdf=bdf)
     np.testing.assert_allclose(imported.nodes, body.nodes, atol=1e-6)
-    np.testing.assert_allclose(imported.mass, body.mass, rtol=1e-6)
-    rebuilt = imported.body()
+    rod = 10.0 * 0.01 * np.linalg.norm(body.nodes[1] - body.nodes[0])  # the fixture's CONROD
+    np.testing.assert_allclose(imported.mass, body.mass + np.r_[rod / 2, rod / 2, np.zeros(body.n_nodes - 2)], rtol=1e-6)
+    np.testing.assert_allclose(imported.rotations, body.rotations, rtol=1e-6, atol=1e-7 * np.abs(body.rotations).max())
+    # with the body's own masses (a given mass file) the modes come back as they were
+    np.save(tmp_path / "mass.npy", body.mass)
+    given = interop.read_nastran(op2, mass=tmp_path / "mass.npy")
+    np.testing.assert_allclose(given.nodes, body.nodes, atol=1e-6)
+    rebuilt = given.body()
     np.testing.assert_allclose(rebuilt.omega, body.omega, rtol=1e-6)
     np.testing.assert_allclose(np.abs(np.einsum("i,ijk,ijk->k", body.mass, rebuilt.modes, body.modes)), 1, rtol=1e-6)
-    with_mass = interop.read_nastran(op2, mass=body.mass)
-    np.testing.assert_allclose(with_mass.mass, body.mass)
+    with pytest.raises(sailcore.InputError, match="mass has shape"):
+        interop.read_nastran(op2, mass=body.mass[:-1])

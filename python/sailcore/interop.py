@@ -501,11 +501,10 @@ def read_nastran(op2_path, *, bdf=None, mass=None, subcase: Optional[int] = None
     pyNastran's ``mass_properties`` per element, shared equally by its nodes).  Rotations
     are the eigenvectors' R1..R3."""
     try:
-        from pyNastran.op2.op2 import OP2
+        from pyNastran.op2.op2_geom import OP2Geom
     except ImportError:  # pragma: no cover - depends on the environment
         raise ImportError("reading NASTRAN OP2 files needs pyNastran: pip install 'sailcore[nastran]'") from None
-    op2 = OP2(debug=False, log=None)
-    op2.set_additional_matrices_to_read({})
+    op2 = OP2Geom(debug=False, log=None)  # the results and the geometry tables (GEOM1 grids)
     try:
         op2.read_op2(os.fspath(op2_path), build_dataframe=False)
     except Exception as exc:
@@ -528,7 +527,10 @@ def read_nastran(op2_path, *, bdf=None, mass=None, subcase: Optional[int] = None
         from pyNastran.bdf.bdf import BDF
 
         model = BDF(debug=False, log=None)
-        model.read_bdf(os.fspath(bdf), xref=True)
+        try:
+            model.read_bdf(os.fspath(bdf), xref=True)
+        except Exception as exc:
+            raise _input_error(bdf, f"cannot read the BDF: {type(exc).__name__}: {' '.join(str(exc).split())[:300]}") from None
         geometry = {nid: np.asarray(model.nodes[nid].get_position()) for nid in grid_ids}
     elif getattr(op2, "nodes", None):
         geometry = {nid: np.asarray(op2.nodes[nid].get_position()) for nid in grid_ids}
