@@ -222,7 +222,7 @@ mod tests {
         let fz: f64 = deck.split("*CLOAD\n").nth(1).unwrap().lines().take_while(|l| !l.starts_with('*')).map(|l| l.split(", ").nth(2).unwrap().parse::<f64>().unwrap()).sum();
         let area: f64 = model.membranes.iter().map(|m| m.area).sum();
         assert!((fz - 9.12e-6 * area).abs() < 1e-12 * fz, "{fz}");
-        // the thermal strain gives the cable prestress: −α E = S0
+        // the thermal strain gives the cable prestress: α E = S0 (with ΔT = −1)
         let alpha: f64 = deck.split("*MATERIAL, NAME=HUBCABLE\n").nth(1).unwrap().split("*EXPANSION\n").nth(1).unwrap().lines().next().unwrap().parse().unwrap();
         assert!((alpha * p.cable_material.young - p.hub_cable_stress).abs() < 1e-6 * p.hub_cable_stress);
     }
@@ -233,21 +233,5 @@ mod tests {
         assert!(e.contains("pressure"), "{e}");
         let e = calculix_deck(&coarse(), &DeckOptions { pressure: 0.0, n_modes: 0 }).unwrap_err().to_string();
         assert!(e.contains("n_modes"), "{e}");
-    }
-
-    /// Writes the deck of a coarse 1 mm-film variant to $SAILCORE_CCX_DECK for manual runs.
-    #[test]
-    fn write_a_deck_when_asked() {
-        if let Ok(path) = std::env::var("SAILCORE_CCX_DECK") {
-            let p = SailParams {
-                film_divisions: 2,
-                boom_elements: 6,
-                film_thickness: 1e-3,
-                film_material: crate::params::Material { density: 1572.0 * 2.5e-3, young: 2.48e9 * 2.5e-3, poisson: 0.34 },
-                film_law: crate::params::FilmLaw::Linear,
-                ..Default::default()
-            };
-            std::fs::write(path, calculix_deck(&p, &DeckOptions { pressure: 9.12e-6, n_modes: 6 }).unwrap()).unwrap();
-        }
     }
 }
