@@ -103,15 +103,17 @@ def test_neutral_npz_round_trip_and_refusals(tmp_path):
 
 
 # -- CalculiX ----------------------------------------------------------------------------------
-#: A sail variant CalculiX solves robustly (docs/validation.md, "Modes from other programs"):
-#: coarse; a 10 mm film of the real E·t and a thousandth of its ρ·t (expanded shells lock in
-#: bending and a thin film buckles in the pretension: see the docs); no pressure.
+#: A sail variant CalculiX solves robustly (docs/validation.md §6): coarse; a 10 mm film of
+#: the real E·t and a thousandth of its ρ·t (expanded shells lock in bending and a thin film
+#: buckles in the pretension: see the docs), under half the paper's pressure (CalculiX's
+#: Newton stops at 95 % of the full pressure on this variant).
 VARIANT = dict(film_divisions=2, boom_elements=6, film_thickness=1e-2, film_density=1.572 * 2.5e-6 / 1e-2,
                film_young=2.48e9 * 2.5e-6 / 1e-2, film_law="linear")
+PRESSURE = 4.56e-6
 
 
 def test_the_deck_names_every_part():
-    deck = sailcore.SquareSail(**VARIANT).calculix_deck(0.0, 5)
+    deck = sailcore.SquareSail(**VARIANT).calculix_deck(PRESSURE, 5)
     for part in ("TYPE=B32R, ELSET=BOOMS", "TYPE=B31, ELSET=HUBCABLES", "TYPE=S6, ELSET=FILM", "TYPE=MASS",
                  "SECTION=PIPE", "*EXPANSION", "*BOUNDARY\n1, 1, 6", "*STEP, PERTURBATION\n*FREQUENCY\n5",
                  "**   probe tip1 = node 7"):
@@ -127,10 +129,23 @@ def calculix_run(tmp_path_factory):
         pytest.skip("CalculiX (ccx) is not installed (.ci/run installs the Debian package calculix-ccx)")
     folder = tmp_path_factory.mktemp("ccx")
     sail = sailcore.SquareSail(**VARIANT)
-    interop.write_calculix(folder / "sail.inp", sail, pressure=0.0, n_modes=6)
-    done = subprocess.run(["ccx", "-i", "sail"], cwd=folder, capture_output=True, text=True, timeout=300)
+    interop.write_calculix(folder / "sail.inp", sail, pressure=PRESSURE, n_modes=6)
+    done = subprocess.run(["ccx", "-i", "sail"], cwd=folder, capture_output=True, text=True, timeout=600)
     assert done.returncode == 0 and (folder / "sail.frd").exists(), done.stdout[-2000:]
-    return folder, sail.analyze(pressure=0.0, n_modes=6)
+    return folder, sail.analyze(pressure=PRESSURE, n_modes=6)
+
+
+def test_calculix_statics_match_sailcores(calculix_run):
+    # the probes' displacements CalculiX prints at the end of the pressure step (time 2)
+    folder, _ = calculix_run
+    lines = (folder / "sail.dat").read_text().splitlines()
+    start = max(i for i, line in enumerate(lines) if "set PROBES and time  0.2000000E+01" in line)
+    printed = {int(r.split()[0]): np.array(r.split()[1:4], dtype=float) for r in lines[start + 2:start + 8]}
+    loaded = sailcore.SquareSail(**VARIANT).analyze(pressure=PRESSURE, n_modes=1, reference="loaded").body
+    tip = loaded.probes["tip1"]
+    w_sailcore = loaded.nodes[tip, 2]
+    w_calculix = printed[tip + 1][2]
+    assert 0.2 < w_sailcore < 0.4 and abs(w_calculix / w_sailcore - 1) < 0.12, (w_calculix, w_sailcore)
 
 
 def test_calculix_round_trip_matches_sailcores_own_model(calculix_run):
@@ -188,7 +203,7 @@ def test_import_and_export_commands(calculix_run, tmp_path):
     assert out.returncode == 0 and out.stdout == ""
     np.testing.assert_allclose(sailcore.ModalBody.load(tmp_path / "again.npz").omega, body.omega, rtol=1e-12)
     args = [f"--set={k}={v}" for k, v in VARIANT.items()]
-    out = cli("export", "--format", "calculix", "--out", "deck.inp", "--pressure", "0", "--n-modes", "6", *args)
+    out = cli("export", "--format", "calculix", "--out", "deck.inp", "--pressure", str(PRESSURE), "--n-modes", "6", *args)
     assert out.returncode == 0, out.stderr
     assert (tmp_path / "deck.inp").read_text() == (folder / "sail.inp").read_text()
     out = cli("export", "--format", "calculix", "--out", "deck.txt")

@@ -24,7 +24,8 @@
 //!   a film of the same E·t and ρ·t 400 times thicker runs (its bending stiffness
 //!   E t³/12 stays far below the prestress's geometric stiffness at the film's wavelengths);
 //! - point masses: `MASS` elements;
-//! - the hub: `*BOUNDARY` on all six dofs;
+//! - the hub: `*BOUNDARY` on all six dofs; the probes: `NSET=PROBES`, whose displacements
+//!   the static steps print to the `.dat` file;
 //! - the cable initial stress S0 (sailcore's `S = S0 + E E_GL`, `elements/truss.rs`): an
 //!   equivalent thermal strain, `α ΔT = −S0/E` with ΔT = −1 on every node and
 //!   `*EXPANSION` α = S0/E only on the cable materials (one material per cable stress);
@@ -168,13 +169,17 @@ fn write_deck(model: &Model, p: &SailParams, opts: &DeckOptions) -> String {
     for (set, m) in &mass_sets {
         let _ = writeln!(w, "*MASS, ELSET={set}\n{}", num(*m));
     }
+    let probes: Vec<String> = model.probes.iter().map(|(_, n)| (n + 1).to_string()).collect();
+    let _ = writeln!(w, "*NSET, NSET=PROBES\n{}", probes.join(", "));
     let _ = writeln!(w, "*BOUNDARY\n{}, 1, 6", model.hub + 1);
     let _ = writeln!(w, "*INITIAL CONDITIONS, TYPE=TEMPERATURE\nNALL, 0.");
 
     let _ = writeln!(w, "** step 1: the cable pretension (sailcore's \"pretension\" step)");
-    let _ = writeln!(w, "*STEP, NLGEOM, INC=1000\n*STATIC\n0.1, 1.\n*TEMPERATURE\nNALL, -1.\n*NODE FILE, FREQUENCY=0\nU\n*END STEP");
+    let _ = writeln!(w, "*STEP, NLGEOM, INC=1000\n*STATIC\n0.1, 1.\n*TEMPERATURE\nNALL, -1.\n*NODE FILE, FREQUENCY=0\nU\n*NODE PRINT, NSET=PROBES\nU\n*END STEP");
     let _ = writeln!(w, "** step 2: the pressure as sailcore's dead nodal loads p A0/3 along +z (\"pressure\" step)");
-    let _ = writeln!(w, "*STEP, NLGEOM, INC=1000\n*STATIC\n0.1, 1.");
+    // increments of at most 5 % (the loaded film is strongly nonlinear; CalculiX's default
+    // first increment of the whole step fails on the light-film variant)
+    let _ = writeln!(w, "*STEP, NLGEOM, INC=1000\n*STATIC\n0.01, 1., 1e-9, 0.05");
     let f = loads::pressure(model, opts.pressure);
     let mut any = false;
     for n in 0..model.n_nodes() {
@@ -187,7 +192,7 @@ fn write_deck(model: &Model, p: &SailParams, opts: &DeckOptions) -> String {
             let _ = writeln!(w, "{}, 3, {}", n + 1, num(fz));
         }
     }
-    let _ = writeln!(w, "*NODE FILE, FREQUENCY=0\nU\n*END STEP");
+    let _ = writeln!(w, "*NODE FILE, FREQUENCY=0\nU\n*NODE PRINT, NSET=PROBES\nU\n*END STEP");
     let _ = writeln!(w, "** step 3: the modes of the loaded, prestressed state");
     let _ = writeln!(w, "*STEP, PERTURBATION\n*FREQUENCY\n{}\n*NODE FILE\nU\n*END STEP", opts.n_modes);
     s
