@@ -24,8 +24,8 @@ pub mod sail;
 pub mod statics;
 pub mod stress;
 
-pub use calculix::{calculix_deck, DeckOptions};
 pub use analysis::{analyze, analyze_interruptible, frequency_table, frequency_table_interruptible, Analysis, AnalysisOptions, ReferenceState};
+pub use calculix::{calculix_deck, DeckOptions};
 pub use error::{FeError, Result};
 pub use limits::{check_size, estimate_size, SizeEstimate, MAX_BYTES, MAX_MODES, MAX_NODES};
 pub use model::Model;
