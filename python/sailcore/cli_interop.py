@@ -62,28 +62,53 @@ def _export_calculix(args) -> str:
             f"run it with: ccx -i {path.with_suffix('')}")
 
 
-def _export_npz(args) -> str:
-    from .interop import write_modes_npz
-
+def _body(args):
+    """The body to export: ``--body FILE.npz``, else the sail of ``--set`` (default: the
+    default sail) with ``--n-modes`` modes."""
     if args.body:
         from .body import ModalBody
 
-        body = ModalBody.load(args.body)
-    else:
-        from .structure import default_sail
+        return ModalBody.load(args.body)
+    from .structure import default_sail
 
-        if args.set:
-            body = _sail(args.set).analyze(n_modes=args.n_modes).body
-        else:
-            body = default_sail(args.n_modes)
+    if args.set:
+        return _sail(args.set).analyze(n_modes=args.n_modes).body
+    return default_sail(args.n_modes)
+
+
+def _export_npz(args) -> str:
+    from .interop import write_modes_npz
+
+    body = _body(args)
     path = write_modes_npz(args.out, body)
     return f"neutral modes file {path}: {body.n_nodes} nodes, {body.n_modes} modes"
 
 
-#: Formats of ``sailcore export`` (name -> Format).
+def _export_vtk(args) -> str:
+    from .result import Result
+    from .viewers import write_vtk
+
+    result = Result.load(args.result) if args.result else None
+    paths = write_vtk(args.out, _body(args), result)
+    series = " and result.pvd (the run)" if result is not None else ""
+    return f"{len(paths)} VTK files in {args.out}: open modes.pvd{series} in ParaView"
+
+
+def _export_png(args) -> str:
+    from .plotting import mode_shape_figures
+
+    Path(args.out).mkdir(exist_ok=True)  # its parent must exist, as for vtk
+    paths = mode_shape_figures(_body(args), args.out)
+    return f"{len(paths)} mode-shape pictures in {args.out}"
+
+
+#: Formats of ``sailcore export`` (name -> Format); a suffix "" is a directory.
 EXPORT_FORMATS: dict = {
     "calculix": Format("CalculiX input deck of the sail (.inp)", (".inp",), _export_calculix),
     "npz": Format("neutral modes .npz of a body (docs/formats.md)", (".npz",), _export_npz),
+    "vtk": Format("VTK files for ParaView into a directory: the mesh, each mode, and with --result a run (needs sailcore[vtk])",
+                  ("",), _export_vtk),
+    "png": Format("one mode-shape picture per mode into a directory (needs matplotlib)", ("",), _export_png),
 }
 
 
@@ -135,7 +160,8 @@ def _guess(inputs: list) -> str:
 def _cmd_export(args) -> int:
     fmt = EXPORT_FORMATS[args.format]
     if Path(args.out).suffix not in fmt.suffixes:
-        raise ValueError(f"--out: the {args.format} format writes a {' or '.join(fmt.suffixes)} file, got {args.out!r}")
+        what = "directory (no suffix)" if fmt.suffixes == ("",) else f"{' or '.join(fmt.suffixes)} file"
+        raise ValueError(f"--out: the {args.format} format writes a {what}, got {args.out!r}")
     if not 1 <= args.n_modes <= 10_000:
         raise ValueError(f"--n-modes: expected an integer from 1 to 10000, got {args.n_modes}")
     message = fmt.run(args)
@@ -170,7 +196,8 @@ def register(sub) -> None:
     exp.add_argument("--pressure", type=float, metavar="PA", help="pressure of the static step (default 9.12e-6 Pa)")
     exp.add_argument("--n-modes", type=int, default=10, metavar="N", help="number of modes (default 10)")
     exp.add_argument("--set", action="append", metavar="NAME=VALUE", help="a SquareSail parameter (repeatable)")
-    exp.add_argument("--body", metavar="FILE.npz", help="npz: a saved ModalBody instead of the sail")
+    exp.add_argument("--body", metavar="FILE.npz", help="npz, vtk, png: a saved ModalBody instead of the sail")
+    exp.add_argument("--result", metavar="RUN.npz", help="vtk: a saved Result to write as a time series (of --body's body)")
     exp.add_argument("-q", "--quiet", action="store_true", help="print nothing on success")
     exp.set_defaults(func=_cmd_export)
     imp = sub.add_parser("import", help="read modes of another FE program into a ModalBody (.npz)",
