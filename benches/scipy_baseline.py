@@ -83,10 +83,92 @@ class Constants:
         self.bh = np.einsum("klaa->kl", nvec)
         self.k = b.omega ** 2
         self.eye_n = np.eye(n)
+        self._pack()
+
+    def _pack(self):
+        """The layout of the fast right-hand side (``rhs``): every pair constant contracted
+        with q in one (19n, n) matrix and every one contracted with q̇ in one (9n, n) matrix,
+        so that the O(n²) work of an evaluation is two BLAS matrix-vector products."""
+        n = self.n
+        # Row k*19 + f of pair_q: f = 0..3 C^a_kl, 3..6 X_kl, 6..15 J2_kl (3x3, row-major),
+        # 15..18 aquad_kl, 18 bh_kl; column l.
+        cq = self.c.transpose(1, 0, 2)  # (k, a, l)
+        pq = np.concatenate([cq, self.x.transpose(0, 2, 1), self.j2.reshape(n, n, 9).transpose(0, 2, 1),
+                             self.aquad.transpose(0, 2, 1), self.bh[:, None, :]], axis=1)  # (k, 19, l)
+        self.pair_q = np.ascontiguousarray(pq.reshape(19 * n, n))
+        # Row k*9 + f of pair_qd: f = 0..3 C^a_kl, 3..6 X_kl, 6..9 W_kl.
+        pqd = np.concatenate([cq, self.x.transpose(0, 2, 1), self.w.transpose(0, 2, 1)], axis=1)
+        self.pair_qd = np.ascontiguousarray(pqd.reshape(9 * n, n))
+        self.g_t = np.ascontiguousarray(self.g.T)  # (n, 3)
+        self.j1_flat = np.ascontiguousarray(self.j1.reshape(n, 9))
+        self.j0_flat = self.j0.ravel().copy()
+        # Preallocated mass matrix (Eq. 28): the constant blocks written once.
+        self.m_buf = np.zeros((6 + n, 6 + n))
+        self.m_buf[:3, :3] = self.mass * np.eye(3)
+        self.m_buf[6:, 6:] = np.eye(n)
+        self.rhs_buf = np.zeros(6 + n)
 
 
 def rhs(t, y, c: Constants, pressure: float):
-    """dy/dt (13 + 2n) of y = [R_O, Λ, q, Ṙ_O, ω, q̇] (Eq. 52) under uniform pressure (Pa)."""
+    """dy/dt (13 + 2n) of y = [R_O, Λ, q, Ṙ_O, ω, q̇] (Eq. 52) under uniform pressure (Pa).
+
+    As fast as NumPy allows (benches/README of docs/performance.md, "An honest baseline"):
+    every sum over mode pairs is one of two BLAS matrix-vector products with the packed
+    constants of :meth:`Constants._pack`; every other sum over k a (n,)-vector product; the
+    cross products by one 3 x 3 skew matrix; M(q) written into a preallocated buffer and
+    solved by one ``np.linalg.solve``; no Python loop and no ``einsum`` at run time.
+    """
+    n = c.n
+    q, qd = y[7:7 + n], y[13 + n:]
+    l0, l1, l2, l3 = y[3:7].tolist()
+    w0, w1, w2 = y[10 + n:13 + n].tolist()
+    w = y[10 + n:13 + n]
+    inv = 1.0 / (l0 * l0 + l1 * l1 + l2 * l2 + l3 * l3)
+    # Pair sums (Eqs. 31-37, 19-21): row k of tq holds Σ_l (C_kl, X_kl, J2_kl, aquad_kl, bh_kl) q_l,
+    # row k of tqd Σ_l (C_kl, X_kl, W_kl) q̇_l.
+    tq = (c.pair_q @ q).reshape(n, 19)
+    tqd = (c.pair_qd @ qd).reshape(n, 9)
+    cq = tq[:, 0:3]
+    ct = c.g_t - cq  # C_t (Eq. 32), row k = column k
+    s = c.s0 + q @ (c.g_t - 0.5 * cq)  # S_f (Eq. 31)
+    cr = c.cr0 + tq[:, 3:6]  # C_r (Eq. 33)
+    jq = tq[:, 6:15]
+    jk = c.j1_flat + jq
+    J = (c.j0_flat + q @ jk).reshape(3, 3)  # J_f (Eq. 34)
+    jdot = (qd @ (jk + jq)).reshape(3, 3)  # J̇_f
+    wx = np.array([[0.0, -w2, w1], [w2, 0.0, -w0], [-w1, w0, 0.0]])
+    ww = np.array([w0 * w0, w0 * w1, w0 * w2, w1 * w0, w1 * w1, w1 * w2, w2 * w0, w2 * w1, w2 * w2])
+    # Q_t, Q_r, Q_f (Eqs. 35-37) with the pressure terms.
+    q_t = pressure * c.a0 + qd @ tqd[:, 0:3] - wx @ (wx @ s + 2.0 * (qd @ ct))
+    q_r = (pressure * (c.ar + q @ (c.aphi + tq[:, 15:18])) - wx @ (J @ w + qd @ cr) - jdot @ w - qd @ tqd[:, 3:6])
+    q_f = pressure * (c.bq - tq[:, 18]) - c.k * q + (jk - 0.5 * c.j1_flat) @ ww + 2.0 * (tqd[:, 6:9] @ w)
+    # M(q) (Eq. 28) in place, and the solve.
+    m, r = c.m_buf, c.rhs_buf
+    m[0:3, 3:6] = [[0.0, s[2], -s[1]], [-s[2], 0.0, s[0]], [s[1], -s[0], 0.0]]
+    m[3:6, 0:3] = -m[0:3, 3:6]
+    m[3:6, 3:6] = J
+    m[0:3, 6:] = ct.T
+    m[3:6, 6:] = cr.T
+    m[6:, 0:3] = ct
+    m[6:, 3:6] = cr
+    r[0:3] = q_t
+    r[3:6] = q_r
+    r[6:] = q_f
+    acc = np.linalg.solve(m, r)
+    # Kinematics (Eqs. 49-53).
+    a = np.array([
+        [l0 * l0 + l1 * l1 - l2 * l2 - l3 * l3, 2 * (l1 * l2 - l0 * l3), 2 * (l1 * l3 + l0 * l2)],
+        [2 * (l1 * l2 + l0 * l3), l0 * l0 - l1 * l1 + l2 * l2 - l3 * l3, 2 * (l2 * l3 - l0 * l1)],
+        [2 * (l1 * l3 - l0 * l2), 2 * (l2 * l3 + l0 * l1), l0 * l0 - l1 * l1 - l2 * l2 + l3 * l3],
+    ])
+    lam_dot = [0.5 * (-l1 * w0 - l2 * w1 - l3 * w2), 0.5 * (l0 * w0 - l3 * w1 + l2 * w2),
+               0.5 * (l3 * w0 + l0 * w1 - l1 * w2), 0.5 * (-l2 * w0 + l1 * w1 + l0 * w2)]
+    return np.concatenate([y[7 + n:10 + n], lam_dot, qd, inv * (a @ acc[0:3]), acc[3:6], acc[6:]])
+
+
+def rhs_einsum(t, y, c: Constants, pressure: float):
+    """dy/dt as :func:`rhs`, written term by term with ``einsum``/``tensordot`` and ``np.block``
+    (the readable transcription, about twice as slow; kept to check the fast one)."""
     n = c.n
     lam, q = y[3:7], y[7:7 + n]
     v, w, qd = y[7 + n:10 + n], y[10 + n:13 + n], y[13 + n:]

@@ -93,6 +93,7 @@ pub mod dop853_coefficients;
 mod driver;
 mod error;
 mod fixed;
+pub mod lawson;
 mod num;
 mod options;
 mod solver;
@@ -102,6 +103,7 @@ pub mod tableau;
 
 pub use dop853::{Dop853, DormandPrince853};
 pub use driver::{IntegrateOutcome, IntegrateStatus};
+pub use lawson::{Lawson45, LinearFlow};
 pub use error::{IntegrateError, OdeError, RhsError};
 pub use num::{compact_numbers, Num};
 pub use options::{Atol, Options};
