@@ -15,6 +15,7 @@ pub mod examples;
 pub mod integrals;
 pub mod interrupt;
 pub mod loads;
+pub mod modal_flow;
 pub mod model;
 pub mod prescribed;
 pub mod simulator;

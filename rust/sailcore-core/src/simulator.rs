@@ -6,11 +6,12 @@ use std::ops::ControlFlow;
 use std::sync::Arc;
 
 use nalgebra::Vector3;
-use sailcore_ode::{Dop853, Dopri5, ExplicitRk, Num, OdeError, OdeSystem, Options, RhsError, RkMethod};
+use sailcore_ode::{Dop853, Dopri5, ExplicitRk, IntegrateError, IntegrateOutcome, Lawson45, Num, OdeError, OdeSystem, Options, RhsError, RkMethod, Stats};
 
 use crate::dynamics::{self, invariants, Controls, Drive, Layout, Workspace};
 use crate::error::CoreError;
 use crate::interrupt::{Interrupt, InterruptHandle, POLL_EVALUATIONS};
+use crate::modal_flow::ModalFlow;
 use crate::model::Model;
 use crate::prescribed::PrescribedMotion;
 
@@ -47,6 +48,10 @@ pub enum Method {
     Rk45,
     /// Dormand-Prince 8(5,3), scipy's `DOP853`: fewer evaluations at tight tolerances.
     Dop853,
+    /// Lawson's integrating-factor Dormand-Prince 5(4) on the exact flow of the free-free
+    /// elastic oscillators ([`ModalFlow`](crate::modal_flow::ModalFlow)): steps not limited
+    /// by the highest mode when the nonlinear coupling is slow (docs/formulation.md).
+    Lawson45,
 }
 
 impl Method {
@@ -55,6 +60,7 @@ impl Method {
         match name {
             "RK45" => Some(Self::Rk45),
             "DOP853" => Some(Self::Dop853),
+            "LAWSON45" => Some(Self::Lawson45),
             _ => None,
         }
     }
@@ -63,6 +69,7 @@ impl Method {
         match self {
             Self::Rk45 => "RK45",
             Self::Dop853 => "DOP853",
+            Self::Lawson45 => "LAWSON45",
         }
     }
 }
@@ -171,6 +178,71 @@ impl OdeSystem for System<'_> {
             self.failure = Some(e);
             RhsError::new(msg)
         })
+    }
+}
+
+/// The adaptive integrator of [`Simulator::run`]: an explicit Runge-Kutta method, or
+/// Lawson45 with the model's modal flow.
+trait RunIntegrator {
+    fn init(&mut self, t0: f64, y0: &[f64]) -> Result<(), OdeError>;
+    fn integrate<S: OdeSystem, F: FnMut(usize, f64, &[f64]) -> ControlFlow<()>>(&mut self, sys: &mut S, t_end: f64, t_eval: &[f64], callback: F) -> Result<IntegrateOutcome, IntegrateError>;
+    /// One accepted step towards `t_stop` (> t): the time reached and whether it is `t_stop`.
+    fn step_to<S: OdeSystem>(&mut self, sys: &mut S, t_stop: f64) -> Result<(f64, bool), OdeError>;
+    fn t(&self) -> f64;
+    fn y(&self) -> &[f64];
+    fn stats(&self) -> Stats;
+}
+
+impl<M: RkMethod> RunIntegrator for ExplicitRk<M> {
+    fn init(&mut self, t0: f64, y0: &[f64]) -> Result<(), OdeError> {
+        ExplicitRk::init(self, t0, y0)
+    }
+    fn integrate<S: OdeSystem, F: FnMut(usize, f64, &[f64]) -> ControlFlow<()>>(&mut self, sys: &mut S, t_end: f64, t_eval: &[f64], callback: F) -> Result<IntegrateOutcome, IntegrateError> {
+        ExplicitRk::integrate(self, sys, t_end, t_eval, callback)
+    }
+    fn step_to<S: OdeSystem>(&mut self, sys: &mut S, t_stop: f64) -> Result<(f64, bool), OdeError> {
+        if self.stop_time().is_none() {
+            self.set_stop_time(t_stop)?;
+        }
+        let rep = self.step(sys)?;
+        Ok((rep.t_new, rep.stop_reached))
+    }
+    fn t(&self) -> f64 {
+        ExplicitRk::t(self)
+    }
+    fn y(&self) -> &[f64] {
+        ExplicitRk::y(self)
+    }
+    fn stats(&self) -> Stats {
+        ExplicitRk::stats(self)
+    }
+}
+
+/// [`Lawson45`] with the flow of the model's linear part.
+struct LawsonRun {
+    rk: Lawson45,
+    flow: ModalFlow,
+}
+
+impl RunIntegrator for LawsonRun {
+    fn init(&mut self, t0: f64, y0: &[f64]) -> Result<(), OdeError> {
+        self.rk.init(t0, y0)
+    }
+    fn integrate<S: OdeSystem, F: FnMut(usize, f64, &[f64]) -> ControlFlow<()>>(&mut self, sys: &mut S, t_end: f64, t_eval: &[f64], callback: F) -> Result<IntegrateOutcome, IntegrateError> {
+        self.rk.integrate(sys, &mut self.flow, t_end, t_eval, callback)
+    }
+    fn step_to<S: OdeSystem>(&mut self, sys: &mut S, t_stop: f64) -> Result<(f64, bool), OdeError> {
+        let reached = self.rk.step(sys, &mut self.flow, t_stop)?;
+        Ok((self.rk.t(), reached))
+    }
+    fn t(&self) -> f64 {
+        self.rk.t()
+    }
+    fn y(&self) -> &[f64] {
+        self.rk.y()
+    }
+    fn stats(&self) -> Stats {
+        self.rk.stats()
     }
 }
 
@@ -475,6 +547,11 @@ impl Simulator {
         match options.method {
             Method::Rk45 => self.run_method(Dopri5::new(dim, opts).map_err(|e| map_ode_error(e, None))?, t_end, options, t_eval),
             Method::Dop853 => self.run_method(Dop853::new(dim, opts).map_err(|e| map_ode_error(e, None))?, t_end, options, t_eval),
+            Method::Lawson45 => {
+                let flow = ModalFlow::new(&self.model, &mut self.ws, self.prescribed.is_some())?;
+                let rk = Lawson45::new(dim, opts).map_err(|e| map_ode_error(e, None))?;
+                self.run_method(LawsonRun { rk, flow }, t_end, options, t_eval)
+            }
         }
     }
 
@@ -483,7 +560,7 @@ impl Simulator {
     /// workspace and the drive; the output callback only appends samples.  Output arrays
     /// are reserved for `t_eval` up front and filled in place; with every-step output they
     /// grow with the steps.
-    fn run_method<M: RkMethod>(&mut self, mut rk: ExplicitRk<M>, t_end: f64, options: &RunOptions, t_eval: Option<&[f64]>) -> Result<RunOutcome, CoreError> {
+    fn run_method<I: RunIntegrator>(&mut self, mut rk: I, t_end: f64, options: &RunOptions, t_eval: Option<&[f64]>) -> Result<RunOutcome, CoreError> {
         let t0 = self.state.t;
         let lay = self.model.layout();
         let mut traj = Trajectory::default();
@@ -525,9 +602,6 @@ impl Simulator {
                 if let Err(e) = push_sample(&mut traj, lay, &origin, prescribed, t0, rk.y()) {
                     error = Some(e);
                 }
-                if t_end > t0 {
-                    rk.set_stop_time(t_end).map_err(|e| map_ode_error(e, None))?;
-                }
                 let mut t = t0;
                 let mut steps = 0usize;
                 while t < t_end && error.is_none() {
@@ -535,15 +609,15 @@ impl Simulator {
                         error = Some(CoreError::Integration { t, reason: format!("too many steps: {steps} taken") });
                         break;
                     }
-                    match rk.step(&mut sys) {
-                        Ok(rep) => {
-                            t = rep.t_new;
+                    match rk.step_to(&mut sys, t_end) {
+                        Ok((t_new, stop_reached)) => {
+                            t = t_new;
                             steps += 1;
                             if let Err(e) = push_sample(&mut traj, lay, &origin, prescribed, t, rk.y()) {
                                 error = Some(e);
                                 break;
                             }
-                            if rep.stop_reached {
+                            if stop_reached {
                                 break;
                             }
                         }
