@@ -110,6 +110,14 @@ pub fn maneuver_model(n_modes: usize, formulation: Formulation) -> Arc<Model> {
     Arc::new(Model::new(body(n_modes), formulation, &[paper_pressure()], None).expect("valid model"))
 }
 
+/// Model of maneuver 1 on the issue-13 body: `sailcore_core::examples::boom_cross` with
+/// `n_modes` in- and out-of-plane beam modes (n = 20 reaches 0.96 Hz) under the paper's
+/// pressure along the body normal.
+pub fn cross_model(n_modes: usize) -> Arc<Model> {
+    let body = sailcore_core::examples::boom_cross(&sailcore_core::examples::BoomCross { n_modes, in_plane: true, ..Default::default() }).expect("valid cross");
+    pressure_model(Arc::new(body))
+}
+
 /// Model of maneuver 2 (rotational): pressure plus 0.01 N at tip 3 along z, following.
 pub fn rotational_model(n_modes: usize) -> Arc<Model> {
     let loads = [

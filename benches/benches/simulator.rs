@@ -7,7 +7,7 @@ use std::hint::black_box;
 
 use criterion::{criterion_group, criterion_main, BatchSize, Criterion};
 use sailcore_benches::{
-    control_simulator, default_sail, generic_state, maneuver_model, maneuver_options, pressure_model, run_maneuver, run_maneuver_with,
+    control_simulator, cross_model, default_sail, generic_state, maneuver_model, maneuver_options, pressure_model, run_maneuver, run_maneuver_with,
     ModelSystem,
 };
 use sailcore_core::batch::{run_batch, BatchOptions, BatchRun};
@@ -38,6 +38,22 @@ fn bench_maneuver(c: &mut Criterion) {
         let (_, nfev, nsteps) = run_maneuver_with(&model, 1000.0, Method::Dop853);
         eprintln!("maneuver 1, {name}, n = 3, DOP853: nfev {nfev}, nsteps {nsteps}");
         group.bench_function(format!("1000s_dop853/{name}/3"), |b| b.iter(|| run_maneuver_with(black_box(&model), 1000.0, Method::Dop853)));
+    }
+    group.finish();
+}
+
+/// Issue 13: maneuver 1 on the four-boom cross with in- and out-of-plane modes as n grows,
+/// RK45 (the paper's), DOP853 and LAWSON45.
+fn bench_cross_maneuver(c: &mut Criterion) {
+    let mut group = c.benchmark_group("simulator/cross_maneuver1");
+    group.sample_size(10);
+    for n in [3, 10, 20] {
+        let model = cross_model(n);
+        for method in [Method::Rk45, Method::Dop853, Method::Lawson45] {
+            let (_, nfev, nsteps) = run_maneuver_with(&model, 1000.0, method);
+            eprintln!("cross maneuver 1, n = {n}, {}: nfev {nfev}, nsteps {nsteps}", method.name());
+            group.bench_function(format!("1000s_{}/{n}", method.name()), |b| b.iter(|| run_maneuver_with(black_box(&model), 1000.0, method)));
+        }
     }
     group.finish();
 }
@@ -77,5 +93,5 @@ fn bench_batch(c: &mut Criterion) {
     group.finish();
 }
 
-criterion_group!(benches, bench_rk45_step, bench_maneuver, bench_step, bench_batch);
+criterion_group!(benches, bench_rk45_step, bench_maneuver, bench_cross_maneuver, bench_step, bench_batch);
 criterion_main!(benches);

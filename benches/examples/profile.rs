@@ -13,7 +13,7 @@
 
 use std::hint::black_box;
 
-use sailcore_benches::{control_simulator, default_sail, generic_state, maneuver_model, pressure_model, rhs_model, run_maneuver};
+use sailcore_benches::{control_simulator, cross_model, default_sail, generic_state, maneuver_model, pressure_model, rhs_model, run_maneuver, run_maneuver_with};
 use sailcore_core::dynamics::rhs;
 use sailcore_core::{Controls, Drive, Formulation, Workspace};
 
@@ -79,6 +79,22 @@ fn main() {
                 println!("maneuver-sail {label}: median {:.3} ms", 1e3 * times[times.len() / 2]);
             }
         }
-        other => panic!("unknown workload {other:?}: rhs | rhs-conventional | maneuver | maneuver-sail | step | step-sail"),
+        "cross-RK45" | "cross-DOP853" | "cross-LAWSON45" => {
+            // Maneuver 1 on the issue-13 cross (in- and out-of-plane modes), by method.
+            let method = sailcore_core::Method::from_name(&what["cross-".len()..]).expect("a method name");
+            let model = cross_model(n);
+            let mut times = Vec::new();
+            for _ in 0..reps {
+                let t0 = std::time::Instant::now();
+                let (sim, nfev, nsteps) = run_maneuver_with(&model, 1000.0, method);
+                times.push(t0.elapsed().as_secs_f64());
+                println!("cross n={n} {} nfev={nfev} nsteps={nsteps} q0={:e}", method.name(), sim.state().y[model.layout().q()][0]);
+            }
+            times.sort_by(f64::total_cmp);
+            if let Some(t) = times.get(times.len() / 2) {
+                println!("median {:.3} ms (wall; not meaningful under callgrind)", 1e3 * t);
+            }
+        }
+        other => panic!("unknown workload {other:?}: rhs | rhs-conventional | maneuver | maneuver-sail | step | step-sail | cross-RK45 | cross-DOP853 | cross-LAWSON45"),
     }
 }

@@ -165,8 +165,11 @@ class Simulator:
             method: str = "RK45") -> Result:
         """Integrate adaptively from the current state to exactly ``t_end``; output at
         ``t_eval`` (by dense output: the steps are the same with or without it) or, when
-        None, at every step.  ``method``: "RK45" (Dormand-Prince 5(4), the paper's ode45) or
-        "DOP853" (Dormand-Prince 8(5,3), fewer evaluations at tight tolerances).  Leaves the
+        None, at every step.  ``method``: "RK45" (Dormand-Prince 5(4), the paper's ode45),
+        "DOP853" (Dormand-Prince 8(5,3), fewer evaluations at tight tolerances) or "LAWSON45"
+        (Dormand-Prince 5(4) on top of the exact flow of the free-free elastic oscillators: its
+        steps are not limited by the highest mode when the rigid/geometric coupling is slow,
+        docs/formulation.md §"The Lawson integrator").  Leaves the
         simulator at the final state.  On a numerical failure raises ``IntegrationError``
         with ``.t`` (time reached) and ``.result`` (the samples up to it); the simulator
         stays there.  Ctrl-C stops the run within about 50 ms; the ``KeyboardInterrupt``

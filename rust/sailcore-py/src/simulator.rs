@@ -310,7 +310,7 @@ pub(crate) fn run_options(
             return Err(invalid(field, "a finite tolerance > 0", v));
         }
     }
-    let method = Method::from_name(method).ok_or_else(|| invalid("method", "\"RK45\" or \"DOP853\"", format!("{method:?}")))?;
+    let method = Method::from_name(method).ok_or_else(|| invalid("method", "\"RK45\", \"DOP853\" or \"LAWSON45\"", format!("{method:?}")))?;
     let defaults = RunOptions::default();
     Ok(RunOptions {
         rtol,

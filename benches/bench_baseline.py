@@ -1,0 +1,117 @@
+"""sailcore against the fastest SciPy/NumPy baseline, as n grows (issue 13, items 2-3).
+
+    python benches/bench_baseline.py [--modes 3 10 20] [--t-end 1000] [--quick]
+
+The body is the four-boom cross with in- and out-of-plane beam modes
+(``sailcore.examples.boom_cross(n_modes=n, in_plane=True)``; n = 20 reaches 0.96 Hz) under
+the paper's 9.12e-6 Pa along the body normal, from rest, 1000 s, rtol 1e-8, atol 1e-10,
+output at t_end (maneuver 1).  For each n, in one process:
+
+* the NumPy right-hand side of ``benches/scipy_baseline.py`` (``rhs``, the fast one) per
+  evaluation, and the readable ``rhs_einsum`` it replaced;
+* SciPy ``solve_ivp`` with RK45, DOP853 and LSODA over it, and sailcore's
+  ``Simulator.run`` with RK45, DOP853 and LAWSON45;
+* every final state against sailcore RK45 at rtol 1e-12 (the reference): the largest error
+  of q relative to max |q|, and of the quaternion;
+* the ratios RK45/RK45 (the same steps) and best/best (each side's fastest method whose
+  answer is within 1e-6 of the reference).
+
+Medians of repeats (sailcore: 7, SciPy: 1 or 3); wall-clock on a shared machine moves by
+up to 2x between runs, the ratios less (both sides measured in the same minute).
+"""
+
+from __future__ import annotations
+
+import argparse
+import statistics
+import sys
+import time
+from pathlib import Path
+
+import numpy as np
+
+sys.path.insert(0, str(Path(__file__).resolve().parent))
+import scipy_baseline as sb  # noqa: E402
+
+import sailcore  # noqa: E402
+from sailcore import examples  # noqa: E402
+
+RTOL, ATOL = 1e-8, 1e-10
+
+
+def timed(fn, repeats):
+    times, out = [], None
+    for _ in range(repeats):
+        t0 = time.perf_counter()
+        out = fn()
+        times.append(time.perf_counter() - t0)
+    return statistics.median(times), out
+
+
+def errors(y, y_ref, n):
+    """(error of q / max |q_ref|, max quaternion error) of final states (13 + 2n)."""
+    q, qr = y[7:7 + n], y_ref[7:7 + n]
+    lam = y[3:7] / np.linalg.norm(y[3:7])
+    return float(np.max(np.abs(q - qr)) / np.max(np.abs(qr))), float(np.max(np.abs(lam - y_ref[3:7])))
+
+
+def main(argv=None):
+    ap = argparse.ArgumentParser(description=__doc__.splitlines()[0])
+    ap.add_argument("--modes", type=int, nargs="+", default=[3, 10, 20])
+    ap.add_argument("--t-end", type=float, default=1000.0)
+    ap.add_argument("--quick", action="store_true")
+    args = ap.parse_args(argv)
+    t_end = args.t_end
+    for n in args.modes:
+        body = examples.boom_cross(n_modes=n, in_plane=True)
+        data = {k: getattr(body, k) for k in ("nodes", "mass", "modes", "omega", "rotations", "area", "normals", "probes", "parents")}
+        sim = sailcore.Simulator(body, loads=[sailcore.SolarPressure()])
+        rest = dict(t=0.0, position=np.zeros(3), velocity=np.zeros(3), quaternion=[1.0, 0.0, 0.0, 0.0], omega=np.zeros(3),
+                    q=np.zeros(n), qdot=np.zeros(n))
+
+        def sc_run(method, rtol=RTOL, atol=ATOL):
+            sim.set_state(**rest)
+            r = sim.run(t_end, rtol=rtol, atol=atol, t_eval=[t_end], method=method)
+            y = np.concatenate([r.position[-1], r.quaternion[-1], r.q[-1], r.velocity[-1], r.omega[-1], r.qdot[-1]])
+            return y, r.nfev
+
+        y_ref, _ = sc_run("RK45", 1e-12, 1e-14)
+        c = sb.Constants(data)
+        y0 = np.zeros(13 + 2 * n)
+        y0[3] = 1.0
+        yr = y0.copy()
+        yr[7:7 + n] = 1e-3
+        yr[13 + n:] = 1e-5
+        per_eval = {}
+        for name, f in (("rhs", sb.rhs), ("rhs_einsum", sb.rhs_einsum)):
+            reps = 300 if args.quick else 2000
+            per_eval[name] = min(timed(lambda: [f(0.0, yr, c, sailcore.PAPER_PRESSURE) for _ in range(reps)], 5)[0] / reps
+                                 for _ in range(1))
+        print(f"\n== n = {n}: {len(data['mass'])} nodes, highest mode {body.omega.max() / 2 / np.pi:.3f} Hz ==")
+        print(f"NumPy rhs {per_eval['rhs'] * 1e6:.1f} us/evaluation (rhs_einsum {per_eval['rhs_einsum'] * 1e6:.1f} us)")
+        rows = {}
+        for method in ("RK45", "DOP853", "LAWSON45"):
+            w, (y, nfev) = timed(lambda: sc_run(method), 3 if args.quick else 7)
+            rows[("sailcore", method)] = (w, nfev, *errors(y, y_ref, n))
+        for method in ("RK45", "DOP853", "LSODA"):
+            reps = 1 if (args.quick or n >= 10) else 3
+            w, sol = timed(lambda: sb.solve(data, y0, t_end, rtol=RTOL, atol=ATOL, method=method, constants=c, t_eval=[t_end]), reps)
+            rows[("scipy", method)] = (w, sol.nfev, *errors(sol.y[:, -1], y_ref, n))
+        for (who, method), (w, nfev, eq, el) in rows.items():
+            print(f"{who:8s} {method:8s} {w * 1e3:10.2f} ms  nfev {nfev:7d}  ({w / nfev * 1e6:7.2f} us/eval)  "
+                  f"err q {eq:.1e}, quaternion {el:.1e}")
+
+        def best(who):
+            ok = [(w, m) for (h, m), (w, _, eq, el) in rows.items() if h == who and max(eq, el) <= 1e-6]
+            return min(ok)
+
+        ws, ms = best("scipy")
+        wc, mc = best("sailcore")
+        print(f"RATIO n = {n}: scipy RK45 / sailcore RK45 {rows[('scipy', 'RK45')][0] / rows[('sailcore', 'RK45')][0]:8.0f}x "
+              f"(nfev {rows[('scipy', 'RK45')][1]} vs {rows[('sailcore', 'RK45')][1]}); "
+              f"scipy RK45 / sailcore {mc} {rows[('scipy', 'RK45')][0] / wc:8.0f}x; "
+              f"best/best: scipy {ms} / sailcore {mc} {ws / wc:8.0f}x")
+
+
+if __name__ == "__main__":
+    main()
