@@ -241,15 +241,74 @@ impl LinearFlow for ModalFlow {
 #[cfg(test)]
 mod tests {
     use super::*;
+    use std::ops::ControlFlow;
+    use std::sync::Arc;
+
+    use crate::examples::{boom_cross, BoomCross};
+    use crate::{Formulation, LoadSpec, PressureLaw, PAPER_PRESSURE};
+    use sailcore_ode::{Dopri5, FnSystem, Options};
+
+    #[test]
+    fn the_closed_form_flow_is_the_flow_of_apply_for_either_sign_of_tau() {
+        let body = Arc::new(boom_cross(&BoomCross { n_modes: 5, in_plane: true, ..Default::default() }).unwrap());
+        let loads = [LoadSpec::SolarPressure { law: PressureLaw::Constant(PAPER_PRESSURE), reference_pressure: PAPER_PRESSURE }];
+        let model = Model::new(body, Formulation::Foreshortening, &loads, None).unwrap();
+        let mut ws = Workspace::new(&model);
+        let dim = model.state_dim();
+        for prescribed in [false, true] {
+            let mut flow = ModalFlow::new(&model, &mut ws, prescribed).unwrap();
+            // The free-free frequencies lie above the hub-fixed ones (the hub recoils).
+            if !prescribed {
+                let hub_fixed: Vec<f64> = model.k_base.iter().map(|k| k.sqrt()).collect();
+                for (w, w0) in flow.frequencies().iter().zip(&hub_fixed) {
+                    assert!(*w >= *w0 * (1.0 - 1e-12), "{w} < {w0}");
+                }
+            }
+            let mut y = vec![0.0; dim];
+            let quat = [0.9, 0.3, -0.2, 0.25];
+            let norm = quat.iter().map(|v| v * v).sum::<f64>().sqrt();
+            y[3..7].iter_mut().zip(quat).for_each(|(o, v)| *o = v / norm);
+            flow.prepare(0.0, &y);
+            let x: Vec<f64> = (0..dim).map(|i| ((i * 7919) % 13) as f64 / 13.0 - 0.4).collect();
+            let f: Vec<f64> = (0..dim).map(|i| ((i * 104729) % 11) as f64 / 11.0 - 0.5).collect();
+            for tau in [7.3, -3.1, 0.05] {
+                let mut got = vec![0.0; dim];
+                flow.flow(tau, &x, Some(&f), &mut got);
+                let lin = flow.clone();
+                let sign = tau.signum();
+                let mut sys = FnSystem::new(dim, |_t, y: &[f64], dy: &mut [f64]| {
+                    lin.apply(y, dy);
+                    for (d, fi) in dy.iter_mut().zip(&f) {
+                        *d = sign * (*d + fi);
+                    }
+                });
+                let mut rk = Dopri5::new(dim, Options::with_tol(1e-13, 1e-15)).unwrap();
+                rk.init(0.0, &x).unwrap();
+                let mut want = vec![0.0; dim];
+                rk.integrate(&mut sys, tau.abs(), &[tau.abs()], |_, _, y| {
+                    want.copy_from_slice(y);
+                    ControlFlow::Continue(())
+                })
+                .unwrap();
+                let scale = want.iter().fold(0.0f64, |m, v| m.max(v.abs()));
+                for (i, (g, w)) in got.iter().zip(&want).enumerate() {
+                    assert!((g - w).abs() <= 1e-10 * scale, "prescribed {prescribed}, tau {tau}, component {i}: {g} vs {w}");
+                }
+            }
+        }
+    }
 
     #[test]
     fn the_oscillator_coefficients_are_continuous_at_the_series_switch_and_right_for_small_and_zero_frequency() {
-        for &tau in &[0.7, -0.7, 3.0] {
-            let mu_switch = (1.0 / tau) * (1.0 / tau);
-            let lo = oscillator(mu_switch * (1.0 - 1e-9), tau);
-            let hi = oscillator(mu_switch * (1.0 + 1e-9), tau);
-            for (a, b) in lo.iter().zip(&hi) {
-                assert!((a - b).abs() <= 1e-9 * a.abs().max(1e-300), "{lo:?} vs {hi:?}");
+        for &tau in &[0.7f64, -0.7, 3.0] {
+            // Just below the switch the series must equal the closed forms (which lose at
+            // most ~2 digits at |θ| = 1).
+            let w = 0.999 / tau.abs();
+            let th = w * tau;
+            let closed = [th.cos(), th.sin() / w, (1.0 - th.cos()) / (w * w), (th - th.sin()) / w.powi(3), (0.5 * th * th - 1.0 + th.cos()) / w.powi(4)];
+            let series = oscillator(w * w, tau);
+            for (a, b) in series.iter().zip(&closed) {
+                assert!((a - b).abs() <= 1e-13 * b.abs(), "{series:?} vs {closed:?}");
             }
             let zero = oscillator(0.0, tau);
             let expect = [1.0, tau, tau * tau / 2.0, tau.powi(3) / 6.0, tau.powi(4) / 24.0];
