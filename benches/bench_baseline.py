@@ -89,17 +89,22 @@ def main(argv=None):
                                  for _ in range(1))
         print(f"\n== n = {n}: {len(data['mass'])} nodes, highest mode {body.omega.max() / 2 / np.pi:.3f} Hz ==")
         print(f"NumPy rhs {per_eval['rhs'] * 1e6:.1f} us/evaluation (rhs_einsum {per_eval['rhs_einsum'] * 1e6:.1f} us)")
-        rows = {}
+        rows, finals = {}, {}
         for method in ("RK45", "DOP853", "LAWSON45"):
             w, (y, nfev) = timed(lambda: sc_run(method), 3 if args.quick else 7)
             rows[("sailcore", method)] = (w, nfev, *errors(y, y_ref, n))
+            finals[("sailcore", method)] = y
         for method in ("RK45", "DOP853", "LSODA"):
             reps = 1 if (args.quick or n >= 10) else 3
             w, sol = timed(lambda: sb.solve(data, y0, t_end, rtol=RTOL, atol=ATOL, method=method, constants=c, t_eval=[t_end]), reps)
             rows[("scipy", method)] = (w, sol.nfev, *errors(sol.y[:, -1], y_ref, n))
+            finals[("scipy", method)] = sol.y[:, -1]
         for (who, method), (w, nfev, eq, el) in rows.items():
             print(f"{who:8s} {method:8s} {w * 1e3:10.2f} ms  nfev {nfev:7d}  ({w / nfev * 1e6:7.2f} us/eval)  "
                   f"err q {eq:.1e}, quaternion {el:.1e}")
+
+        same = np.max(np.abs(finals[("scipy", "RK45")] - finals[("sailcore", "RK45")])) / max(1.0, np.max(np.abs(finals[("sailcore", "RK45")])))
+        print(f"scipy RK45 vs sailcore RK45 (the same method and steps): max |dy| / max(1, |y|) = {same:.1e}")
 
         def best(who):
             ok = [(w, m) for (h, m), (w, _, eq, el) in rows.items() if h == who and max(eq, el) <= 1e-6]
