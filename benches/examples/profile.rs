@@ -79,6 +79,18 @@ fn main() {
                 println!("maneuver-sail {label}: median {:.3} ms", 1e3 * times[times.len() / 2]);
             }
         }
+        "integrals" => {
+            // The integral constants against the number of nodes: the skewed cross with
+            // `reps` nodes per boom (4 reps + 2 nodes), n modes, built once (subtract
+            // the body: run `integrals-body` with the same arguments).
+            let body = sailcore_core::examples::skewed_cross(n, reps, 106.0);
+            let ints = sailcore_core::ModalIntegrals::new(black_box(&body), Formulation::Foreshortening);
+            println!("integrals n={n} nodes={} mass={:e}", body.n_nodes(), ints.total_mass());
+        }
+        "integrals-body" => {
+            let body = sailcore_core::examples::skewed_cross(n, reps, 106.0);
+            println!("body n={n} nodes={}", black_box(&body).n_nodes());
+        }
         "cross-RK45" | "cross-DOP853" | "cross-LAWSON45" => {
             // Maneuver 1 on the issue-13 cross (in- and out-of-plane modes), by method.
             let method = sailcore_core::Method::from_name(&what["cross-".len()..]).expect("a method name");

@@ -34,6 +34,7 @@ use crate::controller::{accept_factor, min_step, reject_factor, rms_ratio};
 use crate::driver::{IntegrateOutcome, IntegrateStatus};
 use crate::error::{IntegrateError, OdeError};
 use crate::options::Options;
+use crate::solver::check_initial;
 use crate::stats::Stats;
 use crate::system::OdeSystem;
 use crate::tableau::{combine, DormandPrince54, RkMethod};
@@ -119,15 +120,7 @@ impl Lawson45 {
 
     /// Start at (t0, y0).
     pub fn init(&mut self, t0: f64, y0: &[f64]) -> Result<(), OdeError> {
-        if y0.len() != self.n {
-            return Err(OdeError::invalid("y0", format!("{} values", self.n), format!("{} values", y0.len())));
-        }
-        if !t0.is_finite() {
-            return Err(OdeError::invalid("t0", "a finite time", t0));
-        }
-        if y0.iter().any(|v| !v.is_finite()) {
-            return Err(OdeError::NonFiniteState { t: t0 });
-        }
+        check_initial(self.n, t0, y0)?;
         self.t = t0;
         self.t_old = t0;
         self.y.copy_from_slice(y0);

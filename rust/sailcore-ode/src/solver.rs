@@ -132,19 +132,7 @@ impl<M: RkMethod> ExplicitRk<M> {
     ///
     /// * `y0`: initial state, shape `(n,)`, finite.
     pub fn init(&mut self, t0: f64, y0: &[f64]) -> Result<(), OdeError> {
-        if y0.len() != self.n {
-            return Err(OdeError::invalid(
-                "y0",
-                format!("{} values", self.n),
-                format!("{} values", y0.len()),
-            ));
-        }
-        if !t0.is_finite() {
-            return Err(OdeError::invalid("t0", "a finite time", t0));
-        }
-        if y0.iter().any(|v| !v.is_finite()) {
-            return Err(OdeError::NonFiniteState { t: t0 });
-        }
+        check_initial(self.n, t0, y0)?;
         self.t = t0;
         self.t_old = t0;
         self.y.copy_from_slice(y0);
@@ -472,6 +460,21 @@ impl<M: RkMethod> ExplicitRk<M> {
 }
 
 /// Which buffer a stage argument is read from.
+/// The checks of an initial state (t0, y0) for a system of dimension `n`: its length, a
+/// finite time, finite values.
+pub(crate) fn check_initial(n: usize, t0: f64, y0: &[f64]) -> Result<(), OdeError> {
+    if y0.len() != n {
+        return Err(OdeError::invalid("y0", format!("{n} values"), format!("{} values", y0.len())));
+    }
+    if !t0.is_finite() {
+        return Err(OdeError::invalid("t0", "a finite time", t0));
+    }
+    if y0.iter().any(|v| !v.is_finite()) {
+        return Err(OdeError::NonFiniteState { t: t0 });
+    }
+    Ok(())
+}
+
 #[derive(Clone, Copy)]
 pub(crate) enum Arg {
     Y,
