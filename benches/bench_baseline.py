@@ -16,11 +16,17 @@ output at t_end (maneuver 1).  For each n, in one process:
 * the ratios RK45/RK45 (the same steps) and best/best (each side's fastest method whose
   answer is within 1e-6 of the reference).
 
-Medians of repeats (sailcore: 7, SciPy: 1 or 3); wall-clock on a shared machine moves by
-up to 2x between runs, the ratios less (both sides measured in the same minute).
+Medians of the CPU time of repeats (sailcore: 7, SciPy: 1 or 3), with NumPy's BLAS on one
+thread (``OPENBLAS_NUM_THREADS=1``, set below: its threads only spin at these sizes); on a
+shared machine CPU times move less than wall-clock, and both sides are measured in the same
+minute.
 """
 
 from __future__ import annotations
+
+import os
+
+os.environ.setdefault("OPENBLAS_NUM_THREADS", "1")
 
 import argparse
 import statistics
@@ -40,11 +46,14 @@ RTOL, ATOL = 1e-8, 1e-10
 
 
 def timed(fn, repeats):
+    """Median CPU time of ``fn()`` (``time.process_time``: on this shared, oversubscribed
+    machine the wall clock also counts the time other processes hold the core) over
+    ``repeats`` calls, and its last value."""
     times, out = [], None
     for _ in range(repeats):
-        t0 = time.perf_counter()
+        t0 = time.process_time()
         out = fn()
-        times.append(time.perf_counter() - t0)
+        times.append(time.process_time() - t0)
     return statistics.median(times), out
 
 
@@ -60,6 +69,7 @@ def main(argv=None):
     ap.add_argument("--modes", type=int, nargs="+", default=[3, 10, 20])
     ap.add_argument("--t-end", type=float, default=1000.0)
     ap.add_argument("--quick", action="store_true")
+    ap.add_argument("--scipy-methods", nargs="+", default=["RK45", "DOP853", "LSODA"])
     args = ap.parse_args(argv)
     t_end = args.t_end
     for n in args.modes:
@@ -94,13 +104,13 @@ def main(argv=None):
             w, (y, nfev) = timed(lambda: sc_run(method), 3 if args.quick else 7)
             rows[("sailcore", method)] = (w, nfev, *errors(y, y_ref, n))
             finals[("sailcore", method)] = y
-        for method in ("RK45", "DOP853", "LSODA"):
+        for method in args.scipy_methods:
             reps = 1 if (args.quick or n >= 10) else 3
             w, sol = timed(lambda: sb.solve(data, y0, t_end, rtol=RTOL, atol=ATOL, method=method, constants=c, t_eval=[t_end]), reps)
             rows[("scipy", method)] = (w, sol.nfev, *errors(sol.y[:, -1], y_ref, n))
             finals[("scipy", method)] = sol.y[:, -1]
         for (who, method), (w, nfev, eq, el) in rows.items():
-            print(f"{who:8s} {method:8s} {w * 1e3:10.2f} ms  nfev {nfev:7d}  ({w / nfev * 1e6:7.2f} us/eval)  "
+            print(f"{who:8s} {method:8s} {w * 1e3:10.2f} ms CPU  nfev {nfev:7d}  ({w / nfev * 1e6:7.2f} us/eval)  "
                   f"err q {eq:.1e}, quaternion {el:.1e}")
 
         same = np.max(np.abs(finals[("scipy", "RK45")] - finals[("sailcore", "RK45")])) / max(1.0, np.max(np.abs(finals[("sailcore", "RK45")])))
