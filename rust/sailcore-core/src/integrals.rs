@@ -97,35 +97,15 @@ pub(crate) struct ModeCoefficients {
 /// Constants of one mode pair (k, l), packed: C_a[kl] (a = x, y, z), J2[kl] (symmetric),
 /// aquad[kl], bh[kl] as in [`ModalIntegrals`], and X[kl] = ∂C_r[:, k]/∂q_l (Eq. 33, linear
 /// part), W[kl] = Σ m_i φ_ik × φ_il (antisymmetric; Coriolis coupling of modes).
-///
-/// `repr(C)` in this order, padded to 20 doubles: the fields contracted with q (C, X, aquad,
-/// J2, bh: the first 16) and with q̇ (C, X: the first 6; W: 16..19) fall on 4-wide lanes of
-/// `pair_kernel::row_sums` ([`PairCoefficients::as_array`]).
 #[derive(Clone, Copy, Debug, Default)]
-#[repr(C)]
 pub(crate) struct PairCoefficients {
     pub c: [f64; 3],
-    pub x: [f64; 3],
-    pub aquad: [f64; 3],
     pub j2: Sym3,
-    pub bh: f64,
+    pub x: [f64; 3],
     pub w: [f64; 3],
-    /// Padding to 20 doubles (zero).
-    pub pad: f64,
+    pub aquad: [f64; 3],
+    pub bh: f64,
 }
-
-impl PairCoefficients {
-    /// The 20 doubles in their `repr(C)` order.
-    #[allow(dead_code)] // used by pair_kernel, not yet wired into the right-hand side
-    #[inline(always)]
-    pub fn as_array(&self) -> &[f64; 20] {
-        // SAFETY: repr(C) struct of 20 f64 fields/arrays, no padding between them
-        // (every field has the alignment of f64), so it has the layout of [f64; 20].
-        unsafe { &*(self as *const Self as *const [f64; 20]) }
-    }
-}
-
-const _: () = assert!(std::mem::size_of::<PairCoefficients>() == 20 * 8);
 
 /// Kinematic data of one node, for probes and point forces: ρ(q) = r + Φ q − ½ h(q).
 #[derive(Clone, Debug)]
@@ -361,7 +341,6 @@ impl ModalIntegrals {
                 w: w[kl].into(),
                 aquad: aquad[kl].into(),
                 bh: bh[kl],
-                pad: 0.0,
             })
             .collect();
         ModalIntegrals { n, formulation, mass, s0, c, j0, j1, j2, a0, ar, modes, pairs }

@@ -16,10 +16,6 @@ pub mod integrals;
 pub mod interrupt;
 pub mod loads;
 pub mod modal_flow;
-// Prepared for `dynamics::modal_pass` (issue 13, item 1): to be wired in as the f64 fast
-// path once the right-hand side generic over its scalar (f64 / dual numbers) has landed.
-#[allow(dead_code)]
-pub(crate) mod pair_kernel;
 pub mod model;
 pub mod prescribed;
 pub mod simulator;
