@@ -16,6 +16,7 @@ pub mod integrals;
 pub mod interrupt;
 pub mod linear;
 pub mod loads;
+pub mod modal_flow;
 pub mod model;
 pub mod prescribed;
 pub mod simulator;
