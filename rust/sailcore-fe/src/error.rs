@@ -67,6 +67,15 @@ pub enum FeError {
         /// Which step ("pretension", "pressure", "modes of the loaded state").
         step: String,
     },
+    /// The explicit transient analysis went unstable (a non-finite state or energy), or
+    /// would need more steps than allowed.
+    #[error("transient analysis failed at t = {t} s: {}", sailcore_core::compact_numbers(.message))]
+    Transient {
+        /// Time reached, s.
+        t: f64,
+        /// What happened and what to change.
+        message: String,
+    },
     /// The core rejected the exported modal body.
     #[error("the exported modal body was rejected by the core: {0}")]
     Body(#[from] sailcore_core::CoreError),

@@ -153,6 +153,25 @@ impl Membrane {
         MembraneOut { force, stiffness: k, stress: s, state: law.state }
     }
 
+    /// Internal force (9) and strain energy `t A0 ½ Ŝ·Ê` (J) at nodal displacements `u` (m):
+    /// [`Membrane::evaluate`] without the tangent, for explicit time stepping.  `½ Ŝ·Ê` is
+    /// the stored energy of the tension-field law in each of its states (taut `½ ÊᵀDÊ`,
+    /// wrinkled `½ E ε1²`, slack 0), continuous across them.
+    pub fn force_energy(&self, mat: &MembraneMaterial, u: &[[f64; 3]; 3]) -> ([f64; 9], f64) {
+        let f = self.deformation(u);
+        let e = self.strain(u);
+        let s = wrinkling::evaluate(&mat.d, mat.young, mat.law, mat.tangent, mat.eta, e).stress;
+        let ta = mat.thickness * self.area;
+        let mut force = [0.0; 9];
+        for a in 0..3 {
+            let [n1, n2] = self.grad[a];
+            for i in 0..3 {
+                force[3 * a + i] = ta * (n1 * f[0][i] * s[0] + n2 * f[1][i] * s[1] + (n2 * f[0][i] + n1 * f[1][i]) * s[2]);
+            }
+        }
+        (force, 0.5 * ta * (s[0] * e[0] + s[1] * e[1] + s[2] * e[2]))
+    }
+
     /// Principal Cauchy stresses `(σ1 ≥ σ2)` for 2nd PK stress `s` at displacements `u`:
     /// the non-zero eigenvalues of `F S Fᵀ / J` are those of `S C / J`.
     pub fn cauchy_principal(&self, s: [f64; 3], u: &[[f64; 3]; 3]) -> (f64, f64) {

@@ -69,6 +69,14 @@ impl Truss {
     }
 }
 
+impl TrussOut {
+    /// Stored energy of the cable at this state, J: `A L0 (S² − S0²)/(2 E_c)` while taut,
+    /// `−A L0 S0²/(2 E_c)` once slack (continuous at S = 0; zero in the reference state).
+    pub fn energy(&self, t: &Truss) -> f64 {
+        t.area * t.length * (self.stress * self.stress - t.prestress * t.prestress) / (2.0 * t.young)
+    }
+}
+
 #[cfg(test)]
 mod tests {
     use super::*;

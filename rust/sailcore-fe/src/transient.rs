@@ -1,0 +1,670 @@
+//! Full-order transient analysis of the free sail (the paper's ABAQUS/Explicit runs, Sec. IV):
+//! the same mesh, elements, materials and point masses as the structural model, started at
+//! rest from the pretensioned equilibrium with its stresses, hub free, no damping.
+//!
+//! Kinematics exact for large rigid motion: total-Lagrangian CST membranes with the
+//! tension-field law ([`Membrane::force_energy`](crate::elements::Membrane::force_energy)),
+//! total-Lagrangian cables that go slack, and corotational beams
+//! ([`Beam::corotational`](crate::elements::Beam::corotational)) whose nodes carry rotation
+//! matrices updated multiplicatively, `R ← exp([h ω]×) R`.
+//!
+//! Time integration: explicit central differences in velocity-Verlet form (kick–drift–kick),
+//! as ABAQUS/Explicit, with lumped translational masses and a lumped isotropic rotary inertia
+//! at beam nodes (`J = Σ ρAL/2 (L²/12 + r²/2)` over the node's beam halves).  Symplectic and
+//! second order: energy oscillates without drift, linear momentum is conserved to round-off,
+//! angular momentum to round-off for the translational part and to O(h²) locally for the
+//! rotations.  The step is `safety × 2/ω_max`, `ω_max²` the largest eigenvalue of
+//! `M⁻¹K_T` at the start (power iteration on the free sail's tangent); optional mass scaling
+//! adds mass where a Gershgorin bound says a node limits the step below a target, and is
+//! reported.  Loads are the core's [`LoadSpec`]s: the solar pressure on the current film
+//! element normals and areas (`p/6 (x_b − x_a) × (x_c − x_a)` per node) at the level of
+//! Eqs. 54-55 evaluated from the hub's own attitude and position; point forces in the hub
+//! frame, or turned by their node's rotation (`follower`).  docs/formulation.md, "Full-order
+//! transient".
+
+use std::sync::Arc;
+use std::time::Instant;
+
+use nalgebra::{Matrix3, Rotation3, UnitQuaternion, Vector3};
+use sailcore_core::{Interrupt, InterruptHandle, Layout, LoadSpec, NodeRef, PressureLaw, SolarScale, Trajectory};
+
+use crate::assembly::Assembly;
+use crate::error::{invalid, FeError, Result};
+use crate::model::Model;
+use crate::params::SailParams;
+use crate::sail;
+use crate::statics::{Progress, Solver, StaticOptions};
+
+type V3 = Vector3<f64>;
+type M3 = Matrix3<f64>;
+
+/// Settings of a transient run.
+#[derive(Clone, Debug)]
+pub struct TransientOptions {
+    /// Largest time step, s; `None`: `safety` × the stable step.
+    pub dt: Option<f64>,
+    /// Fraction of the stable step used when `dt` is `None` (0 < safety ≤ 1).
+    pub safety: f64,
+    /// Mass scaling: add mass where a node would limit the stable step below this, s.
+    pub mass_scaling: Option<f64>,
+    /// Factor on the lumped rotary inertia of the beam nodes (1: the lumping above).
+    pub rotary_inertia: f64,
+    /// Initial position of the hub (inertial), m.
+    pub position: [f64; 3],
+    /// Initial velocity of the hub (inertial), m/s.
+    pub velocity: [f64; 3],
+    /// Initial angular velocity of the whole sail (a rigid spin about the hub, inertial =
+    /// body frame at the start), rad/s: node velocities `velocity + ω × (x − x_hub)`.
+    pub omega: [f64; 3],
+    /// Refuse runs needing more steps than this.
+    pub max_steps: usize,
+}
+
+impl Default for TransientOptions {
+    fn default() -> Self {
+        TransientOptions { dt: None, safety: 0.8, mass_scaling: None, rotary_inertia: 1.0, position: [0.0; 3], velocity: [0.0; 3], omega: [0.0; 3], max_steps: 50_000_000 }
+    }
+}
+
+/// What a transient run did besides its samples.
+#[derive(Clone, Debug, Default)]
+pub struct TransientReport {
+    /// Largest step used, s.
+    pub dt: f64,
+    /// Stable step 2/ω_max of the (scaled) model at the start, s.
+    pub stable_step: f64,
+    /// Steps taken.
+    pub steps: usize,
+    /// Mass added by mass scaling, kg (0 without).
+    pub added_mass: f64,
+    /// Total mass, kg (with the added mass).
+    pub total_mass: f64,
+    /// Work of the external loads up to each sample (T), J (trapezoid rule per step).
+    pub work: Vec<f64>,
+    /// Impulse of the external loads up to each sample (T × 3), N s (trapezoid rule per
+    /// step: velocity Verlet changes the linear momentum by exactly this).
+    pub impulse: Vec<f64>,
+    /// Strain energy at each sample (T), J, relative to the pretensioned start.
+    pub strain_energy: Vec<f64>,
+    /// Residual of the starting equilibrium with the transient's own element forces, N.
+    pub equilibrium_residual: f64,
+    /// Wall-clock time of the time stepping (without the set-up), s.
+    pub seconds: f64,
+}
+
+/// Samples of a run on the reduced model's terms (a core [`Trajectory`] with no modal
+/// coordinates: `Layout::new(0)`), the probe names in the order of its probes, and the report.
+#[derive(Clone, Debug)]
+pub struct TransientRun {
+    /// Hub position/velocity (inertial), attitude and body-frame angular velocity of the
+    /// hub's triad, energy `T + U − U0`, momenta, probe displacements in the hub frame.
+    pub trajectory: Trajectory,
+    /// Probe names ("hub", "tip1".."tip4", "mast").
+    pub probe_names: Vec<String>,
+    /// Step, masses, work and timing.
+    pub report: TransientReport,
+}
+
+/// A load resolved against the FE model.
+#[derive(Clone, Debug)]
+enum Load {
+    Pressure(PressureLaw),
+    Point { node: usize, force: V3, follower: bool, scale: Option<SolarScale> },
+}
+
+/// The free sail ready to integrate: model, pretensioned equilibrium, lumped masses.
+#[derive(Clone, Debug)]
+pub struct FreeSail {
+    /// The FE model (its `fixed_dofs` are ignored here: the sail is free).
+    pub model: Model,
+    /// Node positions at the pretensioned equilibrium (hub at the origin), m.
+    pub x0: Vec<V3>,
+    /// Nodal rotations at the pretensioned equilibrium (identity for nodes without).
+    pub r0: Vec<M3>,
+    /// Translational lumped mass per node (with mass scaling), kg.
+    pub mass: Vec<f64>,
+    /// Rotary inertia per node (0 without rotations), kg m².
+    pub inertia: Vec<f64>,
+    /// Stable step 2/ω_max at the start, s.
+    pub stable_step: f64,
+    /// Mass added by mass scaling, kg.
+    pub added_mass: f64,
+    /// Residual of the starting equilibrium, N.
+    pub equilibrium_residual: f64,
+    /// Strain energy at the start, J.
+    pub energy0: f64,
+}
+
+/// Mutable state: positions (relative to the initial hub position), velocities, rotations,
+/// spatial angular velocities.
+#[derive(Clone, Debug)]
+struct State {
+    x: Vec<V3>,
+    v: Vec<V3>,
+    r: Vec<M3>,
+    w: Vec<V3>,
+}
+
+/// Scratch forces.
+struct Forces {
+    f: Vec<V3>,
+    m: Vec<V3>,
+    ext: Vec<V3>,
+    energy: f64,
+}
+
+impl Forces {
+    fn new(n: usize) -> Self {
+        Forces { f: vec![V3::zeros(); n], m: vec![V3::zeros(); n], ext: vec![V3::zeros(); n], energy: 0.0 }
+    }
+}
+
+/// Internal forces `f`, moments `m` (both the energy gradient: the equation of motion is
+/// `M a = f_ext − f`) and the strain energy at positions `x`, rotations `r`.
+fn internal(model: &Model, x: &[V3], r: &[M3], f: &mut [V3], m: &mut [V3]) -> f64 {
+    f.iter_mut().for_each(|v| *v = V3::zeros());
+    m.iter_mut().for_each(|v| *v = V3::zeros());
+    let mut energy = 0.0;
+    let disp = |n: usize| -> [f64; 3] { (x[n] - V3::from(model.nodes[n])).into() };
+    for el in &model.membranes {
+        let u = el.nodes.map(disp);
+        let (fe, w) = el.force_energy(&model.film, &u);
+        for (a, &n) in el.nodes.iter().enumerate() {
+            f[n] += V3::new(fe[3 * a], fe[3 * a + 1], fe[3 * a + 2]);
+        }
+        energy += w;
+    }
+    for el in &model.cables {
+        let [a, b] = el.nodes;
+        let out = el.evaluate(disp(a), disp(b));
+        f[a] += V3::new(out.force[0], out.force[1], out.force[2]);
+        f[b] += V3::new(out.force[3], out.force[4], out.force[5]);
+        energy += out.energy(el);
+    }
+    for el in &model.beams {
+        let [a, b] = el.nodes;
+        let out = el.corotational([x[a], x[b]], [&r[a], &r[b]]);
+        f[a] += out.force[0];
+        f[b] += out.force[1];
+        m[a] += out.moment[0];
+        m[b] += out.moment[1];
+        energy += out.energy;
+    }
+    energy
+}
+
+fn skew_exp(v: V3) -> M3 {
+    Rotation3::new(v).into_inner()
+}
+
+/// Lumped rotary inertia of the beam nodes, kg m²: half of each beam's `ρAL (L²/12 + r²/2)`
+/// (isotropic), `r² = 2 I/A` of the pipe.
+fn rotary_inertia(model: &Model, factor: f64) -> Vec<f64> {
+    let mut j = vec![0.0; model.n_nodes()];
+    for b in &model.beams {
+        let s = &b.section;
+        let half = s.density * s.area * b.length / 2.0;
+        let r2 = 2.0 * s.inertia / s.area;
+        for &n in &b.nodes {
+            j[n] += factor * half * (b.length * b.length / 12.0 + r2 / 2.0);
+        }
+    }
+    j
+}
+
+/// Lower-triangle symmetric product `y = K x` on the pattern of `asm`.
+fn sym_matvec(asm: &Assembly, vals: &[f64], x: &[f64], y: &mut [f64]) {
+    y.iter_mut().for_each(|v| *v = 0.0);
+    let cp = asm.symbolic.col_ptr();
+    let ri = asm.symbolic.row_idx();
+    for j in 0..x.len() {
+        for p in cp[j]..cp[j + 1] {
+            let i = ri[p];
+            y[i] += vals[p] * x[j];
+            if i != j {
+                y[j] += vals[p] * x[i];
+            }
+        }
+    }
+}
+
+/// Largest eigenvalue of `M⁻¹K` (power iteration on `M^-½ K M^-½`), 1/s².
+fn largest_eigenvalue(asm: &Assembly, vals: &[f64], mass: &[f64]) -> f64 {
+    let n = mass.len();
+    let s: Vec<f64> = mass.iter().map(|m| 1.0 / m.sqrt()).collect();
+    // a deterministic start with every component present
+    let mut v: Vec<f64> = (0..n).map(|i| 1.0 + 0.5 * ((i as f64) * 0.618_033_988_7).fract()).collect();
+    let mut tmp = vec![0.0; n];
+    let mut y = vec![0.0; n];
+    let mut lambda = 0.0;
+    for it in 0..400 {
+        let norm = v.iter().map(|a| a * a).sum::<f64>().sqrt();
+        v.iter_mut().for_each(|a| *a /= norm);
+        for i in 0..n {
+            tmp[i] = s[i] * v[i];
+        }
+        sym_matvec(asm, vals, &tmp, &mut y);
+        for i in 0..n {
+            y[i] *= s[i];
+        }
+        let rq: f64 = (0..n).map(|i| v[i] * y[i]).sum();
+        if it > 50 && (rq - lambda).abs() < 1e-6 * rq {
+            return rq;
+        }
+        lambda = rq;
+        std::mem::swap(&mut v, &mut y);
+    }
+    lambda
+}
+
+impl FreeSail {
+    /// Build the model of `params`, solve the pretension (hub fixed, the structural model's
+    /// Newton solver), re-equilibrate it with the transient's own element forces
+    /// (corotational beams), lump the masses and find the stable step.
+    pub fn new(params: &SailParams, opts: &TransientOptions, progress: Progress<'_>, interrupt: Option<Arc<dyn Interrupt>>) -> Result<Self> {
+        check_options(opts)?;
+        let model = sail::build(params)?;
+        let asm = Assembly::new(&model);
+        let mut solver = Solver::new(&model, &asm)?;
+        solver.interrupt = interrupt.map(InterruptHandle);
+        let zero = vec![0.0; model.n_dof];
+        let mut u = zero.clone();
+        let pretension = StaticOptions { increments: 1, initial_regularization: 1.0, ..Default::default() };
+        solver.solve_step("pretension", &mut u, &zero, &zero, 0.0, &pretension, progress)?;
+
+        let n = model.n_nodes();
+        let mut x: Vec<V3> = (0..n).map(|k| V3::from_fn(|i, _| model.nodes[k][i] + u[model.dof(k, i)])).collect();
+        let mut r: Vec<M3> =
+            (0..n).map(|k| if model.has_rotation[k] { skew_exp(V3::from_fn(|i, _| u[model.dof(k, 3 + i)])) } else { M3::identity() }).collect();
+        // Quasi-Newton with the structural tangent (hub fixed; the corotational beam agrees
+        // with the moderate-rotation beam to first order about this state).
+        let (k, _) = solver.tangent(&u, 0.0);
+        let llt = solver.factor(&k).map_err(|message| FeError::Factorization { context: "the tangent of the pretensioned state (transient start)".into(), message })?;
+        let mut f = vec![V3::zeros(); n];
+        let mut m = vec![V3::zeros(); n];
+        let mut residual = f64::INFINITY;
+        for _ in 0..60 {
+            internal(&model, &x, &r, &mut f, &mut m);
+            let mut rhs = faer::Mat::<f64>::zeros(asm.n_free(), 1);
+            for (i, &d) in asm.free_dofs.iter().enumerate() {
+                let (node, comp) = node_of_dof(&model, d);
+                rhs[(i, 0)] = -if comp < 3 { f[node][comp] } else { m[node][comp - 3] };
+            }
+            residual = (0..asm.n_free()).map(|i| rhs[(i, 0)] * rhs[(i, 0)]).sum::<f64>().sqrt();
+            if residual < 1e-9 {
+                break;
+            }
+            use faer::linalg::solvers::Solve;
+            llt.solve_in_place(rhs.as_mut());
+            let mut dx = vec![V3::zeros(); n];
+            let mut dth = vec![V3::zeros(); n];
+            for (i, &d) in asm.free_dofs.iter().enumerate() {
+                let (node, comp) = node_of_dof(&model, d);
+                if comp < 3 {
+                    dx[node][comp] = rhs[(i, 0)];
+                } else {
+                    dth[node][comp - 3] = rhs[(i, 0)];
+                }
+            }
+            for k in 0..n {
+                x[k] += dx[k];
+                if model.has_rotation[k] {
+                    r[k] = skew_exp(dth[k]) * r[k];
+                }
+            }
+        }
+        if let Some(p) = progress {
+            p(&format!("transient start: pretensioned equilibrium with corotational beams, residual {residual:.2e} N"));
+        }
+        let energy0 = internal(&model, &x, &r, &mut f, &mut m);
+
+        // masses, stable step on the free sail's tangent at the start
+        let mut free_model = model.clone();
+        free_model.fixed_dofs.clear();
+        let asm_free = Assembly::new(&free_model);
+        let mut u_start = vec![0.0; model.n_dof];
+        for k in 0..n {
+            for i in 0..3 {
+                u_start[model.dof(k, i)] = x[k][i] - model.nodes[k][i];
+                if model.has_rotation[k] {
+                    let th = Rotation3::from_matrix_unchecked(r[k]).scaled_axis();
+                    u_start[model.dof(k, 3 + i)] = th[i];
+                }
+            }
+        }
+        let mut fbuf = vec![0.0; model.n_dof];
+        let mut vals = vec![0.0; asm_free.nnz()];
+        asm_free.evaluate(&free_model, &u_start, &mut fbuf, Some(&mut vals));
+        let mut mass = model.mass.clone();
+        let mut inertia = rotary_inertia(&model, opts.rotary_inertia);
+        let mut added_mass = 0.0;
+        if let Some(target) = opts.mass_scaling {
+            // Gershgorin: λ_max(M⁻¹K) ≤ max_i Σ_j |K_ij| / m_i; need ≤ (2/target)²
+            let mut row = vec![0.0; model.n_dof];
+            let cp = asm_free.symbolic.col_ptr();
+            let ri = asm_free.symbolic.row_idx();
+            for j in 0..model.n_dof {
+                for p in cp[j]..cp[j + 1] {
+                    let i = ri[p];
+                    row[i] += vals[p].abs();
+                    if i != j {
+                        row[j] += vals[p].abs();
+                    }
+                }
+            }
+            let c = target * target / 4.0;
+            for k in 0..n {
+                let need = (0..3).map(|i| row[model.dof(k, i)]).fold(0.0f64, f64::max) * c;
+                if need > mass[k] {
+                    added_mass += need - mass[k];
+                    mass[k] = need;
+                }
+                if model.has_rotation[k] {
+                    let need = (3..6).map(|i| row[model.dof(k, i)]).fold(0.0f64, f64::max) * c;
+                    inertia[k] = inertia[k].max(need);
+                }
+            }
+        }
+        let dof_mass: Vec<f64> = (0..model.n_dof).map(|d| {
+            let (node, comp) = node_of_dof(&model, d);
+            if comp < 3 { mass[node] } else { inertia[node] }
+        }).collect();
+        let lambda = largest_eigenvalue(&asm_free, &vals, &dof_mass);
+        let stable_step = 2.0 / lambda.sqrt();
+        if let Some(p) = progress {
+            p(&format!("transient: stable step {stable_step:.3e} s, added mass {added_mass:.3e} kg"));
+        }
+        Ok(FreeSail { model, x0: x, r0: r, mass, inertia, stable_step, added_mass, equilibrium_residual: residual, energy0 })
+    }
+
+    /// The step this sail is integrated with under `opts`, s.
+    pub fn step_size(&self, opts: &TransientOptions) -> f64 {
+        opts.dt.unwrap_or(opts.safety * self.stable_step)
+    }
+
+    fn resolve(&self, loads: &[LoadSpec]) -> Result<Vec<Load>> {
+        let model = &self.model;
+        loads
+            .iter()
+            .enumerate()
+            .map(|(i, l)| match l {
+                LoadSpec::SolarPressure { law, .. } => {
+                    if let PressureLaw::Constant(p) = law {
+                        if !p.is_finite() {
+                            return Err(invalid(&format!("loads[{i}].pressure"), "a finite pressure in Pa", p));
+                        }
+                    }
+                    Ok(Load::Pressure(*law))
+                }
+                LoadSpec::PointForce { node, force, follower, scale } => {
+                    let index = match node {
+                        NodeRef::Index(k) if *k < model.n_nodes() => *k,
+                        NodeRef::Probe(name) => model.probe(name).ok_or_else(|| {
+                            invalid(&format!("loads[{i}].probe"), format!("one of {:?}", model.probes.iter().map(|p| &p.0).collect::<Vec<_>>()), format!("{name:?}"))
+                        })?,
+                        NodeRef::Index(k) => return Err(invalid(&format!("loads[{i}].node"), format!("a node index < {}", model.n_nodes()), k)),
+                    };
+                    if *follower && !model.has_rotation[index] {
+                        return Err(invalid(
+                            &format!("loads[{i}].follower"),
+                            "a node with rotations (hub, boom, mast) for a follower force in the full model",
+                            format!("node {index}, a film node"),
+                        ));
+                    }
+                    if !force.iter().all(|v| v.is_finite()) {
+                        return Err(invalid(&format!("loads[{i}].force"), "a finite force in N", format!("{force:?}")));
+                    }
+                    Ok(Load::Point { node: index, force: *force, follower: *follower, scale: *scale })
+                }
+            })
+            .collect()
+    }
+
+    /// External forces at state `s` (written into `out`); `origin` is the hub's initial
+    /// inertial position.
+    fn external(&self, loads: &[Load], s: &State, origin: &V3, out: &mut [V3]) {
+        out.iter_mut().for_each(|v| *v = V3::zeros());
+        let hub = self.model.hub;
+        let a = &s.r[hub];
+        let position = origin + s.x[hub];
+        for load in loads {
+            match load {
+                Load::Pressure(law) => {
+                    let p = law.pressure(a, &position);
+                    if p == 0.0 {
+                        continue;
+                    }
+                    let c = p / 6.0;
+                    for el in &self.model.membranes {
+                        let [i, j, k] = el.nodes;
+                        let n2a = (s.x[j] - s.x[i]).cross(&(s.x[k] - s.x[i])) * c;
+                        out[i] += n2a;
+                        out[j] += n2a;
+                        out[k] += n2a;
+                    }
+                }
+                Load::Point { node, force, follower, scale } => {
+                    let level = match scale {
+                        Some(SolarScale { law, reference_pressure }) => law.pressure(a, &position) / reference_pressure,
+                        None => 1.0,
+                    };
+                    let frame = if *follower { &s.r[*node] } else { a };
+                    out[*node] += frame * force * level;
+                }
+            }
+        }
+    }
+
+    /// Integrate from the pretensioned equilibrium at rest to `t_end` (s), sampling at
+    /// `t_eval` (ascending, within [0, t_end]; `None`: 1001 equally spaced samples).
+    pub fn run(
+        &self,
+        loads: &[LoadSpec],
+        t_end: f64,
+        t_eval: Option<&[f64]>,
+        opts: &TransientOptions,
+        progress: Progress<'_>,
+        interrupt: Option<Arc<dyn Interrupt>>,
+    ) -> Result<TransientRun> {
+        check_options(opts)?;
+        if !(t_end.is_finite() && t_end > 0.0) {
+            return Err(invalid("t_end", "a finite time > 0 s", t_end));
+        }
+        let times: Vec<f64> = match t_eval {
+            Some(t) => {
+                if t.is_empty() || t.iter().any(|v| !(v.is_finite() && *v >= 0.0 && *v <= t_end)) || t.windows(2).any(|w| w[1] < w[0]) {
+                    return Err(invalid("t_eval", format!("ascending times within [0, t_end = {t_end}] s"), format!("{t:?}")));
+                }
+                t.to_vec()
+            }
+            None => (0..=1000).map(|k| t_end * k as f64 / 1000.0).collect(),
+        };
+        let loads = self.resolve(loads)?;
+        let dt = self.step_size(opts);
+        let steps_needed = (t_end / dt).ceil();
+        if steps_needed > opts.max_steps as f64 {
+            return Err(FeError::Transient { t: 0.0, message: format!("{steps_needed} steps of {dt} s needed, more than max_steps = {}", opts.max_steps) });
+        }
+        let model = &self.model;
+        let n = model.n_nodes();
+        let hub = model.hub;
+        let origin = V3::from(opts.position);
+        let v0 = V3::from(opts.velocity);
+        let spin = V3::from(opts.omega);
+        let v_init: Vec<V3> = self.x0.iter().map(|x| v0 + spin.cross(&(x - self.x0[hub]))).collect();
+        let w_init: Vec<V3> = (0..n).map(|i| if model.has_rotation[i] { spin } else { V3::zeros() }).collect();
+        let mut s = State { x: self.x0.clone(), v: v_init, r: self.r0.clone(), w: w_init };
+        let mut fo = Forces::new(n);
+        fo.energy = internal(model, &s.x, &s.r, &mut fo.f, &mut fo.m);
+        self.external(&loads, &s, &origin, &mut fo.ext);
+        let layout = Layout::new(0);
+        let probe_nodes: Vec<usize> = model.probes.iter().map(|p| p.1).collect();
+        let mut tr = Trajectory::default();
+        let mut report = TransientReport {
+            stable_step: self.stable_step,
+            added_mass: self.added_mass,
+            total_mass: self.mass.iter().sum(),
+            equilibrium_residual: self.equilibrium_residual,
+            ..Default::default()
+        };
+        let mut work = 0.0;
+        let mut impulse = V3::zeros();
+        let mut t = 0.0;
+        let mut last_q = [1.0, 0.0, 0.0, 0.0];
+        let handle = interrupt.map(InterruptHandle);
+        let started = Instant::now();
+        let mut steps = 0usize;
+        let mut h_max: f64 = 0.0;
+        let mut x_old = vec![V3::zeros(); n];
+        let mut ext_old = vec![V3::zeros(); n];
+        for &target in &times {
+            let span = target - t;
+            if span > 0.0 {
+                let k = (span / dt).ceil().max(1.0) as usize;
+                let h = span / k as f64;
+                h_max = h_max.max(h);
+                for _ in 0..k {
+                    // kick, drift
+                    for i in 0..n {
+                        s.v[i] += (fo.ext[i] - fo.f[i]) * (0.5 * h / self.mass[i]);
+                        x_old[i] = s.x[i];
+                        s.x[i] += s.v[i] * h;
+                        if model.has_rotation[i] {
+                            s.w[i] -= fo.m[i] * (0.5 * h / self.inertia[i]);
+                            s.r[i] = skew_exp(s.w[i] * h) * s.r[i];
+                        }
+                    }
+                    t += h;
+                    ext_old.copy_from_slice(&fo.ext);
+                    fo.energy = internal(model, &s.x, &s.r, &mut fo.f, &mut fo.m);
+                    self.external(&loads, &s, &origin, &mut fo.ext);
+                    // kick; work of the loads over the step by the trapezoid rule
+                    for i in 0..n {
+                        impulse += (ext_old[i] + fo.ext[i]) * (0.5 * h);
+                        work += 0.5 * (ext_old[i] + fo.ext[i]).dot(&(s.x[i] - x_old[i]));
+                        s.v[i] += (fo.ext[i] - fo.f[i]) * (0.5 * h / self.mass[i]);
+                        if model.has_rotation[i] {
+                            s.w[i] -= fo.m[i] * (0.5 * h / self.inertia[i]);
+                        }
+                    }
+                    steps += 1;
+                    if steps % 1024 == 0 {
+                        for i in 0..n {
+                            if model.has_rotation[i] {
+                                let mut rr = Rotation3::from_matrix_unchecked(s.r[i]);
+                                rr.renormalize();
+                                s.r[i] = rr.into_inner();
+                            }
+                        }
+                        if let Some(hk) = &handle {
+                            if hk.interrupted() {
+                                return Err(FeError::Interrupted { step: format!("transient (at t = {t} s)") });
+                            }
+                        }
+                    }
+                }
+                t = target;
+                if !fo.energy.is_finite() || !s.x[hub].iter().all(|v| v.is_finite()) {
+                    return Err(FeError::Transient { t, message: format!("the state became non-finite with a step of {h} s; use a smaller dt or safety") });
+                }
+            }
+            // sample
+            let a = s.r[hub];
+            let qc = UnitQuaternion::from_rotation_matrix(&Rotation3::from_matrix_unchecked(a)).into_inner().coords; // (i, j, k, w)
+            let mut lam = [qc[3], qc[0], qc[1], qc[2]];
+            // the sign of the samples stays continuous
+            if lam.iter().zip(&last_q).map(|(a, b)| a * b).sum::<f64>() < 0.0 {
+                lam = lam.map(|v| -v);
+            }
+            last_q = lam;
+            let omega = a.transpose() * s.w[hub];
+            tr.t.push(t);
+            tr.y.extend_from_slice(&[origin.x + s.x[hub].x, origin.y + s.x[hub].y, origin.z + s.x[hub].z]);
+            tr.y.extend_from_slice(&lam);
+            tr.y.extend_from_slice(&[s.v[hub].x, s.v[hub].y, s.v[hub].z, omega.x, omega.y, omega.z]);
+            debug_assert_eq!(tr.y.len() % layout.dim(), 0);
+            let mut kinetic = 0.0;
+            let mut lin = V3::zeros();
+            let mut ang = V3::zeros();
+            for i in 0..n {
+                let p = s.v[i] * self.mass[i];
+                kinetic += 0.5 * self.mass[i] * s.v[i].norm_squared();
+                lin += p;
+                ang += (origin + s.x[i]).cross(&p);
+                if model.has_rotation[i] {
+                    kinetic += 0.5 * self.inertia[i] * s.w[i].norm_squared();
+                    ang += s.w[i] * self.inertia[i];
+                }
+            }
+            let strain = fo.energy - self.energy0;
+            tr.energy.push(kinetic + strain);
+            tr.linear_momentum.extend_from_slice(lin.as_slice());
+            tr.angular_momentum.extend_from_slice(ang.as_slice());
+            for &p in &probe_nodes {
+                let u = a.transpose() * (s.x[p] - s.x[hub]) - (self.x0[p] - self.x0[hub]);
+                tr.max_probe_displacement = tr.max_probe_displacement.max(u.norm());
+                tr.probes.extend_from_slice(u.as_slice());
+            }
+            report.work.push(work);
+            report.impulse.extend_from_slice(impulse.as_slice());
+            report.strain_energy.push(strain);
+        }
+        report.seconds = started.elapsed().as_secs_f64();
+        report.steps = steps;
+        report.dt = h_max;
+        tr.nfev = steps + 1;
+        tr.nsteps = steps;
+        if let Some(p) = progress {
+            p(&format!("transient: {steps} steps of <= {h_max:.3e} s in {:.2} s", report.seconds));
+        }
+        Ok(TransientRun { trajectory: tr, probe_names: model.probes.iter().map(|p| p.0.clone()).collect(), report })
+    }
+}
+
+fn node_of_dof(model: &Model, d: usize) -> (usize, usize) {
+    // dof_start is ascending
+    let node = match model.dof_start.binary_search(&d) {
+        Ok(k) => k,
+        Err(k) => k - 1,
+    };
+    (node, d - model.dof_start[node])
+}
+
+fn check_options(opts: &TransientOptions) -> Result<()> {
+    if let Some(dt) = opts.dt {
+        if !(dt.is_finite() && dt > 0.0) {
+            return Err(invalid("dt", "a finite step > 0 s", dt));
+        }
+    }
+    if !(opts.safety > 0.0 && opts.safety <= 1.0) {
+        return Err(invalid("safety", "a fraction of the stable step in (0, 1]", opts.safety));
+    }
+    if let Some(m) = opts.mass_scaling {
+        if !(m.is_finite() && m > 0.0) {
+            return Err(invalid("mass_scaling", "a target step > 0 s", m));
+        }
+    }
+    if !(opts.rotary_inertia.is_finite() && opts.rotary_inertia > 0.0) {
+        return Err(invalid("rotary_inertia", "a factor > 0", opts.rotary_inertia));
+    }
+    for (field, v) in [("position", opts.position), ("velocity", opts.velocity), ("omega", opts.omega)] {
+        if !v.iter().all(|c| c.is_finite()) {
+            return Err(invalid(field, "a finite 3-vector", format!("{v:?}")));
+        }
+    }
+    Ok(())
+}
+
+/// Build, pretension and integrate in one call: [`FreeSail::new`] then [`FreeSail::run`].
+pub fn transient(
+    params: &SailParams,
+    loads: &[LoadSpec],
+    t_end: f64,
+    t_eval: Option<&[f64]>,
+    opts: &TransientOptions,
+    progress: Progress<'_>,
+    interrupt: Option<Arc<dyn Interrupt>>,
+) -> Result<TransientRun> {
+    let sail = FreeSail::new(params, opts, progress, interrupt.clone())?;
+    sail.run(loads, t_end, t_eval, opts, progress, interrupt)
+}
