@@ -160,19 +160,34 @@ impl Forces {
 }
 
 /// Internal forces `f`, moments `m` (both the energy gradient: the equation of motion is
-/// `M a = f_ext − f`) and the strain energy at positions `x`, rotations `r`.
-fn internal(model: &Model, x: &[V3], r: &[M3], f: &mut [V3], m: &mut [V3]) -> f64 {
+/// `M a = f_ext − f`) and the strain energy at positions `x`, rotations `r`; with `pressure`
+/// (Pa) ≠ 0 and `ext` given, adds the pressure on the current film normals to `ext` in the
+/// same pass over the membranes.
+fn internal(model: &Model, x: &[V3], r: &[M3], f: &mut [V3], m: &mut [V3], pressure: f64, mut ext: Option<&mut [V3]>) -> f64 {
     f.iter_mut().for_each(|v| *v = V3::zeros());
     m.iter_mut().for_each(|v| *v = V3::zeros());
     let mut energy = 0.0;
-    let disp = |n: usize| -> [f64; 3] { (x[n] - V3::from(model.nodes[n])).into() };
+    let disp = |n: usize| -> [f64; 3] {
+        let p = &model.nodes[n];
+        [x[n].x - p[0], x[n].y - p[1], x[n].z - p[2]]
+    };
+    let c = pressure / 6.0;
     for el in &model.membranes {
-        let u = el.nodes.map(disp);
+        let [i, j, k] = el.nodes;
+        let u = [disp(i), disp(j), disp(k)];
         let (fe, w) = el.force_energy(&model.film, &u);
-        for (a, &n) in el.nodes.iter().enumerate() {
-            f[n] += V3::new(fe[3 * a], fe[3 * a + 1], fe[3 * a + 2]);
-        }
+        f[i] += V3::new(fe[0], fe[1], fe[2]);
+        f[j] += V3::new(fe[3], fe[4], fe[5]);
+        f[k] += V3::new(fe[6], fe[7], fe[8]);
         energy += w;
+        if let Some(ext) = ext.as_deref_mut() {
+            if c != 0.0 {
+                let n2a = (x[j] - x[i]).cross(&(x[k] - x[i])) * c;
+                ext[i] += n2a;
+                ext[j] += n2a;
+                ext[k] += n2a;
+            }
+        }
     }
     for el in &model.cables {
         let [a, b] = el.nodes;
@@ -284,7 +299,7 @@ impl FreeSail {
         let mut m = vec![V3::zeros(); n];
         let mut residual = f64::INFINITY;
         for _ in 0..60 {
-            internal(&model, &x, &r, &mut f, &mut m);
+            internal(&model, &x, &r, &mut f, &mut m, 0.0, None);
             let mut rhs = faer::Mat::<f64>::zeros(asm.n_free(), 1);
             for (i, &d) in asm.free_dofs.iter().enumerate() {
                 let (node, comp) = node_of_dof(&model, d);
@@ -316,7 +331,7 @@ impl FreeSail {
         if let Some(p) = progress {
             p(&format!("transient start: pretensioned equilibrium with corotational beams, residual {residual:.2e} N"));
         }
-        let energy0 = internal(&model, &x, &r, &mut f, &mut m);
+        let energy0 = internal(&model, &x, &r, &mut f, &mut m, 0.0, None);
 
         // masses, stable step on the free sail's tangent at the start
         let mut free_model = model.clone();
@@ -420,37 +435,24 @@ impl FreeSail {
             .collect()
     }
 
-    /// External forces at state `s` (written into `out`); `origin` is the hub's initial
-    /// inertial position.
-    fn external(&self, loads: &[Load], s: &State, origin: &V3, out: &mut [V3]) {
-        out.iter_mut().for_each(|v| *v = V3::zeros());
+    /// Internal forces and energy (into `fo`) and external forces (into `fo.ext`) at state
+    /// `s`; `origin` is the hub's initial inertial position.  The pressure is applied in the
+    /// membrane pass of [`internal`], the point forces here.
+    fn forces(&self, loads: &[Load], s: &State, origin: &V3, fo: &mut Forces) {
         let hub = self.model.hub;
         let a = &s.r[hub];
         let position = origin + s.x[hub];
+        let pressure: f64 = loads.iter().map(|l| if let Load::Pressure(law) = l { law.pressure(a, &position) } else { 0.0 }).sum();
+        fo.ext.iter_mut().for_each(|v| *v = V3::zeros());
+        fo.energy = internal(&self.model, &s.x, &s.r, &mut fo.f, &mut fo.m, pressure, Some(&mut fo.ext));
         for load in loads {
-            match load {
-                Load::Pressure(law) => {
-                    let p = law.pressure(a, &position);
-                    if p == 0.0 {
-                        continue;
-                    }
-                    let c = p / 6.0;
-                    for el in &self.model.membranes {
-                        let [i, j, k] = el.nodes;
-                        let n2a = (s.x[j] - s.x[i]).cross(&(s.x[k] - s.x[i])) * c;
-                        out[i] += n2a;
-                        out[j] += n2a;
-                        out[k] += n2a;
-                    }
-                }
-                Load::Point { node, force, follower, scale } => {
-                    let level = match scale {
-                        Some(SolarScale { law, reference_pressure }) => law.pressure(a, &position) / reference_pressure,
-                        None => 1.0,
-                    };
-                    let frame = if *follower { &s.r[*node] } else { a };
-                    out[*node] += frame * force * level;
-                }
+            if let Load::Point { node, force, follower, scale } = load {
+                let level = match scale {
+                    Some(SolarScale { law, reference_pressure }) => law.pressure(a, &position) / reference_pressure,
+                    None => 1.0,
+                };
+                let frame = if *follower { &s.r[*node] } else { a };
+                fo.ext[*node] += frame * force * level;
             }
         }
     }
@@ -495,8 +497,7 @@ impl FreeSail {
         let w_init: Vec<V3> = (0..n).map(|i| if model.has_rotation[i] { spin } else { V3::zeros() }).collect();
         let mut s = State { x: self.x0.clone(), v: v_init, r: self.r0.clone(), w: w_init };
         let mut fo = Forces::new(n);
-        fo.energy = internal(model, &s.x, &s.r, &mut fo.f, &mut fo.m);
-        self.external(&loads, &s, &origin, &mut fo.ext);
+        self.forces(&loads, &s, &origin, &mut fo);
         let layout = Layout::new(0);
         let probe_nodes: Vec<usize> = model.probes.iter().map(|p| p.1).collect();
         let mut tr = Trajectory::default();
@@ -536,8 +537,7 @@ impl FreeSail {
                     }
                     t += h;
                     ext_old.copy_from_slice(&fo.ext);
-                    fo.energy = internal(model, &s.x, &s.r, &mut fo.f, &mut fo.m);
-                    self.external(&loads, &s, &origin, &mut fo.ext);
+                    self.forces(&loads, &s, &origin, &mut fo);
                     // kick; work of the loads over the step by the trapezoid rule
                     for i in 0..n {
                         impulse += (ext_old[i] + fo.ext[i]) * (0.5 * h);

@@ -158,9 +158,37 @@ impl Membrane {
     /// the stored energy of the tension-field law in each of its states (taut `½ ÊᵀDÊ`,
     /// wrinkled `½ E ε1²`, slack 0), continuous across them.
     pub fn force_energy(&self, mat: &MembraneMaterial, u: &[[f64; 3]; 3]) -> ([f64; 9], f64) {
-        let f = self.deformation(u);
-        let e = self.strain(u);
-        let s = wrinkling::evaluate(&mat.d, mat.young, mat.law, mat.tangent, mat.eta, e).stress;
+        let [h1, h2] = self.displacement_gradient(u);
+        let [g1, g2] = &self.basis;
+        let f = [g1 + h1, g2 + h2];
+        let e = [h1.dot(g1) + 0.5 * h1.norm_squared(), h2.dot(g2) + 0.5 * h2.norm_squared(), h1.dot(g2) + h2.dot(g1) + h1.dot(&h2)];
+        let d = &mat.d;
+        let trial = [
+            d[0][0] * e[0] + d[0][1] * e[1] + d[0][2] * e[2],
+            d[1][0] * e[0] + d[1][1] * e[1] + d[1][2] * e[2],
+            d[2][0] * e[0] + d[2][1] * e[1] + d[2][2] * e[2],
+        ];
+        // taut (both principal trial stresses > 0) is the common state: skip the law's tangent
+        let taut = trial[0] + trial[1] > 0.0 && trial[0] * trial[1] - trial[2] * trial[2] > 0.0;
+        let s = if mat.law == FilmLaw::Linear || taut {
+            trial
+        } else {
+            // the law's wrinkled/slack stress (wrinkling::evaluate) without trigonometry:
+            // n1 at angle θ, tan 2θ = 2E12/(E11 − E22)
+            let (a, b) = (e[0] - e[1], e[2]);
+            let r = (a * a + b * b).sqrt();
+            let e1 = 0.5 * (e[0] + e[1]) + 0.5 * r;
+            let scale = e[0].abs() + e[1].abs() + e[2].abs();
+            if scale < 1e-13 {
+                trial
+            } else if e1 <= 0.0 {
+                [0.0; 3]
+            } else {
+                let (c2, s2) = if r > 0.0 { (a / r, b / r) } else { (1.0, 0.0) };
+                let k = mat.young * e1;
+                [k * 0.5 * (1.0 + c2), k * 0.5 * (1.0 - c2), k * 0.5 * s2]
+            }
+        };
         let ta = mat.thickness * self.area;
         let mut force = [0.0; 9];
         for a in 0..3 {
@@ -235,6 +263,38 @@ mod tests {
         // force scale E t h ≈ 2e4 N per unit strain: rounding (1e-16) gives ~1e-12 N
         let scale = 2.48e9 * 2.5e-6 * 3.0;
         assert!(out.force.iter().all(|f| f.abs() < 1e-14 * scale), "{:?}", out.force);
+    }
+
+    /// The force-only kernel of the transient gives the forces of `evaluate` in every state
+    /// of the law, and an energy whose derivative is that force.
+    #[test]
+    fn force_energy_matches_evaluate_in_every_state() {
+        let (m, _) = element();
+        let states = [
+            [[0.0, 0.0, 0.0], [3e-4, 1e-5, 0.02], [1e-5, 4e-4, -0.01]],
+            [[0.0, 0.0, 0.0], [5e-4, 0.0, 0.01], [2e-5, -3e-4, 0.0]],
+            [[0.0, 0.0, 0.0], [3e-4, 1e-4, 0.0], [-1e-4, 2e-4, 0.0]],
+            [[0.0, 0.0, 0.0], [-3e-4, 1e-5, 0.0], [1e-5, -4e-4, 0.0]],
+        ];
+        for law in [FilmLaw::Linear, FilmLaw::TensionField] {
+            let mat = material(law);
+            for u in states {
+                let full = m.evaluate(&mat, &u).force;
+                let (f, _) = m.force_energy(&mat, &u);
+                let scale = full.iter().fold(1e-12f64, |a, v| a.max(v.abs()));
+                for a in 0..9 {
+                    assert!((f[a] - full[a]).abs() < 1e-12 * scale, "{law:?} {u:?} {a}: {} vs {}", f[a], full[a]);
+                }
+                let h = 1e-8;
+                for b in 0..9 {
+                    let (mut up, mut um) = (u, u);
+                    up[b / 3][b % 3] += h;
+                    um[b / 3][b % 3] -= h;
+                    let fd = (m.force_energy(&mat, &up).1 - m.force_energy(&mat, &um).1) / (2.0 * h);
+                    assert!((fd - f[b]).abs() < 1e-5 * scale, "{law:?} dof {b}: fd {fd} vs {}", f[b]);
+                }
+            }
+        }
     }
 
     /// Patch test: a homogeneous strain field imposed on a patch of four elements gives the
