@@ -336,6 +336,22 @@ class SquareSail:
         pressure: float = ...,
         verbose: bool = False,
     ) -> StiffnessTable: ...
+    def transient(
+        self,
+        t_end: float,
+        *,
+        loads: Optional[Sequence[Union[SolarPressure, PointForce]]] = None,
+        t_eval: Optional[npt.ArrayLike] = None,
+        dt: Optional[float] = None,
+        safety: float = 0.8,
+        mass_scaling: Optional[float] = None,
+        rotary_inertia: float = 1.0,
+        position: Optional[_Vector] = None,
+        velocity: Optional[_Vector] = None,
+        omega: Optional[_Vector] = None,
+        max_steps: Optional[int] = None,
+        verbose: bool = False,
+    ) -> Any: ...
 
 def attitude_matrices(quaternions: npt.ArrayLike) -> np.ndarray: ...
 def run_batch(

@@ -9,13 +9,14 @@ use pyo3::prelude::*;
 use pyo3::types::{PyBool, PyDict};
 use sailcore_fe::statics::StaticReport;
 use sailcore_fe::stress::FilmStress;
-use sailcore_fe::{Analysis, AnalysisOptions, ParamValue, ReferenceState, SailParams, PAPER_PRESSURE};
+use sailcore_fe::{Analysis, AnalysisOptions, ParamValue, ReferenceState, SailParams, TransientOptions, PAPER_PRESSURE};
 
 use crate::body::{PyMassProperties, PyModalBody};
-use crate::convert::{count, frozen_array, read_array};
+use crate::convert::{array, count, frozen_array, read_array, read_vec3};
 use crate::errors::{guarded, invalid, to_py};
 use crate::loads::PyStiffnessTable;
 use crate::signals::SignalCheck;
+use crate::simulator::{load_spec, PyTrajectory};
 use sailcore_core::Interrupt;
 
 fn param_to_py<'py>(py: Python<'py>, v: ParamValue) -> PyResult<Bound<'py, PyAny>> {
@@ -143,6 +144,84 @@ impl PySquareSail {
             .detach(|| guarded("SquareSail.analyze", || Ok(sailcore_fe::analyze_interruptible(params, &opts, progress_sink(verbose), Some(hook)))))?
             .map_err(|e| signals.take().unwrap_or_else(|| to_py(e)))?;
         PyStructuralResult::new(py, analysis, self.params.clone())
+    }
+
+    /// The full nonlinear FE model of the free sail in time (explicit central differences,
+    /// corotational beams, total-Lagrangian membranes and cables), started at rest from the
+    /// pretensioned equilibrium, no damping, to `t_end` (s).  `loads`: the reduced model's
+    /// SolarPressure/PointForce handles (pressure on the current film normals at the level
+    /// of Eqs. 54-55 from the hub's own attitude and position; a follower force turns with
+    /// its node).  `t_eval`: sample times (default 1001 equally spaced).  `dt` (s): the
+    /// largest step (default `safety` × the stable step); `mass_scaling` (s): a target step
+    /// reached by adding mass where a node limits it; `rotary_inertia`: factor on the beam
+    /// nodes' lumped rotary inertia; `position`, `velocity`, `omega`: the hub's initial
+    /// inertial position and velocity and a rigid initial spin (rad/s).  Returns a
+    /// `sailcore.Result` on the reduced model's terms (no modal coordinates; formulation
+    /// "full"; the body frame is the hub node's triad) with `.report`, a dict of the step,
+    /// stable step, steps, added and total mass, starting residual, seconds, and per sample
+    /// the loads' work and impulse and the strain energy.
+    #[pyo3(signature = (t_end, *, loads=None, t_eval=None, dt=None, safety=0.8, mass_scaling=None, rotary_inertia=1.0, position=None, velocity=None, omega=None, max_steps=None, verbose=false))]
+    #[allow(clippy::too_many_arguments)]
+    fn transient<'py>(
+        &self,
+        py: Python<'py>,
+        t_end: f64,
+        loads: Option<&Bound<'py, PyAny>>,
+        t_eval: Option<&Bound<'py, PyAny>>,
+        dt: Option<f64>,
+        safety: f64,
+        mass_scaling: Option<f64>,
+        rotary_inertia: f64,
+        position: Option<&Bound<'py, PyAny>>,
+        velocity: Option<&Bound<'py, PyAny>>,
+        omega: Option<&Bound<'py, PyAny>>,
+        max_steps: Option<i128>,
+        verbose: bool,
+    ) -> PyResult<Bound<'py, PyAny>> {
+        let specs = match loads {
+            None => Vec::new(),
+            Some(l) => l.try_iter()?.enumerate().map(|(i, h)| load_spec(i, &h?)).collect::<PyResult<Vec<_>>>()?,
+        };
+        let t_eval = t_eval.map(|t| read_array("t_eval", t, &[None]).map(|a| a.0)).transpose()?;
+        let vec3 = |field: &str, v: Option<&Bound<'py, PyAny>>| -> PyResult<[f64; 3]> { Ok(v.map(|v| read_vec3(field, v)).transpose()?.map(|v| v.into()).unwrap_or([0.0; 3])) };
+        let defaults = TransientOptions::default();
+        let opts = TransientOptions {
+            dt,
+            safety,
+            mass_scaling,
+            rotary_inertia,
+            position: vec3("position", position)?,
+            velocity: vec3("velocity", velocity)?,
+            omega: vec3("omega", omega)?,
+            max_steps: max_steps.map(|m| count("max_steps", m, 1)).transpose()?.unwrap_or(defaults.max_steps),
+        };
+        let params = &self.params;
+        let signals = SignalCheck::new();
+        let hook: Arc<dyn Interrupt> = signals.clone();
+        let run = py
+            .detach(|| {
+                guarded("SquareSail.transient", || {
+                    Ok(sailcore_fe::transient(params, &specs, t_end, t_eval.as_deref(), &opts, progress_sink(verbose), Some(hook)))
+                })
+            })?
+            .map_err(|e| signals.take().unwrap_or_else(|| to_py(e)))?;
+        let r = &run.report;
+        let n = r.work.len();
+        let report = PyDict::new(py);
+        report.set_item("dt", r.dt)?;
+        report.set_item("stable_step", r.stable_step)?;
+        report.set_item("steps", r.steps)?;
+        report.set_item("added_mass", r.added_mass)?;
+        report.set_item("total_mass", r.total_mass)?;
+        report.set_item("equilibrium_residual", r.equilibrium_residual)?;
+        report.set_item("seconds", r.seconds)?;
+        report.set_item("work", array(py, r.work.clone(), &[n])?)?;
+        report.set_item("impulse", array(py, r.impulse.clone(), &[n, 3])?)?;
+        report.set_item("strain_energy", array(py, r.strain_energy.clone(), &[n])?)?;
+        let trajectory = Py::new(py, PyTrajectory::from_parts(run.trajectory, sailcore_core::Layout::new(0), run.probe_names))?;
+        let result = py.import("sailcore.result")?.getattr("Result")?.call_method1("_from_trajectory", (trajectory, "full"))?;
+        result.setattr("report", report)?;
+        Ok(result)
     }
 
     /// The Table 3 procedure: frequencies of the first `n_modes` modes at each load factor

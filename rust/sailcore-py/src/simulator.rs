@@ -30,7 +30,7 @@ pub struct PyModel {
 }
 
 /// The core description of a load handle.
-fn load_spec(i: usize, load: &Bound<'_, PyAny>) -> PyResult<LoadSpec> {
+pub(crate) fn load_spec(i: usize, load: &Bound<'_, PyAny>) -> PyResult<LoadSpec> {
     if let Ok(p) = load.cast::<PySolarPressure>() {
         return Ok(p.get().spec());
     }
@@ -198,6 +198,11 @@ pub struct PyTrajectory {
 impl PyTrajectory {
     pub fn new(inner: Trajectory, model: &Model, error: Option<Py<PyAny>>) -> Self {
         PyTrajectory { inner, layout: model.layout(), probe_names: model.probe_names().map(str::to_string).collect(), error }
+    }
+    /// A trajectory of another model on the same terms (the full FE transient: its layout
+    /// and probe names).
+    pub fn from_parts(inner: Trajectory, layout: Layout, probe_names: Vec<String>) -> Self {
+        PyTrajectory { inner, layout, probe_names, error: None }
     }
     /// Columns `range` of the (T, dim) state samples.
     fn block<'py>(&self, py: Python<'py>, field: &str) -> PyResult<Bound<'py, PyAny>> {

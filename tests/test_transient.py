@@ -1,0 +1,72 @@
+"""The full nonlinear FE sail in time (SquareSail.transient) on a coarse mesh: the Result it
+returns, conservation without loads, F/m under pressure, agreement with the reduced model."""
+
+import numpy as np
+import pytest
+
+import sailcore
+
+COARSE = dict(film_divisions=2, boom_elements=6)
+
+
+@pytest.fixture(scope="module")
+def sail():
+    return sailcore.SquareSail(**COARSE)
+
+
+def test_result_has_the_reduced_models_fields(sail):
+    r = sail.transient(10.0, t_eval=np.linspace(0, 10, 11))
+    assert isinstance(r, sailcore.Result)
+    assert r.formulation == "full"
+    assert r.position.shape == (11, 3) and r.quaternion.shape == (11, 4) and r.q.shape == (11, 0)
+    assert set(r.probe_names) >= {"hub", "tip1", "tip2", "tip3", "tip4"}
+    # at rest without loads: the pretensioned equilibrium stays (residual < 1e-9 N)
+    assert np.abs(r.probe("tip1")).max() < 1e-9
+    assert np.abs(r.velocity).max() < 1e-10  # the residual, ~1e-9 N, rings at 1e-12 m/s
+    assert r.report["equilibrium_residual"] < 1e-8
+    assert r.nsteps == r.report["steps"] > 0
+
+
+def test_spinning_free_sail_keeps_energy_and_momenta(sail):
+    r = sail.transient(30.0, omega=[0.0, 0.02, 0.03], t_eval=np.linspace(0, 30, 61))
+    e0 = r.energy[0]
+    assert np.ptp(r.energy) < 1e-7 * e0
+    l0 = r.angular_momentum[0]
+    assert np.abs(r.angular_momentum - l0).max() < 1e-9 * np.linalg.norm(l0)
+    # the hub frame turned: about 1.1 rad
+    angle = 2 * np.arccos(min(1.0, abs(r.quaternion[-1, 0])))
+    assert angle > 0.9
+
+
+def test_pressure_accelerates_the_centre_of_mass_as_f_over_m(sail):
+    p = sailcore.PAPER_PRESSURE
+    r = sail.transient(20.0, loads=[sailcore.SolarPressure(p)], t_eval=[0.0, 20.0])
+    area = sail.analyze(p, 3).body.area.sum()
+    mass = r.report["total_mass"]
+    np.testing.assert_allclose(r.linear_momentum, r.report["impulse"], rtol=1e-12, atol=1e-15)
+    a_cm = r.linear_momentum[-1, 2] / mass / 20.0
+    assert a_cm == pytest.approx(p * area / mass, rel=1e-4)
+    # energy balance: kinetic + strain = work of the pressure
+    assert r.energy[-1] == pytest.approx(r.report["work"][-1], rel=1e-3)
+
+
+def test_small_loads_agree_with_the_reduced_model(sail):
+    loads = [sailcore.SolarPressure(sailcore.PAPER_PRESSURE), sailcore.PointForce("tip3", [0, 0, 0.01], follower=True)]
+    t = np.linspace(0, 100, 101)
+    full = sail.transient(100.0, loads=loads, t_eval=t)
+    body = sail.analyze(sailcore.PAPER_PRESSURE, 12).body
+    reduced = sailcore.Simulator(body, loads=loads).run(100.0, rtol=1e-9, atol=1e-12, t_eval=t)
+    w_full, w_red = full.probe("tip1")[:, 2], reduced.probe("tip1")[:, 2]
+    assert np.abs(w_full - w_red).max() < 0.1 * np.abs(w_full).max()
+    np.testing.assert_allclose(full.position[-1], reduced.position[-1], rtol=0.02, atol=1e-3)
+
+
+def test_bad_input_names_the_field(sail):
+    with pytest.raises(sailcore.InputError, match="t_end"):
+        sail.transient(0.0)
+    with pytest.raises(sailcore.InputError, match="dt"):
+        sail.transient(1.0, dt=-1.0)
+    with pytest.raises(sailcore.InputError, match=r"loads\[0\].probe"):
+        sail.transient(1.0, loads=[sailcore.PointForce("nowhere", [0, 0, 1.0])])
+    with pytest.raises(sailcore.InputError, match="t_eval"):
+        sail.transient(1.0, t_eval=[0.0, 2.0])
