@@ -16,8 +16,10 @@ Layout (all tables optional except ``integrator.t_end``)::
                   path = "sail.npz"       # npz (relative to the scenario file)
                   pressure = 9.12e-6      # square_sail: Pa of the prestressed analysis
                   [body.parameters]       # square_sail / boom_cross keyword arguments
-    [model]       formulations = ["foreshortening", "conventional"]
+    [model]       formulations = ["foreshortening", "conventional", "full"]
                   stiffness = ["original", "revised"]
+                  [model.full]  dt, safety, mass_scaling (s), rotary_inertia: options of
+                                the full FE model ("full": SquareSail.transient)
                   stiffness_table = "paper_table_3_relative" | "paper_table_3" | "fe"
                                     | { loads = [...], frequencies_hz = [[...], ...] }
     [[loads]]     type = "solar_pressure"; pressure = 9.12e-6 (Pa); varying = false
@@ -66,7 +68,9 @@ __all__ = ["ScenarioError", "Scenario", "Variant", "load_scenario", "parse_scena
 EXAMPLES_DIR = Path(__file__).resolve().parent / "scenarios"
 
 _BODY_KINDS = ("default_sail", "npz", "square_sail", "boom_cross")
-_FORMULATIONS = ("foreshortening", "conventional")
+_FORMULATIONS = ("foreshortening", "conventional", "full")
+#: Options of the full FE model's transient (``[model.full]``), with their units.
+_FULL_OPTIONS = {"dt": "s", "safety": "", "mass_scaling": "s", "rotary_inertia": ""}
 _STIFFNESS = ("original", "revised")
 _TABLES = ("paper_table_3_relative", "paper_table_3", "fe")
 _KINDS = ("auto", "translational", "rotational")
@@ -202,6 +206,7 @@ class Scenario:
     output: dict
     source: Path | None = None
     damping: Any = None
+    full: dict = field(default_factory=dict)
     _tables: dict = field(default_factory=dict, repr=False)
 
     # -- body --------------------------------------------------------------------------
@@ -343,6 +348,13 @@ class Scenario:
         opts = {k: v for k, v in self.integrator.items() if k != "t_end"}
         results, cpu = {}, {}
         for v, variant in enumerate(self.variants):
+            if variant.formulation == "full":
+                t0 = time.process_time()
+                results[variant.label] = self.run_full(loads, t_end, t_eval)
+                cpu[variant.label] = time.process_time() - t0
+                if progress is not None:
+                    progress((v + 1) / len(self.variants))
+                continue
             sim = self.simulator(body, loads, variant)
             t0 = time.process_time()
             if progress is None:
@@ -353,6 +365,24 @@ class Scenario:
             cpu[variant.label] = time.process_time() - t0
             results[variant.label] = res
         return RunSet(self, body, results, cpu, t_end)
+
+
+    def run_full(self, loads, t_end: float, t_eval: np.ndarray) -> Result:
+        """The full nonlinear FE model of the sail the body names (``SquareSail.transient``),
+        from the pretensioned equilibrium at rest, with the same loads and initial position,
+        velocity and spin; ``[model.full]`` sets its step."""
+        kind = self.body["kind"]
+        if kind not in ("default_sail", "square_sail"):
+            raise ScenarioError(f"model.formulations: 'full' needs body.kind = 'default_sail' or 'square_sail', not {kind!r}")
+        for key in ("q", "qdot"):
+            if key in self.initial:
+                raise ScenarioError(f"initial.{key}: not used by the full model (it starts at the pretensioned equilibrium)")
+        if "quaternion" in self.initial and not np.allclose(self.initial["quaternion"], [1, 0, 0, 0]):
+            raise ScenarioError("initial.quaternion: the full model starts with its body frame along the inertial axes "
+                                "(expected [1, 0, 0, 0])")
+        state = {k: self.initial[k] for k in ("position", "velocity", "omega") if k in self.initial}
+        sail = self._square_sail() if kind == "square_sail" else SquareSail()
+        return sail.transient(t_end, loads=loads, t_eval=t_eval, **state, **self.full)
 
 
 def _run_in_pieces(sim: Simulator, t_end: float, t_eval: np.ndarray, opts: dict, done, n_pieces: int = 20):
@@ -453,6 +483,7 @@ def parse_scenario(data: dict, *, base=None, source=None) -> Scenario:
         variants=_parse_variants(data.get("model", {})),
         stiffness_table=_parse_table(data.get("model", {})),
         damping=_parse_damping(data.get("model", {})),
+        full=_parse_full(data.get("model", {})),
         loads=_parse_loads(data.get("loads", [])),
         initial=_parse_initial(data.get("initial", {})),
         integrator=_parse_integrator(data.get("integrator", {})),
@@ -503,10 +534,24 @@ def _parse_body(d, base: Path) -> dict:
 
 
 def _parse_variants(d) -> list:
-    _table(d, "model", ("formulations", "stiffness", "stiffness_table", "damping"))
+    _table(d, "model", ("formulations", "stiffness", "stiffness_table", "damping", "full"))
     forms = _string_list(d.get("formulations", ["foreshortening"]), "model.formulations", _FORMULATIONS)
     stiff = _string_list(d.get("stiffness", ["original"]), "model.stiffness", _STIFFNESS)
-    return [Variant(f, s) for f, s in itertools.product(forms, stiff)]
+    # the full FE model has no modal stiffness to vary: one run
+    reduced = [f for f in forms if f != "full"]
+    return [Variant(f, s) for f, s in itertools.product(reduced, stiff)] + ([Variant("full", "original")] if "full" in forms else [])
+
+
+def _parse_full(d) -> dict:
+    """``[model.full]``: keyword options of ``SquareSail.transient``."""
+    full = d.get("full", {})
+    if not isinstance(full, dict):
+        _fail("model.full", "a table", full)
+    _table(full, "model.full", tuple(_FULL_OPTIONS))
+    out = {key: _number(value, f"model.full.{key}", _FULL_OPTIONS[key], positive=True) for key, value in full.items()}
+    if "safety" in out and out["safety"] > 1:
+        _fail("model.full.safety", "a fraction of the stable step in (0, 1]", full["safety"])
+    return out
 
 
 def _parse_damping(d):
