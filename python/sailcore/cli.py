@@ -138,10 +138,13 @@ def _cmd_run(args) -> int:
         raise ScenarioError(f"--t-end: expected a finite number > 0 (s), got {args.t_end!r}")
     _check_output("--out", args.out, (".npz", ".csv"))
     _check_output("--plot", args.plot, (".png", ".pdf", ".svg"))
+    _check_output("--compare", args.compare, (".png", ".pdf", ".svg"))
+    if args.compare and not any(v.formulation == "full" for v in scenario.variants):
+        raise ScenarioError("--compare: needs the full FE model among model.formulations (add \"full\")")
     if args.body is not None and not Path(args.body).is_file():
         raise ScenarioError(f"--body: cannot read {args.body!r}: "
                             f"{'it is a folder' if Path(args.body).is_dir() else 'no such file'}")
-    if args.plot:  # fail before the runs, not after
+    if args.plot or args.compare:  # fail before the runs, not after
         from .plotting import require_matplotlib
 
         require_matplotlib()
@@ -172,6 +175,11 @@ def _cmd_run(args) -> int:
 
         maneuver_figure(runs.results, kind=scenario.kind, probe=probe, angle_axis=scenario.output["angle_axis"],
                         title=f"{scenario.description or scenario.name}\n{body_label}, {runs.body.n_modes} modes", path=args.plot)
+    if args.compare:  # the reduced runs against the full FE model (sailcore.comparison)
+        from .comparison import comparison_figure
+
+        comparison_figure(runs.results, kind=scenario.kind, probe=probe, angle_axis=scenario.output["angle_axis"],
+                          title=f"{scenario.description or scenario.name}: reduced against full FE", path=args.compare)
     if not args.quiet:
         _summary(scenario, runs, body_label, cpu_body, probe, args)
     return 0
@@ -236,6 +244,8 @@ def _parser() -> argparse.ArgumentParser:
                      help="scenario file (.toml) or the name of a shipped example")
     run.add_argument("--out", metavar="FILE", help="write the results (.npz or .csv)")
     run.add_argument("--plot", metavar="FILE.png", help="write the four-panel figure (needs matplotlib)")
+    run.add_argument("--compare", metavar="FILE.png",
+                     help="write the figure of the reduced runs against the full FE model (needs 'full' in model.formulations)")
     run.add_argument("--body", metavar="FILE.npz", help="use this saved ModalBody instead of the scenario's body")
     run.add_argument("--t-end", type=float, metavar="S", help="override integrator.t_end (s)")
     run.add_argument("--progress", action="store_true", help="show the progress bar even when not on a terminal")
