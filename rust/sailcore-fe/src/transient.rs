@@ -491,13 +491,7 @@ impl FreeSail {
         let n = model.n_nodes();
         let hub = model.hub;
         let origin = V3::from(opts.position);
-        let v0 = V3::from(opts.velocity);
-        let spin = V3::from(opts.omega);
-        let v_init: Vec<V3> = self.x0.iter().map(|x| v0 + spin.cross(&(x - self.x0[hub]))).collect();
-        let w_init: Vec<V3> = (0..n).map(|i| if model.has_rotation[i] { spin } else { V3::zeros() }).collect();
-        let mut s = State { x: self.x0.clone(), v: v_init, r: self.r0.clone(), w: w_init };
-        let mut fo = Forces::new(n);
-        self.forces(&loads, &s, &origin, &mut fo);
+        let mut st = self.stepper_resolved(loads, opts);
         let layout = Layout::new(0);
         let probe_nodes: Vec<usize> = model.probes.iter().map(|p| p.1).collect();
         let mut tr = Trajectory::default();
@@ -508,16 +502,11 @@ impl FreeSail {
             equilibrium_residual: self.equilibrium_residual,
             ..Default::default()
         };
-        let mut work = 0.0;
-        let mut impulse = V3::zeros();
         let mut t = 0.0;
         let mut last_q = [1.0, 0.0, 0.0, 0.0];
         let handle = interrupt.map(InterruptHandle);
         let started = Instant::now();
-        let mut steps = 0usize;
         let mut h_max: f64 = 0.0;
-        let mut x_old = vec![V3::zeros(); n];
-        let mut ext_old = vec![V3::zeros(); n];
         for &target in &times {
             let span = target - t;
             if span > 0.0 {
@@ -525,49 +514,22 @@ impl FreeSail {
                 let h = span / k as f64;
                 h_max = h_max.max(h);
                 for _ in 0..k {
-                    // kick, drift
-                    for i in 0..n {
-                        s.v[i] += (fo.ext[i] - fo.f[i]) * (0.5 * h / self.mass[i]);
-                        x_old[i] = s.x[i];
-                        s.x[i] += s.v[i] * h;
-                        if model.has_rotation[i] {
-                            s.w[i] -= fo.m[i] * (0.5 * h / self.inertia[i]);
-                            s.r[i] = skew_exp(s.w[i] * h) * s.r[i];
-                        }
-                    }
-                    t += h;
-                    ext_old.copy_from_slice(&fo.ext);
-                    self.forces(&loads, &s, &origin, &mut fo);
-                    // kick; work of the loads over the step by the trapezoid rule
-                    for i in 0..n {
-                        impulse += (ext_old[i] + fo.ext[i]) * (0.5 * h);
-                        work += 0.5 * (ext_old[i] + fo.ext[i]).dot(&(s.x[i] - x_old[i]));
-                        s.v[i] += (fo.ext[i] - fo.f[i]) * (0.5 * h / self.mass[i]);
-                        if model.has_rotation[i] {
-                            s.w[i] -= fo.m[i] * (0.5 * h / self.inertia[i]);
-                        }
-                    }
-                    steps += 1;
-                    if steps % 1024 == 0 {
-                        for i in 0..n {
-                            if model.has_rotation[i] {
-                                let mut rr = Rotation3::from_matrix_unchecked(s.r[i]);
-                                rr.renormalize();
-                                s.r[i] = rr.into_inner();
-                            }
-                        }
+                    st.step(h);
+                    if st.steps % 1024 == 0 {
+                        st.renormalize();
                         if let Some(hk) = &handle {
                             if hk.interrupted() {
-                                return Err(FeError::Interrupted { step: format!("transient (at t = {t} s)") });
+                                return Err(FeError::Interrupted { step: format!("transient (at t = {} s)", st.t) });
                             }
                         }
                     }
                 }
                 t = target;
-                if !fo.energy.is_finite() || !s.x[hub].iter().all(|v| v.is_finite()) {
+                if !st.fo.energy.is_finite() || !st.s.x[hub].iter().all(|v| v.is_finite()) {
                     return Err(FeError::Transient { t, message: format!("the state became non-finite with a step of {h} s; use a smaller dt or safety") });
                 }
             }
+            let (s, fo) = (&st.s, &st.fo);
             // sample
             let a = s.r[hub];
             let qc = UnitQuaternion::from_rotation_matrix(&Rotation3::from_matrix_unchecked(a)).into_inner().coords; // (i, j, k, w)
@@ -605,11 +567,12 @@ impl FreeSail {
                 tr.max_probe_displacement = tr.max_probe_displacement.max(u.norm());
                 tr.probes.extend_from_slice(u.as_slice());
             }
-            report.work.push(work);
-            report.impulse.extend_from_slice(impulse.as_slice());
+            report.work.push(st.work);
+            report.impulse.extend_from_slice(st.impulse.as_slice());
             report.strain_energy.push(strain);
         }
         report.seconds = started.elapsed().as_secs_f64();
+        let steps = st.steps;
         report.steps = steps;
         report.dt = h_max;
         tr.nfev = steps + 1;
@@ -618,6 +581,101 @@ impl FreeSail {
             p(&format!("transient: {steps} steps of <= {h_max:.3e} s in {:.2} s", report.seconds));
         }
         Ok(TransientRun { trajectory: tr, probe_names: model.probes.iter().map(|p| p.0.clone()).collect(), report })
+    }
+}
+
+impl FreeSail {
+    /// A stepper at the start of a run under `loads` (validated), for driving the explicit
+    /// integration step by step (benchmarks, custom output).
+    pub fn stepper(&self, loads: &[LoadSpec], opts: &TransientOptions) -> Result<Stepper<'_>> {
+        check_options(opts)?;
+        let loads = self.resolve(loads)?;
+        Ok(self.stepper_resolved(loads, opts))
+    }
+
+    fn stepper_resolved(&self, loads: Vec<Load>, opts: &TransientOptions) -> Stepper<'_> {
+        let model = &self.model;
+        let n = model.n_nodes();
+        let hub = model.hub;
+        let origin = V3::from(opts.position);
+        let v0 = V3::from(opts.velocity);
+        let spin = V3::from(opts.omega);
+        let v = self.x0.iter().map(|x| v0 + spin.cross(&(x - self.x0[hub]))).collect();
+        let w = (0..n).map(|i| if model.has_rotation[i] { spin } else { V3::zeros() }).collect();
+        let s = State { x: self.x0.clone(), v, r: self.r0.clone(), w };
+        let mut fo = Forces::new(n);
+        self.forces(&loads, &s, &origin, &mut fo);
+        Stepper { sail: self, loads, origin, s, fo, x_old: vec![V3::zeros(); n], ext_old: vec![V3::zeros(); n], work: 0.0, impulse: V3::zeros(), t: 0.0, steps: 0 }
+    }
+}
+
+/// The explicit integration of one run: state, forces at the current state, the loads' work
+/// and impulse so far.
+pub struct Stepper<'a> {
+    sail: &'a FreeSail,
+    loads: Vec<Load>,
+    origin: V3,
+    s: State,
+    fo: Forces,
+    x_old: Vec<V3>,
+    ext_old: Vec<V3>,
+    /// Work of the loads so far, J.
+    pub work: f64,
+    /// Impulse of the loads so far, N s.
+    pub impulse: V3,
+    /// Time, s.
+    pub t: f64,
+    /// Steps taken.
+    pub steps: usize,
+}
+
+impl Stepper<'_> {
+    /// One step `h` (s) of central differences in velocity-Verlet form: half kick, drift
+    /// (rotations `R ← exp([h ω]×) R`), forces at the new state, half kick.
+    pub fn step(&mut self, h: f64) {
+        let sail = self.sail;
+        let model = &sail.model;
+        let n = model.n_nodes();
+        let (s, fo) = (&mut self.s, &mut self.fo);
+        for i in 0..n {
+            s.v[i] += (fo.ext[i] - fo.f[i]) * (0.5 * h / sail.mass[i]);
+            self.x_old[i] = s.x[i];
+            s.x[i] += s.v[i] * h;
+            if model.has_rotation[i] {
+                s.w[i] -= fo.m[i] * (0.5 * h / sail.inertia[i]);
+                s.r[i] = skew_exp(s.w[i] * h) * s.r[i];
+            }
+        }
+        self.t += h;
+        self.ext_old.copy_from_slice(&fo.ext);
+        sail.forces(&self.loads, s, &self.origin, fo);
+        // half kick; work and impulse of the loads over the step by the trapezoid rule
+        for i in 0..n {
+            let mean = (self.ext_old[i] + fo.ext[i]) * 0.5;
+            self.impulse += mean * h;
+            self.work += mean.dot(&(s.x[i] - self.x_old[i]));
+            s.v[i] += (fo.ext[i] - fo.f[i]) * (0.5 * h / sail.mass[i]);
+            if model.has_rotation[i] {
+                s.w[i] -= fo.m[i] * (0.5 * h / sail.inertia[i]);
+            }
+        }
+        self.steps += 1;
+    }
+
+    /// Re-orthonormalise the nodal rotation matrices (rounding drift, every 1024 steps in runs).
+    pub fn renormalize(&mut self) {
+        for (i, r) in self.s.r.iter_mut().enumerate() {
+            if self.sail.model.has_rotation[i] {
+                let mut rr = Rotation3::from_matrix_unchecked(*r);
+                rr.renormalize();
+                *r = rr.into_inner();
+            }
+        }
+    }
+
+    /// Strain energy at the current state, J (relative to the pretensioned start).
+    pub fn strain_energy(&self) -> f64 {
+        self.fo.energy - self.sail.energy0
     }
 }
 
