@@ -70,3 +70,52 @@ def test_bad_input_names_the_field(sail):
         sail.transient(1.0, loads=[sailcore.PointForce("nowhere", [0, 0, 1.0])])
     with pytest.raises(sailcore.InputError, match="t_eval"):
         sail.transient(1.0, t_eval=[0.0, 2.0])
+
+
+def _scenario(**model):
+    from sailcore.scenario import parse_scenario
+
+    return parse_scenario({
+        "body": {"kind": "square_sail", "n_modes": 3, "parameters": COARSE},
+        "model": {"formulations": ["foreshortening", "full"], **model},
+        "loads": [{"type": "solar_pressure"}, {"type": "point_force", "probe": "tip3", "force": [0, 0, 0.01], "follower": True}],
+        "integrator": {"t_end": 20.0},
+        "output": {"dt": 1.0},
+    })
+
+
+def test_scenario_runs_the_full_model_beside_the_reduced_one(tmp_path):
+    from sailcore.comparison import errors
+
+    runs = _scenario(full={"safety": 0.5}).run()
+    assert list(runs.results) == ["foreshortening", "full"]
+    full, red = runs.results["full"], runs.results["foreshortening"]
+    assert full.formulation == "full" and full.q.shape == (21, 0)
+    e = errors(full, red, frequency_hz=0.01)
+    assert e["deflection_rel"] < 0.15 and abs(e["phase_deg"]) < 20
+    assert errors(full, full, frequency_hz=0.01)["deflection_peak"] == 0.0
+    runs.save(tmp_path / "runs.npz")
+    runs.save(tmp_path / "runs.csv")
+
+
+def test_scenario_full_options_are_checked():
+    from sailcore.scenario import ScenarioError
+
+    with pytest.raises(ScenarioError, match="model.full.dt"):
+        _scenario(full={"dt": -1.0})
+    with pytest.raises(ScenarioError, match="model.full"):
+        _scenario(full={"steps": 3})
+    with pytest.raises(ScenarioError, match="model.full.safety"):
+        _scenario(full={"safety": 2.0})
+
+
+def test_comparison_figure(tmp_path):
+    pytest.importorskip("matplotlib")
+    from sailcore.comparison import comparison_figure
+
+    runs = _scenario().run(t_end=5.0)
+    path = tmp_path / "cmp.png"
+    comparison_figure(runs.results, path=path)
+    assert path.stat().st_size > 0
+    with pytest.raises(ValueError, match="full"):
+        comparison_figure({"foreshortening": runs.results["foreshortening"]})
