@@ -66,8 +66,19 @@ def full_run(out: Path, name: str, case: dict, t: np.ndarray, fresh: bool, **opt
     return res, meta
 
 
-def reduced_run(n: int, formulation: str, case: dict, t: np.ndarray):
-    sim = sailcore.Simulator(sailcore.default_sail(n), formulation=formulation, loads=case["loads"])
+_FLAT: dict = {}
+
+
+def flat_sail(n: int):
+    """The default sail's modes about the flat pretensioned state (no pressure step)."""
+    if n not in _FLAT:
+        _FLAT[n] = sailcore.SquareSail().analyze(0.0, n).body
+    return _FLAT[n]
+
+
+def reduced_run(n: int, formulation: str, case: dict, t: np.ndarray, flat: bool = False):
+    body = flat_sail(n) if flat else sailcore.default_sail(n)
+    sim = sailcore.Simulator(body, formulation=formulation, loads=case["loads"])
     if case["state"]:
         sim.set_state(**case["state"])
     cpu = time.process_time()
@@ -85,6 +96,8 @@ def main() -> None:
     ap.add_argument("--check-t-end", type=float, default=100.0, help="duration of the checks' runs, s")
     ap.add_argument("--spin-t-end", type=float, default=300.0)
     ap.add_argument("--fresh", action="store_true")
+    ap.add_argument("--flat-modes", action="store_true",
+                    help="also reduced models whose modes are those of the flat pretensioned state (no pressure step)")
     args = ap.parse_args()
     out = Path(args.out)
     out.mkdir(parents=True, exist_ok=True)
@@ -98,20 +111,23 @@ def main() -> None:
         print(f"{name}: full model {meta['steps']:.0f} steps of {meta['dt']:.3e} s, {meta['cpu_per_100s']:.1f} CPU s per 100 s", flush=True)
         entry = {"full": meta, "reduced": {}}
         results = {"full": full}
-        for n in MODES:
-            for form in FORMULATIONS:
-                res, cpu = reduced_run(n, form, case, t)
-                e = errors(full, res, kind=case["kind"], frequency_hz=f1)
-                e["cpu_seconds"] = cpu
-                entry["reduced"][f"{form} {n}"] = e
-                if n in (3, 12):
-                    results[f"{form}, {n} modes"] = res
-                lines.append(f"| {name} | {form} | {n} | {100 * e['deflection_rel']:.1f} % ({e['deflection_peak']:.3f} m) | "
-                             f"{e['deflection_rms']:.3f} | {100 * e['stretching_rel']:.0f} % ({1e3 * e['stretching_peak']:.1f} mm) | "
-                             + (f"{e['angle_peak']:.3f} / {e['angle_rms']:.3f} deg" if case["kind"] == "rotational"
-                                else f"{e['displacement_peak']:.3f} / {e['displacement_rms']:.3f} m")
-                             + f" | {e['phase_deg']:+.1f} |")
-                print(lines[-1], flush=True)
+        variants = [(n, form, False) for n in MODES for form in FORMULATIONS]
+        if args.flat_modes:
+            variants += [(n, form, True) for n in (3, 12) for form in FORMULATIONS]
+        for n, form, flat in variants:
+            res, cpu = reduced_run(n, form, case, t, flat)
+            e = errors(full, res, kind=case["kind"], frequency_hz=f1)
+            e["cpu_seconds"] = cpu
+            tag = f"{form} {n}" + (" flat" if flat else "")
+            entry["reduced"][tag] = e
+            if n in (3, 12) and not flat:
+                results[f"{form}, {n} modes"] = res
+            lines.append(f"| {name} | {form}{' (flat-state modes)' if flat else ''} | {n} | {100 * e['deflection_rel']:.1f} % ({e['deflection_peak']:.3f} m) | "
+                         f"{e['deflection_rms']:.3f} | {100 * e['stretching_rel']:.0f} % ({1e3 * e['stretching_peak']:.1f} mm) | "
+                         + (f"{e['angle_peak']:.3f} / {e['angle_rms']:.3f} deg" if case["kind"] == "rotational"
+                            else f"{e['displacement_peak']:.3f} / {e['displacement_rms']:.3f} m")
+                         + f" | {e['phase_deg']:+.1f} |")
+            print(lines[-1], flush=True)
         summary["cases"][name] = entry
         comparison_figure(results, kind=case["kind"], title=f"{name}: reduced against full FE (default sail)",
                           path=out / f"full_vs_reduced_{name}.png")
