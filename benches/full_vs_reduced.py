@@ -66,18 +66,25 @@ def full_run(out: Path, name: str, case: dict, t: np.ndarray, fresh: bool, **opt
     return res, meta
 
 
-_FLAT: dict = {}
+_BODIES: dict = {}
+#: Which equilibrium the reduced model's modes are taken about: "loaded" (default_sail: the
+#: pressure step with the hub fixed), "flat" (the pretensioned state, no pressure step),
+#: "relief" (the pressure step with pseudo inertia relief: the free sail's quasi-static state).
+MODE_STATES = {"loaded": "", "flat": " (flat-state modes)", "relief": " (inertia-relief modes)"}
 
 
-def flat_sail(n: int):
-    """The default sail's modes about the flat pretensioned state (no pressure step)."""
-    if n not in _FLAT:
-        _FLAT[n] = sailcore.SquareSail().analyze(0.0, n).body
-    return _FLAT[n]
+def sail_body(n: int, state: str):
+    """The default sail's first n modes about the equilibrium ``state`` (MODE_STATES)."""
+    if state == "loaded":
+        return sailcore.default_sail(n)
+    if (n, state) not in _BODIES:
+        sail = sailcore.SquareSail()
+        _BODIES[n, state] = (sail.analyze(0.0, n) if state == "flat" else sail.analyze(P, n, inertia_relief=True)).body
+    return _BODIES[n, state]
 
 
-def reduced_run(n: int, formulation: str, case: dict, t: np.ndarray, flat: bool = False):
-    body = flat_sail(n) if flat else sailcore.default_sail(n)
+def reduced_run(n: int, formulation: str, case: dict, t: np.ndarray, state: str = "loaded"):
+    body = sail_body(n, state)
     sim = sailcore.Simulator(body, formulation=formulation, loads=case["loads"])
     if case["state"]:
         sim.set_state(**case["state"])
@@ -96,8 +103,9 @@ def main() -> None:
     ap.add_argument("--check-t-end", type=float, default=100.0, help="duration of the checks' runs, s")
     ap.add_argument("--spin-t-end", type=float, default=300.0)
     ap.add_argument("--fresh", action="store_true")
-    ap.add_argument("--flat-modes", action="store_true",
-                    help="also reduced models whose modes are those of the flat pretensioned state (no pressure step)")
+    ap.add_argument("--mode-states", default="loaded",
+                    help="comma-separated equilibria the reduced model's modes are taken about: loaded, flat, relief "
+                         "(loaded with 3, 6, 12 modes; the others with 3 and 12)")
     args = ap.parse_args()
     out = Path(args.out)
     out.mkdir(parents=True, exist_ok=True)
@@ -111,18 +119,18 @@ def main() -> None:
         print(f"{name}: full model {meta['steps']:.0f} steps of {meta['dt']:.3e} s, {meta['cpu_per_100s']:.1f} CPU s per 100 s", flush=True)
         entry = {"full": meta, "reduced": {}}
         results = {"full": full}
-        variants = [(n, form, False) for n in MODES for form in FORMULATIONS]
-        if args.flat_modes:
-            variants += [(n, form, True) for n in (3, 12) for form in FORMULATIONS]
-        for n, form, flat in variants:
-            res, cpu = reduced_run(n, form, case, t, flat)
+        states = args.mode_states.split(",")
+        variants = [(n, form, "loaded") for n in MODES for form in FORMULATIONS if "loaded" in states]
+        variants += [(n, form, st) for st in states if st != "loaded" for n in (3, 12) for form in FORMULATIONS]
+        for n, form, state in variants:
+            res, cpu = reduced_run(n, form, case, t, state)
             e = errors(full, res, kind=case["kind"], frequency_hz=f1)
             e["cpu_seconds"] = cpu
-            tag = f"{form} {n}" + (" flat" if flat else "")
+            tag = f"{form} {n}" + ("" if state == "loaded" else f" {state}")
             entry["reduced"][tag] = e
-            if n in (3, 12) and not flat:
+            if n in (3, 12) and state == "loaded":
                 results[f"{form}, {n} modes"] = res
-            lines.append(f"| {name} | {form}{' (flat-state modes)' if flat else ''} | {n} | {100 * e['deflection_rel']:.1f} % ({e['deflection_peak']:.3f} m) | "
+            lines.append(f"| {name} | {form}{MODE_STATES[state]} | {n} | {100 * e['deflection_rel']:.1f} % ({e['deflection_peak']:.3f} m) | "
                          f"{e['deflection_rms']:.3f} | {100 * e['stretching_rel']:.0f} % ({1e3 * e['stretching_peak']:.1f} mm) | "
                          + (f"{e['angle_peak']:.3f} / {e['angle_rms']:.3f} deg" if case["kind"] == "rotational"
                             else f"{e['displacement_peak']:.3f} / {e['displacement_rms']:.3f} m")
