@@ -51,14 +51,21 @@ def test_pressure_accelerates_the_centre_of_mass_as_f_over_m(sail):
 
 
 def test_small_loads_agree_with_the_reduced_model(sail):
-    loads = [sailcore.SolarPressure(sailcore.PAPER_PRESSURE), sailcore.PointForce("tip3", [0, 0, 0.01], follower=True)]
-    t = np.linspace(0, 100, 101)
-    full = sail.transient(100.0, loads=loads, t_eval=t)
-    body = sail.analyze(sailcore.PAPER_PRESSURE, 12).body
-    reduced = sailcore.Simulator(body, loads=loads).run(100.0, rtol=1e-9, atol=1e-12, t_eval=t)
-    w_full, w_red = full.probe("tip1")[:, 2], reduced.probe("tip1")[:, 2]
-    assert np.abs(w_full - w_red).max() < 0.1 * np.abs(w_full).max()
-    np.testing.assert_allclose(full.position[-1], reduced.position[-1], rtol=0.02, atol=1e-3)
+    # the linear limit (maneuver 1's pressure x 0.01, ~8 mm at tip 1) about the flat
+    # pretensioned state: the reduced model with that state's modes converges to the full
+    # model as modes are added (measured 5.4 % with 3 modes, 1.3 % with 40)
+    scale = 0.01
+    loads = [sailcore.SolarPressure(scale * sailcore.PAPER_PRESSURE)]
+    t = np.linspace(0, 200, 201)
+    full = sail.transient(200.0, loads=loads, t_eval=t)
+    w_full = full.probe("tip1")[:, 2]
+    err = {}
+    for n in (3, 40):
+        body = sail.analyze(0.0, n).body
+        reduced = sailcore.Simulator(body, loads=loads).run(200.0, rtol=1e-10, atol=1e-14, t_eval=t)
+        err[n] = np.abs(w_full - reduced.probe("tip1")[:, 2]).max() / np.abs(w_full).max()
+        np.testing.assert_allclose(full.position[-1], reduced.position[-1], rtol=1e-3, atol=1e-6)
+    assert err[40] < 0.02 and err[40] < 0.5 * err[3], err
 
 
 def test_bad_input_names_the_field(sail):

@@ -81,37 +81,43 @@ fn uniform_pressure_moves_the_centre_of_mass_as_f_over_m() {
     assert!((w - e).abs() < 1e-3 * w, "energy {e} J vs work of the pressure {w} J");
 }
 
-/// With the paper's small loads (maneuver 2 on the coarse sail) the full model and the
-/// reduced model with many modes (foreshortening) agree in the tip-1 deflection to within
-/// the truncation error, and two time steps agree with each other.
+/// In the linear limit (maneuver 2's loads scaled by 0.01: tip deflections of ~1 cm) the
+/// reduced model with the modes of the same (flat pretensioned) state converges to the full
+/// model as modes are added: the difference is the modal truncation error.  Two time steps
+/// agree with each other.
 #[test]
 fn small_loads_agree_with_the_reduced_model() {
     let params = coarse();
-    let tip_force = LoadSpec::PointForce { node: NodeRef::Probe("tip3".into()), force: Vector3::new(0.0, 0.0, 0.01), follower: true, scale: None };
-    let loads = [pressure(), tip_force];
+    let scale = 0.01;
+    let small_pressure = LoadSpec::SolarPressure { law: PressureLaw::Constant(scale * PAPER_PRESSURE), reference_pressure: scale * PAPER_PRESSURE };
+    let tip_force = LoadSpec::PointForce { node: NodeRef::Probe("tip3".into()), force: Vector3::new(0.0, 0.0, 0.01 * scale), follower: true, scale: None };
+    let loads = [small_pressure, tip_force];
     let t_eval: Vec<f64> = (0..=200).map(|k| k as f64).collect();
     let opts = TransientOptions::default();
     let sail = FreeSail::new(&params, &opts, None, None).unwrap();
     let full = sail.run(&loads, 200.0, Some(&t_eval), &opts, None, None).unwrap();
     let half = TransientOptions { dt: Some(0.5 * sail.step_size(&opts)), ..Default::default() };
     let fine = sail.run(&loads, 200.0, Some(&t_eval), &half, None, None).unwrap();
-    let analysis = analyze(&params, &AnalysisOptions { n_modes: 12, ..Default::default() }, None).unwrap();
-    let model = Arc::new(ReducedModel::new(analysis.body.clone(), Formulation::Foreshortening, &loads, None).unwrap());
-    let reduced_probe = model.probe_names().position(|p| p == "tip1").unwrap();
-    let reduced_np = model.probe_names().count();
-    let mut sim = Simulator::new(model);
-    let reduced = sim.run(200.0, &RunOptions { rtol: 1e-9, atol: 1e-12, ..Default::default() }, Some(&t_eval)).unwrap().trajectory;
     let probe = full.probe_names.iter().position(|p| p == "tip1").unwrap();
     let np = full.probe_names.len();
     let z = |probes: &[f64], k: usize| probes[(k * np + probe) * 3 + 2];
-    let zr = |probes: &[f64], k: usize| probes[(k * reduced_np + reduced_probe) * 3 + 2];
     let peak = (0..t_eval.len()).map(|k| z(&full.trajectory.probes, k).abs()).fold(0.0, f64::max);
-    let err = (0..t_eval.len()).map(|k| (z(&full.trajectory.probes, k) - zr(&reduced.probes, k)).abs()).fold(0.0, f64::max);
     let dt_err = (0..t_eval.len()).map(|k| (z(&full.trajectory.probes, k) - z(&fine.trajectory.probes, k)).abs()).fold(0.0, f64::max);
-    eprintln!("tip-1 deflection: peak {peak} m, full vs reduced {err} m, dt vs dt/2 {dt_err} m");
-    // measured on this coarse mesh (12 modes, 200 s): 9.2 % of the peak, the modal
-    // truncation and the reduced model's loaded-state modes about the flat reference;
-    // the step: 2.4e-5 of the peak
-    assert!(err < 0.1 * peak, "full vs reduced: {err} m of {peak} m");
+    let mut errs = Vec::new();
+    for n_modes in [3, 40] {
+        // modes of the flat pretensioned state: the state the small motion is about
+        let analysis = analyze(&params, &AnalysisOptions { n_modes, pressure: 0.0, ..Default::default() }, None).unwrap();
+        let model = Arc::new(ReducedModel::new(analysis.body.clone(), Formulation::Foreshortening, &loads, None).unwrap());
+        let reduced_probe = model.probe_names().position(|p| p == "tip1").unwrap();
+        let reduced_np = model.probe_names().count();
+        let mut sim = Simulator::new(model);
+        let reduced = sim.run(200.0, &RunOptions { rtol: 1e-10, atol: 1e-14, ..Default::default() }, Some(&t_eval)).unwrap().trajectory;
+        let zr = |k: usize| reduced.probes[(k * reduced_np + reduced_probe) * 3 + 2];
+        errs.push((0..t_eval.len()).map(|k| (z(&full.trajectory.probes, k) - zr(k)).abs()).fold(0.0, f64::max));
+    }
+    eprintln!("tip-1 deflection: peak {peak} m, full vs reduced (3, 40 modes) {errs:?} m, dt vs dt/2 {dt_err} m");
+    // measured: 6.6 % of the peak with 3 modes, 2.9 % with 40 (12 modes: 5.9 %); the step:
+    // below 1e-4 of the peak
+    assert!(errs[1] < 0.04 * peak && errs[1] < 0.6 * errs[0], "full vs reduced: {errs:?} m of {peak} m");
     assert!(dt_err < 1e-4 * peak, "dt vs dt/2: {dt_err} m of {peak} m");
 }
