@@ -126,3 +126,19 @@ def test_comparison_figure(tmp_path):
     assert path.stat().st_size > 0
     with pytest.raises(ValueError, match="full"):
         comparison_figure({"foreshortening": runs.results["foreshortening"]})
+
+
+def test_cli_compare_draws_the_full_model_against_the_reduced(tmp_path):
+    pytest.importorskip("matplotlib")
+    from sailcore.cli import main
+
+    scenario = tmp_path / "coarse.toml"
+    scenario.write_text(
+        '[body]\nkind = "square_sail"\n[body.parameters]\nfilm_divisions = 2\nboom_elements = 6\n'
+        '[model]\nformulations = ["foreshortening", "full"]\n[[loads]]\ntype = "solar_pressure"\n'
+        '[integrator]\nt_end = 5.0\n[output]\ndt = 1.0\n')
+    fig = tmp_path / "cmp.png"
+    assert main(["run", str(scenario), "--compare", str(fig), "-q"]) == 0
+    assert fig.stat().st_size > 0
+    scenario.write_text(scenario.read_text().replace(', "full"', ""))
+    assert main(["run", str(scenario), "--compare", str(fig), "-q"]) == 2

@@ -516,6 +516,9 @@ impl FreeSail {
                 for _ in 0..k {
                     st.step(h);
                     if st.steps % 1024 == 0 {
+                        if !st.is_finite() {
+                            return Err(FeError::Transient { t: st.t, message: format!("the state became non-finite with a step of {h} s; use a smaller dt or safety") });
+                        }
                         st.renormalize();
                         if let Some(hk) = &handle {
                             if hk.interrupted() {
@@ -525,7 +528,7 @@ impl FreeSail {
                     }
                 }
                 t = target;
-                if !st.fo.energy.is_finite() || !st.s.x[hub].iter().all(|v| v.is_finite()) {
+                if !st.is_finite() {
                     return Err(FeError::Transient { t, message: format!("the state became non-finite with a step of {h} s; use a smaller dt or safety") });
                 }
             }
@@ -662,15 +665,22 @@ impl Stepper<'_> {
         self.steps += 1;
     }
 
-    /// Re-orthonormalise the nodal rotation matrices (rounding drift, every 1024 steps in runs).
+    /// Re-orthonormalise the nodal rotation matrices (rounding drift, every 1024 steps in
+    /// runs) by Gram–Schmidt on their columns (one pass: the drift is ~1e-16 per step).
     pub fn renormalize(&mut self) {
         for (i, r) in self.s.r.iter_mut().enumerate() {
             if self.sail.model.has_rotation[i] {
-                let mut rr = Rotation3::from_matrix_unchecked(*r);
-                rr.renormalize();
-                *r = rr.into_inner();
+                let c0 = r.column(0).normalize();
+                let c1 = (r.column(1) - c0 * c0.dot(&r.column(1))).normalize();
+                let c2 = c0.cross(&c1);
+                *r = M3::from_columns(&[c0, c1, c2]);
             }
         }
+    }
+
+    /// Whether the state and energy are finite (a step above the stable one blows up).
+    pub fn is_finite(&self) -> bool {
+        self.fo.energy.is_finite() && self.s.x.iter().all(|x| x.iter().all(|v| v.is_finite()))
     }
 
     /// Strain energy at the current state, J (relative to the pretensioned start).

@@ -121,3 +121,22 @@ fn small_loads_agree_with_the_reduced_model() {
     assert!(errs[1] < 0.04 * peak && errs[1] < 0.6 * errs[0], "full vs reduced: {errs:?} m of {peak} m");
     assert!(dt_err < 1e-4 * peak, "dt vs dt/2: {dt_err} m of {peak} m");
 }
+
+/// The run polls its interrupt hook (every 1024 steps) and stops with `Interrupted`; a step
+/// far above the stable one is reported as an unstable run, not returned as numbers.
+#[test]
+fn runs_stop_when_interrupted_or_unstable() {
+    use sailcore_core::{Interrupt, InterruptFlag};
+    use sailcore_fe::FeError;
+    let opts = TransientOptions::default();
+    let sail = FreeSail::new(&coarse(), &opts, None, None).unwrap();
+    let flag = Arc::new(InterruptFlag::new());
+    flag.raise();
+    let hook: Arc<dyn Interrupt> = flag;
+    let err = sail.run(&[pressure()], 100.0, None, &opts, None, Some(hook)).unwrap_err();
+    assert!(matches!(err, FeError::Interrupted { .. }), "{err}");
+    let unstable = TransientOptions { dt: Some(20.0 * sail.stable_step), ..Default::default() };
+    let err = sail.run(&[pressure()], 200.0, Some(&[0.0, 200.0]), &unstable, None, None).unwrap_err();
+    assert!(matches!(err, FeError::Transient { .. }), "{err}");
+    assert!(err.to_string().contains("transient analysis failed at t = "), "{err}");
+}
