@@ -151,12 +151,15 @@ def _cmd_run(args) -> int:
         raise ScenarioError(f"--t-end: expected a finite number > 0 (s), got {args.t_end!r}")
     _check_output("--out", args.out, (".npz", ".csv"))
     _check_output("--plot", args.plot, (".png", ".pdf", ".svg"))
+    _check_output("--compare", args.compare, (".png", ".pdf", ".svg"))
+    if args.compare and not any(v.formulation == "full" for v in scenario.variants):
+        raise ScenarioError("--compare: needs the full FE model among model.formulations (add \"full\")")
     if args.body is not None and not Path(args.body).is_file():
         raise ScenarioError(f"--body: cannot read {args.body!r}: "
                             f"{'it is a folder' if Path(args.body).is_dir() else 'no such file'}")
     if not 10 <= args.dpi <= 1200:
         raise ScenarioError(f"--dpi: expected an integer from 10 to 1200, got {args.dpi}")
-    if args.plot:  # fail before the runs, not after
+    if args.plot or args.compare:  # fail before the runs, not after
         from .plotting import require_matplotlib
 
         require_matplotlib()
@@ -184,6 +187,12 @@ def _cmd_run(args) -> int:
         runs.save(args.out)
     if args.plot:
         _figure(scenario, runs, probes, body_label, args)
+    if args.compare:  # the reduced runs against the full FE model (sailcore.comparison)
+        from .comparison import comparison_figure
+
+        comparison_figure(runs.results, kind=scenario.kind, probe=probes[0], angle_axis=scenario.output["angle_axis"],
+                          title=f"{scenario.description or scenario.name}: reduced against full FE", path=args.compare,
+                          dpi=args.dpi)
     if not args.quiet:
         _summary(scenario, runs, body_label, cpu_body, probes, args)
     return 0
@@ -311,6 +320,8 @@ def _parser() -> argparse.ArgumentParser:
                      help="probe to plot and summarise (repeatable; 'all': every output probe of the scenario; "
                           "default: the first output probe and the probes a point force acts on)")
     run.add_argument("--dpi", type=int, default=90, metavar="N", help="resolution of a PNG figure (default 90)")
+    run.add_argument("--compare", metavar="FILE.png",
+                     help="write the figure of the reduced runs against the full FE model (needs 'full' in model.formulations)")
     run.add_argument("--body", metavar="FILE.npz", help="use this saved ModalBody instead of the scenario's body")
     run.add_argument("--t-end", type=float, metavar="S", help="override integrator.t_end (s)")
     run.add_argument("--progress", action="store_true", help="show the progress bar even when not on a terminal")
