@@ -65,7 +65,7 @@ fn bench_batch(c: &mut Criterion) {
             let mut y = vec![0.0; lay.dim()];
             y[lay.quaternion().start] = 1.0;
             y[lay.q().start] = 0.01 * i as f64;
-            BatchRun { state: State { t: 0.0, y, controls: Controls::default() }, t_end: 200.0 }
+            BatchRun::new(State { t: 0.0, y, controls: Controls::default() }, 200.0)
         })
         .collect();
     let mut group = c.benchmark_group("batch/maneuver1_200s_x8");

@@ -1,9 +1,12 @@
 //! Many independent runs of one shared [`Model`] (parameter sweeps over initial states and
 //! controls, Monte Carlo), in parallel on scoped threads.
 //!
-//! Each run gets its own [`Simulator`] (state + workspace) on the one immutable
-//! `Arc<Model>`, in free motion (a prescribed motion belongs to a simulator); threads take the next unstarted run from an atomic counter, so long and
-//! short runs balance themselves.  Results come back in the order of the runs, whatever
+//! Each run gets its own [`Simulator`] (state + workspace) on the batch's immutable
+//! `Arc<Model>`, or on a model of its own ([`BatchRun::model`]: other loads, damping,
+//! stiffness table or body, for sweeps), in free motion (a prescribed motion belongs to a
+//! simulator); threads take the next unstarted run from an atomic counter, so long and
+//! short runs balance themselves, and keep their simulator from run to run while the model
+//! stays the same.  Results come back in the order of the runs, whatever
 //! thread ran them, and do not depend on the number of threads (each run is a pure
 //! function of its inputs).
 
@@ -15,13 +18,25 @@ use crate::model::Model;
 use crate::interrupt::Interrupt;
 use crate::simulator::{RunOptions, RunOutcome, Simulator, State, Trajectory};
 
-/// One run of a batch: its initial state (t, y, held controls) and its end time.
-#[derive(Clone, Debug, PartialEq)]
+/// One run of a batch: its initial state (t, y, held controls), its end time and, if it
+/// differs from the batch's, its model.
+#[derive(Clone, Debug)]
 pub struct BatchRun {
-    /// Initial state; validated as by [`Simulator::set_state`].
+    /// Initial state; validated as by [`Simulator::set_state`] against the run's model.
     pub state: State,
     /// End time, s (≥ `state.t`).
     pub t_end: f64,
+    /// The run's own model (per-run loads, damping, stiffness table, body); `None`: the
+    /// batch's.  Runs that share a model should share the `Arc` (a worker keeps its
+    /// simulator while consecutive runs have the same `Arc`).
+    pub model: Option<Arc<Model>>,
+}
+
+impl BatchRun {
+    /// A run on the batch's model.
+    pub fn new(state: State, t_end: f64) -> Self {
+        BatchRun { state, t_end, model: None }
+    }
 }
 
 /// Settings shared by every run of a batch.
@@ -49,7 +64,7 @@ pub fn thread_count(options: &BatchOptions, n_runs: usize) -> usize {
 /// run's input was rejected (bad state, t_end, t_eval), `Ok` with the trajectory (and
 /// `error` set on a numerical failure, as [`Simulator::run`]) otherwise.
 ///
-/// Runs execute in parallel on [`thread_count`] scoped threads; the caller's thread waits.
+/// Runs execute in parallel on [`thread_count`] threads: the caller's and scoped ones.
 pub fn run_batch(model: &Arc<Model>, runs: &[BatchRun], options: &BatchOptions) -> Vec<Result<RunOutcome, CoreError>> {
     run_batch_interruptible(model, runs, options, None)
 }
@@ -64,15 +79,24 @@ pub fn run_batch_interruptible(model: &Arc<Model>, runs: &[BatchRun], options: &
     let slots: Vec<Mutex<Option<Result<RunOutcome, CoreError>>>> = (0..n_runs).map(|_| Mutex::new(None)).collect();
     let next = AtomicUsize::new(0);
     let worker = || {
-        // One simulator per thread, re-used from run to run (its workspace is sized once).
-        let mut sim = Simulator::new(model.clone());
-        sim.set_interrupt(interrupt.cloned());
+        // One simulator per thread, re-used from run to run while the model stays the same
+        // (its workspace is sized once).
+        let mut sim: Option<Simulator> = None;
         loop {
             let i = next.fetch_add(1, Ordering::Relaxed);
             if i >= n_runs {
                 break;
             }
             let run = &runs[i];
+            let run_model = run.model.as_ref().unwrap_or(model);
+            let sim = match &mut sim {
+                Some(s) if Arc::ptr_eq(s.model(), run_model) => s,
+                slot => {
+                    let mut s = Simulator::new(run_model.clone());
+                    s.set_interrupt(interrupt.cloned());
+                    slot.insert(s)
+                }
+            };
             if interrupt.is_some_and(|h| h.interrupted()) {
                 let error = Some(CoreError::Interrupted { t: run.state.t });
                 *slots[i].lock().unwrap_or_else(|e| e.into_inner()) = Some(Ok(RunOutcome { trajectory: Trajectory::default(), error }));
@@ -85,15 +109,13 @@ pub fn run_batch_interruptible(model: &Arc<Model>, runs: &[BatchRun], options: &
         }
     };
     let n_threads = thread_count(options, n_runs);
-    if n_threads == 1 {
+    // The caller's thread is one of the workers: n_threads - 1 are spawned.
+    std::thread::scope(|scope| {
+        for _ in 1..n_threads {
+            scope.spawn(worker);
+        }
         worker();
-    } else {
-        std::thread::scope(|scope| {
-            for _ in 0..n_threads {
-                scope.spawn(worker);
-            }
-        });
-    }
+    });
     slots
         .into_iter()
         .map(|slot| slot.into_inner().unwrap_or_else(|e| e.into_inner()).expect("every run was taken by a worker"))
@@ -119,7 +141,7 @@ mod tests {
                 y[lay.quaternion().start] = 1.0;
                 y[lay.q().start] = 0.01 * i as f64;
                 let controls = Controls { torque: nalgebra::Vector3::new(0.0, 0.0, 1e-3 * i as f64), ..Controls::default() };
-                BatchRun { state: State { t: 0.0, y, controls }, t_end: 10.0 + i as f64 }
+                BatchRun::new(State { t: 0.0, y, controls }, 10.0 + i as f64)
             })
             .collect()
     }
@@ -147,6 +169,75 @@ mod tests {
                 assert_eq!(*o.trajectory.t.last().unwrap(), runs[i].t_end);
             }
         }
+    }
+
+    #[test]
+    fn runs_with_models_of_their_own_equal_serial_runs_on_those_models() {
+        // Per-run loads (with_loads shares the integrals), damping and another body (other
+        // n_modes, so another state size) in one batch, interleaved so that workers switch
+        // models; every run is bit-identical to a serial run on a model built from scratch.
+        let base = model();
+        let pressure = |p: f64| LoadSpec::SolarPressure { law: PressureLaw::Constant(p), reference_pressure: PAPER_PRESSURE };
+        let tip = LoadSpec::PointForce { node: "tip3".into(), force: nalgebra::Vector3::new(0.0, 0.0, 0.01), follower: true, scale: None };
+        let body = base.body().clone();
+        let fresh = |loads: &[LoadSpec]| Arc::new(Model::new(body.clone(), Formulation::Foreshortening, loads, None).unwrap());
+        let half = Arc::new(base.with_loads(&[pressure(0.5 * PAPER_PRESSURE), tip.clone()], None).unwrap());
+        let damped = Arc::new(fresh(&[pressure(PAPER_PRESSURE)]).as_ref().clone().with_damping(&[0.02]).unwrap());
+        let other = Arc::new(Model::new(Arc::new(skewed_cross(2, 4, 10.0)), Formulation::Conventional, &[pressure(2.0 * PAPER_PRESSURE)], None).unwrap());
+        let at_rest = |m: &Model, q0: f64| {
+            let lay = m.layout();
+            let mut y = vec![0.0; lay.dim()];
+            y[lay.quaternion().start] = 1.0;
+            y[lay.q().start] = q0;
+            State { t: 0.0, y, controls: Controls { modal_force: vec![0.0; m.n_modes()], ..Controls::default() } }
+        };
+        let mut runs = Vec::new();
+        for i in 0..3 {
+            let q0 = 0.01 * i as f64;
+            runs.push(BatchRun::new(at_rest(&base, q0), 20.0));
+            runs.push(BatchRun { model: Some(half.clone()), ..BatchRun::new(at_rest(&half, q0), 20.0) });
+            runs.push(BatchRun { model: Some(other.clone()), ..BatchRun::new(at_rest(&other, q0), 20.0) });
+            runs.push(BatchRun { model: Some(damped.clone()), ..BatchRun::new(at_rest(&damped, q0), 20.0) });
+        }
+        // The references: models built by Model::new (so with_loads must equal it).
+        let half_fresh = fresh(&[pressure(0.5 * PAPER_PRESSURE), tip]);
+        let options = BatchOptions { run: RunOptions { rtol: 1e-8, atol: 1e-10, ..Default::default() }, t_eval: None, n_threads: 2 };
+        let serial: Vec<Vec<f64>> = runs
+            .iter()
+            .map(|r| {
+                let m = match &r.model {
+                    Some(m) if Arc::ptr_eq(m, &half) => half_fresh.clone(),
+                    Some(m) => m.clone(),
+                    None => base.clone(),
+                };
+                let mut sim = Simulator::new(m);
+                sim.set_state(r.state.clone()).unwrap();
+                sim.run(r.t_end, &options.run, None).unwrap().trajectory.y
+            })
+            .collect();
+        let out = run_batch(&base, &runs, &options);
+        for (i, o) in out.into_iter().enumerate() {
+            assert_eq!(o.unwrap().trajectory.y, serial[i], "run {i}");
+        }
+        // The models differ where they should: half the pressure moves less than the base.
+        let (y_base, y_half) = (&serial[0], &serial[1]);
+        assert_ne!(y_base, y_half);
+        assert_eq!(half.loads().len(), 2);
+        assert_eq!(damped.damping(), Some(&[0.02; 3][..]));
+        assert!(half.damping().is_none());
+        // A run's state is checked against its own model.
+        let bad = vec![BatchRun { model: Some(other.clone()), ..BatchRun::new(at_rest(&base, 0.0), 1.0) }];
+        assert!(matches!(&run_batch(&base, &bad, &options)[0], Err(CoreError::InvalidInput { field, .. }) if field == "state"));
+    }
+
+    #[test]
+    fn with_loads_keeps_the_damping_and_checks_the_loads() {
+        let damped = model().as_ref().clone().with_damping(&[0.1]).unwrap();
+        let moved = damped.with_loads(&[], None).unwrap();
+        assert_eq!(moved.damping(), damped.damping());
+        assert!(moved.loads().is_empty());
+        let bad = LoadSpec::PointForce { node: "tip9".into(), force: nalgebra::Vector3::z(), follower: false, scale: None };
+        assert!(matches!(damped.with_loads(&[bad], None), Err(CoreError::InvalidInput { field, .. }) if field == "loads[0].probe"));
     }
 
     #[test]

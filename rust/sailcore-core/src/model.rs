@@ -129,6 +129,20 @@ impl Model {
     /// without a `SolarPressure` load to drive it.
     pub fn new(body: Arc<ModalBody>, formulation: Formulation, loads: &[LoadSpec], stiffness_table: Option<StiffnessTable>) -> Result<Self, CoreError> {
         let ints = ModalIntegrals::new(&body, formulation);
+        Self::assemble(body, ints, loads, stiffness_table)
+    }
+
+    /// This model with other loads and stiffness table (its body, formulation, integral
+    /// constants and damping kept): what a sweep over loads builds for each run without
+    /// computing the integrals again.  Errors as [`Model::new`].
+    pub fn with_loads(&self, loads: &[LoadSpec], stiffness_table: Option<StiffnessTable>) -> Result<Model, CoreError> {
+        let mut model = Self::assemble(self.body.clone(), self.ints.clone(), loads, stiffness_table)?;
+        model.damping = self.damping.clone();
+        Ok(model)
+    }
+
+    /// Resolve the loads and the table against the body and its integral constants.
+    fn assemble(body: Arc<ModalBody>, ints: ModalIntegrals, loads: &[LoadSpec], stiffness_table: Option<StiffnessTable>) -> Result<Self, CoreError> {
         let n = body.n_modes();
         let mut terms = Vec::with_capacity(loads.len());
         for (idx, spec) in loads.iter().enumerate() {

@@ -197,7 +197,7 @@ fn an_interrupted_batch_reports_every_remaining_run_as_interrupted() {
             let mut y = vec![0.0; lay.dim()];
             y[lay.quaternion().start] = 1.0;
             y[lay.q().start] = 0.01 * f64::from(i);
-            BatchRun { state: State { t: 0.0, y, controls: Default::default() }, t_end: 50.0 }
+            BatchRun::new(State { t: 0.0, y, controls: Default::default() }, 50.0)
         })
         .collect();
     let options = BatchOptions { run: RunOptions { max_step: 0.05, ..Default::default() }, t_eval: None, n_threads: 2 };
