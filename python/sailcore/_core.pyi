@@ -9,7 +9,7 @@ __all__ = [
     "SailcoreError", "InputError", "IntegrationError", "SingularMassError", "StructuralError",
     "PAPER_PRESSURE", "SOLAR_LUMINOSITY", "SPEED_OF_LIGHT",
     "ModalBody", "MassProperties", "SolarPressure", "PointForce", "StiffnessTable", "Model", "Simulator",
-    "Trajectory", "SquareSail", "StructuralResult", "FilmStress", "attitude_matrices", "run_batch",
+    "Trajectory", "SquareSail", "StructuralResult", "FilmStress", "attitude_matrices", "run_batch", "batch_thread_count",
     "example_boom_cross", "example_cantilever_beam", "example_skewed_cross",
 ]
 
@@ -352,7 +352,10 @@ def run_batch(
     method: str = "RK45",
     controls: Optional[Sequence[dict[str, Any]]] = None,
     n_threads: int = 0,
+    models: Optional[Sequence[Optional[Model]]] = None,
+    loads: Optional[Sequence[Optional[Sequence[Union[SolarPressure, PointForce]]]]] = None,
 ) -> list[Trajectory]: ...
+def batch_thread_count(n_runs: int, n_threads: int = 0) -> int: ...
 def example_boom_cross(
     *,
     boom_length: float = 106.0,

@@ -15,7 +15,18 @@ from ._core import ModalBody
 from .result import Result
 from .simulator import Simulator
 
-__all__ = ["run_batch"]
+__all__ = ["run_batch", "BatchResults"]
+
+
+class BatchResults(list):
+    """The ``Result`` of every run of a batch, in the order of the runs (a list), and
+    ``n_threads``, the number of worker threads the batch ran on."""
+
+    n_threads: int
+
+    def __init__(self, results, n_threads: int):
+        super().__init__(results)
+        self.n_threads = n_threads
 
 
 def run_batch(
@@ -32,8 +43,10 @@ def run_batch(
     method: str = "RK45",
     controls: Iterable[Mapping] | None = None,
     n_threads: int | None = None,
+    models: Iterable | None = None,
+    loads_per_run: Iterable | None = None,
     **simulator_options,
-) -> list[Result]:
+) -> BatchResults:
     """Run B independent simulations of one model in parallel; returns B ``Result``\\ s.
 
     simulator_or_body : a ``Simulator`` (its model and held controls are used; its state is
@@ -48,7 +61,17 @@ def run_batch(
         (shared by all runs).
     controls : None (the simulator's held inputs) or B dicts with ``force``, ``torque``
         (3,) and ``modal_force`` (n,), held during each run.
-    n_threads : worker threads; None: all cores.
+    n_threads : worker threads; None: all cores.  The returned list's ``n_threads`` says
+        how many the batch used (never more than the runs).
+    models : None or B entries, each None (the simulator's model) or a ``Model`` of that
+        run (its own body, formulation, loads, stiffness table, damping).  A run with a
+        model of its own starts from that model's rest state (t = 0, at rest, identity
+        attitude, undeformed, no held inputs) with its ``initial_states`` and ``controls``
+        entries on top.
+    loads_per_run : None or B entries, each None or a sequence of ``SolarPressure`` /
+        ``PointForce``: the run's model with these loads instead (its integral constants,
+        stiffness table and damping kept, so nothing is recomputed; runs given the same
+        sequence object share one model).  The state a run starts from is unchanged.
 
     A rejected input raises ``InputError`` (a ``ValueError``; ``.index`` names the run).  A
     numerical failure raises the first failing run's ``IntegrationError`` after all runs
@@ -66,16 +89,22 @@ def run_batch(
         raise TypeError(f"invalid simulator_or_body: expected a sailcore.Simulator or ModalBody, got {type(simulator_or_body).__name__}")
     if n_threads is not None and (isinstance(n_threads, bool) or not isinstance(n_threads, int) or n_threads < 1):
         raise ValueError(f"invalid n_threads: expected an integer >= 1 or None, got {n_threads!r}")
+    models = None if models is None else list(models)
+    formulations = [sim.formulation if m is None else m.formulation for m in models] if models is not None else None
     try:
         trajectories = _core.run_batch(
             sim._core, initial_states, t_end, rtol=rtol, atol=atol, t_eval=t_eval, max_step=max_step,
             first_step=first_step, max_steps=max_steps, method=method,
             controls=None if controls is None else list(controls), n_threads=0 if n_threads is None else n_threads,
+            models=models, loads=None if loads_per_run is None else list(loads_per_run),
         )
     except KeyboardInterrupt as e:  # Ctrl-C: every run's samples up to where it stopped
-        e.results = [Result._from_trajectory(tr, sim.formulation) for tr in getattr(e, "trajectories", ())]
+        e.results = [Result._from_trajectory(tr, formulations[i] if formulations else sim.formulation)
+                     for i, tr in enumerate(getattr(e, "trajectories", ()))]
         raise
-    results = [Result._from_trajectory(tr, sim.formulation) for tr in trajectories]
+    results = BatchResults([Result._from_trajectory(tr, formulations[i] if formulations else sim.formulation)
+                            for i, tr in enumerate(trajectories)],
+                           _core.batch_thread_count(len(trajectories), 0 if n_threads is None else n_threads))
     for i, tr in enumerate(trajectories):
         err = tr.error
         if err is not None:

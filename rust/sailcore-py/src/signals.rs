@@ -8,6 +8,7 @@
 //! `InterruptFlag`.  Either way the work stops at its next poll and keeps what it did; the
 //! `KeyboardInterrupt` (or whatever the handler raised) is re-raised with the partial result.
 
+use std::sync::atomic::{AtomicBool, Ordering};
 use std::sync::{Arc, Mutex};
 use std::time::{Duration, Instant};
 
@@ -54,17 +55,28 @@ impl Interrupt for SignalCheck {
 }
 
 /// Run `work` on a scoped thread with an interrupt flag it polls, while this thread (the
-/// GIL released) checks Python's signals every 20 ms and raises the flag on one.  Returns
-/// the work's value and the exception a signal handler raised, if any.
+/// GIL released) checks Python's signals every 20 ms and raises the flag on one, and wakes
+/// as soon as the work ends.  Returns the work's value and the exception a signal handler
+/// raised, if any.
 pub fn watched<T: Send>(py: Python<'_>, work: impl FnOnce(Arc<dyn Interrupt>) -> T + Send) -> (T, Option<PyErr>) {
     let flag = Arc::new(InterruptFlag::new());
     let hook: Arc<dyn Interrupt> = flag.clone();
+    // The work wakes this thread when it is done: the call's wall time is the work's, not
+    // rounded up to the next 20 ms tick.
+    let done = AtomicBool::new(false);
     py.detach(|| {
         std::thread::scope(|scope| {
-            let handle = scope.spawn(move || work(hook));
+            let watcher = std::thread::current();
+            let done_ref = &done;
+            let handle = scope.spawn(move || {
+                let value = work(hook);
+                done_ref.store(true, Ordering::Release);
+                watcher.unpark();
+                value
+            });
             let mut raised = None;
-            while !handle.is_finished() {
-                std::thread::sleep(Duration::from_millis(20));
+            while !done.load(Ordering::Acquire) && !handle.is_finished() {
+                std::thread::park_timeout(Duration::from_millis(20));
                 if raised.is_none() {
                     if let Err(e) = Python::attach(|py| py.check_signals()) {
                         raised = Some(e);

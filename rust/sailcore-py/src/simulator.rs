@@ -30,7 +30,7 @@ pub struct PyModel {
 }
 
 /// The core description of a load handle.
-fn load_spec(i: usize, load: &Bound<'_, PyAny>) -> PyResult<LoadSpec> {
+pub(crate) fn load_spec(i: usize, load: &Bound<'_, PyAny>) -> PyResult<LoadSpec> {
     if let Ok(p) = load.cast::<PySolarPressure>() {
         return Ok(p.get().spec());
     }
