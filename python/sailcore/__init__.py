@@ -26,10 +26,11 @@ from .loads import PAPER_PRESSURE
 from .result import Result
 from .simulator import Checkpoint, Simulator
 from .structure import default_sail
+from .sweeps import sweep
 
 __all__ = [
     "ModalBody", "MassProperties", "Model", "Simulator", "Result", "StiffnessTable", "SolarPressure", "PointForce",
-    "SquareSail", "StructuralResult", "default_sail", "run_batch", "PAPER_PRESSURE", "Checkpoint",
+    "SquareSail", "StructuralResult", "default_sail", "run_batch", "sweep", "PAPER_PRESSURE", "Checkpoint",
     "SailcoreError", "InputError", "IntegrationError", "SingularMassError", "StructuralError",
 ]
 __version__ = "0.1.0"

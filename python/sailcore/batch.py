@@ -19,14 +19,17 @@ __all__ = ["run_batch", "BatchResults"]
 
 
 class BatchResults(list):
-    """The ``Result`` of every run of a batch, in the order of the runs (a list), and
-    ``n_threads``, the number of worker threads the batch ran on."""
+    """The ``Result`` of every run of a batch, in the order of the runs (a list);
+    ``n_threads``, the number of worker threads the batch ran on; ``errors``, per run the
+    ``IntegrationError`` that stopped it, or None."""
 
     n_threads: int
+    errors: list
 
-    def __init__(self, results, n_threads: int):
+    def __init__(self, results, n_threads: int, errors=None):
         super().__init__(results)
         self.n_threads = n_threads
+        self.errors = [None] * len(self) if errors is None else list(errors)
 
 
 def run_batch(
@@ -89,12 +92,24 @@ def run_batch(
         raise TypeError(f"invalid simulator_or_body: expected a sailcore.Simulator or ModalBody, got {type(simulator_or_body).__name__}")
     if n_threads is not None and (isinstance(n_threads, bool) or not isinstance(n_threads, int) or n_threads < 1):
         raise ValueError(f"invalid n_threads: expected an integer >= 1 or None, got {n_threads!r}")
+    results = _run(sim, initial_states, t_end, rtol=rtol, atol=atol, t_eval=t_eval, max_step=max_step,
+                   first_step=first_step, max_steps=max_steps, method=method, controls=controls, n_threads=n_threads,
+                   models=models, loads_per_run=loads_per_run)
+    for err in results.errors:
+        if err is not None:
+            raise err
+    return results
+
+
+def _run(sim: Simulator, initial_states, t_end, *, controls, n_threads, models, loads_per_run, **run_options) -> BatchResults:
+    """``run_batch`` on a Simulator without raising a run's numerical failure: it is kept in
+    ``errors`` (with ``.index``, ``.t``, ``.result``, ``.results``)."""
     models = None if models is None else list(models)
-    formulations = [sim.formulation if m is None else m.formulation for m in models] if models is not None else None
+    formulations = ([sim.formulation if m is None else getattr(m, "formulation", sim.formulation) for m in models]
+                    if models is not None else None)
     try:
         trajectories = _core.run_batch(
-            sim._core, initial_states, t_end, rtol=rtol, atol=atol, t_eval=t_eval, max_step=max_step,
-            first_step=first_step, max_steps=max_steps, method=method,
+            sim._core, initial_states, t_end, **run_options,
             controls=None if controls is None else list(controls), n_threads=0 if n_threads is None else n_threads,
             models=models, loads=None if loads_per_run is None else list(loads_per_run),
         )
@@ -104,10 +119,9 @@ def run_batch(
         raise
     results = BatchResults([Result._from_trajectory(tr, formulations[i] if formulations else sim.formulation)
                             for i, tr in enumerate(trajectories)],
-                           _core.batch_thread_count(len(trajectories), 0 if n_threads is None else n_threads))
-    for i, tr in enumerate(trajectories):
-        err = tr.error
+                           _core.batch_thread_count(len(trajectories), 0 if n_threads is None else n_threads),
+                           [tr.error for tr in trajectories])
+    for i, err in enumerate(results.errors):
         if err is not None:
             err.result, err.results = results[i], results
-            raise err
     return results
