@@ -176,7 +176,8 @@ def main(argv=None):
     print(f"\n== run_batch: {n_runs} runs of {t_batch:g} s ==")
     print(f"Python loop of Simulator.run {w_serial * 1e3:8.2f} ms; run_batch 1 thread {w_b1 * 1e3:8.2f} ms; "
           f"2 threads {w_b2 * 1e3:8.2f} ms wall ({c_b2 * 1e3:.2f} ms CPU); identical results: {same}")
-    print(f"RATIO batch scaling, 1 -> 2 threads: {w_b1 / w_b2:5.2f}x (load average {os.getloadavg()[0]:.1f} on {os.cpu_count()} CPUs)")
+    print(f"RATIO batch scaling, 1 -> 2 threads: {w_b1 / w_b2:5.2f}x (threads used {out1.n_threads} and {out2.n_threads}; "
+          f"load average {os.getloadavg()[0]:.1f} on {os.cpu_count()} CPUs)")
     nfev_batch = sum(r.nfev for r in out2)
     print(f"RATIO SciPy RK45 at its measured {w_sp / sol.nfev * 1e6:.0f} us/evaluation x the batch's {nfev_batch} evaluations "
           f"/ run_batch on 2 threads: {w_sp / sol.nfev * nfev_batch / w_b2:7.0f}x (an estimate: SciPy's runs are not repeated here)")
