@@ -30,8 +30,9 @@ from __future__ import annotations
 import dataclasses
 import functools
 import math
+import os
 import warnings
-from concurrent.futures import Executor
+from concurrent.futures import Executor, ThreadPoolExecutor
 from dataclasses import dataclass, field
 from typing import Any, Callable, Iterable, Mapping, Sequence
 
@@ -334,7 +335,9 @@ def _fe_tables(cases: list) -> list:
             top[c.body] = max([top.get(c.body, 1.0), *levels])
     if not top:
         return cases
-    tables = {s: s.frequency_table(np.linspace(0.0, t, 6)) for s, t in top.items()}
+    structures = list(top)
+    built = _in_parallel(lambda s: s.frequency_table(np.linspace(0.0, top[s], 6)), structures, None)
+    tables = dict(zip(structures, built))
     return [dataclasses.replace(c, stiffness_table=tables[c.body]) if c.stiffness_table == "fe" else c for c in cases]
 
 
@@ -359,9 +362,19 @@ def _body(case: Case) -> ModalBody:
     return case.body.body() if isinstance(case.body, SailStructure) else case.body
 
 
+def _in_parallel(f: Callable, items: list, n_threads: int | None) -> list:
+    """``[f(x) for x in items]`` on threads (the FE analyses release the GIL)."""
+    if len(items) <= 1:
+        return [f(x) for x in items]
+    with ThreadPoolExecutor(max_workers=min(len(items), n_threads or os.cpu_count() or 1)) as pool:
+        return list(pool.map(f, items))
+
+
 def _run_local(cases: Sequence[Case], options: dict, n_threads: int | None) -> batch.BatchResults:
     """All ``cases`` in one Rust batch: one model per distinct (body, formulation, table,
     damping), the loads of each case on it (``run_batch(models=, loads_per_run=)``)."""
+    # The structures' FE analyses first, side by side (each once per process).
+    _in_parallel(SailStructure.body, list(dict.fromkeys(c.body for c in cases if isinstance(c.body, SailStructure))), n_threads)
     models: dict = {}
     run_models, run_loads = [], []
     for case in cases:
