@@ -4,9 +4,9 @@
 //! Each run gets its own [`Simulator`] (state + workspace) on the batch's immutable
 //! `Arc<Model>`, or on a model of its own ([`BatchRun::model`]: other loads, damping,
 //! stiffness table or body, for sweeps), in free motion (a prescribed motion belongs to a
-//! simulator); threads take the next unstarted run from an atomic counter, so long and
-//! short runs balance themselves, and keep their simulator from run to run while the model
-//! stays the same.  Results come back in the order of the runs, whatever
+//! simulator); threads take the next unstarted run from an atomic counter, longest
+//! simulated span first, so long and short runs balance themselves, and keep their
+//! simulator from run to run while the model stays the same.  Results come back in the order of the runs, whatever
 //! thread ran them, and do not depend on the number of threads (each run is a pure
 //! function of its inputs).
 
@@ -77,16 +77,24 @@ pub fn run_batch(model: &Arc<Model>, runs: &[BatchRun], options: &BatchOptions) 
 pub fn run_batch_interruptible(model: &Arc<Model>, runs: &[BatchRun], options: &BatchOptions, interrupt: Option<&Arc<dyn Interrupt>>) -> Vec<Result<RunOutcome, CoreError>> {
     let n_runs = runs.len();
     let slots: Vec<Mutex<Option<Result<RunOutcome, CoreError>>>> = (0..n_runs).map(|_| Mutex::new(None)).collect();
+    // Longest runs first (by simulated time, the best guess of their cost before running
+    // them), so that no long run is left alone at the end: the counter hands out `order`.
+    let mut order: Vec<usize> = (0..n_runs).collect();
+    order.sort_by(|&a, &b| {
+        let span = |i: usize| runs[i].t_end - runs[i].state.t;
+        span(b).total_cmp(&span(a)) // a total order even with NaN (rejected later, per run)
+    });
     let next = AtomicUsize::new(0);
     let worker = || {
         // One simulator per thread, re-used from run to run while the model stays the same
         // (its workspace is sized once).
         let mut sim: Option<Simulator> = None;
         loop {
-            let i = next.fetch_add(1, Ordering::Relaxed);
-            if i >= n_runs {
+            let k = next.fetch_add(1, Ordering::Relaxed);
+            if k >= n_runs {
                 break;
             }
+            let i = order[k];
             let run = &runs[i];
             let run_model = run.model.as_ref().unwrap_or(model);
             let sim = match &mut sim {
@@ -228,6 +236,38 @@ mod tests {
         // A run's state is checked against its own model.
         let bad = vec![BatchRun { model: Some(other.clone()), ..BatchRun::new(at_rest(&base, 0.0), 1.0) }];
         assert!(matches!(&run_batch(&base, &bad, &options)[0], Err(CoreError::InvalidInput { field, .. }) if field == "state"));
+    }
+
+    #[test]
+    fn the_longest_runs_start_first_and_the_results_stay_in_order() {
+        // Results come back in input order, each equal to a run on its own, whatever order
+        // the runs started in.
+        let model = model();
+        let mut runs = runs(&model, 4);
+        runs[1].t_end = 40.0;
+        runs[3].state.t = 5.0;
+        runs[3].t_end = f64::NAN; // rejected, at its index
+        let options = BatchOptions { run: RunOptions::default(), t_eval: None, n_threads: 1 };
+        let out = run_batch(&model, &runs, &options);
+        for i in 0..3 {
+            let mut sim = Simulator::new(model.clone());
+            sim.set_state(runs[i].state.clone()).unwrap();
+            assert_eq!(out[i].as_ref().unwrap().trajectory.y, sim.run(runs[i].t_end, &options.run, None).unwrap().trajectory.y, "run {i}");
+        }
+        assert!(matches!(&out[3], Err(CoreError::InvalidInput { field, .. }) if field == "t_end"));
+        // Which run starts first: a hook that lets the first run begin and stops everything at
+        // its next poll (the runs not started come back empty).
+        struct AfterFirst(AtomicUsize);
+        impl Interrupt for AfterFirst {
+            fn interrupted(&self) -> bool {
+                self.0.fetch_add(1, Ordering::Relaxed) >= 1
+            }
+        }
+        let hook: Arc<dyn Interrupt> = Arc::new(AfterFirst(AtomicUsize::new(0)));
+        runs[3].t_end = 30.0;
+        let out = run_batch_interruptible(&model, &runs, &options, Some(&hook));
+        let started: Vec<bool> = out.iter().map(|o| !o.as_ref().unwrap().trajectory.t.is_empty()).collect();
+        assert_eq!(started, [false, true, false, false], "the longest span (run 1, 40 s) first");
     }
 
     #[test]
