@@ -352,8 +352,8 @@ def _check_modes_pressure(cases: list) -> None:
     warnings.warn(
         f"{len({i for i, _, _ in off})} of {len(cases)} cases run a solar pressure from {min(levels):.4g} to {max(levels):.4g} Pa "
         f"with modes computed under {', '.join(f'{r:.4g}' for r in refs)} Pa and no stiffness table: fixed modes keep the "
-        "stiffness of that pressure, so the deflection only scales with the load (exactly linearly in the conventional "
-        "formulation) where the prestressed film stiffens under it.  Use stiffness_table='fe' (the load-dependent "
+        "stiffness of that pressure, so the deflection only scales with the load (in exact proportion for the conventional "
+        "formulation under pressure alone) where the prestressed film stiffens under it.  Use stiffness_table='fe' (the load-dependent "
         "stiffness of SquareSail(...).frequency_table(), Sec. IV.C) or an axis body.pressure (modes at each pressure).",
         FixedModesWarning, stacklevel=3)
 
