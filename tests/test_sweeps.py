@@ -99,6 +99,10 @@ def test_grid_is_the_product_of_its_axes_and_records_the_values(body):
     assert dict(c.initial)["omega"] == (0, 0, 0)
     # Cases of one pressure share their loads (and so one model in the batch).
     assert cases[3].loads is cases[4].loads and cases[0].loads is not cases[3].loads
+    # A loads axis before the pressure: each pressure on its own loads.
+    tip = PointForce("tip1", (0, 0, 0.02))
+    mixed = grid(base, loads=[(SolarPressure(P),), (SolarPressure(P), tip)], pressure=[2 * P])
+    assert [len(c.loads) for c in mixed] == [1, 2] and all(c.pressures() == [2 * P] for c in mixed)
     with pytest.raises(InputError, match="invalid axis 'presure'"):
         grid(base, presure=[P])
     with pytest.raises(InputError, match="SailStructure"):

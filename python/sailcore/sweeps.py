@@ -249,16 +249,18 @@ def grid(base, axes: Mapping[str, Sequence] | None = None, **more_axes) -> list:
     names = list(axes)
     value_lists = [list(v) for v in axes.values()]
     out = []
-    shared: dict = {}  # one loads tuple per (base, pressure): cases that share it share a model
+    # One loads tuple per (loads, pressure), so that the cases of one pressure share a model;
+    # the old loads are kept with it (their id stays theirs).
+    shared: dict = {}
     for b in _bases(base):
         for combo in _product(value_lists):
             case = b
             for name, value in zip(names, combo):
                 if name == "pressure":
-                    key = (id(b), float(value))
+                    key = (id(case.loads), float(value))
                     if key not in shared:
-                        shared[key] = case.with_pressure(value).loads
-                    case = dataclasses.replace(case, loads=shared[key], values=case.values + ((name, value),))
+                        shared[key] = (case.loads, case.with_pressure(value).loads)
+                    case = dataclasses.replace(case, loads=shared[key][1], values=case.values + ((name, value),))
                 else:
                     case = _record(case, name, value)
             out.append(case)
