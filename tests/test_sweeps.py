@@ -150,6 +150,17 @@ def test_a_failing_case_is_a_row_with_ok_false_not_an_exception(body):
     res = sweep(cases, max_steps=50, t_eval=None)
     assert list(res.table.ok) == [True, False]
     assert isinstance(res.errors[1], sailcore.IntegrationError) and res.results[1].t[-1] < 1e6
+    assert res.errors[1].index == 1 and res.errors[1].result is res.results[1]
+    # The same through an executor of other processes: the failure pickles, named in the sweep.
+    import concurrent.futures
+    import multiprocessing
+
+    with concurrent.futures.ProcessPoolExecutor(1, mp_context=multiprocessing.get_context("spawn")) as pool:
+        remote = sweep(cases, executor=pool, chunk_size=1, max_steps=50, t_eval=None)
+    e = remote.errors[1]
+    assert list(remote.table.ok) == [True, False] and remote.errors[0] is None
+    assert isinstance(e, sailcore.IntegrationError) and (e.index, e.t, str(e)) == (1, res.errors[1].t, str(res.errors[1]))
+    assert arrays_equal(remote.results[1], res.results[1])
 
 
 def test_fixed_modes_warn_at_another_pressure_and_the_fe_table_answers(body):

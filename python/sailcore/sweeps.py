@@ -398,16 +398,20 @@ def _run_local(cases: Sequence[Case], options: dict, n_threads: int | None) -> b
 
 
 def _run_chunk(cases: list, options: dict, n_threads: int) -> list:
-    """An executor's task: one local batch; the Results and, per run, its failure message."""
+    """An executor's task: one local batch; per run its Result and its failure (the
+    exception, without the samples it carries: they are the Result)."""
     out = _run_local(cases, options, n_threads)
-    return [(r, None if e is None else (type(e).__name__, str(e), getattr(e, "t", math.nan))) for r, e in zip(out, out.errors)]
+    for e in out.errors:
+        if e is not None:
+            e.result = e.results = None
+    return list(zip(out, out.errors))
 
 
 @dataclass
 class SweepResult:
     """The runs of a sweep: ``cases``, ``results`` (a ``Result`` per case, in order),
-    ``errors`` (per case None, or the numerical failure that stopped it: an exception
-    locally, ``(type name, message, t)`` from an executor), ``table`` (a numpy record
+    ``errors`` (per case None, or the ``IntegrationError`` that stopped it, with ``.index``
+    in the sweep, ``.t`` and ``.result``), ``table`` (a numpy record
     array, a row per case) and ``n_threads`` (threads of the local batch; None with an
     executor) or ``n_tasks`` (chunks given to the executor)."""
 
@@ -554,8 +558,11 @@ def sweep(variants: Iterable[Case], *, executor: Executor | None = None, rtol: f
                 if hasattr(e, "index"):
                     e.index += k * size
                 raise
-            results += [r for r, _ in part]
-            errors += [e for _, e in part]
+            for r, e in part:
+                if e is not None:  # its index in the sweep, its samples
+                    e.index, e.result = len(results), r
+                results.append(r)
+                errors.append(e)
         n_used, n_tasks = None, len(chunks)
     rows = [_summary(c, r, e, probes, metrics) for c, r, e in zip(cases, results, errors)]
     return SweepResult(cases=cases, results=results, errors=errors, table=_make_table(cases, rows), n_threads=n_used,
