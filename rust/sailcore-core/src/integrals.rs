@@ -361,16 +361,29 @@ impl ModalIntegrals {
 
     /// Kinematic terms of one node: r, Φ, Θ and (foreshortening) H along its path.
     pub fn node_terms(&self, body: &ModalBody, node: usize) -> NodeTerms {
-        let n = self.n;
-        let phi = (0..n).map(|k| body.mode(node, k)).collect();
-        let theta = (0..n).map(|k| body.rotation(node, k)).collect();
-        let mut h = [vec![0.0; n * n], vec![0.0; n * n], vec![0.0; n * n]];
-        if self.formulation == Formulation::Foreshortening {
+        self.nodes_terms(body, &[node]).pop().expect("one node")
+    }
+
+    /// [`node_terms`](Self::node_terms) of several nodes, the body's path segments
+    /// computed once for all of them (they cost a pass over every node).
+    pub fn nodes_terms(&self, body: &ModalBody, nodes: &[usize]) -> Vec<NodeTerms> {
+        let paths = (self.formulation == Formulation::Foreshortening && !nodes.is_empty()).then(|| {
             let segs = segments(body);
             let mut by_child = vec![usize::MAX; body.n_nodes()];
             for (s, seg) in segs.iter().enumerate() {
                 by_child[seg.child] = s;
             }
+            (segs, by_child)
+        });
+        nodes.iter().map(|&node| self.terms_on_paths(body, node, paths.as_ref())).collect()
+    }
+
+    fn terms_on_paths(&self, body: &ModalBody, node: usize, paths: Option<&(Vec<Segment>, Vec<usize>)>) -> NodeTerms {
+        let n = self.n;
+        let phi = (0..n).map(|k| body.mode(node, k)).collect();
+        let theta = (0..n).map(|k| body.rotation(node, k)).collect();
+        let mut h = [vec![0.0; n * n], vec![0.0; n * n], vec![0.0; n * n]];
+        if let Some((segs, by_child)) = paths {
             let mut i = node;
             let mut guard = 0;
             while let Some(p) = body.parents()[i] {
@@ -397,6 +410,25 @@ impl ModalIntegrals {
 #[cfg(test)]
 mod tests {
     use super::*;
+
+    #[test]
+    fn node_terms_of_several_nodes_equal_those_of_each_alone() {
+        // The segments are computed once for all the nodes; each node's terms are what they
+        // are alone, and the foreshortening H is there (not a vacuous comparison).
+        let body = crate::examples::skewed_cross(3, 6, 20.0);
+        let nodes: Vec<usize> = (0..body.n_nodes()).rev().step_by(3).collect();
+        for formulation in [Formulation::Foreshortening, Formulation::Conventional] {
+            let ints = ModalIntegrals::new(&body, formulation);
+            let many = ints.nodes_terms(&body, &nodes);
+            assert_eq!(many.len(), nodes.len());
+            for (terms, &i) in many.iter().zip(&nodes) {
+                assert_eq!(format!("{terms:?}"), format!("{:?}", ints.node_terms(&body, i)), "node {i}");
+            }
+            let h_max = many.iter().flat_map(|t| t.h.iter().flatten()).fold(0.0f64, |m, v| m.max(v.abs()));
+            assert_eq!(h_max > 0.0, formulation == Formulation::Foreshortening);
+        }
+        assert!(ModalIntegrals::new(&body, Formulation::Foreshortening).nodes_terms(&body, &[]).is_empty());
+    }
 
     /// The uniform cantilever of `examples::cantilever_exact_mode` (10 m along x, exact first
     /// bending mode along z, a rigid cross-piece at the root) and the scale of its

@@ -66,10 +66,13 @@ fn resolve_node(body: &ModalBody, idx: usize, node: &NodeRef) -> Result<usize, C
     })
 }
 
-/// Resolve a point force against the body (node terms extracted once).
+/// Resolve a point force against the body (node terms extracted once, or taken from the
+/// probes' when the node is a probe: extracting them walks the whole body).
+#[allow(clippy::too_many_arguments)]
 fn point_term(
     body: &ModalBody,
     ints: &ModalIntegrals,
+    probes: &[(String, NodeTerms)],
     idx: usize,
     node: &NodeRef,
     force: &Vector3<f64>,
@@ -89,7 +92,12 @@ fn point_term(
             return Err(invalid(format!("loads[{idx}].scale.reference_pressure"), "a positive pressure in Pa", reference_pressure.to_string()));
         }
     }
-    Ok(LoadTerm::Point { node: ints.node_terms(body, node), force: *force, follower, scale })
+    // `probes` is in the order of `body.probes()` (Model::new builds it so).
+    let terms = match body.probes().values().position(|&i| i == node) {
+        Some(k) => probes[k].1.clone(),
+        None => ints.node_terms(body, node),
+    };
+    Ok(LoadTerm::Point { node: terms, force: *force, follower, scale })
 }
 
 /// Resolve the stiffness table against the loads: the one place where a table without a
@@ -118,6 +126,34 @@ fn resolve_stiffness(mut table: StiffnessTable, loads: &[LoadSpec], n_modes: usi
     Ok(LoadStiffness { table, pressure_load, reference_pressure })
 }
 
+/// Resolve the loads and the stiffness table against the body, its integral constants and
+/// its probes' node terms (shared by [`Model::new`] and [`Model::with_loads`]).
+fn resolve_loads(
+    body: &ModalBody,
+    ints: &ModalIntegrals,
+    probes: &[(String, NodeTerms)],
+    loads: &[LoadSpec],
+    stiffness_table: Option<StiffnessTable>,
+) -> Result<(Vec<LoadTerm>, Option<LoadStiffness>), CoreError> {
+    let mut terms = Vec::with_capacity(loads.len());
+    for (idx, spec) in loads.iter().enumerate() {
+        match spec {
+            LoadSpec::SolarPressure { law, reference_pressure } => {
+                check_law(format!("loads[{idx}].law"), law)?;
+                if !(reference_pressure.is_finite() && *reference_pressure >= 0.0) {
+                    return Err(invalid(format!("loads[{idx}].reference_pressure"), "a finite pressure >= 0 Pa", reference_pressure.to_string()));
+                }
+                terms.push(LoadTerm::Pressure(*law));
+            }
+            LoadSpec::PointForce { node, force, follower, scale } => {
+                terms.push(point_term(body, ints, probes, idx, node, force, *follower, *scale)?);
+            }
+        }
+    }
+    let stiffness = stiffness_table.map(|t| resolve_stiffness(t, loads, body.n_modes())).transpose()?;
+    Ok((terms, stiffness))
+}
+
 impl Model {
     /// Build the model: integral constants for `formulation`, loads resolved against the
     /// body (probe names and node indices checked, node terms extracted once), and the
@@ -129,41 +165,21 @@ impl Model {
     /// without a `SolarPressure` load to drive it.
     pub fn new(body: Arc<ModalBody>, formulation: Formulation, loads: &[LoadSpec], stiffness_table: Option<StiffnessTable>) -> Result<Self, CoreError> {
         let ints = ModalIntegrals::new(&body, formulation);
-        Self::assemble(body, ints, loads, stiffness_table)
+        let nodes: Vec<usize> = body.probes().values().copied().collect();
+        let probes: Vec<(String, NodeTerms)> = body.probes().keys().cloned().zip(ints.nodes_terms(&body, &nodes)).collect();
+        let (terms, stiffness) = resolve_loads(&body, &ints, &probes, loads, stiffness_table)?;
+        let k_base = body.omega().iter().map(|w| w * w).collect();
+        Ok(Model { body, ints, specs: loads.to_vec(), loads: terms, k_base, stiffness, probes, damping: None })
     }
 
     /// This model with other loads and stiffness table (its body, formulation, integral
     /// constants and damping kept): what a sweep over loads builds for each run without
     /// computing the integrals again.  Errors as [`Model::new`].
     pub fn with_loads(&self, loads: &[LoadSpec], stiffness_table: Option<StiffnessTable>) -> Result<Model, CoreError> {
-        let mut model = Self::assemble(self.body.clone(), self.ints.clone(), loads, stiffness_table)?;
-        model.damping = self.damping.clone();
-        Ok(model)
+        let (terms, stiffness) = resolve_loads(&self.body, &self.ints, &self.probes, loads, stiffness_table)?;
+        Ok(Model { specs: loads.to_vec(), loads: terms, stiffness, ..self.clone() })
     }
 
-    /// Resolve the loads and the table against the body and its integral constants.
-    fn assemble(body: Arc<ModalBody>, ints: ModalIntegrals, loads: &[LoadSpec], stiffness_table: Option<StiffnessTable>) -> Result<Self, CoreError> {
-        let n = body.n_modes();
-        let mut terms = Vec::with_capacity(loads.len());
-        for (idx, spec) in loads.iter().enumerate() {
-            match spec {
-                LoadSpec::SolarPressure { law, reference_pressure } => {
-                    check_law(format!("loads[{idx}].law"), law)?;
-                    if !(reference_pressure.is_finite() && *reference_pressure >= 0.0) {
-                        return Err(invalid(format!("loads[{idx}].reference_pressure"), "a finite pressure >= 0 Pa", reference_pressure.to_string()));
-                    }
-                    terms.push(LoadTerm::Pressure(*law));
-                }
-                LoadSpec::PointForce { node, force, follower, scale } => {
-                    terms.push(point_term(&body, &ints, idx, node, force, *follower, *scale)?);
-                }
-            }
-        }
-        let stiffness = stiffness_table.map(|t| resolve_stiffness(t, loads, n)).transpose()?;
-        let probes = body.probes().iter().map(|(name, &i)| (name.clone(), ints.node_terms(&body, i))).collect();
-        let k_base = body.omega().iter().map(|w| w * w).collect();
-        Ok(Model { body, ints, specs: loads.to_vec(), loads: terms, k_base, stiffness, probes, damping: None })
-    }
 
     /// The body this model was built from.
     pub fn body(&self) -> &Arc<ModalBody> {
@@ -262,6 +278,25 @@ mod tests {
                 }
                 other => panic!("{other:?}"),
             }
+        }
+    }
+
+    #[test]
+    fn a_point_force_at_a_probe_takes_the_probe_terms_and_elsewhere_its_own() {
+        let body = body();
+        let tip = body.probe("tip2").unwrap();
+        let plain = (0..body.n_nodes()).find(|i| !body.probes().values().any(|p| p == i)).unwrap();
+        for node in [tip, plain] {
+            let loads = [LoadSpec::PointForce { node: node.into(), force: Vector3::z(), follower: false, scale: None }];
+            let model = Model::new(body.clone(), Formulation::Foreshortening, &loads, None).unwrap();
+            let expected = model.ints.node_terms(&body, node);
+            match &model.loads[0] {
+                LoadTerm::Point { node: terms, .. } => assert_eq!(format!("{terms:?}"), format!("{expected:?}"), "node {node}"),
+                other => panic!("{other:?}"),
+            }
+            // with_loads resolves them the same way.
+            let again = model.with_loads(&loads, None).unwrap();
+            assert_eq!(format!("{:?}", again.loads), format!("{:?}", model.loads));
         }
     }
 
