@@ -206,3 +206,13 @@ def test_attitude_helpers_match_the_linear_models_attitude_error():
     assert attitude.attitude_error(stack, lam0).shape == (2, 3)
     with pytest.raises(ValueError, match="quaternion"):
         attitude.rotation_vector([1.0, 0.0, 0.0])
+
+
+def test_a_strided_torque_array_is_read_like_a_contiguous_one():
+    a, b = Simulator(body(3)), Simulator(body(3))
+    strided = np.array([0.0, 9.0, 2e-3, 9.0, -1e-3, 9.0])[::2]
+    assert not strided.flags.c_contiguous
+    a.step(1.0, torque=strided)
+    b.step(1.0, torque=np.ascontiguousarray(strided))
+    np.testing.assert_array_equal(a.omega, b.omega)
+    np.testing.assert_array_equal(a.controls["torque"], [0.0, 2e-3, -1e-3])

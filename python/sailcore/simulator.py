@@ -9,6 +9,7 @@ return a :class:`~sailcore.result.Result`.
 from __future__ import annotations
 
 import functools
+import operator
 from dataclasses import dataclass, field
 from typing import Callable, Iterable
 
@@ -201,40 +202,16 @@ class Simulator:
         return self._core.invariants()
 
     # -- what a controller senses (cheap reads of the current state, new arrays) ---------
-    @property
-    def t(self) -> float:
-        """Current time, s."""
-        return self._core.t
-
-    @property
-    def position(self):
-        """O's position (3,), inertial, m."""
-        return self._core.position
-
-    @property
-    def velocity(self):
-        """O's velocity (3,), inertial, m/s."""
-        return self._core.velocity
-
-    @property
-    def quaternion(self):
-        """Euler parameters (λ0, λ1, λ2, λ3) of the attitude, body → inertial (4,)."""
-        return self._core.quaternion
-
-    @property
-    def omega(self):
-        """Body rates ω (3,), body frame, rad/s."""
-        return self._core.omega
-
-    @property
-    def q(self):
-        """Modal coordinates (n,)."""
-        return self._core.q
-
-    @property
-    def qdot(self):
-        """Modal rates (n,)."""
-        return self._core.qdot
+    # The getters are C-level attribute lookups on the core simulator (``attrgetter``), so a
+    # read from a control loop costs no Python frame (docs/performance.md).
+    t = property(operator.attrgetter("_core.t"), doc="Current time, s.")
+    position = property(operator.attrgetter("_core.position"), doc="O's position (3,), inertial, m.")
+    velocity = property(operator.attrgetter("_core.velocity"), doc="O's velocity (3,), inertial, m/s.")
+    quaternion = property(operator.attrgetter("_core.quaternion"),
+                          doc="Euler parameters (λ0, λ1, λ2, λ3) of the attitude, body → inertial (4,).")
+    omega = property(operator.attrgetter("_core.omega"), doc="Body rates ω (3,), body frame, rad/s.")
+    q = property(operator.attrgetter("_core.q"), doc="Modal coordinates (n,).")
+    qdot = property(operator.attrgetter("_core.qdot"), doc="Modal rates (n,).")
 
     def probe(self, name: str):
         """Elastic displacement u_f (3,) of the probe ``name`` now, body frame, m (Eq. 10)."""

@@ -54,12 +54,21 @@ pub fn read_array(field: &str, obj: &Bound<'_, PyAny>, expected: &[Option<usize>
 /// Three finite numbers (float64 arrays are read in place: the control loop's path).
 pub fn read_vec3(field: &str, obj: &Bound<'_, PyAny>) -> PyResult<Vector3<f64>> {
     let v = if let Ok(arr) = obj.cast::<PyArray1<f64>>() {
-        let ro = arr.readonly();
-        let a = ro.as_array();
-        if a.len() != 3 {
-            return Err(invalid(field, "3 values", format!("{} values", a.len())));
+        if arr.len() != 3 {
+            return Err(invalid(field, "3 values", format!("{} values", arr.len())));
         }
-        Vector3::new(a[0], a[1], a[2])
+        // SAFETY: three values are copied out at once while this thread holds the GIL and no
+        // Python code runs, so nothing can write the array during the read; this skips
+        // rust-numpy's borrow tracking, a third of a control step's binding cost
+        // (docs/performance.md).  A strided array falls back to the checked path.
+        match unsafe { arr.as_slice() } {
+            Ok(a) => Vector3::new(a[0], a[1], a[2]),
+            Err(_) => {
+                let ro = arr.readonly();
+                let a = ro.as_array();
+                Vector3::new(a[0], a[1], a[2])
+            }
+        }
     } else if let Ok(a) = obj.extract::<[f64; 3]>() {
         Vector3::from(a)
     } else {
