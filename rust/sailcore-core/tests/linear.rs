@@ -1,6 +1,8 @@
 //! The linear model of `linear.rs` against central differences of the f64 right-hand side,
 //! the free-free frequencies of the mass system, and the inverse mass matrix.
 
+mod common;
+
 use std::sync::Arc;
 
 use nalgebra::{DMatrix, Quaternion, Vector3};
@@ -9,25 +11,9 @@ use sailcore_core::examples::skewed_cross;
 use sailcore_core::linear::{linearize, state_names};
 use sailcore_core::{Controls, CoreError, Drive, Formulation, Input, LoadSpec, Model, NodeRef, Output, PressureLaw, Simulator, StiffnessTable, Workspace, PAPER_PRESSURE};
 
-/// A state that is nowhere special: moved, turned, deformed, spinning, at 1 AU.
+/// A state that is nowhere special, 1.5e11 m from the sun.
 fn generic_state(model: &Model) -> Vec<f64> {
-    let lay = model.layout();
-    let mut y = vec![0.0; lay.dim()];
-    y[lay.position()].copy_from_slice(&[1.2e10, -3.0e9, 1.45e11]);
-    let l = [0.9_f64, 0.2, -0.3, 0.1];
-    let norm = l.iter().map(|v| v * v).sum::<f64>().sqrt();
-    for (yi, li) in y[lay.quaternion()].iter_mut().zip(l) {
-        *yi = li / norm;
-    }
-    for (k, q) in y[lay.q()].iter_mut().enumerate() {
-        *q = (0.3 + 0.1 * k as f64) * if k % 2 == 0 { 1.0 } else { -1.0 };
-    }
-    for (k, qd) in y[lay.qdot()].iter_mut().enumerate() {
-        *qd = 0.05 * (1.0 + k as f64).sin();
-    }
-    y[lay.velocity()].copy_from_slice(&[0.01, 0.02, -0.015]);
-    y[lay.omega()].copy_from_slice(&[0.02, -0.01, 0.03]);
-    y
+    common::generic_state(model, 1.0, [1.2e10, -3.0e9, 1.45e11])
 }
 
 /// Every load kind: a varying pressure that drives a stiffness table, a follower force and
