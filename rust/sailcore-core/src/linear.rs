@@ -221,7 +221,7 @@ pub fn linearize(model: &Model, t: f64, y0: &[f64], controls: &Controls, inputs:
 
     // One dual evaluation: y0 moved along the minimal direction `dx` (dim) and the inputs
     // along `du` (applied to `controls_d` by the caller); the derivative of δẋ into `col`.
-    let mut column = |yd: &mut [Dual64], fd: &mut [Dual64], controls_d: &Controls<Dual64>, dx: Option<&[f64]>, col: &mut [f64]| -> Result<Vec<f64>, CoreError> {
+    let mut column = |yd: &mut [Dual64], fd: &mut [Dual64], controls_d: &Controls<Dual64>, dx: Option<&[f64]>, col: &mut [f64]| -> Result<(), CoreError> {
         let dx_or_zero = |i: usize| dx.map_or(0.0, |d| d[i]);
         for (i, v) in yd.iter_mut().enumerate() {
             *v = dual(y0[i], 0.0);
@@ -257,24 +257,20 @@ pub fn linearize(model: &Model, t: f64, y0: &[f64], controls: &Controls, inputs:
             col[6 + k] = fd[lay.q().start + k].eps;
             col[12 + n + k] = fd[lay.qdot().start + k].eps;
         }
-        // The nominal accelerations (the real parts), for the residual.
-        let mut nominal = Vec::with_capacity(6 + n);
-        nominal.extend(lay.velocity().map(|i| fd[i].re));
-        nominal.extend(lay.omega().map(|i| fd[i].re));
-        nominal.extend(lay.qdot().map(|i| fd[i].re));
-        Ok(nominal)
+        Ok(())
     };
 
     let mut a = DMatrix::zeros(dim, dim);
     let mut col = vec![0.0; dim];
     let mut dx = vec![0.0; dim];
-    let mut residual = Vec::new();
     for j in 0..dim {
         dx.fill(0.0);
         dx[j] = 1.0;
-        residual = column(&mut yd, &mut fd, &controls_d, Some(&dx), &mut col)?;
+        column(&mut yd, &mut fd, &controls_d, Some(&dx), &mut col)?;
         a.column_mut(j).copy_from_slice(&col);
     }
+    // The nominal accelerations: the real parts of the last evaluation (every one has them).
+    let residual: Vec<f64> = lay.velocity().chain(lay.omega()).chain(lay.qdot()).map(|i| fd[i].re).collect();
 
     // B: each input column is a generalised force (F_t, F_r, F_f) at O and in the modes.
     let q0 = &y0[lay.q()];
