@@ -20,7 +20,7 @@ pub const BOOM_LENGTH: f64 = 106.0;
 pub const NODES_PER_BOOM: usize = 24;
 
 /// Mode counts of the right-hand-side benches.
-pub const MODE_COUNTS: [usize; 4] = [3, 10, 30, 100];
+pub const MODE_COUNTS: [usize; 5] = [3, 10, 20, 30, 100];
 
 /// The fixture body of the maneuver benches: `sailcore_core::examples::skewed_cross`, four
 /// 106 m booms of 24 nodes, `n_modes` smooth 3-D modes (valid up to about 10 modes; its

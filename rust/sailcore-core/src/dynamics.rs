@@ -25,6 +25,7 @@ use crate::error::CoreError;
 use crate::integrals::ModalIntegrals;
 use crate::loads::{GeneralisedForce, LoadTerm};
 use crate::model::Model;
+use crate::pair_sums::{self, sum, PairTable};
 use crate::prescribed::{self, PrescribedMotion};
 
 /// Where each block of the state vector y sits for n modes (the table in the module docs):
@@ -101,12 +102,25 @@ impl Layout {
 pub trait Real: RealField + Copy {
     /// A constant of the model (f64) as this scalar.
     fn of(x: f64) -> Self;
+
+    /// The O(n²) pair sums of the right-hand side (`crate::pair_sums`) in this scalar:
+    /// the generic loop, which f64 replaces by its SIMD kernel.
+    #[doc(hidden)]
+    #[inline]
+    fn pair_sums(table: &PairTable, q: &[Self], qd: &[Self], out: &mut [Self]) {
+        pair_sums::pair_sums_scalar(table, q, qd, out)
+    }
 }
 
 impl Real for f64 {
     #[inline(always)]
     fn of(x: f64) -> f64 {
         x
+    }
+
+    #[inline]
+    fn pair_sums(table: &PairTable, q: &[f64], qd: &[f64], out: &mut [f64]) {
+        pair_sums::pair_sums_simd(table, q, qd, out)
     }
 }
 
@@ -203,6 +217,8 @@ pub struct Workspace<T: Real = f64> {
     k_diag: Vec<T>,
     /// Zeros (n): q̇ for callers that only need the mass terms.
     zeros: Vec<T>,
+    /// The pair sums (`pair_sums.rs`), `[block of eight modes][sum][mode in the block]`.
+    sums: Vec<T>,
 }
 
 impl<T: Real> Workspace<T> {
@@ -215,6 +231,7 @@ impl<T: Real> Workspace<T> {
             qf: vec![T::zero(); n],
             k_diag: model.k_base.iter().map(|&k| c(k)).collect(),
             zeros: vec![T::zero(); n],
+            sums: vec![T::zero(); model.ints.pairs.output_len()],
         }
     }
 }
@@ -254,18 +271,19 @@ struct ModalSums<T: Real> {
     pressure_torque: Vector3<T>,
 }
 
-/// One pass over the modes and mode pairs (O(n²), every constant read once, contiguously):
-/// the deformation-dependent blocks of M(q) (Eqs. 31-34), the velocity terms of Q
-/// (Eqs. 35-37) and the uniform-pressure terms (Eqs. 19-21).  Leaves C_t, C_r in
-/// `ws.ct`, `ws.cr` and, in `ws.qf`,
+/// The modal part of the right-hand side: the O(n²) pair sums (`pair_sums.rs`, SIMD in
+/// f64), then one pass over the modes for the deformation-dependent blocks of M(q)
+/// (Eqs. 31-34), the velocity terms of Q (Eqs. 35-37) and the uniform-pressure terms
+/// (Eqs. 19-21).  Leaves C_t, C_r in `ws.ct`, `ws.cr` and, in `ws.qf`,
 /// `Q_f,k = F_k + p (bq_k − Σ_l bh_kl q_l) − K_k q_k + ½ ∂_k(ωᵀJω) + 2 Σ_l (ω·W_kl) q̇_l`
 /// with `F` = `modal_force` (n, or empty) and `p` the total uniform pressure.
-#[allow(clippy::needless_range_loop)] // fixed-size kernels: indices read clearer than zips
-// Kept out of line: inlined into the right-hand side it costs 9 % more instructions at
+// Kept out of line: inlined into the right-hand side it cost 9 % more instructions at
 // n = 20 (register pressure; callgrind, docs/performance.md).
 #[inline(never)]
 fn modal_pass<T: Real>(ints: &ModalIntegrals, ws: &mut Workspace<T>, q: &[T], qd: &[T], omega: &Vector3<T>, modal_force: &[T], p: T) -> ModalSums<T> {
     let n = ints.n;
+    let (q, qd) = (&q[..n], &qd[..n]);
+    T::pair_sums(&ints.pairs, q, qd, &mut ws.sums);
     let (w0, w1, w2) = (omega.x, omega.y, omega.z);
     let (zero, half, two) = (T::zero(), c::<T>(0.5), c::<T>(2.0));
     // ωᵀ S ω = ww · S for a symmetric S stored as Sym3.
@@ -278,60 +296,46 @@ fn modal_pass<T: Real>(ints: &ModalIntegrals, ws: &mut Workspace<T>, q: &[T], qd
     let mut ct_qd = Vector3::zeros();
     let mut cr_qd = Vector3::zeros();
     let mut ptq = cv(&ints.ar);
-    let pairs = &ints.pairs[..n * n];
-    let (q, qd) = (&q[..n], &qd[..n]);
-    for k in 0..n {
-        let mc = &ints.modes[k];
-        let (qk, qdk) = (q[k], qd[k]);
-        // Σ_l of C_a q, C_a q̇, J2 q, X q, X q̇, W q̇, aquad q, bh q over row k.
-        let mut cq = [zero; 3];
-        let mut cqd = [zero; 3];
-        let mut jq = [zero; 6];
-        let mut xq = [zero; 3];
-        let mut xqd = [zero; 3];
-        let mut wqd = [zero; 3];
-        let mut aq = [zero; 3];
-        let mut bhq = zero;
-        for ((pc, &ql), &qdl) in pairs[k * n..(k + 1) * n].iter().zip(q).zip(qd) {
-            for a in 0..3 {
-                cq[a] += c::<T>(pc.c[a]) * ql;
-                cqd[a] += c::<T>(pc.c[a]) * qdl;
-                xq[a] += c::<T>(pc.x[a]) * ql;
-                xqd[a] += c::<T>(pc.x[a]) * qdl;
-                wqd[a] += c::<T>(pc.w[a]) * qdl;
-                aq[a] += c::<T>(pc.aquad[a]) * ql;
-            }
+    const PER_BLOCK: usize = pair_sums::SUMS * pair_sums::BLOCK;
+    for (block, sums) in ws.sums.chunks_exact(PER_BLOCK).enumerate() {
+        let sums: &[T; PER_BLOCK] = sums.try_into().expect("whole blocks");
+        let first = block * pair_sums::BLOCK;
+        for lane in 0..(n - first).min(pair_sums::BLOCK) {
+            let k = first + lane;
+            // Sum s of mode k (s in `pair_sums::sum`).
+            let at = |s: usize| sums[s * pair_sums::BLOCK + lane];
+            let vec3 = |s: usize| Vector3::new(at(s), at(s + 1), at(s + 2));
+            let mc = &ints.modes[k];
+            let (qk, qdk) = (q[k], qd[k]);
+            // S_f = S_0 + G q − ½ [qᵀ C_a q]_a (Eq. 31); C_t = G − [qᵀ C_a]_a (Eq. 32);
+            // C_r = C_r0 + Σ_l q_l X_kl (Eq. 33).
+            let g = v3::<T>(&mc.g);
+            let cq = vec3(sum::CQ);
+            s += g * qk - cq * (half * qk);
+            let ct = g - cq;
+            let cr = v3::<T>(&mc.cr0) + vec3(sum::XQ);
+            ws.ct[k] = ct;
+            ws.cr[k] = cr;
+            ct_qd += ct * qdk;
+            cr_qd += cr * qdk;
+            qd_c_qd += vec3(sum::CQD) * qdk;
+            crdot_qd += vec3(sum::XQD) * qdk;
+            ptq += (v3::<T>(&mc.aphi) + vec3(sum::AQ)) * qk;
+            // J_f = J_0 + Σ q_k (J1_k + jq_k) (Eq. 34); J̇_f = Σ q̇_k (J1_k + 2 jq_k);
+            // ½ ∂_k(ωᵀJω) = ω·(½ J1_k + jq_k) ω.
+            let mut half_dj = zero;
             for e in 0..6 {
-                jq[e] += c::<T>(pc.j2[e]) * ql;
+                let j1 = c::<T>(mc.j1[e]);
+                let jq = at(sum::JQ + e);
+                j6[e] += qk * (j1 + jq);
+                jdot6[e] += qdk * (j1 + two * jq);
+                half_dj += ww[e] * (half * j1 + jq);
             }
-            bhq += c::<T>(pc.bh) * ql;
+            let force = modal_force.get(k).copied().unwrap_or(zero);
+            let wqd = vec3(sum::WQD);
+            let gyro = two * (w0 * wqd.x + w1 * wqd.y + w2 * wqd.z);
+            ws.qf[k] = force + p * (c::<T>(mc.bq) - at(sum::BHQ)) - ws.k_diag[k] * qk + half_dj + gyro;
         }
-        // S_f = S_0 + G q − ½ [qᵀ C_a q]_a (Eq. 31); C_t = G − [qᵀ C_a]_a (Eq. 32);
-        // C_r = C_r0 + Σ_l q_l X_kl (Eq. 33).
-        let g = v3::<T>(&mc.g);
-        let cq = Vector3::new(cq[0], cq[1], cq[2]);
-        s += g * qk - cq * (half * qk);
-        let ct = g - cq;
-        let cr = v3::<T>(&mc.cr0) + Vector3::new(xq[0], xq[1], xq[2]);
-        ws.ct[k] = ct;
-        ws.cr[k] = cr;
-        ct_qd += ct * qdk;
-        cr_qd += cr * qdk;
-        qd_c_qd += Vector3::new(cqd[0], cqd[1], cqd[2]) * qdk;
-        crdot_qd += Vector3::new(xqd[0], xqd[1], xqd[2]) * qdk;
-        ptq += (v3::<T>(&mc.aphi) + Vector3::new(aq[0], aq[1], aq[2])) * qk;
-        // J_f = J_0 + Σ q_k (J1_k + jq_k) (Eq. 34); J̇_f = Σ q̇_k (J1_k + 2 jq_k);
-        // ½ ∂_k(ωᵀJω) = ω·(½ J1_k + jq_k) ω.
-        let mut half_dj = zero;
-        for e in 0..6 {
-            let j1 = c::<T>(mc.j1[e]);
-            j6[e] += qk * (j1 + jq[e]);
-            jdot6[e] += qdk * (j1 + two * jq[e]);
-            half_dj += ww[e] * (half * j1 + jq[e]);
-        }
-        let force = modal_force.get(k).copied().unwrap_or(zero);
-        let gyro = two * (w0 * wqd[0] + w1 * wqd[1] + w2 * wqd[2]);
-        ws.qf[k] = force + p * (c::<T>(mc.bq) - bhq) - ws.k_diag[k] * qk + half_dj + gyro;
     }
     let j = ints.j0.map(c::<T>) + sym_matrix(&j6);
     let jdot_w = sym_mul(&jdot6, omega);

@@ -12,6 +12,7 @@ use nalgebra::{Matrix3, Vector3};
 
 use crate::body::ModalBody;
 use crate::dynamics::{c, cv, Real};
+use crate::pair_sums::PairTable;
 
 /// Which displacement field the reduced model uses (Sec. II.A).
 #[derive(Clone, Copy, Debug, PartialEq, Eq, Hash)]
@@ -67,12 +68,13 @@ pub struct ModalIntegrals {
     /// and bh[kl] = Σ_a Σ_i A_i n_ia H_i^a, live in `modes` and `pairs`.
     pub(crate) a0: Vector3<f64>,
     pub(crate) ar: Vector3<f64>,
-    /// The same constants packed for the right-hand side's single pass over the modes
-    /// (G[k] = Σ m_i φ_ik, Eq. 40 generalised to 3-D modes, kg m, lives only there):
-    /// per mode k, [`ModeCoefficients`] (n); per pair (k, l), [`PairCoefficients`]
-    /// (n × n, row-major), so one sweep reads one contiguous array.
+    /// The same constants packed for the right-hand side (G[k] = Σ m_i φ_ik, Eq. 40
+    /// generalised to 3-D modes, kg m, lives only there): per mode k, [`ModeCoefficients`]
+    /// (n); per pair (k, l), C_a[kl], J2[kl], aquad[kl], bh[kl], X[kl] = ∂C_r[:, k]/∂q_l
+    /// (Eq. 33, linear part) and W[kl] = Σ m_i φ_ik × φ_il (antisymmetric; Coriolis
+    /// coupling of modes) in the [`PairTable`] of the SIMD pair sums (`pair_sums.rs`).
     pub(crate) modes: Vec<ModeCoefficients>,
-    pub(crate) pairs: Vec<PairCoefficients>,
+    pub(crate) pairs: PairTable,
 }
 
 /// Symmetric 3 × 3 matrix stored as (xx, yy, zz, xy, xz, yz).
@@ -93,19 +95,6 @@ pub(crate) struct ModeCoefficients {
     pub j1: Sym3,
     pub aphi: [f64; 3],
     pub bq: f64,
-}
-
-/// Constants of one mode pair (k, l), packed: C_a[kl] (a = x, y, z), J2[kl] (symmetric),
-/// aquad[kl], bh[kl] as in [`ModalIntegrals`], and X[kl] = ∂C_r[:, k]/∂q_l (Eq. 33, linear
-/// part), W[kl] = Σ m_i φ_ik × φ_il (antisymmetric; Coriolis coupling of modes).
-#[derive(Clone, Copy, Debug, Default)]
-pub(crate) struct PairCoefficients {
-    pub c: [f64; 3],
-    pub j2: Sym3,
-    pub x: [f64; 3],
-    pub w: [f64; 3],
-    pub aquad: [f64; 3],
-    pub bh: f64,
 }
 
 /// Kinematic data of one node, for probes and point forces: ρ(q) = r + Φ q − ½ h(q).
@@ -334,16 +323,12 @@ impl ModalIntegrals {
         let modes = (0..n)
             .map(|k| ModeCoefficients { g: g[k].into(), cr0: cr0[k].into(), j1: sym3(&j1[k]), aphi: aphi[k].into(), bq: bq[k] })
             .collect();
-        let pairs = (0..nn)
-            .map(|kl| PairCoefficients {
-                c: [c[0][kl], c[1][kl], c[2][kl]],
-                j2: sym3(&j2[kl]),
-                x: x[kl].into(),
-                w: w[kl].into(),
-                aquad: aquad[kl].into(),
-                bh: bh[kl],
-            })
-            .collect();
+        // The components in the order of `pair_sums::COMPONENTS`.
+        let pairs = PairTable::new(n, |k, l| {
+            let kl = k * n + l;
+            let (j, xv, wv, aq) = (sym3(&j2[kl]), x[kl], w[kl], aquad[kl]);
+            [c[0][kl], c[1][kl], c[2][kl], xv.x, xv.y, xv.z, wv.x, wv.y, wv.z, j[0], j[1], j[2], j[3], j[4], j[5], aq.x, aq.y, aq.z, bh[kl]]
+        });
         ModalIntegrals { n, formulation, mass, s0, c, j0, j1, j2, a0, ar, modes, pairs }
     }
 

@@ -18,6 +18,7 @@ pub mod linear;
 pub mod loads;
 pub mod modal_flow;
 pub mod model;
+pub mod pair_sums;
 pub mod prescribed;
 pub mod simulator;
 
