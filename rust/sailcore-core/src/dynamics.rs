@@ -19,7 +19,7 @@
 
 use std::ops::Range;
 
-use nalgebra::{Matrix3, Matrix6, Quaternion, RealField, UnitQuaternion, Vector3, Vector6};
+use nalgebra::{Matrix3, Quaternion, RealField, UnitQuaternion, Vector3};
 
 use crate::error::CoreError;
 use crate::integrals::ModalIntegrals;
@@ -455,7 +455,7 @@ pub fn rhs_generic<T: Real>(model: &Model, ws: &mut Workspace<T>, t: f64, y: &[T
 
 /// Solve M [a_b; ω̇; q̈] = [Q_t; Q_r; Q_f] (Eq. 26) by the Schur complement on the rigid
 /// block: with M_f = I (Eq. 47), (A₆ − B Bᵀ) x = Q₆ − B Q_f, q̈ = Q_f − Bᵀ x, where
-/// B = [C_t; C_r] (6 × n).  O(n) work plus a 6 × 6 Cholesky.  q̈ is left in `ws.qf`.
+/// B = [C_t; C_r] (6 × n).  O(n) work plus the 6 × 6 solve.  q̈ is left in `ws.qf`.
 fn solve_mass_system<T: Real>(
     mass: f64,
     s: &Vector3<T>,
@@ -476,20 +476,38 @@ fn solve_mass_system<T: Real>(
         bt += ct * f;
         br += cr * f;
     }
-    let mut m6 = Matrix6::zeros();
-    m6.fixed_view_mut::<3, 3>(0, 0).copy_from(&(Matrix3::from_diagonal_element(c(mass)) - tt));
-    m6.fixed_view_mut::<3, 3>(3, 0).copy_from(&(s.cross_matrix() - rt));
-    m6.fixed_view_mut::<3, 3>(3, 3).copy_from(&(j - rr));
-    // The upper right block is the transpose of the lower left one (M is symmetric).
-    let lower_left = m6.fixed_view::<3, 3>(3, 0).transpose();
-    m6.fixed_view_mut::<3, 3>(0, 3).copy_from(&lower_left);
-    let rhs6 = Vector6::new(q_t.x - bt.x, q_t.y - bt.y, q_t.z - bt.z, q_r.x - br.x, q_r.y - br.y, q_r.z - br.z);
-    let x = m6.cholesky().ok_or(CoreError::SingularMass { t })?.solve(&rhs6);
-    let (xt, xr) = (Vector3::new(x[0], x[1], x[2]), Vector3::new(x[3], x[4], x[5]));
+    // The 6 × 6 system [[A, Bᵀ], [B, C]] [x_t; x_r] = [r_t; r_r] with A = m I − C_t C_tᵀ,
+    // B = S̃ − C_r C_tᵀ, C = J − C_r C_rᵀ, by block elimination: A and its Schur complement
+    // S = C − B A⁻¹ Bᵀ are inverted in closed form (nalgebra's 3 × 3 `try_inverse`, one
+    // division each).  M is positive definite exactly when A and S are, which Sylvester's
+    // criterion decides from their leading minors (the 6 × 6 Cholesky's rule, and its
+    // error).  Faster than that Cholesky at small n, whose six square roots and divisions
+    // run one after the other (docs/performance.md).
+    let a = Matrix3::from_diagonal_element(c(mass)) - tt;
+    let b = s.cross_matrix() - rt;
+    let a_inv = positive_definite_inverse(&a).ok_or(CoreError::SingularMass { t })?;
+    let a_inv_bt = a_inv * b.transpose();
+    let schur = j - rr - b * a_inv_bt;
+    let s_inv = positive_definite_inverse(&schur).ok_or(CoreError::SingularMass { t })?;
+    let a_inv_rt = a_inv * (q_t - bt);
+    // x_r = S⁻¹ (r_r − B A⁻¹ r_t), x_t = A⁻¹ r_t − A⁻¹ Bᵀ x_r.
+    let xr = s_inv * (q_r - br - b * a_inv_rt);
+    let xt = a_inv_rt - a_inv_bt * xr;
     for ((ct, cr), f) in ws.ct.iter().zip(&ws.cr).zip(ws.qf.iter_mut()) {
         *f -= ct.dot(&xt) + cr.dot(&xr);
     }
     Ok((xt, xr))
+}
+
+/// The inverse of a symmetric 3 × 3 matrix if it is positive definite (Sylvester's criterion:
+/// its leading principal minors are positive), else `None`.
+#[inline]
+fn positive_definite_inverse<T: Real>(m: &Matrix3<T>) -> Option<Matrix3<T>> {
+    let minor2 = m[(0, 0)] * m[(1, 1)] - m[(0, 1)] * m[(1, 0)];
+    if !(m[(0, 0)] > T::zero() && minor2 > T::zero() && m.determinant() > T::zero()) {
+        return None;
+    }
+    m.try_inverse()
 }
 
 /// The blocks S_f, J_f of M(q) (Eqs. 31, 34); C_t, C_r are left in the workspace.
