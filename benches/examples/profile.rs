@@ -6,6 +6,7 @@
 //! valgrind --tool=callgrind target/release/examples/profile rhs 3 100000
 //! valgrind --tool=callgrind target/release/examples/profile maneuver 3 1
 //! valgrind --tool=callgrind target/release/examples/profile step 3 100000
+//! target/release/examples/profile rhs-min 20 2000   # wall clock, fastest of 200 batches
 //! ```
 //! (`maneuver-sail`, `step-sail`: the same on sailcore-fe's default sail; the FE analysis
 //! is in the count, so subtract a run with 0 repetitions.)
@@ -32,6 +33,26 @@ fn main() {
     let n: usize = args.get(2).and_then(|s| s.parse().ok()).unwrap_or(3);
     let reps: usize = args.get(3).and_then(|s| s.parse().ok()).unwrap_or(10_000);
     match what {
+        "rhs-min" => {
+            // Wall clock on a shared machine: the fastest of 200 batches of `reps`
+            // evaluations (interference only ever adds time), in ns per evaluation.
+            let model = rhs_model(n, Formulation::Foreshortening);
+            let mut ws = Workspace::new(&model);
+            let y = generic_state(&model, 1);
+            let controls = Controls { modal_force: vec![0.0; n], ..Controls::default() };
+            let drive = Drive::free(&controls);
+            let mut dydt = vec![0.0; model.state_dim()];
+            let mut best = f64::INFINITY;
+            for _ in 0..200 {
+                let start = std::time::Instant::now();
+                for _ in 0..reps {
+                    rhs(&model, &mut ws, 0.0, black_box(&y), &drive, &mut dydt).unwrap();
+                    black_box(&dydt);
+                }
+                best = best.min(start.elapsed().as_secs_f64() * 1e9 / reps as f64);
+            }
+            println!("rhs-min n={n} {best:.1} ns per evaluation (fastest of 200 batches of {reps})");
+        }
         "rhs" | "rhs-conventional" => {
             let f = if what == "rhs" { Formulation::Foreshortening } else { Formulation::Conventional };
             let model = rhs_model(n, f);
