@@ -313,15 +313,13 @@ fn modal_pass<T: Real>(ints: &ModalIntegrals, ws: &mut Workspace<T>, q: &[T], qd
             let cq = vec3(sum::CQ);
             s += g * qk - cq * (half * qk);
             let ct = g - cq;
-            // X = D − W (pair_sums.rs).
-            let cr = v3::<T>(&mc.cr0) + vec3(sum::DQ) - vec3(sum::WQ);
+            let cr = v3::<T>(&mc.cr0) + vec3(sum::XQ);
             ws.ct[k] = ct;
             ws.cr[k] = cr;
             ct_qd += ct * qdk;
             cr_qd += cr * qdk;
             qd_c_qd += vec3(sum::CQD) * qdk;
-            // q̇ᵀ X q̇ = q̇ᵀ D q̇: the antisymmetric W drops out.
-            crdot_qd += vec3(sum::DQD) * qdk;
+            crdot_qd += vec3(sum::XQD) * qdk;
             ptq += (v3::<T>(&mc.aphi) + vec3(sum::AQ)) * qk;
             // J_f = J_0 + Σ q_k (J1_k + jq_k) (Eq. 34); J̇_f = Σ q̇_k (J1_k + 2 jq_k);
             // ½ ∂_k(ωᵀJω) = ω·(½ J1_k + jq_k) ω.

@@ -70,10 +70,9 @@ pub struct ModalIntegrals {
     pub(crate) ar: Vector3<f64>,
     /// The same constants packed for the right-hand side (G[k] = Σ m_i φ_ik, Eq. 40
     /// generalised to 3-D modes, kg m, lives only there): per mode k, [`ModeCoefficients`]
-    /// (n); per pair (k, l), C_a[kl], J2[kl], aquad[kl], bh[kl] and X[kl] = ∂C_r[:, k]/∂q_l
-    /// (Eq. 33, linear part) as its symmetric part D[kl] and W[kl] = Σ m_i φ_ik × φ_il
-    /// (antisymmetric; Coriolis coupling of modes), X = D − W, in the [`PairTable`] of the
-    /// SIMD pair sums (`pair_sums.rs`).
+    /// (n); per pair (k, l), C_a[kl], J2[kl], aquad[kl], bh[kl], X[kl] = ∂C_r[:, k]/∂q_l
+    /// (Eq. 33, linear part) and W[kl] = Σ m_i φ_ik × φ_il (antisymmetric; Coriolis
+    /// coupling of modes) in the [`PairTable`] of the SIMD pair sums (`pair_sums.rs`).
     pub(crate) modes: Vec<ModeCoefficients>,
     pub(crate) pairs: PairTable,
 }
@@ -295,29 +294,27 @@ impl ModalIntegrals {
         }
 
         // Assemble the foreshortening parts of J2, X and the pressure constants.
-        // X[k][l] = ∂C_r[:,k]/∂q_l = D[kl] − W[kl], with the symmetric D[kl] =
-        // −Σ_a d^a_kl × e_a (d^a is symmetric in k, l) and W antisymmetric; the pair table
-        // keeps D and W (pair_sums.rs).
-        let mut dcr = vec![Vector3::zeros(); nn];
+        let mut x = vec![Vector3::zeros(); nn];
         let mut aquad = vec![Vector3::zeros(); nn];
         let mut bh = vec![0.0; nn];
         for k in 0..n {
             for l in 0..n {
                 let kl = k * n + l;
-                let mut dv = Vector3::zeros();
+                // X[k][l] = ∂C_r[:,k]/∂q_l = Σ m φ_l × φ_k − Σ_a d^a_kl × e_a.
+                let mut xv = w[l * n + k];
                 let mut jfs = Matrix3::zeros();
                 let mut tq = Vector3::zeros();
                 for a in 0..3 {
                     let ea = Vector3::ith(a, 1.0);
                     let d = dvec[a][kl];
-                    dv -= d.cross(&ea);
+                    xv -= d.cross(&ea);
                     // J from ρ = r + u_s: −½ Σ_a h_a (2 r_a I − r e_aᵀ − e_a rᵀ).
                     jfs += -0.5 * (2.0 * d[a] * eye - d * ea.transpose() - ea * d.transpose());
                     // Torque of the pressure: −½ Σ_a e_a × Σ_i A_i H^a_i n_i.
                     tq += -0.5 * ea.cross(&nvec[a][kl]);
                     bh[kl] += nvec[a][kl][a];
                 }
-                dcr[kl] = dv;
+                x[kl] = xv;
                 j2[kl] += jfs;
                 aquad[kl] = tq;
             }
@@ -329,8 +326,8 @@ impl ModalIntegrals {
         // The components in the order of `pair_sums::COMPONENTS`.
         let pairs = PairTable::new(n, |k, l| {
             let kl = k * n + l;
-            let (j, dv, wv, aq) = (sym3(&j2[kl]), dcr[kl], w[kl], aquad[kl]);
-            [c[0][kl], c[1][kl], c[2][kl], dv.x, dv.y, dv.z, wv.x, wv.y, wv.z, j[0], j[1], j[2], j[3], j[4], j[5], aq.x, aq.y, aq.z, bh[kl]]
+            let (j, xv, wv, aq) = (sym3(&j2[kl]), x[kl], w[kl], aquad[kl]);
+            [c[0][kl], c[1][kl], c[2][kl], xv.x, xv.y, xv.z, wv.x, wv.y, wv.z, j[0], j[1], j[2], j[3], j[4], j[5], aq.x, aq.y, aq.z, bh[kl]]
         });
         ModalIntegrals { n, formulation, mass, s0, c, j0, j1, j2, a0, ar, modes, pairs }
     }
