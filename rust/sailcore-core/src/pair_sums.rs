@@ -12,11 +12,11 @@
 //! | `AQ` (3), `BHQ` (1) | Σ_l aquad_kl q_l, Σ_l bh_kl q_l | the pressure torque and modal force (Eqs. 19-21) |
 //!
 //! That is 25 matrix-vector products with the 19 n × n component matrices of the pair
-//! constants.  [`PairTable`] stores them for that product: rows in blocks of eight
-//! ([`BLOCK`], one AVX-512 register of f64), and for each block and column l the 19
-//! components of its eight rows side by side, so one pass over l reads the table once, in
-//! order, and every multiply-add is a SIMD lane-wise one with q_l or q̇_l broadcast (no
-//! horizontal sums).  [`pair_sums_scalar`] does it in any scalar (the dual numbers of the
+//! constants.  [`PairTable`] stores them for those products: rows in blocks of eight
+//! ([`BLOCK`], one AVX-512 register of f64), and for each block, each of five passes and
+//! each column l, one 64-byte line per component of the pass holding it for the block's
+//! eight rows.  Each pass streams one contiguous region once, and every multiply-add is a
+//! SIMD lane-wise one with q_l or q̇_l broadcast (no horizontal sums).  [`pair_sums_scalar`] does it in any scalar (the dual numbers of the
 //! linear models) and [`pair_sums_simd`] in f64 with explicit SIMD through `pulp`, chosen at
 //! run time (AVX-512, AVX2 + FMA, or scalar code).  The two agree to round-off (fused
 //! multiply-adds differ in the last bit), which the tests check on every path this
