@@ -104,10 +104,11 @@ pub trait Real: RealField + Copy {
     fn of(x: f64) -> Self;
 
     /// The O(n²) pair sums of the right-hand side (`crate::pair_sums`) in this scalar:
-    /// the generic loop, which f64 replaces by its SIMD kernel.
+    /// the generic loop, which f64 replaces by its SIMD kernel (`backward`: the order of
+    /// its blocks, which changes no result).
     #[doc(hidden)]
     #[inline]
-    fn pair_sums(table: &PairTable, q: &[Self], qd: &[Self], out: &mut [Self]) {
+    fn pair_sums(table: &PairTable, q: &[Self], qd: &[Self], out: &mut [Self], _backward: bool) {
         pair_sums::pair_sums_scalar(table, q, qd, out)
     }
 }
@@ -119,8 +120,8 @@ impl Real for f64 {
     }
 
     #[inline]
-    fn pair_sums(table: &PairTable, q: &[f64], qd: &[f64], out: &mut [f64]) {
-        pair_sums::pair_sums_simd(table, q, qd, out)
+    fn pair_sums(table: &PairTable, q: &[f64], qd: &[f64], out: &mut [f64], backward: bool) {
+        pair_sums::pair_sums_simd(table, q, qd, out, backward)
     }
 }
 
@@ -219,6 +220,9 @@ pub struct Workspace<T: Real = f64> {
     zeros: Vec<T>,
     /// The pair sums (`pair_sums.rs`), `[block of eight modes][sum][mode in the block]`.
     sums: Vec<T>,
+    /// Run the pair sums' blocks backward next time: alternating, each evaluation starts
+    /// on the pair constants the last one left in L1 (no result changes).
+    backward: bool,
 }
 
 impl<T: Real> Workspace<T> {
@@ -232,6 +236,7 @@ impl<T: Real> Workspace<T> {
             k_diag: model.k_base.iter().map(|&k| c(k)).collect(),
             zeros: vec![T::zero(); n],
             sums: vec![T::zero(); model.ints.pairs.output_len()],
+            backward: false,
         }
     }
 }
@@ -283,7 +288,8 @@ struct ModalSums<T: Real> {
 fn modal_pass<T: Real>(ints: &ModalIntegrals, ws: &mut Workspace<T>, q: &[T], qd: &[T], omega: &Vector3<T>, modal_force: &[T], p: T) -> ModalSums<T> {
     let n = ints.n;
     let (q, qd) = (&q[..n], &qd[..n]);
-    T::pair_sums(&ints.pairs, q, qd, &mut ws.sums);
+    T::pair_sums(&ints.pairs, q, qd, &mut ws.sums, ws.backward);
+    ws.backward = !ws.backward;
     let (w0, w1, w2) = (omega.x, omega.y, omega.z);
     let (zero, half, two) = (T::zero(), c::<T>(0.5), c::<T>(2.0));
     // ωᵀ S ω = ww · S for a symmetric S stored as Sym3.

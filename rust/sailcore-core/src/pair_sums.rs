@@ -185,9 +185,12 @@ pub(crate) fn pair_sums_scalar<T: Real>(table: &PairTable, q: &[T], qd: &[T], ou
 }
 
 /// The pair sums in f64 with the widest SIMD this machine has (`pulp`'s run-time dispatch):
-/// the same output as [`pair_sums_scalar`] to round-off.
-pub(crate) fn pair_sums_simd(table: &PairTable, q: &[f64], qd: &[f64], out: &mut [f64]) {
-    table.arch.dispatch(Kernel { table, q, qd, out });
+/// the same output as [`pair_sums_scalar`] to round-off.  `backward` runs the blocks and
+/// their passes in the reverse order, which changes no result (every sum is made by one
+/// pass, column by column) but lets a right-hand side that alternates it start on the lines
+/// the last one left in L1 (docs/performance.md).
+pub(crate) fn pair_sums_simd(table: &PairTable, q: &[f64], qd: &[f64], out: &mut [f64], backward: bool) {
+    table.arch.dispatch(Kernel { table, q, qd, out, backward });
 }
 
 /// The kernel of [`pair_sums_simd`] for one instruction set `S`: per block and register of
@@ -199,6 +202,7 @@ pub(crate) struct Kernel<'a> {
     pub q: &'a [f64],
     pub qd: &'a [f64],
     pub out: &'a mut [f64],
+    pub backward: bool,
 }
 
 impl WithSimd for Kernel<'_> {
@@ -206,35 +210,40 @@ impl WithSimd for Kernel<'_> {
 
     #[inline(always)]
     fn with_simd<S: Simd>(self, simd: S) {
-        let Kernel { table, q, qd, out } = self;
+        let Kernel { table, q, qd, out, backward } = self;
         let n = table.n;
         let (q, qd, out) = (&q[..n], &qd[..n], &mut out[..table.output_len()]);
-        // A block's eight rows are one AVX-512 register or two AVX2 ones (`PART`: which
-        // half; the second pass over a half reads the lines from L1).  Narrower
-        // instruction sets take the scalar loop.
-        match BLOCK / S::F64_LANES {
-            1 => block_passes::<S, 0>(simd, table, q, qd, out),
-            2 => {
-                block_passes::<S, 0>(simd, table, q, qd, out);
-                block_passes::<S, 1>(simd, table, q, qd, out);
+        if BLOCK / S::F64_LANES > 2 {
+            // Narrower instruction sets take the scalar loop.
+            return pair_sums_scalar(table, q, qd, out);
+        }
+        for i in 0..table.blocks {
+            let block = if backward { table.blocks - 1 - i } else { i };
+            let out: &mut [f64; SUMS * BLOCK] = (&mut out[block * SUMS * BLOCK..(block + 1) * SUMS * BLOCK]).try_into().expect("whole blocks");
+            // A block's eight rows are one AVX-512 register or two AVX2 ones (`PART`:
+            // which half; the second half reads the block's lines from L1).
+            block_passes::<S, 0>(simd, table, block, q, qd, out, backward);
+            if BLOCK / S::F64_LANES == 2 {
+                block_passes::<S, 1>(simd, table, block, q, qd, out, backward);
             }
-            _ => pair_sums_scalar(table, q, qd, out),
         }
     }
 }
 
-/// The five passes of every block for the register `PART` of its rows.
+/// The five passes of one block for the register `PART` of its rows, in order or
+/// backward.
 #[inline(always)]
-fn block_passes<S: Simd, const PART: usize>(simd: S, table: &PairTable, q: &[f64], qd: &[f64], out: &mut [f64]) {
+fn block_passes<S: Simd, const PART: usize>(simd: S, table: &PairTable, block: usize, q: &[f64], qd: &[f64], out: &mut [f64; SUMS * BLOCK], backward: bool) {
     let [c, x, w, j1, j2] = PASSES;
     let (q_, qd_) = (|p: Pass| p.with_q.unwrap_or(0), |p: Pass| p.with_qd.unwrap_or(0));
-    for block in 0..table.blocks {
-        let out: &mut [f64; SUMS * BLOCK] = (&mut out[block * SUMS * BLOCK..(block + 1) * SUMS * BLOCK]).try_into().expect("whole blocks");
-        pass::<S, 3, 2, PART>(simd, table.pass_lines(block, 0), [q, qd], [q_(c), qd_(c)], out);
-        pass::<S, 3, 2, PART>(simd, table.pass_lines(block, 1), [q, qd], [q_(x), qd_(x)], out);
-        pass::<S, 3, 1, PART>(simd, table.pass_lines(block, 2), [qd], [qd_(w)], out);
-        pass::<S, 5, 1, PART>(simd, table.pass_lines(block, 3), [q], [q_(j1)], out);
-        pass::<S, 5, 1, PART>(simd, table.pass_lines(block, 4), [q], [q_(j2)], out);
+    for i in 0..PASSES.len() {
+        match if backward { PASSES.len() - 1 - i } else { i } {
+            0 => pass::<S, 3, 2, PART>(simd, table.pass_lines(block, 0), [q, qd], [q_(c), qd_(c)], out),
+            1 => pass::<S, 3, 2, PART>(simd, table.pass_lines(block, 1), [q, qd], [q_(x), qd_(x)], out),
+            2 => pass::<S, 3, 1, PART>(simd, table.pass_lines(block, 2), [qd], [qd_(w)], out),
+            3 => pass::<S, 5, 1, PART>(simd, table.pass_lines(block, 3), [q], [q_(j1)], out),
+            _ => pass::<S, 5, 1, PART>(simd, table.pass_lines(block, 4), [q], [q_(j2)], out),
+        }
     }
 }
 
@@ -361,21 +370,24 @@ mod tests {
             pair_sums_scalar(&table, &q, &qd, &mut out);
             assert_eq!(out, expect, "the scalar path adds in the definition's order, n = {n}");
             let mut out = vec![f64::NAN; table.output_len()];
-            pair_sums_simd(&table, &q, &qd, &mut out);
+            pair_sums_simd(&table, &q, &qd, &mut out, false);
             check(&out, "dispatched");
+            let mut backward = vec![f64::NAN; table.output_len()];
+            pair_sums_simd(&table, &q, &qd, &mut backward, true);
+            assert_eq!(backward, out, "the order of the blocks and passes changes no bit, n = {n}");
             let mut out = vec![f64::NAN; table.output_len()];
-            Simd::vectorize(pulp::Scalar::new(), Kernel { table: &table, q: &q, qd: &qd, out: &mut out });
+            Simd::vectorize(pulp::Scalar::new(), Kernel { table: &table, q: &q, qd: &qd, out: &mut out, backward: n % 2 == 1 });
             check(&out, "scalar instructions");
             #[cfg(target_arch = "x86_64")]
             {
                 if let Some(simd) = pulp::x86::V3::try_new() {
                     let mut out = vec![f64::NAN; table.output_len()];
-                    Simd::vectorize(simd, Kernel { table: &table, q: &q, qd: &qd, out: &mut out });
+                    Simd::vectorize(simd, Kernel { table: &table, q: &q, qd: &qd, out: &mut out, backward: n % 2 == 1 });
                     check(&out, "AVX2");
                 }
                 if let Some(simd) = pulp::x86::V4::try_new() {
                     let mut out = vec![f64::NAN; table.output_len()];
-                    Simd::vectorize(simd, Kernel { table: &table, q: &q, qd: &qd, out: &mut out });
+                    Simd::vectorize(simd, Kernel { table: &table, q: &q, qd: &qd, out: &mut out, backward: n % 2 == 1 });
                     check(&out, "AVX-512");
                 }
             }
