@@ -294,12 +294,18 @@ fn pass<S: Simd, const F: usize, const V: usize, const PART: usize>(simd: S, lin
 mod tests {
     use super::*;
 
+    /// A pseudo-random value in [-0.5, 0.5) for component f of pair (k, l) (splitmix64 of a
+    /// distinct key per (seed, f, k, l)).
+    fn value(seed: u64, k: usize, l: usize, f: usize) -> f64 {
+        let mut x = seed.wrapping_mul(0x9E37_79B9_7F4A_7C15) ^ (((f as u64) << 40) | ((k as u64) << 20) | l as u64);
+        x = (x ^ (x >> 30)).wrapping_mul(0xBF58_476D_1CE4_E5B9);
+        x = (x ^ (x >> 27)).wrapping_mul(0x94D0_49BB_1331_11EB);
+        x ^= x >> 31;
+        ((x >> 11) as f64 / (1u64 << 53) as f64) - 0.5
+    }
+
     fn random_table(n: usize, seed: u64) -> PairTable {
-        let value = |k: usize, l: usize, f: usize| {
-            let x = (seed.wrapping_mul(6364136223846793005) ^ ((k * 131 + l * 17 + f * 7) as u64).wrapping_mul(1442695040888963407)) >> 11;
-            (x as f64 / (1u64 << 53) as f64) - 0.5
-        };
-        PairTable::new(n, |k, l| std::array::from_fn(|f| value(k, l, f)))
+        PairTable::new(n, |k, l| std::array::from_fn(|f| value(seed, k, l, f)))
     }
 
     /// What each sum is, by the table of the module docs: (component, with q̇).
@@ -346,10 +352,22 @@ mod tests {
         }
         assert_eq!(seen, [1; SUMS]);
         assert_eq!(stored, [1; COMPONENTS]);
-        // Every pair's value is where `get` finds it.
-        let table = random_table(11, 5);
-        let again = PairTable::new(11, |k, l| std::array::from_fn(|f| table.get(f, k, l)));
-        assert_eq!(again.lines, table.lines);
+        // `get` finds every value the table was built from (distinct values: two pairs or
+        // components sharing a slot would lose one), and nothing else is stored but zeros.
+        for n in [1, 7, 8, 9, 11, 17] {
+            let table = random_table(n, 5);
+            let mut seen = std::collections::HashSet::new();
+            for f in 0..COMPONENTS {
+                for k in 0..n {
+                    for l in 0..n {
+                        assert_eq!(table.get(f, k, l), value(5, k, l, f), "n = {n}, component {f}, pair ({k}, {l})");
+                        assert!(seen.insert(value(5, k, l, f).to_bits()), "the test values are distinct");
+                    }
+                }
+            }
+            let stored = table.lines.iter().flat_map(|line| line.0).filter(|v| *v != 0.0).count();
+            assert_eq!(stored, COMPONENTS * n * n, "n = {n}: every value once, the padding zero");
+        }
         assert_eq!(std::mem::align_of::<Line>(), 64);
     }
 
