@@ -33,40 +33,34 @@ fn main() {
     let n: usize = args.get(2).and_then(|s| s.parse().ok()).unwrap_or(3);
     let reps: usize = args.get(3).and_then(|s| s.parse().ok()).unwrap_or(10_000);
     match what {
-        "rhs-min" => {
-            // Wall clock on a shared machine: the fastest of 200 batches of `reps`
-            // evaluations (interference only ever adds time), in ns per evaluation.
-            let model = rhs_model(n, Formulation::Foreshortening);
-            let mut ws = Workspace::new(&model);
-            let y = generic_state(&model, 1);
-            let controls = Controls { modal_force: vec![0.0; n], ..Controls::default() };
-            let drive = Drive::free(&controls);
-            let mut dydt = vec![0.0; model.state_dim()];
-            let mut best = f64::INFINITY;
-            for _ in 0..200 {
-                let start = std::time::Instant::now();
-                for _ in 0..reps {
-                    rhs(&model, &mut ws, 0.0, black_box(&y), &drive, &mut dydt).unwrap();
-                    black_box(&dydt);
-                }
-                best = best.min(start.elapsed().as_secs_f64() * 1e9 / reps as f64);
-            }
-            println!("rhs-min n={n} {best:.1} ns per evaluation (fastest of 200 batches of {reps})");
-        }
-        "rhs" | "rhs-conventional" => {
-            let f = if what == "rhs" { Formulation::Foreshortening } else { Formulation::Conventional };
+        "rhs" | "rhs-conventional" | "rhs-min" => {
+            let f = if what == "rhs-conventional" { Formulation::Conventional } else { Formulation::Foreshortening };
             let model = rhs_model(n, f);
             let mut ws = Workspace::new(&model);
             let y = generic_state(&model, 1);
             let controls = Controls { modal_force: vec![0.0; n], ..Controls::default() };
             let drive = Drive::free(&controls);
             let mut dydt = vec![0.0; model.state_dim()];
-            let mut sum = 0.0;
-            for _ in 0..reps {
+            let mut evaluate = || {
                 rhs(&model, &mut ws, 0.0, black_box(&y), &drive, &mut dydt).unwrap();
-                sum += dydt[model.state_dim() - 1];
+                dydt[model.state_dim() - 1]
+            };
+            if what == "rhs-min" {
+                // Wall clock on a shared machine: the fastest of 200 batches of `reps`
+                // evaluations (interference only ever adds time), in ns per evaluation.
+                let mut best = f64::INFINITY;
+                for _ in 0..200 {
+                    let start = std::time::Instant::now();
+                    for _ in 0..reps {
+                        black_box(evaluate());
+                    }
+                    best = best.min(start.elapsed().as_secs_f64() * 1e9 / reps as f64);
+                }
+                println!("rhs-min n={n} {best:.1} ns per evaluation (fastest of 200 batches of {reps})");
+            } else {
+                let sum: f64 = (0..reps).map(|_| evaluate()).sum();
+                println!("rhs n={n} reps={reps} checksum={sum:e}");
             }
-            println!("rhs n={n} reps={reps} checksum={sum:e}");
         }
         "maneuver" | "maneuver-sail" => {
             let model = if what == "maneuver" { maneuver_model(n, Formulation::Foreshortening) } else { pressure_model(default_sail(n)) };

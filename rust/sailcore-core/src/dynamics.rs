@@ -282,9 +282,7 @@ struct ModalSums<T: Real> {
 /// (Eqs. 19-21).  Leaves C_t, C_r in `ws.ct`, `ws.cr` and, in `ws.qf`,
 /// `Q_f,k = F_k + p (bq_k − Σ_l bh_kl q_l) − K_k q_k + ½ ∂_k(ωᵀJω) + 2 Σ_l (ω·W_kl) q̇_l`
 /// with `F` = `modal_force` (n, or empty) and `p` the total uniform pressure.
-// Kept out of line: inlined into the right-hand side it cost 9 % more instructions at
-// n = 20 (register pressure; callgrind, docs/performance.md).
-#[inline(never)]
+#[inline]
 fn modal_pass<T: Real>(ints: &ModalIntegrals, ws: &mut Workspace<T>, q: &[T], qd: &[T], omega: &Vector3<T>, modal_force: &[T], p: T) -> ModalSums<T> {
     let n = ints.n;
     let (q, qd) = (&q[..n], &qd[..n]);
