@@ -9,6 +9,7 @@ use std::collections::BTreeMap;
 use nalgebra::{Matrix3, SymmetricEigen, Vector3};
 
 use crate::error::CoreError;
+use crate::nonlinear::{NonlinearData, NonlinearTerms};
 
 /// Relative tolerance on `M_f = Φᵀ M Φ = I` (Eq. 47) accepted without normalisation.
 pub const MASS_NORMALISATION_TOLERANCE: f64 = 1e-6;
@@ -50,6 +51,11 @@ pub struct BodyData {
     /// their span (`K_r = diag(Ω²)` in the given normalisation, `M_r = Φᵀ M Φ`; see
     /// [`ritz_orthonormalize`] and `docs/formulation.md`).  Applied after `normalize`.
     pub orthonormalize: bool,
+    /// The nonlinear terms (quadratic expansion, polynomial restoring force, fitted range)
+    /// of a body built for the `nonlinear` formulation (`nonlinear.rs`); `None` for a
+    /// linear modal body.  Not combinable with `normalize`/`orthonormalize`, which would
+    /// change the modes the coefficients belong to.
+    pub nonlinear: Option<NonlinearData>,
 }
 
 /// Relative frequency change of an orthonormalisation above which the binding warns: the
@@ -122,6 +128,7 @@ pub struct ModalBody {
     parents: Vec<Option<usize>>,
     connectivity: Option<Connectivity>,
     orthonormalization: Option<Orthonormalization>,
+    nonlinear: Option<NonlinearTerms>,
 }
 
 /// Rigid-body mass properties of a body, from its lumped masses.
@@ -248,6 +255,17 @@ impl ModalBody {
             c.validate(n_nodes)?;
         }
         let nodes: Vec<Vector3<f64>> = data.nodes.iter().map(|p| Vector3::from(*p)).collect();
+        let nonlinear = match data.nonlinear {
+            None => None,
+            Some(_) if data.normalize || data.orthonormalize => {
+                return Err(field_error(
+                    if data.normalize { "normalize" } else { "orthonormalize" },
+                    "False for a nonlinear body (its expansion and restoring force belong to the modes as given, which must be orthonormal on the lumped masses)",
+                    "True",
+                ))
+            }
+            Some(nl) => Some(NonlinearTerms::new(nl, n_nodes, n_modes)?),
+        };
 
         let mut body = ModalBody {
             n_nodes,
@@ -263,6 +281,7 @@ impl ModalBody {
             parents: Vec::new(),
             connectivity: data.connectivity,
             orthonormalization: None,
+            nonlinear,
         };
         let props = body.mass_properties();
         if !(props.total_mass > 0.0) {
@@ -349,6 +368,19 @@ impl ModalBody {
     /// [`BodyData::orthonormalize`] (`None` otherwise).
     pub fn orthonormalization(&self) -> Option<&Orthonormalization> {
         self.orthonormalization.as_ref()
+    }
+
+    /// This body with nonlinear terms attached (validated against its nodes and modes; any
+    /// terms it had are replaced): how a fit turns the linear body of its basis into the
+    /// body of the `nonlinear` formulation.
+    pub fn with_nonlinear(&self, data: NonlinearData) -> Result<ModalBody, CoreError> {
+        let terms = NonlinearTerms::new(data, self.n_nodes, self.n_modes)?;
+        Ok(ModalBody { nonlinear: Some(terms), ..self.clone() })
+    }
+
+    /// The nonlinear terms of a body built for the `nonlinear` formulation.
+    pub fn nonlinear(&self) -> Option<&NonlinearTerms> {
+        self.nonlinear.as_ref()
     }
 
     /// Translational mode shape of mode `k` at node `i`: φ_k(r_i), body frame, m per unit q.

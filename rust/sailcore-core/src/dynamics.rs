@@ -223,6 +223,10 @@ pub struct Workspace<T: Real = f64> {
     /// Run the pair sums' blocks backward next time: alternating, each evaluation starts
     /// on the pair constants the last one left in L1 (no result changes).
     backward: bool,
+    /// Monomials q_j q_k (j ≤ k) and q_j q_k q_l (j ≤ k ≤ l) of the nonlinear restoring
+    /// force (empty for the linear formulations).
+    mono2: Vec<T>,
+    mono3: Vec<T>,
 }
 
 impl<T: Real> Workspace<T> {
@@ -237,6 +241,8 @@ impl<T: Real> Workspace<T> {
             zeros: vec![T::zero(); n],
             sums: vec![T::zero(); model.ints.pairs.output_len()],
             backward: false,
+            mono2: vec![T::zero(); model.ints.restoring.as_ref().map_or(0, |r| r.scratch_len().0)],
+            mono3: vec![T::zero(); model.ints.restoring.as_ref().map_or(0, |r| r.scratch_len().1)],
         }
     }
 }
@@ -398,6 +404,11 @@ pub fn rhs_generic<T: Real>(model: &Model, ws: &mut Workspace<T>, t: f64, y: &[T
 
     let ModalSums { s, j, jdot_w, qd_c_qd, crdot_qd, ct_qd, cr_qd, pressure_torque } =
         modal_pass(ints, ws, q, qd, &omega, &controls.modal_force, pressure);
+    // Nonlinear formulation: the restoring force g(q) = ∂V/∂q beyond its linear part
+    // Ω² q (docs/formulation.md §14).
+    if let Some(r) = &ints.restoring {
+        r.subtract(q, &mut ws.mono2, &mut ws.mono3, &mut ws.qf);
+    }
     // Modal viscous damping (not in the paper): −2 ζ_k Ω_k q̇_k with the current Ω_k.
     if let Some(zeta) = &model.damping {
         for ((f, &z), (&k, &v)) in ws.qf.iter_mut().zip(zeta).zip(ws.k_diag.iter().zip(qd)) {
@@ -584,7 +595,10 @@ pub fn invariants(model: &Model, ws: &mut Workspace, t: f64, y: &[f64], drive: &
     // ½ vᵀ M v = ½ (V_b·P + ω·H + q̇·(C_tᵀV_b + C_rᵀω + q̇)); the V_b·C_t q̇ and ω·C_r q̇
     // cross terms appear once in P, H and once in the flexible row.
     let kd = k_diag.unwrap_or(&model.k_base);
-    let strain: f64 = kd.iter().zip(q).map(|(k, qk)| 0.5 * k * qk * qk).sum();
+    let mut strain: f64 = kd.iter().zip(q).map(|(k, qk)| 0.5 * k * qk * qk).sum();
+    if let Some(r) = &model.ints.restoring {
+        strain += r.energy(q);
+    }
     let lin = a * p;
     Ok(Invariants { energy: kinetic + strain, linear_momentum: lin, angular_momentum: pos.cross(&lin) + a * h })
 }

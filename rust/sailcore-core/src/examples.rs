@@ -331,6 +331,7 @@ pub fn cantilever_beam(p: &CantileverBeam) -> Result<ModalBody, CoreError> {
         parents: Some(parents),
         normalize: false,
         orthonormalize: false,
+        nonlinear: None,
     })
 }
 
@@ -534,6 +535,7 @@ pub fn boom_cross(p: &BoomCross) -> Result<ModalBody, CoreError> {
         parents: Some(parents),
         normalize: false,
         orthonormalize: false,
+        nonlinear: None,
     })
 }
 

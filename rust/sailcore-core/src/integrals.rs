@@ -12,6 +12,7 @@ use nalgebra::{Matrix3, Vector3};
 
 use crate::body::ModalBody;
 use crate::dynamics::{c, cv, Real};
+use crate::nonlinear::RestoringForce;
 use crate::pair_sums::PairTable;
 
 /// Which displacement field the reduced model uses (Sec. II.A).
@@ -21,6 +22,10 @@ pub enum Formulation {
     Conventional,
     /// u_f = Φ q − ½ qᵀ H q (Eqs. 4-12: second-order foreshortening).
     Foreshortening,
+    /// u_f = Φ q + ½ qᵀ E q with E from the FE's nonlinear statics, and the polynomial
+    /// restoring force g(q) of the body's potential (`nonlinear.rs`, docs/formulation.md §14);
+    /// needs a body with [`ModalBody::nonlinear`] terms.
+    Nonlinear,
 }
 
 impl Formulation {
@@ -29,6 +34,7 @@ impl Formulation {
         match name {
             "conventional" => Some(Self::Conventional),
             "foreshortening" => Some(Self::Foreshortening),
+            "nonlinear" => Some(Self::Nonlinear),
             _ => None,
         }
     }
@@ -37,6 +43,7 @@ impl Formulation {
         match self {
             Self::Conventional => "conventional",
             Self::Foreshortening => "foreshortening",
+            Self::Nonlinear => "nonlinear",
         }
     }
 }
@@ -75,6 +82,8 @@ pub struct ModalIntegrals {
     /// coupling of modes) in the [`PairTable`] of the SIMD pair sums (`pair_sums.rs`).
     pub(crate) modes: Vec<ModeCoefficients>,
     pub(crate) pairs: PairTable,
+    /// The polynomial part of the restoring force (nonlinear formulation only).
+    pub(crate) restoring: Option<RestoringForce>,
 }
 
 /// Symmetric 3 × 3 matrix stored as (xx, yy, zz, xy, xz, yz).
@@ -166,6 +175,12 @@ fn segments(body: &ModalBody) -> Vec<Segment> {
         out.push(Segment { child: i, e, b });
     }
     out
+}
+
+/// qᵀ B q for a row-major n × n block B.
+fn quadratic_form(b: &[f64], q: &[f64]) -> f64 {
+    let n = q.len();
+    (0..n).map(|k| q[k] * (0..n).map(|l| b[k * n + l] * q[l]).sum::<f64>()).sum()
 }
 
 /// Nodes in an order where every node comes after its parent.
@@ -293,6 +308,25 @@ impl ModalIntegrals {
             }
         }
 
+        // Nonlinear formulation: H_i^a = −E_i^a node by node (no path tree).
+        if let (Formulation::Nonlinear, Some(nl)) = (formulation, body.nonlinear()) {
+            for i in 0..body.n_nodes() {
+                let (m, area) = (body.mass()[i], body.area()[i]);
+                if m == 0.0 && area == 0.0 {
+                    continue;
+                }
+                let (mr, an) = (m * body.node(i), area * body.normals()[i]);
+                for a in 0..3 {
+                    for (kl, &e) in nl.expansion_block(i, a).iter().enumerate() {
+                        let h = -e;
+                        c[a][kl] += m * h;
+                        dvec[a][kl] += mr * h;
+                        nvec[a][kl] += an * h;
+                    }
+                }
+            }
+        }
+
         // Assemble the foreshortening parts of J2, X and the pressure constants.
         let mut x = vec![Vector3::zeros(); nn];
         let mut aquad = vec![Vector3::zeros(); nn];
@@ -329,7 +363,11 @@ impl ModalIntegrals {
             let (j, xv, wv, aq) = (sym3(&j2[kl]), x[kl], w[kl], aquad[kl]);
             [c[0][kl], c[1][kl], c[2][kl], xv.x, xv.y, xv.z, wv.x, wv.y, wv.z, j[0], j[1], j[2], j[3], j[4], j[5], aq.x, aq.y, aq.z, bh[kl]]
         });
-        ModalIntegrals { n, formulation, mass, s0, c, j0, j1, j2, a0, ar, modes, pairs }
+        let restoring = match formulation {
+            Formulation::Nonlinear => body.nonlinear().map(RestoringForce::new),
+            _ => None,
+        };
+        ModalIntegrals { n, formulation, mass, s0, c, j0, j1, j2, a0, ar, modes, pairs, restoring }
     }
 
     /// Number of modes n.
@@ -372,6 +410,13 @@ impl ModalIntegrals {
                     v += body.mode(i, k) * qk;
                 }
                 u[3 * i..3 * i + 3].copy_from_slice(v.as_slice());
+            }
+            if let (Formulation::Nonlinear, Some(nl)) = (self.formulation, body.nonlinear()) {
+                for i in 0..n_nodes {
+                    for a in 0..3 {
+                        u[3 * i + a] += 0.5 * quadratic_form(nl.expansion_block(i, a), qs);
+                    }
+                }
             }
             for &i in &order {
                 let Some(p) = body.parents()[i] else {
@@ -433,6 +478,13 @@ impl ModalIntegrals {
                 guard += 1;
                 if guard > body.n_nodes() {
                     break;
+                }
+            }
+        }
+        if let (Formulation::Nonlinear, Some(nl)) = (self.formulation, body.nonlinear()) {
+            for (a, h) in h.iter_mut().enumerate() {
+                for (hv, e) in h.iter_mut().zip(nl.expansion_block(node, a)) {
+                    *hv = -e;
                 }
             }
         }

@@ -164,6 +164,22 @@ impl Model {
     /// a pressure law or reference pressure out of its domain, a malformed table, a table
     /// without a `SolarPressure` load to drive it.
     pub fn new(body: Arc<ModalBody>, formulation: Formulation, loads: &[LoadSpec], stiffness_table: Option<StiffnessTable>) -> Result<Self, CoreError> {
+        if formulation == Formulation::Nonlinear {
+            if body.nonlinear().is_none() {
+                return Err(invalid(
+                    "formulation".into(),
+                    "a body with nonlinear terms for \"nonlinear\" (SquareSail.nonlinear_body or default_sail(nonlinear=True)); \"conventional\" or \"foreshortening\" for this body",
+                    "\"nonlinear\" with a linear modal body",
+                ));
+            }
+            if stiffness_table.is_some() {
+                return Err(invalid(
+                    "stiffness_table".into(),
+                    "None with the nonlinear formulation (its polynomial restoring force already carries the load-dependent stiffness)",
+                    "a table",
+                ));
+            }
+        }
         let ints = ModalIntegrals::new(&body, formulation);
         let nodes: Vec<usize> = body.probes().values().copied().collect();
         let probes: Vec<(String, NodeTerms)> = body.probes().keys().cloned().zip(ints.nodes_terms(&body, &nodes)).collect();

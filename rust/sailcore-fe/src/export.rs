@@ -161,6 +161,7 @@ pub(crate) fn body_data(model: &Model, u_reference: &[f64], u_modes: &[f64], mod
         parents: Some(path_tree(model, &x_ref)),
         normalize: false,
         orthonormalize: false,
+        nonlinear: None,
     }
 }
 
