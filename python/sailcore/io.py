@@ -43,6 +43,8 @@ __all__ = ["save_body", "load_body", "save_result", "read_result_npz", "atomic_w
 _RESULT_ARRAYS = ("t", "position", "velocity", "quaternion", "omega", "q", "qdot", "energy",
                   "linear_momentum", "angular_momentum")
 _BODY_ARRAYS = ("nodes", "mass", "modes", "omega", "area", "normals", "parents", "probe_names", "probe_nodes")
+#: The arrays of a body for the "nonlinear" formulation (all or none).
+_NONLINEAR_ARRAYS = ("expansion", "restoring_quadratic", "restoring_cubic", "fitted_range")
 _COUNTS = ("nfev", "nsteps", "nrejected")
 _CONNECTIVITY = ("film", "beams", "cables")
 
@@ -58,6 +60,9 @@ UNITS = {
     "nodes": "m", "mass": "kg", "modes": "m kg^-0.5", "rotations": "rad kg^-0.5", "area": "m^2",
     "normals": "1", "parents": "1", "probe_nodes": "1",
     "connectivity_film": "1", "connectivity_beams": "1", "connectivity_cables": "1",
+    # nonlinear bodies (q in m kg^0.5): u = Φ q + ½ qᵀ E q, g = Ω² q + B qq + A qqq
+    "expansion": "m^-1 kg^-1", "restoring_quadratic": "m^-1 kg^-0.5 s^-2",
+    "restoring_cubic": "m^-2 kg^-1 s^-2", "fitted_range": "m kg^0.5",
 }
 
 
@@ -166,6 +171,8 @@ def save_body(body, path) -> None:
         extra["rotations"] = body.rotations
     if body.connectivity is not None:
         extra.update({f"connectivity_{k}": v for k, v in body.connectivity.items()})
+    if body.is_nonlinear:
+        extra.update({k: getattr(body, k) for k in _NONLINEAR_ARRAYS})
     probes = body.probes
     arrays = dict(
         nodes=body.nodes, mass=body.mass, modes=body.modes, omega=body.omega,
@@ -262,7 +269,7 @@ def load_body(path):
     f = _read_npz(path, "ModalBody")
     hint = " (a Result or scenario output file?)" if "t" in f or "variants" in f else ""
     _missing(path, f, _BODY_ARRAYS, "ModalBody", hint)
-    _numeric(path, f, ("nodes", "mass", "modes", "omega", "area", "normals", "parents", "rotations"), "ModalBody")
+    _numeric(path, f, ("nodes", "mass", "modes", "omega", "area", "normals", "parents", "rotations") + _NONLINEAR_ARRAYS, "ModalBody")
     connectivity = None
     if any(f"connectivity_{k}" in f for k in _CONNECTIVITY):
         connectivity = {}
@@ -294,6 +301,7 @@ def load_body(path):
             f["nodes"], f["mass"], f["modes"], f["omega"], rotations=f.get("rotations"),
             area=f["area"], normals=f["normals"], probes=dict(zip(keys, (int(i) for i in nodes))),
             parents=f["parents"], connectivity=connectivity,
+            **{k: f[k] for k in _NONLINEAR_ARRAYS if k in f},
         )
     except (InputError, ValueError, TypeError, OverflowError) as exc:
         raise _input_error(path, f"not a valid ModalBody: {' '.join(str(exc).split())}") from exc

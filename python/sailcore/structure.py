@@ -38,9 +38,27 @@ def _default_result(n_modes: int) -> StructuralResult:
     return SquareSail().analyze(PAPER_PRESSURE, n_modes)
 
 
-def default_sail(n_modes: int = 3):
+@functools.lru_cache(maxsize=4)
+def _default_nonlinear(n_modes: int):
+    from .loads import PointForce, SolarPressure
+
+    # the paper's loads (Sec. IV): the reference pressure and the 0.01 N follower force at tip 3
+    loads = (SolarPressure(PAPER_PRESSURE), PointForce("tip3", (0.0, 0.0, 0.01), follower=True))
+    return SquareSail().nonlinear_body(n_modes, loads)
+
+
+def default_sail(n_modes: int = 3, nonlinear: bool = False):
     """The paper's sail, prestressed, under 9.12e-6 Pa, hub fixed: its ``n_modes`` lowest
-    modes as a ``ModalBody`` (computed on first use, about a second; cached)."""
+    modes as a ``ModalBody`` (computed on first use, about a second; cached).
+
+    With ``nonlinear=True``, the body of the "nonlinear" formulation instead
+    (``SquareSail().nonlinear_body``): the ``n_modes`` lowest modes of the flat pretensioned
+    sail plus the static corrections of the paper's loads (the reference pressure, the
+    0.01 N follower force at tip 3 and the inertia relief), with the restoring force and
+    displacement expansion fitted to the FE's nonlinear statics over 2.5 times those loads
+    (``n_modes + 3`` coordinates; a few seconds; cached)."""
+    if not isinstance(nonlinear, bool):
+        raise TypeError(f"invalid nonlinear: expected True or False, got {type(nonlinear).__name__} {_show(nonlinear)}")
     try:
         if isinstance(n_modes, bool):  # True is an int to Python, not a number of modes
             raise TypeError
@@ -49,4 +67,6 @@ def default_sail(n_modes: int = 3):
         raise TypeError(f"invalid n_modes: expected an integer >= 1, got {type(n_modes).__name__} {_show(n_modes)}") from None
     if n < 1 or n > _MAX_MODES:
         raise ValueError(f"invalid n_modes: expected an integer from 1 to {_MAX_MODES}, got {_show(n)}")
+    if nonlinear:
+        return _default_nonlinear(n)
     return _default_result(n).body

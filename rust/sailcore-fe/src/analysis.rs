@@ -18,7 +18,7 @@ use crate::statics::{Progress, Solver, StaticOptions, StaticReport};
 use crate::stress::{film_stress, FilmStress};
 
 /// Settings of one analysis.
-#[derive(Clone, Copy, Debug)]
+#[derive(Clone, Debug)]
 pub struct AnalysisOptions {
     /// Pressure on the film along +z, Pa.
     pub pressure: f64,
@@ -37,6 +37,9 @@ pub struct AnalysisOptions {
     pub loading: StaticOptions,
     /// Eigensolver.
     pub modes: ModeOptions,
+    /// Static-correction shapes added to the modes (`reduction::correction_patterns`:
+    /// "pressure", a probe name, "inertia"), as Ritz vectors of the loaded state's tangent.
+    pub static_correction: Vec<String>,
 }
 
 impl Default for AnalysisOptions {
@@ -50,6 +53,7 @@ impl Default for AnalysisOptions {
             pretension: StaticOptions { increments: 1, initial_regularization: 1.0, ..Default::default() },
             loading: StaticOptions { increments: 10, initial_regularization: 1e-5, ..Default::default() },
             modes: ModeOptions::default(),
+            static_correction: Vec::new(),
         }
     }
 }
@@ -215,9 +219,14 @@ pub fn analyze_interruptible(params: &SailParams, opts: &AnalysisOptions, progre
     let t = Instant::now();
     let mut modes = prestressed_modes(&model, &mut solver, &u, opts.n_modes, &opts.modes).map_err(|e| e.in_step("modes of the loaded state"))?;
     align(&model, &mut modes, &tips(&model), 1e-6);
+    let patterns = crate::reduction::correction_patterns(&model, &u, &opts.static_correction)?;
+    let corrections = crate::reduction::add_static_corrections(&model, &mut solver, &u, &mut modes, &patterns).map_err(|e| e.in_step("static corrections"))?;
     timings.modes = t.elapsed().as_secs_f64();
     if let Some(p) = progress {
         p(&format!("modes: {:?} Hz", modes.frequencies_hz()));
+        if !corrections.is_empty() {
+            p(&format!("static corrections: {corrections:?}"));
+        }
     }
 
     let t = Instant::now();

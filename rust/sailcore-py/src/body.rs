@@ -150,8 +150,13 @@ impl PyModalBody {
     /// modes that are not orthonormal on the lumped masses as the Ritz problem in their span;
     /// `frequency_shift` reports the change, a `UserWarning` when above 1 %), `connectivity`
     /// (the mesh for viewers: {"film": (k, 3), "beams": (k, 2), "cables": (k, 2)} node indices).
+    /// A body for the "nonlinear" formulation also takes `expansion` (N, 3, n, n), the second
+    /// derivatives of the displacement (u = Φ q + ½ qᵀ E q), `restoring_quadratic` (n, n, n)
+    /// and `restoring_cubic` (n, n, n, n), the fully symmetric B and A of the restoring force
+    /// g_i = Ω_i² q_i + B_ijk q_j q_k + A_ijkl q_j q_k q_l, and `fitted_range` (n,), the largest
+    /// |q_k| its fit sampled (default: no limit); `SquareSail.nonlinear_body` builds them.
     #[new]
-    #[pyo3(signature = (nodes, mass, modes, omega, *, rotations=None, area=None, normals=None, probes=None, parents=None, normalize=false, orthonormalize=false, connectivity=None))]
+    #[pyo3(signature = (nodes, mass, modes, omega, *, rotations=None, area=None, normals=None, probes=None, parents=None, normalize=false, orthonormalize=false, connectivity=None, expansion=None, restoring_quadratic=None, restoring_cubic=None, fitted_range=None))]
     #[allow(clippy::too_many_arguments)]
     fn new(
         nodes: &Bound<'_, PyAny>,
@@ -166,6 +171,10 @@ impl PyModalBody {
         normalize: bool,
         orthonormalize: bool,
         connectivity: Option<&Bound<'_, PyAny>>,
+        expansion: Option<&Bound<'_, PyAny>>,
+        restoring_quadratic: Option<&Bound<'_, PyAny>>,
+        restoring_cubic: Option<&Bound<'_, PyAny>>,
+        fitted_range: Option<&Bound<'_, PyAny>>,
         py: Python<'_>,
     ) -> PyResult<Self> {
         let (nodes, shape) = read_array("nodes", nodes, &[None, Some(3)])?;
@@ -212,6 +221,29 @@ impl PyModalBody {
             ),
         };
         let connectivity = connectivity.filter(|c| !c.is_none()).map(read_connectivity).transpose()?;
+        let nonlinear = match (expansion, restoring_quadratic, restoring_cubic) {
+            (None, None, None) if fitted_range.is_none() => None,
+            (Some(e), Some(b), Some(a)) => {
+                let n = n_modes;
+                Some(sailcore_core::NonlinearData {
+                    expansion: read_array("expansion", e, &[Some(n_nodes), Some(3), Some(n), Some(n)])?.0,
+                    quadratic: read_array("restoring_quadratic", b, &[Some(n), Some(n), Some(n)])?.0,
+                    cubic: read_array("restoring_cubic", a, &[Some(n), Some(n), Some(n), Some(n)])?.0,
+                    fitted_range: match fitted_range {
+                        None => vec![f64::INFINITY; n],
+                        Some(r) => read_array("fitted_range", r, &[Some(n)])?.0,
+                    },
+                })
+            }
+            _ => {
+                let missing: Vec<&str> = [("expansion", expansion.is_none()), ("restoring_quadratic", restoring_quadratic.is_none()), ("restoring_cubic", restoring_cubic.is_none())]
+                    .iter()
+                    .filter(|(_, m)| *m)
+                    .map(|(n, _)| *n)
+                    .collect();
+                return Err(invalid(missing[0], "expansion, restoring_quadratic and restoring_cubic together (the nonlinear terms of one fit)", format!("no {}", missing.join(", "))));
+            }
+        };
         let data = BodyData {
             connectivity,
             nodes: nodes.chunks(3).map(|c| [c[0], c[1], c[2]]).collect(),
@@ -225,6 +257,7 @@ impl PyModalBody {
             parents,
             normalize,
             orthonormalize,
+            nonlinear,
         };
         let body = ModalBody::new(data).map_err(to_py)?;
         if let Some(o) = body.orthonormalization() {
@@ -338,6 +371,36 @@ impl PyModalBody {
         d.set_item("cables", cell_array(py, &c.cables)?)?;
         Ok(Some(d))
     }
+    /// Whether the body carries the nonlinear terms of the "nonlinear" formulation.
+    #[getter]
+    fn is_nonlinear(&self) -> bool {
+        self.inner.nonlinear().is_some()
+    }
+    /// Second derivatives of the elastic displacement E (N, 3, n, n), m per unit q²
+    /// (u = Φ q + ½ qᵀ E q), or None for a linear body.
+    #[getter]
+    fn expansion<'py>(&self, py: Python<'py>) -> PyResult<Option<Bound<'py, PyAny>>> {
+        let (n_nodes, n) = (self.inner.n_nodes(), self.inner.n_modes());
+        self.inner.nonlinear().map(|t| frozen_array(py, t.expansion_flat(), &[n_nodes, 3, n, n])).transpose()
+    }
+    /// B (n, n, n) of the restoring force g_i = Ω_i² q_i + B_ijk q_j q_k + A_ijkl q_j q_k q_l,
+    /// or None for a linear body.
+    #[getter]
+    fn restoring_quadratic<'py>(&self, py: Python<'py>) -> PyResult<Option<Bound<'py, PyAny>>> {
+        let n = self.inner.n_modes();
+        self.inner.nonlinear().map(|t| frozen_array(py, t.quadratic_flat(), &[n, n, n])).transpose()
+    }
+    /// A (n, n, n, n) of the restoring force, or None for a linear body.
+    #[getter]
+    fn restoring_cubic<'py>(&self, py: Python<'py>) -> PyResult<Option<Bound<'py, PyAny>>> {
+        let n = self.inner.n_modes();
+        self.inner.nonlinear().map(|t| frozen_array(py, t.cubic_flat(), &[n, n, n, n])).transpose()
+    }
+    /// The largest |q_k| the nonlinear fit sampled (n,), or None for a linear body.
+    #[getter]
+    fn fitted_range<'py>(&self, py: Python<'py>) -> PyResult<Option<Bound<'py, PyAny>>> {
+        self.inner.nonlinear().map(|t| frozen_array(py, t.fitted_range(), &[self.inner.n_modes()])).transpose()
+    }
     /// Rigid-body mass properties (total mass, centre of mass, inertia about O).
     #[getter]
     fn mass_properties(&self) -> PyMassProperties {
@@ -393,14 +456,21 @@ impl PyModalBody {
         d.set_item("probes", b.probes(py)?)?;
         d.set_item("parents", b.parents(py)?)?;
         d.set_item("connectivity", b.connectivity(py)?)?;
+        if b.inner.nonlinear().is_some() {
+            d.set_item("expansion", b.expansion(py)?)?;
+            d.set_item("restoring_quadratic", b.restoring_quadratic(py)?)?;
+            d.set_item("restoring_cubic", b.restoring_cubic(py)?)?;
+            d.set_item("fitted_range", b.fitted_range(py)?)?;
+        }
         Ok((py.import("sailcore._pickle")?.getattr("body")?, (d,)))
     }
     fn __repr__(&self) -> String {
         format!(
-            "ModalBody(n_nodes={}, n_modes={}, total_mass={:.6} kg)",
+            "ModalBody(n_nodes={}, n_modes={}, total_mass={:.6} kg{})",
             self.inner.n_nodes(),
             self.inner.n_modes(),
-            self.inner.mass_properties().total_mass
+            self.inner.mass_properties().total_mass,
+            if self.inner.nonlinear().is_some() { ", nonlinear" } else { "" }
         )
     }
 }

@@ -116,9 +116,12 @@ impl PySquareSail {
     /// acceleration as a body force), then the `n_modes` lowest prestressed hub-fixed
     /// modes.  `reference` picks the body's nodal positions r_f: "pretensioned" (the flat
     /// pretensioned sail, the paper's transient start and Table 2's inertia) or "loaded"
-    /// (the pressure-deformed equilibrium the modes are taken about).  `verbose` reports
-    /// progress on stderr.
-    #[pyo3(signature = (pressure=PAPER_PRESSURE, n_modes=10, *, inertia_relief=false, follower=false, verbose=false, reference="pretensioned"))]
+    /// (the pressure-deformed equilibrium the modes are taken about).  `static_correction`
+    /// adds static-correction shapes to the modes, as Ritz vectors of the loaded tangent
+    /// (K- and M-orthogonal to the modes and each other): "pressure" (the film under uniform
+    /// pressure), a probe name (a force along z there, e.g. "tip3"), "inertia" (the six
+    /// rigid-acceleration patterns of inertia relief).  `verbose` reports progress on stderr.
+    #[pyo3(signature = (pressure=PAPER_PRESSURE, n_modes=10, *, inertia_relief=false, follower=false, verbose=false, reference="pretensioned", static_correction=Vec::new()))]
     #[allow(clippy::too_many_arguments)]
     fn analyze(
         &self,
@@ -129,6 +132,7 @@ impl PySquareSail {
         follower: bool,
         verbose: bool,
         reference: &str,
+        static_correction: Vec<String>,
     ) -> PyResult<PyStructuralResult> {
         let n_modes = count("n_modes", n_modes, 1)?;
         let reference = match reference {
@@ -136,7 +140,7 @@ impl PySquareSail {
             "loaded" => ReferenceState::Loaded,
             other => return Err(invalid("reference", "\"pretensioned\" or \"loaded\"", format!("{other:?}"))),
         };
-        let opts = AnalysisOptions { pressure, n_modes, inertia_relief, follower, reference, ..Default::default() };
+        let opts = AnalysisOptions { pressure, n_modes, inertia_relief, follower, reference, static_correction, ..Default::default() };
         let params = &self.params;
         let signals = SignalCheck::new();
         let hook: Arc<dyn Interrupt> = signals.clone();
@@ -144,6 +148,42 @@ impl PySquareSail {
             .detach(|| guarded("SquareSail.analyze", || Ok(sailcore_fe::analyze_interruptible(params, &opts, progress_sink(verbose), Some(hook)))))?
             .map_err(|e| signals.take().unwrap_or_else(|| to_py(e)))?;
         PyStructuralResult::new(py, analysis, self.params.clone())
+    }
+
+    /// The nonlinear reduced body of this sail (implicit condensation and expansion,
+    /// docs/formulation.md §14), for `Simulator(body, formulation="nonlinear")`: the
+    /// `n_modes` lowest hub-fixed modes of the flat pretensioned sail plus the static
+    /// corrections of `loads` (SolarPressure/PointForce handles; default the reference
+    /// pressure; with a pressure also the rigid z-acceleration of inertia relief), one K- and
+    /// M-orthogonal basis; the quadratic expansion of every node's displacement and the
+    /// cubic restoring force of a potential fitted to the FE's own nonlinear static
+    /// solutions under the loads' patterns, to `amplitude` times their levels, and under
+    /// each coordinate and pair of coordinates over the range they reach.  q = 0 is the
+    /// pretensioned state (the full model's start); `fitted_range` travels with the body.
+    /// `inertia_correction=False` leaves out the inertia-relief coordinate.
+    #[pyo3(signature = (n_modes=3, loads=None, *, amplitude=2.5, inertia_correction=true, verbose=false))]
+    fn nonlinear_body<'py>(
+        &self,
+        py: Python<'py>,
+        n_modes: i128,
+        loads: Option<&Bound<'py, PyAny>>,
+        amplitude: f64,
+        inertia_correction: bool,
+        verbose: bool,
+    ) -> PyResult<Py<PyModalBody>> {
+        let n_modes = count("n_modes", n_modes, 1)?;
+        let specs = match loads {
+            None => vec![sailcore_core::LoadSpec::SolarPressure { law: sailcore_core::PressureLaw::Constant(PAPER_PRESSURE), reference_pressure: PAPER_PRESSURE }],
+            Some(l) => l.try_iter()?.enumerate().map(|(i, h)| load_spec(i, &h?)).collect::<PyResult<Vec<_>>>()?,
+        };
+        let opts = sailcore_fe::NonlinearOptions { n_modes, amplitude, inertia_correction, ..Default::default() };
+        let params = &self.params;
+        let signals = SignalCheck::new();
+        let hook: Arc<dyn Interrupt> = signals.clone();
+        let fit = py
+            .detach(|| guarded("SquareSail.nonlinear_body", || Ok(sailcore_fe::nonlinear_body(params, &specs, &opts, progress_sink(verbose), Some(hook)))))?
+            .map_err(|e| signals.take().unwrap_or_else(|| to_py(e)))?;
+        Py::new(py, PyModalBody::new_handle(fit.body))
     }
 
     /// The full nonlinear FE model of the free sail in time (explicit central differences,
