@@ -25,13 +25,13 @@ from ._core import (
 from .batch import run_batch
 from .loads import PAPER_PRESSURE
 from .result import Result
-from .simulator import Checkpoint, Simulator
+from .simulator import Checkpoint, FittedRangeWarning, Simulator
 from .structure import default_sail
 from .sweeps import sweep
 
 __all__ = [
     "ModalBody", "MassProperties", "Model", "Simulator", "Result", "StiffnessTable", "SolarPressure", "PointForce",
     "SquareSail", "StructuralResult", "default_sail", "run_batch", "sweep", "PAPER_PRESSURE", "Checkpoint", "LinearModel",
-    "SailcoreError", "InputError", "IntegrationError", "SingularMassError", "StructuralError",
+    "SailcoreError", "InputError", "IntegrationError", "SingularMassError", "StructuralError", "FittedRangeWarning",
 ]
 __version__ = "0.1.0"

@@ -16,7 +16,7 @@ Layout (all tables optional except ``integrator.t_end``)::
                   path = "sail.npz"       # npz (relative to the scenario file)
                   pressure = 9.12e-6      # square_sail: Pa of the prestressed analysis
                   [body.parameters]       # square_sail / boom_cross keyword arguments
-    [model]       formulations = ["foreshortening", "conventional", "full"]
+    [model]       formulations = ["foreshortening", "conventional", "nonlinear", "full"]
                   stiffness = ["original", "revised"]
                   [model.full]  dt, safety, mass_scaling (s), rotary_inertia: options of
                                 the full FE model ("full": SquareSail.transient)
@@ -68,7 +68,7 @@ __all__ = ["ScenarioError", "Scenario", "Variant", "load_scenario", "parse_scena
 EXAMPLES_DIR = Path(__file__).resolve().parent / "scenarios"
 
 _BODY_KINDS = ("default_sail", "npz", "square_sail", "boom_cross")
-_FORMULATIONS = ("foreshortening", "conventional", "full")
+_FORMULATIONS = ("foreshortening", "conventional", "nonlinear", "full")
 #: Options of the full FE model's transient (``[model.full]``), with their units.
 _FULL_OPTIONS = {"dt": "s", "safety": "", "mass_scaling": "s", "rotary_inertia": ""}
 _STIFFNESS = ("original", "revised")
@@ -296,8 +296,30 @@ class Scenario:
             loads.append(PointForce(spec["probe"], tuple(spec["force"]), follower=spec["follower"], solar=solar))
         return loads
 
+    def nonlinear_body(self, body: ModalBody, loads) -> ModalBody:
+        """The body of the "nonlinear" formulation: ``body`` itself when it carries the
+        nonlinear terms, else the fit of the sail the scenario names (default_sail: the
+        paper's loads; square_sail: this scenario's loads, ``nonlinear_body(n_modes, loads)``)."""
+        if body.is_nonlinear:
+            return body
+        kind = self.body["kind"]
+        if kind == "default_sail":
+            return default_sail(n_modes=self.body["n_modes"], nonlinear=True)
+        if kind == "square_sail":
+            key = ("nonlinear", tuple(map(repr, loads)))
+            if key not in self._tables:
+                self._tables[key] = self._square_sail().nonlinear_body(self.body["n_modes"], list(loads))
+            return self._tables[key]
+        raise ScenarioError(f"model.formulations: 'nonlinear' needs body.kind = 'default_sail' or 'square_sail', or an npz "
+                            f"body saved from SquareSail.nonlinear_body, not {self.body_label()!r}")
+
     def simulator(self, body: ModalBody, loads, variant: Variant) -> Simulator:
         """A Simulator of one variant, at the scenario's initial state."""
+        if variant.formulation == "nonlinear":
+            if variant.stiffness == "revised":
+                raise ScenarioError("model.stiffness: 'revised' (a stiffness table) does not apply to the 'nonlinear' "
+                                    "formulation, whose restoring force already follows the load")
+            body = self.nonlinear_body(body, loads)
         table = self._stiffness_table(body) if variant.stiffness == "revised" else None
         try:
             sim = Simulator(body, formulation=variant.formulation, loads=loads, stiffness_table=table, damping=self.damping)

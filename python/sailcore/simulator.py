@@ -10,6 +10,7 @@ from __future__ import annotations
 
 import functools
 import operator
+import warnings
 from dataclasses import dataclass, field
 from typing import Callable, Iterable
 
@@ -17,7 +18,29 @@ from . import _core
 from ._core import InputError, IntegrationError, Model, StiffnessTable
 from .result import Result
 
-__all__ = ["Simulator", "Result", "StiffnessTable", "Model", "Checkpoint"]
+__all__ = ["Simulator", "Result", "StiffnessTable", "Model", "Checkpoint", "FittedRangeWarning"]
+
+
+class FittedRangeWarning(RuntimeWarning):
+    """A run of the "nonlinear" formulation went beyond the modal amplitudes its body's fit
+    sampled (``ModalBody.fitted_range``): the polynomial restoring force and expansion are
+    extrapolated there."""
+
+
+def _check_fitted_range(q, fitted_range) -> None:
+    """Warn (FittedRangeWarning) when any |q_k| of the samples ``q`` (T, n) exceeds the range."""
+    if fitted_range is None or len(q) == 0:
+        return
+    import numpy as np
+
+    reach = np.max(np.abs(q), axis=0)
+    over = np.flatnonzero(reach > fitted_range)
+    if over.size:
+        k = int(over[np.argmax(reach[over] / fitted_range[over])])
+        warnings.warn(f"the run left the nonlinear body's fitted range: |q_{k}| reached {reach[k]:.4g} against the "
+                      f"{fitted_range[k]:.4g} its fit sampled ({reach[k] / fitted_range[k]:.2f} times; {over.size} of "
+                      f"{len(reach)} coordinates beyond); refit with larger loads (SquareSail.nonlinear_body(..., amplitude=))",
+                      FittedRangeWarning, stacklevel=3)
 
 
 @dataclass(frozen=True)
@@ -74,7 +97,10 @@ class Simulator:
 
     body : a ModalBody, or a ``Model`` to share (then formulation, loads and
         stiffness_table come from it).
-    formulation : "foreshortening" (Eqs. 4-12, geometric stiffening) or "conventional".
+    formulation : "foreshortening" (Eqs. 4-12, geometric stiffening), "conventional", or
+        "nonlinear" for a body from ``SquareSail.nonlinear_body`` (its fitted polynomial
+        restoring force and quadratic displacement field; docs/formulation.md §14; a run
+        beyond the body's ``fitted_range`` warns ``FittedRangeWarning``).
     loads : SolarPressure and PointForce instances.
     stiffness_table : StiffnessTable, or (loads, frequencies_hz[, reference_pressure]);
         makes K_f follow the solar pressure by Lagrange interpolation (Sec. IV.C).
@@ -86,7 +112,7 @@ class Simulator:
         ``prescribed_acceleration`` (t -> (3,), inertial, m/s²) moves O as well.
     """
 
-    __slots__ = ("_core", "model", "_prescribed")
+    __slots__ = ("_core", "model", "_prescribed", "_fitted_range")
 
     def __init__(
         self,
@@ -109,6 +135,7 @@ class Simulator:
         else:
             raise TypeError(f"invalid body: expected a sailcore.ModalBody or Model, got {type(body).__name__}")
         self.model = model
+        self._fitted_range = model.body.fitted_range if model.formulation == "nonlinear" else None
         self._prescribed = {k: v for k, v in (("prescribed_omega", prescribed_omega), ("prescribed_omega_dot", prescribed_omega_dot),
                                               ("prescribed_acceleration", prescribed_acceleration)) if v is not None}
         self._core = _core.Simulator(model, prescribed_omega=prescribed_omega, prescribed_omega_dot=prescribed_omega_dot,
@@ -187,7 +214,9 @@ class Simulator:
             raise
         except TypeError as e:
             raise _named(e) from None
-        return Result._from_trajectory(tr, self.formulation)
+        result = Result._from_trajectory(tr, self.formulation)
+        _check_fitted_range(result.q, self._fitted_range)
+        return result
 
     def step(self, dt: float, *, force=None, torque=None, modal_force=None, substeps: int = 1) -> None:
         """Advance exactly ``dt`` with ``substeps`` fixed Dormand-Prince 5 steps (the control
@@ -227,7 +256,11 @@ class Simulator:
         """Stop recording; the recorded states as a :class:`Result` (energy, momenta, probes
         filled in), or None when nothing was being recorded."""
         tr = self._core.stop_recording()
-        return None if tr is None else Result._from_trajectory(tr, self.formulation)
+        if tr is None:
+            return None
+        result = Result._from_trajectory(tr, self.formulation)
+        _check_fitted_range(result.q, self._fitted_range)
+        return result
 
     @property
     def recording(self) -> bool:

@@ -105,6 +105,9 @@ fn symmetrise(field: &str, data: &mut [f64], n: usize, order: usize, blocks: usi
     for b in 0..blocks {
         let t = &mut data[b * size..(b + 1) * size];
         for orbit in &orbits {
+            if orbit.iter().all(|&o| t[o] == t[orbit[0]]) {
+                continue; // already symmetric: keep the values bit for bit (a round trip)
+            }
             let mean = orbit.iter().map(|&o| t[o]).sum::<f64>() / orbit.len() as f64;
             if let Some(&o) = orbit.iter().find(|&&o| (t[o] - mean).abs() > SYMMETRY_TOLERANCE * scale) {
                 return Err(invalid(field, format!("a tensor symmetric in {what}"), format!("entry {} differs from its transposes by {:e}", o, (t[o] - mean).abs())));

@@ -31,7 +31,7 @@ pub use calculix::{calculix_deck, DeckOptions};
 pub use error::{FeError, Result};
 pub use limits::{check_size, estimate_size, SizeEstimate, MAX_BYTES, MAX_MODES, MAX_NODES};
 pub use model::Model;
-pub use reduction::{nonlinear_body, NonlinearFit, NonlinearOptions};
+pub use reduction::{condensed_restoring_force, nonlinear_body, NonlinearFit, NonlinearOptions};
 pub use transient::{transient, FreeSail, Stepper, TransientOptions, TransientReport, TransientRun};
 pub use params::{CornerPlacement, FilmLaw, FilmTiling, Material, ParamValue, SailParams, WrinkleTangent};
 /// The paper's solar pressure at 1.5254e11 m, Pa (the core's one definition).

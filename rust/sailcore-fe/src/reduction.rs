@@ -212,6 +212,12 @@ pub struct NonlinearOptions {
     /// sampled displacement (so coordinates the reference loads barely excite still have a
     /// fitted range).
     pub floor: f64,
+    /// Apply only modal load patterns, `M V f` (the dual of q = Vᵀ M u): every static
+    /// solution is then a point of the condensed manifold (the other dofs at their energy
+    /// minimum for the given q) and the restoring force is f itself; the loads' own patterns
+    /// enter through their projection `M V Vᵀ F`.  With `false`, the loads' patterns and
+    /// `K V a` are applied as they are.
+    pub modal_patterns: bool,
     /// Static solver of the load cases.
     pub statics: StaticOptions,
     /// Eigensolver of the modes.
@@ -225,6 +231,7 @@ impl Default for NonlinearOptions {
             inertia_correction: true,
             amplitude: 2.5,
             floor: 0.2,
+            modal_patterns: false,
             statics: StaticOptions { increments: 1, initial_regularization: 1e-5, ..Default::default() },
             modes: ModeOptions::default(),
         }
@@ -422,6 +429,10 @@ pub fn nonlinear_body(params: &SailParams, loads_: &[LoadSpec], opts: &Nonlinear
     // K V e_k on all dofs (the pattern whose linear response is mode k at unit amplitude)
     let kv: Vec<Vec<f64>> = (0..n)
         .map(|k| {
+            if opts.modal_patterns {
+                // M V Ω²: for an eigenvector exactly K V
+                return modes.shape(k).iter().zip(&mass).map(|(v, m)| m * v * modes.omega[k] * modes.omega[k]).collect();
+            }
             let y = sym_matvec(&asm, &t.vals, &free(modes.shape(k)));
             let mut out = vec![0.0; n_dof];
             for (i, &d) in asm.free_dofs.iter().enumerate() {
@@ -468,9 +479,21 @@ pub fn nonlinear_body(params: &SailParams, loads_: &[LoadSpec], opts: &Nonlinear
     };
     let levels5: Vec<f64> = (1..=5).map(|i| opts.amplitude * i as f64 / 5.0).collect();
     let mut pressure_states = Vec::new();
+    let applied = |p: &Pattern| -> Vec<f64> {
+        if !opts.modal_patterns {
+            return p.force.clone();
+        }
+        let mut f = vec![0.0; n_dof];
+        for k in 0..n {
+            let fk = m_dot(&vec![1.0; n_dof], modes.shape(k), &p.force);
+            f.iter_mut().zip(modes.shape(k)).zip(&mass).for_each(|((x, v), m)| *x += fk * m * v);
+        }
+        f
+    };
     for p in &patterns {
+        let force = applied(p);
         for sign in [1.0, -1.0] {
-            let dir: Vec<f64> = p.force.iter().map(|v| sign * v).collect();
+            let dir: Vec<f64> = force.iter().map(|v| sign * v).collect();
             let states = ray(&format!("{} {}", p.name, if sign > 0.0 { "+" } else { "-" }), &dir, None, &levels5, &mut solver, &mut samples)?;
             if p.name == "pressure" && sign > 0.0 {
                 // the states at 1 and 2 × the reference level (levels 2 and 4 of 5 at amplitude 2.5)
@@ -628,6 +651,98 @@ pub fn nonlinear_body(params: &SailParams, loads_: &[LoadSpec], opts: &Nonlinear
         p(&format!("nonlinear body: fit residuals {force_residual:.2e} (forces), {expansion_residual:.2e} (displacements) in {t_fit:.1} s"));
     }
     Ok(NonlinearFit { body, coordinates, samples, force_residual, expansion_residual, timings: [t_basis, t_solves, t_fit] })
+}
+
+/// The modal restoring force g(q) of the FE's own statics with the modal amplitudes
+/// prescribed, at each of `points` (each n values, m kg^½): the second route to the
+/// polynomial of [`nonlinear_body`] (STEP with the in-plane motion condensed, docs/formulation.md §14).
+///
+/// With the hub fixed and the constraint `Cᵀ (u − u0) = q`, C = M Φ (n_dof × n, the body's
+/// translational modes on the lumped masses), the equilibrium `f_int(u) = C λ` is solved by
+/// Newton on the bordered system (`Δλ = S⁻¹ (R2 − Cᵀ K⁻¹ R1)`, `S = Cᵀ K⁻¹ C`), continued
+/// from the pretensioned state u0 in `steps` equal steps of q.  The multipliers are the
+/// modal force: on the manifold u(q) of the body (Φᵀ M E = 0), `Ψᵀ f_int = Ψᵀ M Φ λ = λ`.
+/// `body` must be a body of this sail's mesh whose q = 0 is the pretensioned state (from
+/// [`nonlinear_body`]).
+pub fn condensed_restoring_force(params: &SailParams, body: &ModalBody, points: &[Vec<f64>], steps: usize) -> Result<Vec<Vec<f64>>> {
+    let model = sail::build(params)?;
+    if body.n_nodes() != model.n_nodes() {
+        return Err(invalid("body", format!("a body of this sail's mesh ({} nodes)", model.n_nodes()), format!("{} nodes", body.n_nodes())));
+    }
+    let n = body.n_modes();
+    if let Some((i, p)) = points.iter().enumerate().find(|(_, p)| p.len() != n || p.iter().any(|v| !v.is_finite())) {
+        return Err(invalid(&format!("q[{i}]"), format!("{n} finite modal amplitudes"), format!("{p:?}")));
+    }
+    let asm = Assembly::new(&model);
+    let mut solver = Solver::new(&model, &asm)?;
+    let n_dof = model.n_dof;
+    let zero = vec![0.0; n_dof];
+    let mut u0 = zero.clone();
+    let pre = StaticOptions { increments: 1, initial_regularization: 1.0, ..Default::default() };
+    solver.solve_step("pretension", &mut u0, &zero, &zero, 0.0, &pre, None)?;
+    let n_free = asm.n_free();
+    // C on the free dofs (n columns)
+    let c: Vec<Vec<f64>> = (0..n)
+        .map(|k| {
+            let mut col = vec![0.0; n_dof];
+            for i in 0..model.n_nodes() {
+                let phi = body.mode(i, k);
+                for a in 0..3 {
+                    col[model.dof(i, a)] = model.mass[i] * phi[a];
+                }
+            }
+            asm.free_dofs.iter().map(|&d| col[d]).collect()
+        })
+        .collect();
+    let tol = StaticOptions::default().tolerance;
+    let mut out = Vec::with_capacity(points.len());
+    let mut f_int = vec![0.0; n_dof];
+    let mut vals = vec![0.0; asm.nnz()];
+    for (pi, point) in points.iter().enumerate() {
+        let mut u = u0.clone();
+        let mut lambda = vec![0.0; n];
+        for step in 1..=steps.max(1) {
+            let target: Vec<f64> = point.iter().map(|v| v * step as f64 / steps.max(1) as f64).collect();
+            let mut converged = false;
+            for _ in 0..40 {
+                asm.evaluate(&model, &u, &mut f_int, Some(&mut vals));
+                let r1: Vec<f64> = (0..n_free).map(|i| (0..n).map(|k| c[k][i] * lambda[k]).sum::<f64>() - f_int[asm.free_dofs[i]]).collect();
+                let r2: Vec<f64> = (0..n).map(|k| target[k] - asm.free_dofs.iter().enumerate().map(|(i, &d)| c[k][i] * (u[d] - u0[d])).sum::<f64>()).collect();
+                let r1n = r1.iter().map(|v| v * v).sum::<f64>().sqrt();
+                let r2n = r2.iter().zip(&target).map(|(r, t)| (r / t.abs().max(1.0)).powi(2)).sum::<f64>().sqrt();
+                if r1n <= tol && r2n <= 1e-12 {
+                    converged = true;
+                    break;
+                }
+                let a = asm.matrix(vals.clone());
+                let llt = solver.factor(&a).map_err(|message| FeError::Factorization { context: format!("the condensed statics at q[{pi}]"), message })?;
+                let mut rhs = Mat::from_fn(n_free, n + 1, |i, j| if j == 0 { r1[i] } else { c[j - 1][i] });
+                llt.solve_in_place(rhs.as_mut());
+                // S = Cᵀ K⁻¹ C, b = R2 − Cᵀ K⁻¹ R1
+                let s_mat = DMatrix::from_fn(n, n, |k, l| (0..n_free).map(|i| c[k][i] * rhs[(i, l + 1)]).sum::<f64>());
+                let b = DMatrix::from_fn(n, 1, |k, _| r2[k] - (0..n_free).map(|i| c[k][i] * rhs[(i, 0)]).sum::<f64>());
+                let dl = s_mat.lu().solve(&b).ok_or_else(|| FeError::Factorization { context: format!("the condensed statics at q[{pi}]"), message: "singular constraint matrix Cᵀ K⁻¹ C".into() })?;
+                for (i, &d) in asm.free_dofs.iter().enumerate() {
+                    u[d] += rhs[(i, 0)] + (0..n).map(|k| rhs[(i, k + 1)] * dl[(k, 0)]).sum::<f64>();
+                }
+                for k in 0..n {
+                    lambda[k] += dl[(k, 0)];
+                }
+            }
+            if !converged {
+                return Err(FeError::NoConvergence {
+                    step: format!("condensed statics at q[{pi}]"),
+                    load_factor: step as f64 / steps.max(1) as f64,
+                    converged_load_factor: (step - 1) as f64 / steps.max(1) as f64,
+                    residual: f64::NAN,
+                    tolerance: tol,
+                    iterations: 40,
+                });
+            }
+        }
+        out.push(lambda);
+    }
+    Ok(out)
 }
 
 /// All distinct orderings of a sorted index tuple.

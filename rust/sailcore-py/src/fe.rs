@@ -160,8 +160,12 @@ impl PySquareSail {
     /// solutions under the loads' patterns, to `amplitude` times their levels, and under
     /// each coordinate and pair of coordinates over the range they reach.  q = 0 is the
     /// pretensioned state (the full model's start); `fitted_range` travels with the body.
-    /// `inertia_correction=False` leaves out the inertia-relief coordinate.
-    #[pyo3(signature = (n_modes=3, loads=None, *, amplitude=2.5, inertia_correction=true, verbose=false))]
+    /// `inertia_correction=False` leaves out the inertia-relief coordinate.  `patterns`:
+    /// "loads" (default) applies the loads' own patterns and K Φ a, so the fit passes
+    /// through the FE's equilibria under the real loads; "modal" applies only modal patterns
+    /// M Φ f, so that every static solution lies on the condensed manifold (the loads then
+    /// enter through their modal projection; the route `condensed_restoring_force` checks).
+    #[pyo3(signature = (n_modes=3, loads=None, *, amplitude=2.5, inertia_correction=true, patterns="loads", verbose=false))]
     fn nonlinear_body<'py>(
         &self,
         py: Python<'py>,
@@ -169,14 +173,20 @@ impl PySquareSail {
         loads: Option<&Bound<'py, PyAny>>,
         amplitude: f64,
         inertia_correction: bool,
+        patterns: &str,
         verbose: bool,
     ) -> PyResult<Py<PyModalBody>> {
         let n_modes = count("n_modes", n_modes, 1)?;
+        let modal_patterns = match patterns {
+            "modal" => true,
+            "loads" => false,
+            other => return Err(invalid("patterns", "\"modal\" or \"loads\"", format!("{other:?}"))),
+        };
         let specs = match loads {
             None => vec![sailcore_core::LoadSpec::SolarPressure { law: sailcore_core::PressureLaw::Constant(PAPER_PRESSURE), reference_pressure: PAPER_PRESSURE }],
             Some(l) => l.try_iter()?.enumerate().map(|(i, h)| load_spec(i, &h?)).collect::<PyResult<Vec<_>>>()?,
         };
-        let opts = sailcore_fe::NonlinearOptions { n_modes, amplitude, inertia_correction, ..Default::default() };
+        let opts = sailcore_fe::NonlinearOptions { n_modes, amplitude, inertia_correction, modal_patterns, ..Default::default() };
         let params = &self.params;
         let signals = SignalCheck::new();
         let hook: Arc<dyn Interrupt> = signals.clone();
@@ -184,6 +194,26 @@ impl PySquareSail {
             .detach(|| guarded("SquareSail.nonlinear_body", || Ok(sailcore_fe::nonlinear_body(params, &specs, &opts, progress_sink(verbose), Some(hook)))))?
             .map_err(|e| signals.take().unwrap_or_else(|| to_py(e)))?;
         Py::new(py, PyModalBody::new_handle(fit.body))
+    }
+
+    /// The modal restoring force g(q) (m, n) of this sail's own FE statics at the modal
+    /// amplitudes `q` (m, n) of `body` (a body from `nonlinear_body` on this mesh) held
+    /// prescribed: hub fixed, `Φᵀ M (u − u_pretensioned) = q` imposed by Lagrange
+    /// multipliers, which are the modal force (the in-plane motion condensed; the second
+    /// route to the fitted polynomial, docs/formulation.md §14).  `steps`: continuation
+    /// steps from the pretensioned state.
+    #[pyo3(signature = (body, q, *, steps=6))]
+    fn condensed_restoring_force<'py>(&self, py: Python<'py>, body: &PyModalBody, q: &Bound<'py, PyAny>, steps: i128) -> PyResult<Bound<'py, PyAny>> {
+        let n = body.inner.n_modes();
+        let (flat, shape) = read_array("q", q, &[None, Some(n)])?;
+        let steps = count("steps", steps, 1)?;
+        let points: Vec<Vec<f64>> = flat.chunks(n.max(1)).map(|c| c.to_vec()).collect();
+        let params = &self.params;
+        let inner = Arc::clone(&body.inner);
+        let g = py
+            .detach(|| guarded("SquareSail.condensed_restoring_force", || Ok(sailcore_fe::condensed_restoring_force(params, &inner, &points, steps))))?
+            .map_err(to_py)?;
+        array(py, g.concat(), &[shape[0], n])
     }
 
     /// The full nonlinear FE model of the free sail in time (explicit central differences,

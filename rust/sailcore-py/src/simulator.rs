@@ -58,7 +58,7 @@ impl PyModel {
         damping: Option<&Bound<'_, PyAny>>,
     ) -> PyResult<Self> {
         let formulation = Formulation::from_name(formulation)
-            .ok_or_else(|| invalid("formulation", "\"foreshortening\" or \"conventional\"", format!("{formulation:?}")))?;
+            .ok_or_else(|| invalid("formulation", "\"foreshortening\", \"conventional\" or \"nonlinear\"", format!("{formulation:?}")))?;
         let handles: Vec<Bound<'_, PyAny>> = match loads {
             None => Vec::new(),
             Some(l) => l.try_iter()?.collect::<PyResult<_>>()?,

@@ -1,0 +1,134 @@
+"""The nonlinear reduced model against the full nonlinear FE sail (docs/validation.md, "The
+nonlinear reduced model against the full model").
+
+For each mesh and case: one full FE run (``SquareSail(**mesh).transient``, cached in
+``--out`` as ``full_<mesh>_<case>.npz``), the nonlinear reduced body of that mesh
+(``nonlinear_body(n_modes, loads)`` over the paper's loads) and, for contrast, the shipped
+linear model (``analyze(...).body``, foreshortening, modes of the loaded state); the errors
+of ``sailcore.comparison.errors`` plus the error of the largest tip-1 deflection itself.
+Cases: m1 and m2 (maneuvers 1 and 2, 400 s), long (the long-term case, 700 s, Eq. 54), spin03
+and spin05 (pressure on a sail spinning at 0.03 and 0.05 rad/s about its normal, 300 s).
+Writes ``summary.json`` and ``summary.md`` into ``--out``.
+
+    python benches/nonlinear_vs_full.py [--out DIR] [--meshes coarse,default,fine]
+        [--cases m1,m2,long,spin03,spin05] [--n-modes 3] [--fresh]
+"""
+
+from __future__ import annotations
+
+import argparse
+import json
+import time
+from pathlib import Path
+
+import numpy as np
+
+import sailcore
+from sailcore.comparison import errors
+import sailcore.plotting
+
+P = sailcore.PAPER_PRESSURE
+AU = 1.5254e11
+MESHES = {"coarse": dict(film_divisions=6, boom_elements=12), "default": {},
+          "fine": dict(film_divisions=16, boom_elements=32), "tiny": dict(film_divisions=2, boom_elements=6)}
+
+
+def cases() -> dict:
+    tip = sailcore.PointForce("tip3", [0.0, 0.0, 0.01], follower=True)
+    p0 = sailcore.SolarPressure(varying=True).pressure_at([0.0, 0.0, AU], [1.0, 0.0, 0.0, 0.0])
+    tip_varying = sailcore.PointForce("tip3", [0.0, 0.0, 0.01], follower=True, solar=sailcore.SolarPressure(p0, varying=True))
+    spin = lambda w: dict(loads=[sailcore.SolarPressure(P)], t_end=300.0, kind="translational", state={"omega": [0.0, 0.0, w]})
+    return {
+        "m1": dict(loads=[sailcore.SolarPressure(P)], t_end=400.0, kind="translational", state={}),
+        "m2": dict(loads=[sailcore.SolarPressure(P), tip], t_end=400.0, kind="rotational", state={}),
+        "long": dict(loads=[sailcore.SolarPressure(P, varying=True), tip_varying], t_end=700.0, kind="rotational",
+                     state={"position": [0.0, 0.0, AU]}),
+        "spin03": spin(0.03),
+        "spin05": spin(0.05),
+    }
+
+
+def full_run(out: Path, mesh: str, name: str, case: dict, t: np.ndarray, fresh: bool):
+    path = out / f"full_{mesh}_{name}.npz"
+    meta_path = out / f"full_{mesh}_{name}.json"
+    if path.exists() and meta_path.exists() and not fresh:
+        res = sailcore.Result.load(path)
+        if len(res.t) == len(t) and np.allclose(res.t, t):
+            return res, json.loads(meta_path.read_text())
+    cpu = time.process_time()
+    res = sailcore.SquareSail(**MESHES[mesh]).transient(case["t_end"], loads=case["loads"], t_eval=t, **case["state"])
+    meta = {"cpu_seconds": time.process_time() - cpu, "steps": float(res.report["steps"]), "dt": float(res.report["dt"])}
+    res.save(path)
+    meta_path.write_text(json.dumps(meta, indent=1))
+    return res, meta
+
+
+def peak_value_error(full, reduced, probe: str = "tip1") -> float:
+    """(max u_z of the reduced run − that of the full run) / that of the full run."""
+    wf, wr = full.probe(probe)[:, 2], reduced.probe(probe)[:, 2]
+    return float((np.max(np.abs(wr)) - np.max(np.abs(wf))) / np.max(np.abs(wf)))
+
+
+def main() -> None:
+    ap = argparse.ArgumentParser(description=__doc__.splitlines()[0])
+    ap.add_argument("--out", default="/tmp/sailcore-nonlinear-vs-full")
+    ap.add_argument("--meshes", default="coarse,default")
+    ap.add_argument("--cases", default="m1,m2,long,spin03,spin05")
+    ap.add_argument("--n-modes", type=int, default=3)
+    ap.add_argument("--dt", type=float, default=0.5, help="sample interval, s")
+    ap.add_argument("--fresh", action="store_true")
+    args = ap.parse_args()
+    out = Path(args.out)
+    out.mkdir(parents=True, exist_ok=True)
+    summary_path = out / "summary.json"
+    summary = json.loads(summary_path.read_text()) if summary_path.exists() else {}
+    tip = sailcore.PointForce("tip3", [0.0, 0.0, 0.01], follower=True)
+    fit_loads = [sailcore.SolarPressure(P), tip]
+    for mesh in args.meshes.split(","):
+        sail = sailcore.SquareSail(**MESHES[mesh])
+        cpu = time.process_time()
+        body = sail.nonlinear_body(args.n_modes, fit_loads)
+        fit_cpu = time.process_time() - cpu
+        linear = sail.analyze(P, args.n_modes).body
+        f1 = float(body.frequencies_hz[0])
+        print(f"{mesh}: {body}, fit {fit_cpu:.1f} CPU s", flush=True)
+        for name in args.cases.split(","):
+            case = cases()[name]
+            t = np.arange(0.0, case["t_end"] + 0.5 * args.dt, args.dt)
+            full, meta = full_run(out, mesh, name, case, t, args.fresh)
+            entry = {"full": meta, "fit_cpu_seconds": fit_cpu, "coordinates": body.n_modes}
+            for label, b, form in (("nonlinear", body, "nonlinear"), ("linear (foreshortening, loaded modes)", linear, "foreshortening")):
+                sim = sailcore.Simulator(b, formulation=form, loads=case["loads"])
+                if case["state"]:
+                    sim.set_state(**case["state"])
+                c = time.process_time()
+                res = sim.run(case["t_end"], rtol=1e-8, atol=1e-10, t_eval=t)
+                e = errors(full, res, kind=case["kind"], frequency_hz=f1)
+                e["cpu_seconds"] = time.process_time() - c
+                e["peak_value_error"] = peak_value_error(full, res)
+                e["deflection_rms_rel"] = e["deflection_rms"] / e["deflection_full_peak"]
+                if case["kind"] == "translational":
+                    d_full = float(np.max(np.abs(sailcore.plotting.hub_displacement(full))))
+                    e["hub_rel"] = e["displacement_peak"] / d_full
+                else:
+                    e["hub_rel"] = e["angle_peak"] / max(1e-300, float(np.max(np.abs(np.degrees(sailcore.plotting.hub_angle(full))))))
+                entry[label] = e
+                print(f"  {name} {label}: tip-1 max error {100 * e['deflection_rel']:.1f} %, peak value {100 * e['peak_value_error']:+.1f} %, "
+                      f"RMS {100 * e['deflection_rms_rel']:.1f} %, stretching {100 * e['stretching_rel']:.0f} %, "
+                      f"phase {e['phase_deg']:+.1f} deg, hub {100 * e['hub_rel']:.2f} %, {1e3 * e['cpu_seconds']:.0f} ms", flush=True)
+            summary[f"{mesh}/{name}"] = entry
+            summary_path.write_text(json.dumps(summary, indent=1))
+    rows = ["| mesh / case | model | tip-1 max error | peak value | RMS | stretching | phase (deg) | hub | CPU |",
+            "|---|---|---|---|---|---|---|---|---|"]
+    for key, entry in summary.items():
+        for label, e in entry.items():
+            if isinstance(e, dict) and "deflection_rel" in e:
+                rows.append(f"| {key} | {label} | {100 * e['deflection_rel']:.1f} % | {100 * e['peak_value_error']:+.1f} % | "
+                            f"{100 * e['deflection_rms_rel']:.1f} % | {100 * e['stretching_rel']:.0f} % | {e['phase_deg']:+.1f} | "
+                            f"{100 * e['hub_rel']:.2f} % | {1e3 * e['cpu_seconds']:.0f} ms |")
+    (out / "summary.md").write_text("\n".join(rows) + "\n")
+    print(f"written: {out}")
+
+
+if __name__ == "__main__":
+    main()
