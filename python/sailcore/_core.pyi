@@ -52,7 +52,21 @@ class ModalBody:
         normalize: bool = False,
         connectivity: Optional[dict[str, npt.ArrayLike]] = None,
         orthonormalize: bool = False,
+        expansion: Optional[npt.ArrayLike] = None,
+        restoring_quadratic: Optional[npt.ArrayLike] = None,
+        restoring_cubic: Optional[npt.ArrayLike] = None,
+        fitted_range: Optional[npt.ArrayLike] = None,
     ) -> "ModalBody": ...
+    @property
+    def is_nonlinear(self) -> bool: ...
+    @property
+    def expansion(self) -> Optional[np.ndarray]: ...
+    @property
+    def restoring_quadratic(self) -> Optional[np.ndarray]: ...
+    @property
+    def restoring_cubic(self) -> Optional[np.ndarray]: ...
+    @property
+    def fitted_range(self) -> Optional[np.ndarray]: ...
     @property
     def n_modes(self) -> int: ...
     @property
@@ -374,7 +388,19 @@ class SquareSail:
         follower: bool = False,
         verbose: bool = False,
         reference: str = "pretensioned",
+        static_correction: Sequence[str] = ...,
     ) -> StructuralResult: ...
+    def nonlinear_body(
+        self,
+        n_modes: int = 3,
+        loads: Optional[Sequence[Union[SolarPressure, PointForce]]] = None,
+        *,
+        amplitude: float = 2.5,
+        inertia_correction: bool = True,
+        patterns: str = "loads",
+        verbose: bool = False,
+    ) -> ModalBody: ...
+    def condensed_restoring_force(self, body: ModalBody, q: npt.ArrayLike, *, steps: int = 6) -> np.ndarray: ...
     def calculix_deck(self, pressure: float = ..., n_modes: int = 10) -> str: ...
     def frequency_table(
         self,
