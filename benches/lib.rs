@@ -8,7 +8,7 @@
 use std::sync::Arc;
 
 use sailcore_core::examples::skewed_cross;
-use sailcore_core::{BodyData, Controls, Drive, Formulation, LoadSpec, Method, ModalBody, Model, PressureLaw, RunOptions, Simulator, State};
+use sailcore_core::{BodyData, Controls, Drive, Formulation, LoadSpec, Method, ModalBody, Model, NonlinearData, PressureLaw, RunOptions, Simulator, State};
 
 /// The paper's solar pressure at 1.5254e11 m (Pa): sailcore-core's one definition.
 pub use sailcore_core::PAPER_PRESSURE;
@@ -103,6 +103,41 @@ pub fn pressure_model(body: Arc<ModalBody>) -> Arc<Model> {
 /// Maneuver-1 loads on [`random_body`] (for the right-hand-side benches at any n).
 pub fn rhs_model(n_modes: usize, formulation: Formulation) -> Arc<Model> {
     Arc::new(Model::new(random_body(n_modes, 7), formulation, &[paper_pressure()], None).expect("valid model"))
+}
+
+/// Maneuver-1 loads on [`random_body`] made nonlinear: a seeded expansion E (symmetric in
+/// k, l) and seeded fully symmetric B, A of the restoring force (the nonlinear right-hand
+/// side's cost depends only on n).
+pub fn nonlinear_rhs_model(n_modes: usize) -> Arc<Model> {
+    let body = random_body(n_modes, 7);
+    let n = n_modes;
+    let mut rng = Lcg::new(11);
+    let mut expansion = vec![0.0; body.n_nodes() * 3 * n * n];
+    for blk in expansion.chunks_mut(n * n) {
+        for k in 0..n {
+            for l in k..n {
+                let v = 1e-3 * rng.uniform();
+                blk[k * n + l] = v;
+                blk[l * n + k] = v;
+            }
+        }
+    }
+    // t_{i...} = s · Π_j (1 + 0.1 i_j): symmetric under every permutation of its indices
+    let sym = |order: u32, s: f64| -> Vec<f64> {
+        (0..n.pow(order))
+            .map(|flat| {
+                let (mut idx, mut prod) = (flat, s);
+                for _ in 0..order {
+                    prod *= 1.0 + 0.1 * (idx % n) as f64;
+                    idx /= n;
+                }
+                prod
+            })
+            .collect()
+    };
+    let data = NonlinearData { expansion, quadratic: sym(3, 1e-4), cubic: sym(4, 1e-5), fitted_range: vec![f64::INFINITY; n] };
+    let body = Arc::new(body.with_nonlinear(data).expect("valid nonlinear terms"));
+    Arc::new(Model::new(body, Formulation::Nonlinear, &[paper_pressure()], None).expect("valid model"))
 }
 
 /// Model of maneuver 1 (translational): constant solar pressure along the body normals.

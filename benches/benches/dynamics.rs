@@ -1,11 +1,12 @@
 //! Right-hand side of the reduced model (`sailcore_core::dynamics`): assemble M(q) and Q,
 //! solve by the 6 × 6 Schur complement, Euler-parameter kinematics.  Foreshortening
-//! formulation, the paper's pressure load, a generic seeded state; n = 3, 10, 30, 100.
+//! formulation, the paper's pressure load, a generic seeded state; n = 3, 10, 30, 100; the
+//! nonlinear formulation at n = 3 and 6 beside foreshortening at the same n.
 
 use std::hint::black_box;
 
 use criterion::{criterion_group, criterion_main, BenchmarkId, Criterion};
-use sailcore_benches::{generic_state, rhs_model, rotational_model, MODE_COUNTS};
+use sailcore_benches::{generic_state, nonlinear_rhs_model, rhs_model, rotational_model, MODE_COUNTS};
 use sailcore_core::dynamics::{mass_matrix, rhs};
 use sailcore_core::{Controls, Drive, Formulation, Workspace};
 
@@ -34,6 +35,24 @@ fn bench_rhs(c: &mut Criterion) {
     group.bench_function("foreshortening_follower/3", |b| {
         b.iter(|| rhs(&model, &mut ws, 0.0, black_box(&y), &drive, &mut dydt).unwrap());
     });
+    // The nonlinear formulation (per-node expansion in the constants, the polynomial restoring
+    // force in the modal row) at the coordinate counts of a nonlinear body, n = 3 and 6 (its
+    // baseline: foreshortening/3 above and foreshortening/6 here, on the same random body).
+    for n in [3, 6] {
+        for (label, model) in [("nonlinear", nonlinear_rhs_model(n)), ("foreshortening", rhs_model(n, Formulation::Foreshortening))] {
+            if label == "foreshortening" && n == 3 {
+                continue;
+            }
+            let mut ws = Workspace::new(&model);
+            let y = generic_state(&model, 1);
+            let controls = Controls { modal_force: vec![0.0; n], ..Controls::default() };
+            let drive = Drive::free(&controls);
+            let mut dydt = vec![0.0; model.state_dim()];
+            group.bench_with_input(BenchmarkId::new(label, n), &n, |b, _| {
+                b.iter(|| rhs(&model, &mut ws, 0.0, black_box(&y), &drive, &mut dydt).unwrap());
+            });
+        }
+    }
     group.finish();
 }
 

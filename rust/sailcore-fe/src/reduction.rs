@@ -120,6 +120,10 @@ fn m_dot(mass: &[f64], a: &[f64], b: &[f64]) -> f64 {
     mass.iter().zip(a).zip(b).map(|((m, x), y)| m * x * y).sum()
 }
 
+fn dot(a: &[f64], b: &[f64]) -> f64 {
+    a.iter().zip(b).map(|(x, y)| x * y).sum()
+}
+
 /// `modes` (of the tangent at `u`) extended by the static responses `K_T(u)⁻¹ f` of
 /// `patterns`, M-orthonormalised against the modes and each other (a response already in
 /// their span is dropped), then re-solved as the Ritz problem `Vᵀ K V x = ω² x` in the span:
@@ -448,7 +452,7 @@ pub fn nonlinear_body(params: &SailParams, loads_: &[LoadSpec], opts: &Nonlinear
     let mut reach = vec![0.0f64; n];
     for p in &patterns {
         for k in 0..n {
-            let qk = m_dot(&vec![1.0; n_dof], modes.shape(k), &p.force) / omega2[k];
+            let qk = dot(modes.shape(k), &p.force) / omega2[k];
             reach[k] = reach[k].max(opts.amplitude * qk.abs());
         }
     }
@@ -485,7 +489,7 @@ pub fn nonlinear_body(params: &SailParams, loads_: &[LoadSpec], opts: &Nonlinear
         }
         let mut f = vec![0.0; n_dof];
         for k in 0..n {
-            let fk = m_dot(&vec![1.0; n_dof], modes.shape(k), &p.force);
+            let fk = dot(modes.shape(k), &p.force);
             f.iter_mut().zip(modes.shape(k)).zip(&mass).for_each(|((x, v), m)| *x += fk * m * v);
         }
         f
