@@ -30,7 +30,7 @@ pub use calculix::{calculix_deck, DeckOptions};
 pub use error::{FeError, Result};
 pub use limits::{check_size, estimate_size, SizeEstimate, MAX_BYTES, MAX_MODES, MAX_NODES};
 pub use model::Model;
-pub use transient::{transient, FreeSail, Stepper, TransientOptions, TransientReport, TransientRun};
+pub use transient::{transient, FreeSail, NodeSet, Stepper, TransientOptions, TransientReport, TransientRun};
 pub use params::{CornerPlacement, FilmLaw, FilmTiling, Material, ParamValue, SailParams, WrinkleTangent};
 /// The paper's solar pressure at 1.5254e11 m, Pa (the core's one definition).
 pub use sailcore_core::PAPER_PRESSURE;

@@ -1,6 +1,9 @@
 //! Full-order transient analysis of the free sail (the paper's ABAQUS/Explicit runs, Sec. IV):
 //! the same mesh, elements, materials and point masses as the structural model, started at
-//! rest from the pretensioned equilibrium with its stresses, hub free, no damping.
+//! rest from the pretensioned equilibrium with its stresses, hub free, no damping.  For
+//! checking statics directly: the hub held fixed (`hub_fixed`), mass-proportional
+//! dynamic-relaxation damping (`damping`), the displacements of any node set and the film's
+//! largest deflection per sample.
 //!
 //! Kinematics exact for large rigid motion: total-Lagrangian CST membranes with the
 //! tension-field law ([`Membrane::force_energy`](crate::elements::Membrane::force_energy)),
@@ -30,7 +33,7 @@ use sailcore_core::{Interrupt, InterruptHandle, Layout, LoadSpec, NodeRef, Press
 
 use crate::assembly::Assembly;
 use crate::error::{invalid, FeError, Result};
-use crate::model::Model;
+use crate::model::{Model, NodeKind};
 use crate::params::SailParams;
 use crate::sail;
 use crate::statics::{Progress, Solver, StaticOptions};
@@ -58,11 +61,84 @@ pub struct TransientOptions {
     pub omega: [f64; 3],
     /// Refuse runs needing more steps than this.
     pub max_steps: usize,
+    /// Hold the hub node fixed (all six dofs): the body frame stays the inertial one and the
+    /// support's reaction is reported.  `velocity` and `omega` must then be zero.
+    pub hub_fixed: bool,
+    /// Mass-proportional (Rayleigh α) damping, 1/s: a force `−α m v` on every node and
+    /// `−α J ω` on every nodal spin (dynamic relaxation); 0: none.  Modal damping ratio
+    /// `α/(2ω)`; critical for a mode of frequency f at `α = 4π f`.
+    pub damping: f64,
+    /// Nodes whose displacements the run records besides the probes.
+    pub nodes: NodeSet,
 }
 
 impl Default for TransientOptions {
     fn default() -> Self {
-        TransientOptions { dt: None, safety: 0.8, mass_scaling: None, rotary_inertia: 1.0, position: [0.0; 3], velocity: [0.0; 3], omega: [0.0; 3], max_steps: 50_000_000 }
+        TransientOptions {
+            dt: None,
+            safety: 0.8,
+            mass_scaling: None,
+            rotary_inertia: 1.0,
+            position: [0.0; 3],
+            velocity: [0.0; 3],
+            omega: [0.0; 3],
+            max_steps: 50_000_000,
+            hub_fixed: false,
+            damping: 0.0,
+            nodes: NodeSet::None,
+        }
+    }
+}
+
+/// A set of nodes whose displacements a run records ([`TransientOptions::nodes`]).
+#[derive(Clone, Debug, Default, PartialEq)]
+pub enum NodeSet {
+    /// None (the probes only).
+    #[default]
+    None,
+    /// Every node, in index order.
+    All,
+    /// Every node of one kind ("hub", "boom", "mast", "film"), in index order.
+    Kind(NodeKind),
+    /// These nodes, by index or probe name, in this order.
+    List(Vec<NodeRef>),
+}
+
+impl NodeSet {
+    /// The names a set can be given by.
+    pub const NAMES: [&'static str; 5] = ["all", "film", "boom", "mast", "hub"];
+
+    /// The set called `name` (one of [`NodeSet::NAMES`]).
+    pub fn named(name: &str) -> Option<NodeSet> {
+        Some(match name {
+            "all" => NodeSet::All,
+            "film" => NodeSet::Kind(NodeKind::Film),
+            "boom" => NodeSet::Kind(NodeKind::Boom),
+            "mast" => NodeSet::Kind(NodeKind::Mast),
+            "hub" => NodeSet::Kind(NodeKind::Hub),
+            _ => return None,
+        })
+    }
+
+    /// The node indices of this set on `model` (field `nodes` in errors).
+    pub fn resolve(&self, model: &Model) -> Result<Vec<usize>> {
+        let n = model.n_nodes();
+        Ok(match self {
+            NodeSet::None => Vec::new(),
+            NodeSet::All => (0..n).collect(),
+            NodeSet::Kind(kind) => (0..n).filter(|&k| model.node_kind[k] == *kind).collect(),
+            NodeSet::List(list) => list
+                .iter()
+                .enumerate()
+                .map(|(i, r)| match r {
+                    NodeRef::Index(k) if *k < n => Ok(*k),
+                    NodeRef::Index(k) => Err(invalid(&format!("nodes[{i}]"), format!("a node index < {n}"), k)),
+                    NodeRef::Probe(name) => model
+                        .probe(name)
+                        .ok_or_else(|| invalid(&format!("nodes[{i}]"), format!("a node index or one of {:?}", model.probes.iter().map(|p| &p.0).collect::<Vec<_>>()), format!("{name:?}"))),
+                })
+                .collect::<Result<_>>()?,
+        })
     }
 }
 
@@ -90,6 +166,24 @@ pub struct TransientReport {
     pub equilibrium_residual: f64,
     /// Wall-clock time of the time stepping (without the set-up), s.
     pub seconds: f64,
+    /// Energy dissipated by the damping up to each sample (T), J (trapezoid rule per step;
+    /// zeros without damping): `energy + dissipated − work` is conserved to O(h²).
+    pub dissipated: Vec<f64>,
+    /// Force the support exerts on the hub at each sample (T × 3), N, inertial = body frame
+    /// (`hub_fixed`; zeros when the hub is free): at a static equilibrium it balances the
+    /// loads, `Σ f_ext + reaction = 0`.
+    pub hub_reaction_force: Vec<f64>,
+    /// Moment the support exerts on the hub at each sample (T × 3), N m (zeros when free).
+    pub hub_reaction_moment: Vec<f64>,
+    /// The recorded nodes ([`TransientOptions::nodes`]), indices (n_out).
+    pub nodes: Vec<usize>,
+    /// Displacements of the recorded nodes in the body frame (T × n_out × 3), m: as the
+    /// probes, `Aᵀ (x_i − x_hub) − r_i`.
+    pub nodal_displacements: Vec<f64>,
+    /// The film's largest deflection at each sample (T), m: the body-frame u_z of largest
+    /// magnitude over the film nodes, with its sign (the figure
+    /// [`Analysis::max_deflection`](crate::Analysis::max_deflection) gives of a static state).
+    pub max_film_deflection: Vec<f64>,
 }
 
 /// Samples of a run on the reduced model's terms (a core [`Trajectory`] with no modal
@@ -115,7 +209,8 @@ enum Load {
 /// The free sail ready to integrate: model, pretensioned equilibrium, lumped masses.
 #[derive(Clone, Debug)]
 pub struct FreeSail {
-    /// The FE model (its `fixed_dofs` are ignored here: the sail is free).
+    /// The FE model (its `fixed_dofs` are ignored here: the sail is free, or its hub node
+    /// alone is held with [`TransientOptions::hub_fixed`]).
     pub model: Model,
     /// Node positions at the pretensioned equilibrium (hub at the origin), m.
     pub x0: Vec<V3>,
@@ -494,12 +589,15 @@ impl FreeSail {
         let mut st = self.stepper_resolved(loads, opts);
         let layout = Layout::new(0);
         let probe_nodes: Vec<usize> = model.probes.iter().map(|p| p.1).collect();
+        let out_nodes = opts.nodes.resolve(model)?;
+        let film_nodes: Vec<usize> = (0..n).filter(|&k| model.node_kind[k] == NodeKind::Film).collect();
         let mut tr = Trajectory::default();
         let mut report = TransientReport {
             stable_step: self.stable_step,
             added_mass: self.added_mass,
             total_mass: self.mass.iter().sum(),
             equilibrium_residual: self.equilibrium_residual,
+            nodes: out_nodes.clone(),
             ..Default::default()
         };
         let mut t = 0.0;
@@ -565,14 +663,29 @@ impl FreeSail {
             tr.energy.push(kinetic + strain);
             tr.linear_momentum.extend_from_slice(lin.as_slice());
             tr.angular_momentum.extend_from_slice(ang.as_slice());
+            // elastic displacement in the body frame, u = Aᵀ (x_i − x_hub) − r_i
+            let elastic = |p: usize| a.transpose() * (s.x[p] - s.x[hub]) - (self.x0[p] - self.x0[hub]);
             for &p in &probe_nodes {
-                let u = a.transpose() * (s.x[p] - s.x[hub]) - (self.x0[p] - self.x0[hub]);
+                let u = elastic(p);
                 tr.max_probe_displacement = tr.max_probe_displacement.max(u.norm());
                 tr.probes.extend_from_slice(u.as_slice());
             }
+            for &p in &out_nodes {
+                report.nodal_displacements.extend_from_slice(elastic(p).as_slice());
+            }
+            let normal = a.column(2);
+            let deflection = film_nodes
+                .iter()
+                .map(|&p| normal.dot(&(s.x[p] - s.x[hub])) - (self.x0[p].z - self.x0[hub].z))
+                .fold(0.0f64, |m, w| if w.abs() > m.abs() { w } else { m });
+            report.max_film_deflection.push(deflection);
+            let (force, moment) = if opts.hub_fixed { (fo.f[hub] - fo.ext[hub], fo.m[hub]) } else { (V3::zeros(), V3::zeros()) };
+            report.hub_reaction_force.extend_from_slice(force.as_slice());
+            report.hub_reaction_moment.extend_from_slice(moment.as_slice());
             report.work.push(st.work);
             report.impulse.extend_from_slice(st.impulse.as_slice());
             report.strain_energy.push(strain);
+            report.dissipated.push(st.dissipated);
         }
         report.seconds = started.elapsed().as_secs_f64();
         let steps = st.steps;
@@ -608,7 +721,31 @@ impl FreeSail {
         let s = State { x: self.x0.clone(), v, r: self.r0.clone(), w };
         let mut fo = Forces::new(n);
         self.forces(&loads, &s, &origin, &mut fo);
-        Stepper { sail: self, loads, origin, s, fo, x_old: vec![V3::zeros(); n], ext_old: vec![V3::zeros(); n], work: 0.0, impulse: V3::zeros(), t: 0.0, steps: 0 }
+        let fixed = opts.hub_fixed.then_some(hub);
+        let damping = opts.damping;
+        let twice_kinetic = if damping != 0.0 { self.twice_kinetic(&s) } else { 0.0 };
+        Stepper {
+            sail: self,
+            loads,
+            origin,
+            s,
+            fo,
+            x_old: vec![V3::zeros(); n],
+            ext_old: vec![V3::zeros(); n],
+            fixed,
+            damping,
+            twice_kinetic,
+            work: 0.0,
+            impulse: V3::zeros(),
+            dissipated: 0.0,
+            t: 0.0,
+            steps: 0,
+        }
+    }
+
+    /// `Σ m v² + J ω²` of state `s`, J.
+    fn twice_kinetic(&self, s: &State) -> f64 {
+        (0..self.model.n_nodes()).map(|i| self.mass[i] * s.v[i].norm_squared() + if self.model.has_rotation[i] { self.inertia[i] * s.w[i].norm_squared() } else { 0.0 }).sum()
     }
 }
 
@@ -622,10 +759,18 @@ pub struct Stepper<'a> {
     fo: Forces,
     x_old: Vec<V3>,
     ext_old: Vec<V3>,
+    /// The node held fixed (the hub with `hub_fixed`).
+    fixed: Option<usize>,
+    /// Mass-proportional damping α, 1/s.
+    damping: f64,
+    /// `Σ m v² + J ω²` at the current state (kept only with damping), J.
+    twice_kinetic: f64,
     /// Work of the loads so far, J.
     pub work: f64,
-    /// Impulse of the loads so far, N s.
+    /// Impulse of the loads so far, N s (with a fixed hub, without the support's).
     pub impulse: V3,
+    /// Energy dissipated by the damping so far, J.
+    pub dissipated: f64,
     /// Time, s.
     pub t: f64,
     /// Steps taken.
@@ -634,18 +779,28 @@ pub struct Stepper<'a> {
 
 impl Stepper<'_> {
     /// One step `h` (s) of central differences in velocity-Verlet form: half kick, drift
-    /// (rotations `R ← exp([h ω]×) R`), forces at the new state, half kick.
+    /// (rotations `R ← exp([h ω]×) R`), forces at the new state, half kick.  With damping α
+    /// the first half kick takes `−α v` at the start of the step and the second at its end
+    /// (implicit, a division by `1 + αh/2`): together the classical central difference with
+    /// the damping at the half-step velocity, second order, stable up to the same
+    /// `h ≤ 2/ω_max` for any α ≥ 0 (α = 0: the undamped scheme exactly, factors 1).  A fixed
+    /// node (the hub with `hub_fixed`) keeps its position, rotation and zero velocities.
     pub fn step(&mut self, h: f64) {
         let sail = self.sail;
         let model = &sail.model;
         let n = model.n_nodes();
         let (s, fo) = (&mut self.s, &mut self.fo);
+        let keep = 1.0 - 0.5 * self.damping * h;
+        let shrink = 1.0 / (1.0 + 0.5 * self.damping * h);
         for i in 0..n {
-            s.v[i] += (fo.ext[i] - fo.f[i]) * (0.5 * h / sail.mass[i]);
             self.x_old[i] = s.x[i];
+            if self.fixed == Some(i) {
+                continue;
+            }
+            s.v[i] = s.v[i] * keep + (fo.ext[i] - fo.f[i]) * (0.5 * h / sail.mass[i]);
             s.x[i] += s.v[i] * h;
             if model.has_rotation[i] {
-                s.w[i] -= fo.m[i] * (0.5 * h / sail.inertia[i]);
+                s.w[i] = s.w[i] * keep - fo.m[i] * (0.5 * h / sail.inertia[i]);
                 s.r[i] = skew_exp(s.w[i] * h) * s.r[i];
             }
         }
@@ -657,10 +812,19 @@ impl Stepper<'_> {
             let mean = (self.ext_old[i] + fo.ext[i]) * 0.5;
             self.impulse += mean * h;
             self.work += mean.dot(&(s.x[i] - self.x_old[i]));
-            s.v[i] += (fo.ext[i] - fo.f[i]) * (0.5 * h / sail.mass[i]);
-            if model.has_rotation[i] {
-                s.w[i] -= fo.m[i] * (0.5 * h / sail.inertia[i]);
+            if self.fixed == Some(i) {
+                continue;
             }
+            s.v[i] = (s.v[i] + (fo.ext[i] - fo.f[i]) * (0.5 * h / sail.mass[i])) * shrink;
+            if model.has_rotation[i] {
+                s.w[i] = (s.w[i] - fo.m[i] * (0.5 * h / sail.inertia[i])) * shrink;
+            }
+        }
+        if self.damping != 0.0 {
+            // the damping's power α Σ (m v² + J ω²), trapezoid rule over the step
+            let twice_kinetic = sail.twice_kinetic(s);
+            self.dissipated += 0.5 * h * self.damping * (self.twice_kinetic + twice_kinetic);
+            self.twice_kinetic = twice_kinetic;
         }
         self.steps += 1;
     }
@@ -719,6 +883,12 @@ fn check_options(opts: &TransientOptions) -> Result<()> {
         if !v.iter().all(|c| c.is_finite()) {
             return Err(invalid(field, "a finite 3-vector", format!("{v:?}")));
         }
+        if opts.hub_fixed && field != "position" && v != [0.0; 3] {
+            return Err(invalid(field, "zero with hub_fixed (the hub is held at rest)", format!("{v:?}")));
+        }
+    }
+    if !(opts.damping.is_finite() && opts.damping >= 0.0) {
+        return Err(invalid("damping", "a finite mass-proportional damping >= 0 1/s", opts.damping));
     }
     Ok(())
 }

@@ -5,7 +5,7 @@ use std::sync::Arc;
 
 use nalgebra::Vector3;
 use sailcore_core::{Formulation, LoadSpec, Model as ReducedModel, NodeRef, PressureLaw, RunOptions, Simulator};
-use sailcore_fe::{analyze, AnalysisOptions, FreeSail, ParamValue, SailParams, TransientOptions, PAPER_PRESSURE};
+use sailcore_fe::{analyze, AnalysisOptions, FreeSail, NodeSet, ParamValue, SailParams, TransientOptions, PAPER_PRESSURE};
 
 fn coarse() -> SailParams {
     let mut p = SailParams::default();
@@ -139,4 +139,103 @@ fn runs_stop_when_interrupted_or_unstable() {
     let err = sail.run(&[pressure()], 200.0, Some(&[0.0, 200.0]), &unstable, None, None).unwrap_err();
     assert!(matches!(err, FeError::Transient { .. }), "{err}");
     assert!(err.to_string().contains("transient analysis failed at t = "), "{err}");
+}
+
+/// The hub-fixed, damped transient under the reference pressure (stepped on at t = 0) settles
+/// to the FE's own nonlinear static solution on `params`: dynamic relaxation with
+/// mass-proportional damping critical for the first mode (α = 4π f1).  Returns the static
+/// deflection, the settled one, its change over the last 20 s and the run.
+fn relax_to_static(params: &SailParams, t_end: f64) -> (f64, f64, f64, sailcore_fe::TransientRun) {
+    // the transient's pressure follows the film's current normals: the follower statics
+    let statics = analyze(params, &AnalysisOptions { n_modes: 1, follower: true, ..Default::default() }, None).unwrap();
+    let f1 = statics.modes.frequencies_hz()[0];
+    let opts = TransientOptions { hub_fixed: true, damping: 4.0 * std::f64::consts::PI * f1, nodes: NodeSet::named("film").unwrap(), ..Default::default() };
+    let sail = FreeSail::new(params, &opts, None, None).unwrap();
+    // every 50 s, and 20 s before the end to see that it settled
+    let t_eval: Vec<f64> = (0..t_end as usize / 50).map(|k| 50.0 * k as f64).chain([t_end - 20.0, t_end]).collect();
+    let run = sail.run(&[pressure()], t_end, Some(&t_eval), &opts, None, None).unwrap();
+    let d = &run.report.max_film_deflection;
+    let last = *d.last().unwrap();
+    let change = (last - d[d.len() - 2]).abs();
+    eprintln!(
+        "f1 {f1} Hz, damping {} 1/s: static {} m (dead load {}), settled {last} m (rel. diff {:.2e}), last 20 s {change:.2e} m; {} steps in {:.2} s",
+        opts.damping,
+        statics.max_deflection,
+        analyze(params, &AnalysisOptions { n_modes: 1, ..Default::default() }, None).unwrap().max_deflection,
+        (last - statics.max_deflection) / statics.max_deflection,
+        run.report.steps,
+        run.report.seconds
+    );
+    (statics.max_deflection, last, change, run)
+}
+
+/// Dynamic relaxation on the coarse mesh reproduces the nonlinear static deflection
+/// (measured: 0.87151776 m against the statics' 0.87139535 m, 1.4e-4; the transient's
+/// corotational beams against the statics' moderate-rotation beams), with the hub held
+/// exactly, the support's reaction balancing the pressure and the energy balance closed by
+/// the dissipated energy.
+#[test]
+fn damped_hub_fixed_transient_settles_to_the_static_deflection() {
+    let (statics, settled, change, run) = relax_to_static(&coarse(), 500.0);
+    let tr = &run.trajectory;
+    let r = &run.report;
+    let t_count = tr.t.len();
+    assert!(change < 1e-6 * statics, "not settled: {change} m over the last 20 s");
+    assert!((settled - statics).abs() < 3e-4 * statics, "settled {settled} m vs static {statics} m");
+    // the hub held: position and attitude exactly the start's, the body frame the inertial one
+    for k in 0..t_count {
+        assert_eq!(&tr.y[13 * k..13 * k + 7], &[0.0, 0.0, 0.0, 1.0, 0.0, 0.0, 0.0], "t {}", tr.t[k]);
+    }
+    // the film set: its largest |u_z| is the reported series
+    let n_out = r.nodes.len();
+    assert!(n_out > 10);
+    for k in 0..t_count {
+        let w = (0..n_out).map(|j| r.nodal_displacements[(k * n_out + j) * 3 + 2]).fold(0.0f64, |m, w| if w.abs() > m.abs() { w } else { m });
+        assert_eq!(w, r.max_film_deflection[k]);
+    }
+    // at rest under the pressure: the support carries it (p × the film's projected area,
+    // a little below the flat area: measured 3.4e-5)
+    let load = PAPER_PRESSURE * FreeSail::new(&coarse(), &TransientOptions::default(), None, None).unwrap().model.film_area.iter().sum::<f64>();
+    let reaction = r.hub_reaction_force[3 * (t_count - 1) + 2];
+    assert!((reaction + load).abs() < 2e-4 * load, "reaction {reaction} N vs load {load} N");
+    // kinetic + strain + dissipated = work of the pressure (measured 1.7e-9)
+    let (e, w, dis) = (tr.energy[t_count - 1], r.work[t_count - 1], r.dissipated[t_count - 1]);
+    eprintln!("energy {e} + dissipated {dis} = {} vs work {w}", e + dis);
+    assert!(dis > 0.3 * w && (e + dis - w).abs() < 1e-6 * w, "energy {e} + dissipated {dis} vs work {w} J");
+}
+
+/// The same on the paper's default mesh (1974 nodes), by hand: `cargo test --release -p
+/// sailcore-fe --test transient -- --ignored --nocapture` (about 5 minutes of CPU).  The
+/// figure is recorded in docs/validation.md §10.1.
+#[test]
+#[ignore]
+fn default_mesh_relaxes_to_the_static_deflection() {
+    let started = std::time::Instant::now();
+    let (statics, settled, change, _) = relax_to_static(&SailParams::default(), 500.0);
+    eprintln!("default mesh: static {statics} m, settled {settled} m, change {change:.2e} m, total {:.1} s", started.elapsed().as_secs_f64());
+    assert!((settled - statics).abs() < 1e-3 * statics && change < 1e-6 * statics);
+}
+
+/// With the hub fixed the velocities and the spin must be zero; the damping is >= 0; node
+/// sets name real nodes.
+#[test]
+fn new_options_are_checked() {
+    let sail = FreeSail::new(&coarse(), &TransientOptions::default(), None, None).unwrap();
+    let run = |opts: TransientOptions| sail.run(&[], 1.0, None, &opts, None, None).unwrap_err().to_string();
+    assert!(run(TransientOptions { hub_fixed: true, velocity: [1.0, 0.0, 0.0], ..Default::default() }).contains("velocity"));
+    assert!(run(TransientOptions { hub_fixed: true, omega: [0.0, 0.0, 0.01], ..Default::default() }).contains("omega"));
+    assert!(run(TransientOptions { damping: -1.0, ..Default::default() }).contains("damping"));
+    assert!(run(TransientOptions { damping: f64::NAN, ..Default::default() }).contains("damping"));
+    assert!(run(TransientOptions { nodes: NodeSet::List(vec![NodeRef::Index(0), NodeRef::Index(1_000_000)]), ..Default::default() }).contains("nodes[1]"));
+    assert!(run(TransientOptions { nodes: NodeSet::List(vec![NodeRef::Probe("nowhere".into())]), ..Default::default() }).contains("nodes[0]"));
+    assert_eq!(NodeSet::named("films"), None);
+    // probes by name, in the order given; their displacements are the probes'
+    let opts = TransientOptions { nodes: NodeSet::List(vec![NodeRef::Probe("tip3".into()), NodeRef::Index(0)]), ..Default::default() };
+    let out = sail.run(&[pressure()], 5.0, Some(&[0.0, 5.0]), &opts, None, None).unwrap();
+    let tip3 = sail.model.probe("tip3").unwrap();
+    assert_eq!(out.report.nodes, vec![tip3, 0]);
+    let np = out.probe_names.len();
+    let p = out.probe_names.iter().position(|n| n == "tip3").unwrap();
+    assert_eq!(&out.report.nodal_displacements[6..9], &out.trajectory.probes[(np + p) * 3..(np + p) * 3 + 3]);
+    assert!(out.report.hub_reaction_force.iter().all(|&f| f == 0.0) && out.report.dissipated.iter().all(|&d| d == 0.0));
 }
