@@ -1,5 +1,6 @@
 """The full nonlinear FE sail in time (SquareSail.transient) on a coarse mesh: the Result it
-returns, conservation without loads, F/m under pressure, agreement with the reduced model."""
+returns, conservation without loads, F/m under pressure, agreement with the reduced model,
+the hub held and damped to the static equilibrium, node-set output."""
 
 import numpy as np
 import pytest
@@ -68,6 +69,53 @@ def test_small_loads_agree_with_the_reduced_model(sail):
     assert err[40] < 0.02 and err[40] < 0.5 * err[3], err
 
 
+def test_hub_fixed_damped_transient_settles_to_the_statics(sail):
+    # dynamic relaxation: the reference pressure stepped on, the hub held, mass-proportional
+    # damping critical for the first mode; it settles to the FE's own nonlinear static
+    # deflection (the follower statics: the transient's pressure follows the film's normals)
+    # to 1.4e-4 (the corotational against the moderate-rotation beams); 0.87152 against
+    # 0.87140 m on this mesh
+    p = sailcore.PAPER_PRESSURE
+    statics = sail.analyze(p, 1, follower=True)
+    damping = 4 * np.pi * statics.frequencies_hz[0]
+    r = sail.transient(500.0, loads=[sailcore.SolarPressure(p)], hub_fixed=True, damping=damping, nodes="film",
+                       t_eval=[0.0, 250.0, 480.0, 500.0])
+    w = r.max_film_deflection
+    assert w.shape == (4,) and abs(w[-1] - w[-2]) < 1e-6 * w[-1]
+    assert w[-1] == pytest.approx(statics.max_deflection, rel=3e-4)
+    # the hub held: the body frame is the inertial one
+    assert not r.position.any() and not r.velocity.any() and not r.omega.any()
+    assert (r.quaternion == [1.0, 0.0, 0.0, 0.0]).all()
+    # the film set's largest |u_z| is the series
+    u = r.nodal_displacements
+    assert u.shape == (4, len(r.node_indices), 3)
+    k = np.abs(u[:, :, 2]).argmax(axis=1)
+    np.testing.assert_array_equal(u[np.arange(4), k, 2], w)
+    # the support carries the pressure; the damping closes the energy balance
+    area = sail.analyze(p, 1).body.area.sum()
+    assert r.report["hub_reaction_force"][-1] == pytest.approx([0.0, 0.0, -p * area], rel=2e-4, abs=1e-7)
+    assert r.energy[-1] + r.report["dissipated"][-1] == pytest.approx(r.report["work"][-1], rel=1e-6)
+
+
+def test_hub_fixed_without_damping_keeps_energy_and_records_node_sets(sail):
+    p = sailcore.PAPER_PRESSURE
+    r = sail.transient(20.0, loads=[sailcore.SolarPressure(p)], hub_fixed=True, nodes=["tip1", 0, "tip3"],
+                       t_eval=np.linspace(0, 20, 5))
+    # the support does no work: kinetic + strain = work of the pressure; nothing dissipated
+    np.testing.assert_allclose(r.energy, r.report["work"], rtol=1e-6)
+    assert not r.report["dissipated"].any()
+    assert not r.position.any()
+    assert r.node_indices.shape == (3,) and r.node_indices[1] == 0
+    np.testing.assert_array_equal(r.nodal_displacements[:, 0], r.probe("tip1"))
+    np.testing.assert_array_equal(r.nodal_displacements[:, 2], r.probe("tip3"))
+    assert not r.nodal_displacements[:, 1].any()
+    # without nodes: an empty set, the film's largest deflection all the same
+    free = sail.transient(20.0, loads=[sailcore.SolarPressure(p)], t_eval=[0.0, 20.0])
+    assert free.nodal_displacements.shape == (2, 0, 3) and free.node_indices.shape == (0,)
+    assert 0.1 < free.max_film_deflection[-1] < 1.0
+    assert not free.report["hub_reaction_force"].any()
+
+
 def test_bad_input_names_the_field(sail):
     with pytest.raises(sailcore.InputError, match="t_end"):
         sail.transient(0.0)
@@ -77,6 +125,18 @@ def test_bad_input_names_the_field(sail):
         sail.transient(1.0, loads=[sailcore.PointForce("nowhere", [0, 0, 1.0])])
     with pytest.raises(sailcore.InputError, match="t_eval"):
         sail.transient(1.0, t_eval=[0.0, 2.0])
+    with pytest.raises(sailcore.InputError, match="damping"):
+        sail.transient(1.0, damping=-0.1)
+    with pytest.raises(sailcore.InputError, match="omega"):
+        sail.transient(1.0, hub_fixed=True, omega=[0, 0, 0.01])
+    with pytest.raises(sailcore.InputError, match="nodes"):
+        sail.transient(1.0, nodes="films")
+    with pytest.raises(sailcore.InputError, match=r"nodes\[1\]"):
+        sail.transient(1.0, nodes=[0, True])
+    with pytest.raises(sailcore.InputError, match=r"nodes\[0\]"):
+        sail.transient(1.0, nodes=[10**9])
+    with pytest.raises(sailcore.InputError, match="nodes"):
+        sail.transient(1.0, nodes=3)
 
 
 def _scenario(**model):

@@ -399,6 +399,9 @@ class SquareSail:
         velocity: Optional[_Vector] = None,
         omega: Optional[_Vector] = None,
         max_steps: Optional[int] = None,
+        hub_fixed: bool = False,
+        damping: float = 0.0,
+        nodes: Optional[Union[str, Sequence[Union[int, str]]]] = None,
         verbose: bool = False,
     ) -> Any: ...
 

@@ -9,12 +9,12 @@ use pyo3::prelude::*;
 use pyo3::types::{PyBool, PyDict};
 use sailcore_fe::statics::StaticReport;
 use sailcore_fe::stress::FilmStress;
-use sailcore_fe::{Analysis, AnalysisOptions, ParamValue, ReferenceState, SailParams, TransientOptions, PAPER_PRESSURE};
+use sailcore_fe::{Analysis, AnalysisOptions, NodeSet, ParamValue, ReferenceState, SailParams, TransientOptions, PAPER_PRESSURE};
 
 use crate::body::{PyMassProperties, PyModalBody};
 use crate::convert::{array, count, frozen_array, read_array, read_vec3};
 use crate::errors::{guarded, invalid, to_py};
-use crate::loads::PyStiffnessTable;
+use crate::loads::{node_ref, PyStiffnessTable};
 use crate::signals::SignalCheck;
 use crate::simulator::{load_spec, PyTrajectory};
 use sailcore_core::Interrupt;
@@ -52,6 +52,16 @@ fn params_dict<'py>(py: Python<'py>, p: &SailParams) -> PyResult<Bound<'py, PyDi
         d.set_item(*name, param_to_py(py, p.get(name).expect("a listed name"))?)?;
     }
     Ok(d)
+}
+
+/// `SquareSail.transient(nodes=...)`: a set name or a sequence of node indices / probe names.
+fn node_set(v: &Bound<'_, PyAny>) -> PyResult<NodeSet> {
+    if let Ok(name) = v.extract::<String>() {
+        return NodeSet::named(&name).ok_or_else(|| invalid("nodes", &format!("one of {:?} or a sequence of node indices and probe names", NodeSet::NAMES), format!("{name:?}")));
+    }
+    let items = v.try_iter().map_err(|_| invalid("nodes", &format!("one of {:?} or a sequence of node indices and probe names", NodeSet::NAMES), v.repr().map(|r| r.to_string()).unwrap_or_default()))?;
+    let list = items.enumerate().map(|(i, item)| node_ref(&format!("nodes[{i}]"), &item?)).collect::<PyResult<Vec<_>>>()?;
+    Ok(NodeSet::List(list))
 }
 
 /// Progress lines on stderr when `verbose`.
@@ -155,12 +165,23 @@ impl PySquareSail {
     /// largest step (default `safety` × the stable step); `mass_scaling` (s): a target step
     /// reached by adding mass where a node limits it; `rotary_inertia`: factor on the beam
     /// nodes' lumped rotary inertia; `position`, `velocity`, `omega`: the hub's initial
-    /// inertial position and velocity and a rigid initial spin (rad/s).  Returns a
-    /// `sailcore.Result` on the reduced model's terms (no modal coordinates; formulation
-    /// "full"; the body frame is the hub node's triad) with `.report`, a dict of the step,
-    /// stable step, steps, added and total mass, starting residual, seconds, and per sample
-    /// the loads' work and impulse and the strain energy.
-    #[pyo3(signature = (t_end, *, loads=None, t_eval=None, dt=None, safety=0.8, mass_scaling=None, rotary_inertia=1.0, position=None, velocity=None, omega=None, max_steps=None, verbose=false))]
+    /// inertial position and velocity and a rigid initial spin (rad/s).  `hub_fixed`: hold
+    /// the hub node (all six dofs; the body frame stays the inertial one; `velocity` and
+    /// `omega` must be zero).  `damping` (1/s): mass-proportional damping α (a force −α m v
+    /// on every node, −α J ω on every nodal spin) for dynamic relaxation to a static
+    /// equilibrium; critical for a mode of frequency f at α = 4π f (the first mode's
+    /// `analyze().frequencies_hz[0]`); it does not shorten the stable step.  `nodes`: extra
+    /// nodes whose displacements are recorded, a set name ("film", "boom", "mast", "hub",
+    /// "all") or a sequence of node indices and probe names.  Returns a `sailcore.Result` on
+    /// the reduced model's terms (no modal coordinates; formulation "full"; the body frame
+    /// is the hub node's triad) with `.nodal_displacements` (T, len(nodes), 3, m, body
+    /// frame, as `probe`), `.node_indices` (len(nodes),), `.max_film_deflection` (T,, m:
+    /// the film's body-frame u_z of largest magnitude, signed, as `analyze().max_deflection`)
+    /// and `.report`, a dict of the step, stable step, steps, added and total mass, starting
+    /// residual, seconds, and per sample the loads' work and impulse, the strain energy, the
+    /// energy the damping dissipated, and the support's `hub_reaction_force` and
+    /// `hub_reaction_moment` (T, 3; zeros when the hub is free).
+    #[pyo3(signature = (t_end, *, loads=None, t_eval=None, dt=None, safety=0.8, mass_scaling=None, rotary_inertia=1.0, position=None, velocity=None, omega=None, max_steps=None, hub_fixed=false, damping=0.0, nodes=None, verbose=false))]
     #[allow(clippy::too_many_arguments)]
     fn transient<'py>(
         &self,
@@ -176,6 +197,9 @@ impl PySquareSail {
         velocity: Option<&Bound<'py, PyAny>>,
         omega: Option<&Bound<'py, PyAny>>,
         max_steps: Option<i128>,
+        hub_fixed: bool,
+        damping: f64,
+        nodes: Option<&Bound<'py, PyAny>>,
         verbose: bool,
     ) -> PyResult<Bound<'py, PyAny>> {
         let specs = match loads {
@@ -194,6 +218,9 @@ impl PySquareSail {
             velocity: vec3("velocity", velocity)?,
             omega: vec3("omega", omega)?,
             max_steps: max_steps.map(|m| count("max_steps", m, 1)).transpose()?.unwrap_or(defaults.max_steps),
+            hub_fixed,
+            damping,
+            nodes: nodes.map(node_set).transpose()?.unwrap_or_default(),
         };
         let params = &self.params;
         let signals = SignalCheck::new();
@@ -218,9 +245,16 @@ impl PySquareSail {
         report.set_item("work", array(py, r.work.clone(), &[n])?)?;
         report.set_item("impulse", array(py, r.impulse.clone(), &[n, 3])?)?;
         report.set_item("strain_energy", array(py, r.strain_energy.clone(), &[n])?)?;
+        report.set_item("dissipated", array(py, r.dissipated.clone(), &[n])?)?;
+        report.set_item("hub_reaction_force", array(py, r.hub_reaction_force.clone(), &[n, 3])?)?;
+        report.set_item("hub_reaction_moment", array(py, r.hub_reaction_moment.clone(), &[n, 3])?)?;
         let trajectory = Py::new(py, PyTrajectory::from_parts(run.trajectory, sailcore_core::Layout::new(0), run.probe_names))?;
         let result = py.import("sailcore.result")?.getattr("Result")?.call_method1("_from_trajectory", (trajectory, "full"))?;
         result.setattr("report", report)?;
+        let n_out = r.nodes.len();
+        result.setattr("nodal_displacements", array(py, r.nodal_displacements.clone(), &[n, n_out, 3])?)?;
+        result.setattr("node_indices", numpy::PyArray1::from_vec(py, r.nodes.iter().map(|&k| k as i64).collect::<Vec<_>>()))?;
+        result.setattr("max_film_deflection", array(py, r.max_film_deflection.clone(), &[n])?)?;
         Ok(result)
     }
 
