@@ -205,15 +205,16 @@ fn damped_hub_fixed_transient_settles_to_the_static_deflection() {
 }
 
 /// The same on the paper's default mesh (1974 nodes), by hand: `cargo test --release -p
-/// sailcore-fe --test transient -- --ignored --nocapture` (about 5 minutes of CPU).  The
-/// figure is recorded in docs/validation.md §10.1.
+/// sailcore-fe --test transient -- --ignored --nocapture` (about 4.5 minutes of CPU).  The
+/// figure is recorded in docs/validation.md §10.5.
 #[test]
 #[ignore]
 fn default_mesh_relaxes_to_the_static_deflection() {
     let started = std::time::Instant::now();
     let (statics, settled, change, _) = relax_to_static(&SailParams::default(), 500.0);
     eprintln!("default mesh: static {statics} m, settled {settled} m, change {change:.2e} m, total {:.1} s", started.elapsed().as_secs_f64());
-    assert!((settled - statics).abs() < 1e-3 * statics && change < 1e-6 * statics);
+    // measured: 0.8773067 m against 0.8773232 m, -1.9e-5; 1,138,341 steps, 270 s of CPU
+    assert!((settled - statics).abs() < 1e-4 * statics && change < 1e-6 * statics);
 }
 
 /// With the hub fixed the velocities and the spin must be zero; the damping is >= 0; node
