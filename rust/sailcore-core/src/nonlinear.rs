@@ -54,9 +54,8 @@ fn invalid(field: &str, expected: impl Into<String>, got: impl Into<String>) -> 
     CoreError::InvalidInput { field: field.into(), expected: expected.into(), got: got.into() }
 }
 
-/// All orderings of the index tuple `idx` (with repeats), as flat offsets into an
-/// n^len array.
-fn permutations(idx: &[usize]) -> Vec<Vec<usize>> {
+/// The distinct orderings of the index tuple `idx` (repeated indices give fewer).
+pub fn permutations(idx: &[usize]) -> Vec<Vec<usize>> {
     if idx.len() <= 1 {
         return vec![idx.to_vec()];
     }
@@ -78,8 +77,9 @@ fn offset(idx: &[usize], n: usize) -> usize {
     idx.iter().fold(0, |acc, &i| acc * n + i)
 }
 
-/// Every sorted index tuple of length `order` over `0..n` (the distinct monomials).
-pub(crate) fn monomials(n: usize, order: usize) -> Vec<Vec<usize>> {
+/// Every sorted index tuple of length `order` over `0..n` (the distinct monomials of that
+/// degree in n variables), in lexicographic order.
+pub fn monomials(n: usize, order: usize) -> Vec<Vec<usize>> {
     fn rec(n: usize, order: usize, start: usize, cur: &mut Vec<usize>, out: &mut Vec<Vec<usize>>) {
         if cur.len() == order {
             out.push(cur.clone());

@@ -12,6 +12,7 @@ use std::time::Instant;
 use faer::linalg::solvers::Solve;
 use faer::Mat;
 use nalgebra::{DMatrix, SymmetricEigen};
+use sailcore_core::nonlinear::{monomials, permutations};
 use sailcore_core::{LoadSpec, ModalBody, NodeRef, NonlinearData, PressureLaw};
 
 use crate::assembly::Assembly;
@@ -312,24 +313,6 @@ pub fn load_patterns(model: &Model, loads_: &[LoadSpec]) -> Result<Vec<Pattern>>
         .collect()
 }
 
-/// Distinct monomials of degree `order` in n variables, as sorted index tuples.
-fn monomials(n: usize, order: usize) -> Vec<Vec<usize>> {
-    fn rec(n: usize, order: usize, start: usize, cur: &mut Vec<usize>, out: &mut Vec<Vec<usize>>) {
-        if cur.len() == order {
-            out.push(cur.clone());
-            return;
-        }
-        for i in start..n {
-            cur.push(i);
-            rec(n, order, i, cur, out);
-            cur.pop();
-        }
-    }
-    let mut out = Vec::new();
-    rec(n, order, 0, &mut Vec::new(), &mut out);
-    out
-}
-
 fn monomial(q: &[f64], m: &[usize]) -> f64 {
     m.iter().map(|&i| q[i]).product()
 }
@@ -347,15 +330,7 @@ fn monomial_derivative(q: &[f64], m: &[usize], i: usize) -> f64 {
 
 /// Number of distinct orderings of a sorted index tuple.
 fn orderings(m: &[usize]) -> f64 {
-    let fact = |k: usize| (1..=k).product::<usize>() as f64;
-    let mut runs = Vec::new();
-    let mut i = 0;
-    while i < m.len() {
-        let j = (i..m.len()).take_while(|&j| m[j] == m[i]).count();
-        runs.push(j);
-        i += j;
-    }
-    fact(m.len()) / runs.iter().map(|&r| fact(r)).product::<f64>()
+    permutations(m).len() as f64
 }
 
 /// Least squares `min ‖A x − b‖` by SVD (tiny singular values dropped), x per column of b.
@@ -749,41 +724,14 @@ pub fn condensed_restoring_force(params: &SailParams, body: &ModalBody, points: 
     Ok(out)
 }
 
-/// All distinct orderings of a sorted index tuple.
-fn permutations(m: &[usize]) -> Vec<Vec<usize>> {
-    if m.len() <= 1 {
-        return vec![m.to_vec()];
-    }
-    let mut out: Vec<Vec<usize>> = Vec::new();
-    for p in 0..m.len() {
-        if p > 0 && m[..p].contains(&m[p]) {
-            continue;
-        }
-        let mut rest = m.to_vec();
-        let first = rest.remove(p);
-        let mut sorted = rest.clone();
-        sorted.sort_unstable();
-        for mut tail in permutations(&sorted) {
-            tail.insert(0, first);
-            out.push(tail);
-        }
-    }
-    out
-}
-
 #[cfg(test)]
 mod tests {
     use super::*;
 
     #[test]
-    fn orderings_and_permutations_agree() {
-        for m in [vec![0, 0, 0], vec![0, 1, 1], vec![0, 1, 2], vec![1, 1, 2, 2], vec![0, 1, 2, 3], vec![2, 2, 2, 5]] {
-            let p = permutations(&m);
-            assert_eq!(p.len() as f64, orderings(&m), "{m:?}");
-            let mut uniq = p.clone();
-            uniq.sort();
-            uniq.dedup();
-            assert_eq!(uniq.len(), p.len());
+    fn orderings_count_the_distinct_permutations() {
+        for (m, want) in [(vec![0, 0, 0], 1.0), (vec![0, 1, 1], 3.0), (vec![0, 1, 2], 6.0), (vec![1, 1, 2, 2], 6.0), (vec![0, 1, 2, 3], 24.0), (vec![2, 2, 2, 5], 4.0)] {
+            assert_eq!(orderings(&m), want, "{m:?}");
         }
     }
 
