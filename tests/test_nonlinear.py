@@ -58,11 +58,12 @@ def rom_static(body, pressure):
 
 
 def test_the_body_has_the_modes_and_the_load_corrections_as_coordinates(body):
-    assert body.is_nonlinear and body.n_modes == 6  # 3 modes + pressure, tip3, inertia z
+    # 3 modes + pressure, tip3, inertia z, the rotational inertia of the tip-3 force's torque
+    assert body.is_nonlinear and body.n_modes == 7
     f = body.frequencies_hz
     assert np.all(np.diff(f[:3]) >= -1e-12) and np.all(f > 0)
     # one K- and M-orthonormal basis: the modal mass is the identity
-    np.testing.assert_allclose(body.modal_mass, np.eye(6), atol=1e-8)
+    np.testing.assert_allclose(body.modal_mass, np.eye(7), atol=1e-8)
     # the expansion adds nothing along the basis (Φᵀ M E = 0): q stays the modal projection
     proj = np.einsum("i,iak,iabc->kbc", body.mass, body.modes, body.expansion)
     assert np.max(np.abs(proj)) < 1e-9 * np.max(np.abs(body.expansion))
@@ -109,7 +110,8 @@ def test_the_restoring_force_agrees_with_the_condensed_fe_statics(sail, body):
     r = body.fitted_range
     path = [rom_static(body, lam * P) for lam in (0.5, 1.0, 2.0)]
     # (off the path in the tip-3 correction coordinate the routes part by 15 %: validation.md)
-    off = [path[1] + 0.3 * r[1] * np.eye(6)[1], path[2] - 0.3 * r[2] * np.eye(6)[2]]
+    e = np.eye(body.n_modes)
+    off = [path[1] + 0.3 * r[1] * e[1], path[2] - 0.3 * r[2] * e[2]]
     points = path + off
     g_fe = sail.condensed_restoring_force(body, np.array(points))
     for q, g in zip(points, g_fe):
@@ -123,7 +125,7 @@ def test_the_rust_right_hand_side_is_the_numpy_polynomial(body):
     """With the frame held (prescribed zero rotation) and nothing else acting, q̈ = −g(q)
     minus the rigid coupling, which is zero here: compare one step's start with the oracle."""
     sim = sailcore.Simulator(body, formulation="nonlinear", prescribed_omega=lambda t: np.zeros(3))
-    q0 = 0.3 * body.fitted_range * np.array([1, -1, 0.5, 1, -0.5, 0.8])
+    q0 = 0.3 * body.fitted_range * np.array([1, -1, 0.5, 1, -0.5, 0.8, 0.6])
     sim.set_state(q=q0)
     dt = 1e-4
     sim.step(dt, substeps=1)
@@ -133,7 +135,7 @@ def test_the_rust_right_hand_side_is_the_numpy_polynomial(body):
 
 def test_free_motion_conserves_energy_and_momenta(body):
     sim = sailcore.Simulator(body, formulation="nonlinear")
-    sim.set_state(q=0.2 * body.fitted_range * np.array([1, 0.5, -0.5, 1, 0.3, 1]), omega=[0.001, -0.002, 0.003])
+    sim.set_state(q=0.2 * body.fitted_range * np.array([1, 0.5, -0.5, 1, 0.3, 1, -0.4]), omega=[0.001, -0.002, 0.003])
     res = sim.run(300.0, rtol=1e-10, atol=1e-12, t_eval=np.linspace(0, 300, 61))
     e = res.energy
     assert np.max(np.abs(e - e[0])) < 1e-7 * abs(e[0])
@@ -254,6 +256,6 @@ def test_scenarios_run_the_nonlinear_formulation(tmp_path):
                          "loads": [{"type": "solar_pressure", "pressure": P}],
                          "integrator": {"t_end": 50.0}, "output": {"dt": 5.0}})
     runs = sc.run()
-    assert runs.results["nonlinear"].q.shape[1] == 5  # 3 modes + pressure + inertia z
+    assert runs.results["nonlinear"].q.shape[1] == 5  # 3 modes + pressure + inertia z (no point force)
     w = runs.results["nonlinear"].probe("tip1")[:, 2]
     assert np.max(w) > 0.1

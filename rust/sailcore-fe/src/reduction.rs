@@ -209,6 +209,9 @@ pub struct NonlinearOptions {
     /// loads: the free sail's acceleration under the pressure loads it like a pressure on its
     /// masses.
     pub inertia_correction: bool,
+    /// Add, for each point force, the rigid angular-acceleration pattern `M (a × x)` about
+    /// the axis a of its torque about the hub (the rotational inertia relief it drives).
+    pub rotational_inertia_correction: bool,
     /// The fit's reach: load cases go to `amplitude` times the reference loads (their
     /// linear modal response), since a dynamic response overshoots its static one about
     /// twice.
@@ -234,6 +237,7 @@ impl Default for NonlinearOptions {
         NonlinearOptions {
             n_modes: 3,
             inertia_correction: true,
+            rotational_inertia_correction: true,
             amplitude: 2.5,
             floor: 0.2,
             modal_patterns: false,
@@ -390,6 +394,27 @@ pub fn nonlinear_body(params: &SailParams, loads_: &[LoadSpec], opts: &Nonlinear
             f[model.dof(n, 2)] = -m;
         }
         corrections.push(Pattern { name: "inertia z".into(), force: f });
+    }
+    if opts.rotational_inertia_correction {
+        // the free sail's angular acceleration under each point force's torque about the hub
+        // loads it like a body force m (α × x): its pattern for the unit axis of that torque
+        let hub: [f64; 3] = std::array::from_fn(|c| model.nodes[model.hub][c] + u0[model.dof(model.hub, c)]);
+        let x = |n: usize| nalgebra::Vector3::from_fn(|c, _| model.nodes[n][c] + u0[model.dof(n, c)] - hub[c]);
+        for p in patterns.iter().filter(|p| p.name != "pressure") {
+            let mut torque = nalgebra::Vector3::zeros();
+            for n in 0..model.n_nodes() {
+                torque += x(n).cross(&nalgebra::Vector3::from_fn(|c, _| p.force[model.dof(n, c)]));
+            }
+            let Some(axis) = torque.try_normalize(1e-300) else { continue };
+            let mut f = vec![0.0; n_dof];
+            for (n, &m) in model.mass.iter().enumerate() {
+                let g = axis.cross(&x(n)) * m;
+                for c in 0..3 {
+                    f[model.dof(n, c)] = g[c];
+                }
+            }
+            corrections.push(Pattern { name: format!("inertia rotation ({})", p.name), force: f });
+        }
     }
     let mut coordinates: Vec<String> = (1..=opts.n_modes).map(|k| format!("mode {k}")).collect();
     coordinates.extend(add_static_corrections(&model, &mut solver, &u0, &mut modes, &corrections)?);

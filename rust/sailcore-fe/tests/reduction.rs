@@ -66,8 +66,11 @@ fn the_fit_is_orthogonal_to_its_basis_and_spans_its_samples() {
     let body = &fit.body;
     let nl = body.nonlinear().expect("nonlinear terms");
     let n = body.n_modes();
-    assert_eq!(n, 6);
-    assert_eq!(fit.coordinates, ["mode 1", "mode 2", "mode 3", "pressure", "tip3", "inertia z"]);
+    assert_eq!(n, 7);
+    assert_eq!(fit.coordinates[..3], ["mode 1", "mode 2", "mode 3"]);
+    let mut corrections = fit.coordinates[3..].to_vec();
+    corrections.sort();
+    assert_eq!(corrections, ["inertia rotation (tip3)", "inertia z", "pressure", "tip3"]);
     // Φᵀ M E = 0 (q stays the modal projection)
     let scale = nl.expansion_flat().iter().fold(0.0f64, |m, v| m.max(v.abs()));
     for k in 0..n {
@@ -85,7 +88,8 @@ fn the_fit_is_orthogonal_to_its_basis_and_spans_its_samples() {
         }
     }
     assert!(fit.force_residual < 0.1 && fit.expansion_residual < 0.05, "{} {}", fit.force_residual, fit.expansion_residual);
-    assert_eq!(fit.samples.len(), 128);
+    // 2 × 5 per load, 2 × 2 per coordinate, 4 per pair, 2 × 2 per coordinate on the pressure
+    assert_eq!(fit.samples.len(), 2 * 5 * 2 + 4 * n + 4 * n * (n - 1) / 2 + 4 * n);
     // refusals
     let err = nonlinear_body(&coarse(), &[], &NonlinearOptions::default(), None, None).unwrap_err().to_string();
     assert!(err.contains("loads"), "{err}");

@@ -175,7 +175,7 @@ impl PySquareSail {
     /// through the FE's equilibria under the real loads; "modal" applies only modal patterns
     /// M Φ f, so that every static solution lies on the condensed manifold (the loads then
     /// enter through their modal projection; the route `condensed_restoring_force` checks).
-    #[pyo3(signature = (n_modes=3, loads=None, *, amplitude=2.5, inertia_correction=true, patterns="loads", verbose=false))]
+    #[pyo3(signature = (n_modes=3, loads=None, *, amplitude=2.5, inertia_correction=true, rotational_inertia_correction=true, patterns="loads", verbose=false))]
     fn nonlinear_body<'py>(
         &self,
         py: Python<'py>,
@@ -183,6 +183,7 @@ impl PySquareSail {
         loads: Option<&Bound<'py, PyAny>>,
         amplitude: f64,
         inertia_correction: bool,
+        rotational_inertia_correction: bool,
         patterns: &str,
         verbose: bool,
     ) -> PyResult<Py<PyModalBody>> {
@@ -196,7 +197,7 @@ impl PySquareSail {
             None => vec![sailcore_core::LoadSpec::SolarPressure { law: sailcore_core::PressureLaw::Constant(PAPER_PRESSURE), reference_pressure: PAPER_PRESSURE }],
             Some(l) => l.try_iter()?.enumerate().map(|(i, h)| load_spec(i, &h?)).collect::<PyResult<Vec<_>>>()?,
         };
-        let opts = sailcore_fe::NonlinearOptions { n_modes, amplitude, inertia_correction, modal_patterns, ..Default::default() };
+        let opts = sailcore_fe::NonlinearOptions { n_modes, amplitude, inertia_correction, rotational_inertia_correction, modal_patterns, ..Default::default() };
         let params = &self.params;
         let signals = SignalCheck::new();
         let hook: Arc<dyn Interrupt> = signals.clone();
