@@ -54,9 +54,9 @@ def default_sail(n_modes: int = 3, nonlinear: bool = False):
     With ``nonlinear=True``, the body of the "nonlinear" formulation instead
     (``SquareSail().nonlinear_body``): the ``n_modes`` lowest modes of the flat pretensioned
     sail plus the static corrections of the paper's loads (the reference pressure, the
-    0.01 N follower force at tip 3 and the inertia relief), with the restoring force and
-    displacement expansion fitted to the FE's nonlinear statics over 2.5 times those loads
-    (``n_modes + 3`` coordinates; a few seconds; cached)."""
+    0.01 N follower force at tip 3, and the translational and rotational inertia relief they
+    drive), with the restoring force and displacement expansion fitted to the FE's nonlinear
+    statics over 2.5 times those loads (``n_modes + 4`` coordinates; about 25 CPU s; cached)."""
     if not isinstance(nonlinear, bool):
         raise TypeError(f"invalid nonlinear: expected True or False, got {type(nonlinear).__name__} {_show(nonlinear)}")
     try:
