@@ -216,3 +216,52 @@ def test_a_strided_torque_array_is_read_like_a_contiguous_one():
     b.step(1.0, torque=np.ascontiguousarray(strided))
     np.testing.assert_array_equal(a.omega, b.omega)
     np.testing.assert_array_equal(a.controls["torque"], [0.0, 2e-3, -1e-3])
+
+
+@pytest.mark.parametrize("method, scipy_method", [("zoh", "zoh"), ("tustin", "bilinear"), ("bilinear", "bilinear")])
+def test_discretize_matches_scipy_and_keeps_the_names(method, scipy_method):
+    import scipy.signal
+
+    sim = Simulator(body(3))
+    lin = sim.linearize(inputs=("torque", "modal_force"), outputs=("attitude", "probe:tip1"))
+    assert lin.dt is None
+    dt = 0.7
+    d = lin.discretize(dt, method=method)
+    ad, bd, cd, dd, _ = scipy.signal.cont2discrete((lin.A, lin.B, lin.C, lin.D), dt, method=scipy_method)
+    for got, want in ((d.A, ad), (d.B, bd), (d.C, cd), (d.D, dd)):
+        np.testing.assert_allclose(got, want, rtol=1e-10, atol=1e-12 * max(1.0, np.abs(want).max()))
+    assert d.dt == dt
+    assert (d.state_names, d.input_names, d.output_names) == (lin.state_names, lin.input_names, lin.output_names)
+    assert d.residual == lin.residual
+    assert not d.A.flags.writeable
+    ss = d.to_statespace()
+    assert ss.dt == dt
+    assert list(ss.state_labels) == lin.state_names
+    assert list(ss.input_labels) == lin.input_names and list(ss.output_labels) == lin.output_names
+    assert "dt=0.7" in repr(d)
+    assert lin.to_statespace().dt == 0
+
+
+def test_zoh_model_predicts_the_nonlinear_step():
+    """A small held torque over one Simulator.step: the ZOH model's one-step prediction agrees
+    with the nonlinear model to second order in the torque."""
+    b = body(3)
+    dt = 2.0
+    sim = Simulator(b)
+    lin = sim.linearize(inputs=("torque",), outputs=("attitude",)).discretize(dt)
+    tau = np.array([0.0, 2e-4, 1e-4])
+    sim.step(dt, torque=tau)
+    x = np.concatenate([sim.position, attitude.rotation_vector(sim.quaternion), sim.q, sim.velocity, sim.omega, sim.qdot])
+    predicted = lin.B @ tau
+    assert np.abs(x - predicted).max() <= 1e-4 * np.abs(predicted).max()
+
+
+def test_discretize_rejects_bad_arguments():
+    lin = Simulator(body(2)).linearize()
+    for dt in (0.0, -1.0, float("nan"), float("inf")):
+        with pytest.raises(InputError, match="dt"):
+            lin.discretize(dt)
+    with pytest.raises(InputError, match="method"):
+        lin.discretize(1.0, method="euler")
+    with pytest.raises(InputError, match="already sampled"):
+        lin.discretize(1.0).discretize(1.0)

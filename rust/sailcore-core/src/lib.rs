@@ -29,7 +29,7 @@ pub use interrupt::{Interrupt, InterruptFlag, InterruptHandle, POLL_EVALUATIONS}
 /// Compact number printing of messages (re-exported from `sailcore-ode`).
 pub use sailcore_ode::{compact_numbers, Num};
 pub use integrals::{Formulation, ModalIntegrals, NodeTerms};
-pub use linear::{Input, LinearModel, Output};
+pub use linear::{Discretization, Input, LinearModel, Output};
 pub use loads::{LoadSpec, NodeRef, PressureLaw, SolarScale, StiffnessTable, PAPER_PRESSURE, SOLAR_LUMINOSITY, SPEED_OF_LIGHT};
 pub use model::Model;
 pub use prescribed::PrescribedMotion;

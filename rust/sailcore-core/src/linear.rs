@@ -158,6 +158,71 @@ pub struct LinearModel {
     /// at an equilibrium (or a steady spin); otherwise A is the instantaneous linearisation
     /// about a moving state.
     pub residual: Vec<f64>,
+    /// `None` for the continuous model; `Some(dt)` (s) for a sampled one,
+    /// x[k+1] = A x[k] + B u[k], y[k] = C x[k] + D u[k] ([`LinearModel::discretize`]).
+    pub dt: Option<f64>,
+}
+
+/// How [`LinearModel::discretize`] samples a continuous model.
+#[derive(Clone, Copy, Debug, PartialEq, Eq)]
+pub enum Discretization {
+    /// Zero-order hold: the input held constant over each sample (exact for a piecewise-
+    /// constant input, as `Simulator.step` applies it): `[[A_d, B_d], [0, I]] =
+    /// exp([[A, B], [0, 0]] dt)`, C and D unchanged.
+    ZeroOrderHold,
+    /// Tustin's bilinear map s = (2/dt)(z − 1)/(z + 1) (scipy's `bilinear`, α = ½).
+    Tustin,
+}
+
+impl Discretization {
+    /// Parse "zoh" | "tustin" (also "bilinear").
+    pub fn from_name(name: &str) -> Option<Self> {
+        match name {
+            "zoh" => Some(Self::ZeroOrderHold),
+            "tustin" | "bilinear" => Some(Self::Tustin),
+            _ => None,
+        }
+    }
+}
+
+impl LinearModel {
+    /// The model sampled at `dt` (s, finite, > 0) by `method`, with the same state, input and
+    /// output names and residual.  A model that is already discrete is refused.
+    pub fn discretize(&self, dt: f64, method: Discretization) -> Result<LinearModel, CoreError> {
+        if !(dt.is_finite() && dt > 0.0) {
+            return Err(CoreError::InvalidInput { field: "dt".into(), expected: "a finite sample time > 0 s".into(), got: crate::Num(dt).to_string() });
+        }
+        if let Some(old) = self.dt {
+            return Err(CoreError::InvalidInput { field: "dt".into(), expected: "a continuous model to discretize".into(), got: format!("a model already sampled at dt = {}", crate::Num(old)) });
+        }
+        let (nx, nu) = (self.a.nrows(), self.b.ncols());
+        let (a, b, c, d) = match method {
+            Discretization::ZeroOrderHold => {
+                let mut m = DMatrix::zeros(nx + nu, nx + nu);
+                m.view_mut((0, 0), (nx, nx)).copy_from(&(&self.a * dt));
+                m.view_mut((0, nx), (nx, nu)).copy_from(&(&self.b * dt));
+                let e = m.exp();
+                (e.view((0, 0), (nx, nx)).into_owned(), e.view((0, nx), (nx, nu)).into_owned(), self.c.clone(), self.d.clone())
+            }
+            Discretization::Tustin => {
+                let half = &self.a * (0.5 * dt);
+                let eye = DMatrix::<f64>::identity(nx, nx);
+                let lu = (&eye - &half).lu();
+                let singular = || CoreError::InvalidInput {
+                    field: "dt".into(),
+                    expected: "a sample time at which I − A dt/2 is invertible (no eigenvalue of A at 2/dt)".into(),
+                    got: crate::Num(dt).to_string(),
+                };
+                let ad = lu.solve(&(&eye + &half)).ok_or_else(singular)?;
+                let bd = lu.solve(&(&self.b * dt)).ok_or_else(singular)?;
+                // C (I − A dt/2)⁻¹ and D + ½ C B_d.
+                let inv = lu.try_inverse().ok_or_else(singular)?;
+                let dd = &self.d + (&self.c * &bd) * 0.5;
+                (ad, bd, &self.c * inv, dd)
+            }
+        };
+        Ok(LinearModel { a, b, c, d, dt: Some(dt), ..self.clone() })
+    }
 }
 
 /// Dual number with real part `re` and derivative `eps`.
@@ -349,5 +414,5 @@ pub fn linearize(model: &Model, t: f64, y0: &[f64], controls: &Controls, inputs:
     }
     let c = DMatrix::from_fn(c_rows.len(), dim, |r, col| c_rows[r][col]);
     let d = DMatrix::zeros(c_rows.len(), b_cols.len());
-    Ok(LinearModel { a, b, c, d, state_names: state_names(n), input_names, output_names, residual })
+    Ok(LinearModel { a, b, c, d, state_names: state_names(n), input_names, output_names, residual, dt: None })
 }

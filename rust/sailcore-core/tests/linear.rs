@@ -225,3 +225,46 @@ fn a_probe_output_is_the_mode_shape_at_the_node_and_bad_channels_are_named() {
     assert_eq!(Input::from_name("force:tip2"), Some(Input::ProbeForce("tip2".into())));
     assert_eq!(Output::from_name("probe:"), None);
 }
+
+#[test]
+fn discretized_models_keep_their_names_and_step_the_continuous_one() {
+    use sailcore_core::Discretization;
+    let body = Arc::new(skewed_cross(3, 6, 20.0));
+    let model = Model::new(body, Formulation::Foreshortening, &[], None).unwrap();
+    let sim = Simulator::new(Arc::new(model));
+    let lin = sim.linearize(None, &[Input::Torque], &[Output::Attitude, Output::Probe("tip1".into())]).unwrap();
+    let dim = lin.a.nrows();
+    let dt = 0.5;
+    let zoh = lin.discretize(dt, Discretization::ZeroOrderHold).unwrap();
+    assert_eq!(zoh.dt, Some(dt));
+    assert_eq!((&zoh.state_names, &zoh.input_names, &zoh.output_names), (&lin.state_names, &lin.input_names, &lin.output_names));
+    assert_eq!((&zoh.c, &zoh.d), (&lin.c, &lin.d));
+    // ZOH is exact for a held input: integrate ẋ = A x + B u over dt in fine RK4 steps.
+    let u = nalgebra::DVector::from_vec(vec![0.3, -0.2, 0.1]);
+    let mut x = nalgebra::DVector::from_fn(dim, |i, _| 1e-3 * (i as f64 + 1.0).sin());
+    let x0 = x.clone();
+    let f = |x: &nalgebra::DVector<f64>| &lin.a * x + &lin.b * &u;
+    let h = dt / 2000.0;
+    for _ in 0..2000 {
+        let k1 = f(&x);
+        let k2 = f(&(&x + &k1 * (h / 2.0)));
+        let k3 = f(&(&x + &k2 * (h / 2.0)));
+        let k4 = f(&(&x + &k3 * h));
+        x += (k1 + k2 * 2.0 + k3 * 2.0 + k4) * (h / 6.0);
+    }
+    let stepped = &zoh.a * &x0 + &zoh.b * &u;
+    assert!((&stepped - &x).amax() <= 1e-10 * x.amax(), "{}", (&stepped - &x).amax());
+    // Tustin agrees with ZOH to second order in dt on A (they part at (A dt)³/12).
+    let small = 1e-3;
+    let (z, t) = (lin.discretize(small, Discretization::ZeroOrderHold).unwrap(), lin.discretize(small, Discretization::Tustin).unwrap());
+    let scale = (small * lin.a.norm()).powi(3);
+    assert!((&z.a - &t.a).norm() <= scale, "{} vs {scale}", (&z.a - &t.a).norm());
+    assert!((&z.a - &t.a).norm() > 0.0);
+    // Refused: a bad dt, a model already sampled.
+    for bad in [0.0, -1.0, f64::NAN] {
+        assert!(matches!(lin.discretize(bad, Discretization::Tustin), Err(CoreError::InvalidInput { field, .. }) if field == "dt"));
+    }
+    assert!(matches!(zoh.discretize(dt, Discretization::ZeroOrderHold), Err(CoreError::InvalidInput { expected, .. }) if expected.contains("continuous")));
+    assert_eq!(Discretization::from_name("bilinear"), Some(Discretization::Tustin));
+    assert_eq!(Discretization::from_name("euler"), None);
+}

@@ -5,7 +5,9 @@ use nalgebra::DMatrix;
 use numpy::{PyArray2, PyArrayMethods};
 use pyo3::prelude::*;
 use pyo3::types::PyDict;
-use sailcore_core::LinearModel;
+use sailcore_core::{Discretization, LinearModel};
+
+use crate::errors::{guarded, invalid, to_py};
 
 /// δẋ = A δx + B δu, δy = C δx + D δu about a state of the reduced model, with exact
 /// derivatives (docs/formulation.md §7).  States: `[δposition (3, inertial), δattitude
@@ -20,6 +22,8 @@ pub struct PyLinearModel {
     input_names: Vec<String>,
     output_names: Vec<String>,
     residual: Vec<f64>,
+    /// The core's model, kept for `discretize`.
+    core: LinearModel,
 }
 
 /// A read-only (rows × cols) float64 array of a column-major nalgebra matrix.
@@ -41,10 +45,11 @@ impl PyLinearModel {
             b: frozen_array(py, &lin.b)?,
             c: frozen_array(py, &lin.c)?,
             d: frozen_array(py, &lin.d)?,
-            state_names: lin.state_names,
-            input_names: lin.input_names,
-            output_names: lin.output_names,
-            residual: lin.residual,
+            state_names: lin.state_names.clone(),
+            input_names: lin.input_names.clone(),
+            output_names: lin.output_names.clone(),
+            residual: lin.residual.clone(),
+            core: lin,
         })
     }
 }
@@ -96,8 +101,23 @@ impl PyLinearModel {
     fn is_equilibrium(&self, tol: f64) -> bool {
         self.residual.iter().all(|r| r.abs() <= tol)
     }
-    /// The model as a `control.StateSpace` with the state, input and output names
-    /// (python-control must be installed: `pip install 'sailcore[control]'`).
+    /// Sample time (s) of a discrete model; `None` for the continuous one.
+    #[getter]
+    fn dt(&self) -> Option<f64> {
+        self.core.dt
+    }
+    /// The model sampled at `dt` (s) by `method` ("zoh": the input held over each sample,
+    /// as `Simulator.step` holds it; "tustin"/"bilinear"), with the same state, input and
+    /// output names: x[k+1] = A x[k] + B u[k], y[k] = C x[k] + D u[k].
+    #[pyo3(signature = (dt, method="zoh"))]
+    fn discretize(&self, py: Python<'_>, dt: f64, method: &str) -> PyResult<PyLinearModel> {
+        let m = Discretization::from_name(method).ok_or_else(|| invalid("method", "\"zoh\", \"tustin\" or \"bilinear\"", format!("{method:?}")))?;
+        let lin = guarded("discretize", || py.detach(|| self.core.discretize(dt, m)).map_err(to_py))?;
+        PyLinearModel::new(py, lin)
+    }
+    /// The model as a `control.StateSpace` with the state, input and output names, and
+    /// `dt` for a discrete model (python-control must be installed:
+    /// `pip install 'sailcore[control]'`).
     fn to_statespace<'py>(&self, py: Python<'py>) -> PyResult<Bound<'py, PyAny>> {
         let control = py.import("control").map_err(|e| {
             let err = pyo3::exceptions::PyImportError::new_err("LinearModel.to_statespace needs python-control: pip install 'sailcore[control]'");
@@ -110,9 +130,14 @@ impl PyLinearModel {
         kwargs.set_item("outputs", self.output_names.clone())?;
         let np = py.import("numpy")?;
         let copy = |m: &Py<PyArray2<f64>>| np.call_method1("array", (m.clone_ref(py),));
-        control.call_method("ss", (copy(&self.a)?, copy(&self.b)?, copy(&self.c)?, copy(&self.d)?), Some(&kwargs))
+        let (a, b, c, d) = (copy(&self.a)?, copy(&self.b)?, copy(&self.c)?, copy(&self.d)?);
+        match self.core.dt {
+            Some(dt) => control.call_method("ss", (a, b, c, d, dt), Some(&kwargs)),
+            None => control.call_method("ss", (a, b, c, d), Some(&kwargs)),
+        }
     }
     fn __repr__(&self) -> String {
-        format!("LinearModel(states={}, inputs={:?}, outputs={:?})", self.state_names.len(), self.input_names, self.output_names)
+        let dt = self.core.dt.map_or(String::new(), |dt| format!(", dt={dt}"));
+        format!("LinearModel(states={}, inputs={:?}, outputs={:?}{dt})", self.state_names.len(), self.input_names, self.output_names)
     }
 }
