@@ -240,6 +240,11 @@ impl Model {
     pub fn probe_names(&self) -> impl Iterator<Item = &str> {
         self.probes.iter().map(|(n, _)| n.as_str())
     }
+    /// The probes' names and node terms (u_f of each probe node in any scalar, through
+    /// [`NodeTerms::displacement`]), in output order.
+    pub fn probe_terms(&self) -> &[(String, NodeTerms)] {
+        &self.probes
+    }
 }
 
 #[cfg(test)]

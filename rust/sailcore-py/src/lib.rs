@@ -11,6 +11,7 @@ mod convert;
 mod errors;
 mod examples;
 mod fe;
+mod fmu;
 mod linear;
 mod loads;
 mod signals;
@@ -52,5 +53,6 @@ fn _core(m: &Bound<'_, PyModule>) -> PyResult<()> {
     fe::register(m)?;
     batch::register(m)?;
     examples::register(m)?;
+    fmu::register(m)?;
     Ok(())
 }
