@@ -2,6 +2,7 @@
 
     sailcore export --format calculix --out sail.inp [--pressure PA] [--n-modes N] [--set NAME=VALUE ...]
     sailcore export --format npz --out modes.npz [--body BODY.npz | --n-modes N]
+    sailcore export --format fmu --out sail.fmu [--scenario S.toml | --body BODY.npz | --n-modes N] [--pressure PA]
     sailcore import [--format calculix] DECK.inp RESULTS.frd --out body.npz
     sailcore import [--format nastran] MODES.op2 [--bdf MODEL.bdf | --mass MASS.npy] --out body.npz
     sailcore import [--format npz] MODES.npz --out body.npz
@@ -102,6 +103,19 @@ def _export_png(args) -> str:
     return f"{len(paths)} mode-shape pictures in {args.out}"
 
 
+def _export_fmu(args) -> str:
+    from . import fmu
+
+    if args.scenario:
+        model = args.scenario
+    else:
+        from ._core import Model, SolarPressure
+
+        model = Model(_body(args), loads=[SolarPressure(args.pressure)] if args.pressure is not None else [])
+    path = fmu.build(model, args.out)
+    return f"FMI 3.0 FMU {path} (model exchange and co-simulation; docs/integration.md)"
+
+
 #: Formats of ``sailcore export`` (name -> Format); a suffix "" is a directory.
 EXPORT_FORMATS: dict = {
     "calculix": Format("CalculiX input deck of the sail (.inp)", (".inp",), _export_calculix),
@@ -109,6 +123,8 @@ EXPORT_FORMATS: dict = {
     "vtk": Format("VTK files for ParaView into a directory: the mesh, each mode, and with --result a run (needs sailcore[vtk])",
                   ("",), _export_vtk),
     "png": Format("one mode-shape picture per mode into a directory (needs matplotlib)", ("",), _export_png),
+    "fmu": Format("FMI 3.0 FMU of a model (--scenario, or --body/--n-modes with --pressure as its constant solar pressure)",
+                  (".fmu",), _export_fmu),
 }
 
 
@@ -198,6 +214,7 @@ def register(sub) -> None:
     exp.add_argument("--set", action="append", metavar="NAME=VALUE", help="a SquareSail parameter (repeatable)")
     exp.add_argument("--body", metavar="FILE.npz", help="npz, vtk, png: a saved ModalBody instead of the sail")
     exp.add_argument("--result", metavar="RUN.npz", help="vtk: a saved Result to write as a time series (of --body's body)")
+    exp.add_argument("--scenario", metavar="SCENARIO.toml", help="fmu: the body, formulation and loads of a scenario (its first variant)")
     exp.add_argument("-q", "--quiet", action="store_true", help="print nothing on success")
     exp.set_defaults(func=_cmd_export)
     imp = sub.add_parser("import", help="read modes of another FE program into a ModalBody (.npz)",

@@ -136,7 +136,7 @@ impl Instance {
 
     pub fn enter_initialization(&mut self, start_time: f64) -> Fallible<()> {
         if self.mode != Mode::Instantiated {
-            return Err(format!("fmi3EnterInitializationMode in mode {:?}", self.mode));
+            return Err(format!("called in mode {:?}", self.mode));
         }
         if !start_time.is_finite() {
             return Err(format!("startTime must be finite, got {start_time}"));
@@ -148,7 +148,7 @@ impl Instance {
 
     pub fn exit_initialization(&mut self) -> Fallible<()> {
         if self.mode != Mode::Initialization {
-            return Err(format!("fmi3ExitInitializationMode in mode {:?}", self.mode));
+            return Err(format!("called in mode {:?}", self.mode));
         }
         let (t, y, controls, substeps) = (self.t, self.y.clone(), self.controls.clone(), self.params.substeps);
         let interface = self.interface;
@@ -202,7 +202,7 @@ impl Instance {
     pub fn get_f64(&mut self, vrs: &[u32], values: &mut [f64]) -> Fallible<()> {
         let total: usize = vrs.iter().map(|&vr| self.variable(vr).map(|v| v.size)).sum::<Fallible<usize>>()?;
         if total != values.len() {
-            return Err(format!("fmi3GetFloat64: {} values for {} elements", values.len(), total));
+            return Err(format!("{} values for {} elements", values.len(), total));
         }
         let mut at = 0;
         for &vr in vrs {
@@ -236,7 +236,7 @@ impl Instance {
     pub fn set_f64(&mut self, vrs: &[u32], values: &[f64]) -> Fallible<()> {
         let total: usize = vrs.iter().map(|&vr| self.variable(vr).map(|v| v.size)).sum::<Fallible<usize>>()?;
         if total != values.len() {
-            return Err(format!("fmi3SetFloat64: {} values for {} elements", values.len(), total));
+            return Err(format!("{} values for {} elements", values.len(), total));
         }
         let mut at = 0;
         for &vr in vrs {
@@ -314,7 +314,7 @@ impl Instance {
 
     pub fn set_time(&mut self, t: f64) -> Fallible<()> {
         if !t.is_finite() {
-            return Err(format!("fmi3SetTime: time must be finite, got {t}"));
+            return Err(format!("time must be finite, got {t}"));
         }
         self.t = t;
         self.dydt_fresh = false;
@@ -327,7 +327,7 @@ impl Instance {
 
     pub fn set_continuous_states(&mut self, x: &[f64]) -> Fallible<()> {
         if x.len() != self.y.len() {
-            return Err(format!("fmi3SetContinuousStates: {} states given, the model has {}", x.len(), self.y.len()));
+            return Err(format!("{} states given, the model has {}", x.len(), self.y.len()));
         }
         self.y.copy_from_slice(x);
         self.dydt_fresh = false;
@@ -351,12 +351,12 @@ impl Instance {
     /// substeps=...)` with the inputs held.
     pub fn do_step(&mut self, h: f64) -> Fallible<()> {
         if self.mode != Mode::Step {
-            return Err(format!("fmi3DoStep in mode {:?}", self.mode));
+            return Err(format!("called in mode {:?}", self.mode));
         }
         let substeps = self.params.substeps as usize;
         let c = self.controls.clone();
         self.built()?;
-        let sim = self.built.as_mut().and_then(|b| b.sim.as_mut()).ok_or("fmi3DoStep before fmi3ExitInitializationMode")?;
+        let sim = self.built.as_mut().and_then(|b| b.sim.as_mut()).ok_or("called before fmi3ExitInitializationMode")?;
         let modal = if c.modal_force.is_empty() { None } else { Some(c.modal_force.as_slice()) };
         sim.step_with(h, substeps, Some(&c.force.into()), Some(&c.torque.into()), modal).map_err(|e| e.to_string())?;
         let st = sim.state();
@@ -373,7 +373,7 @@ impl Instance {
         let n_seed: usize = knowns.iter().map(|&vr| self.variable(vr).map(|v| v.size)).sum::<Fallible<usize>>()?;
         let n_sens: usize = unknowns.iter().map(|&vr| self.variable(vr).map(|v| v.size)).sum::<Fallible<usize>>()?;
         if n_seed != seed.len() || n_sens != sensitivity.len() {
-            return Err(format!("fmi3GetDirectionalDerivative: {} seeds for {n_seed} known elements, {} sensitivities for {n_sens} unknown elements", seed.len(), sensitivity.len()));
+            return Err(format!("{} seeds for {n_seed} known elements, {} sensitivities for {n_sens} unknown elements", seed.len(), sensitivity.len()));
         }
         let lay = self.layout;
         for (v, y) in self.yd.iter_mut().zip(&self.y) {
@@ -394,7 +394,7 @@ impl Instance {
                 Kind::Input(Input::Torque) => controls.torque.as_mut_slice(),
                 Kind::Input(Input::Force) => controls.force.as_mut_slice(),
                 Kind::Input(Input::ModalForce) => &mut controls.modal_force,
-                _ => return Err(format!("fmi3GetDirectionalDerivative: known {} is not a state or an input", v.name)),
+                _ => return Err(format!("known {} is not a state or an input", v.name)),
             };
             for (d, s) in target.iter_mut().zip(s) {
                 d.eps += *s;
@@ -430,7 +430,7 @@ impl Instance {
                         *o = d.eps;
                     }
                 }
-                _ => return Err(format!("fmi3GetDirectionalDerivative: unknown {} is not a derivative or an output", v.name)),
+                _ => return Err(format!("unknown {} is not a derivative or an output", v.name)),
             }
         }
         Ok(())

@@ -1,0 +1,106 @@
+//! The FMU instance without an importer: the resource round-trips the model exactly, a
+//! co-simulation step is `Simulator::step_with`, the model-exchange derivatives are `rhs`
+//! and the directional derivatives are its central differences; the C API refuses bad calls.
+
+use std::sync::Arc;
+
+use nalgebra::Vector3;
+use sailcore_core::dynamics::rhs;
+use sailcore_core::examples::skewed_cross;
+use sailcore_core::{Controls, Drive, Formulation, LoadSpec, Model, NodeRef, PressureLaw, Simulator, Workspace};
+use sailcore_fmu::variables::{VR_DERIVATIVE, VR_STATE, VR_TORQUE};
+use sailcore_fmu::{archive, Instance, Interface, Resource};
+
+fn model() -> Model {
+    let body = Arc::new(skewed_cross(3, 6, 20.0));
+    let loads = [
+        LoadSpec::SolarPressure { law: PressureLaw::Constant(9.12e-6), reference_pressure: 9.12e-6 },
+        LoadSpec::PointForce { node: NodeRef::from("tip3"), force: Vector3::new(0.0, 0.0, 0.01), follower: true, scale: None },
+    ];
+    Model::new(body, Formulation::Foreshortening, &loads, None).unwrap().with_damping(&[0.01]).unwrap()
+}
+
+fn instance(interface: Interface, m: &Model) -> Instance {
+    let a = archive(m, "sail", "sail").unwrap();
+    let token = a.model_description.split("instantiationToken=\"").nth(1).unwrap().split('"').next().unwrap().to_string();
+    Instance::new(interface, &a.resource, Some(&token)).unwrap()
+}
+
+#[test]
+fn the_resource_rebuilds_the_model_exactly() {
+    let m = model();
+    let res = Resource::from_json(&Resource::from_model(&m).to_json()).unwrap();
+    let again = res.model(&res.default_parameters().unwrap()).unwrap();
+    assert_eq!(Resource::from_model(&again), Resource::from_model(&m));
+    assert_eq!(again.damping(), m.damping());
+    assert!(Resource::from_json("{}").is_err());
+    let err = Resource::from_json(&Resource::from_model(&m).to_json().replace("sailcore-fmu-model", "other")).unwrap_err();
+    assert!(err.to_string().contains("format"), "{err}");
+}
+
+#[test]
+fn a_cosimulation_step_is_the_simulators_step() {
+    let m = model();
+    let mut inst = instance(Interface::CoSimulation, &m);
+    inst.enter_initialization(0.0).unwrap();
+    inst.exit_initialization().unwrap();
+    inst.set_f64(&[VR_TORQUE], &[0.0, 0.2, 0.0]).unwrap();
+    let mut sim = Simulator::new(Arc::new(m));
+    for _ in 0..10 {
+        inst.do_step(0.5).unwrap();
+        sim.step_with(0.5, 1, None, Some(&[0.0, 0.2, 0.0]), None).unwrap();
+    }
+    assert_eq!(inst.continuous_states(), sim.state().y.as_slice());
+    // A state cannot be set once initialised; an unknown reference is named.
+    assert!(inst.set_f64(&[VR_STATE], &[1.0, 2.0, 3.0]).unwrap_err().contains("cannot be set"));
+    assert!(inst.set_f64(&[9999], &[1.0]).unwrap_err().contains("9999"));
+}
+
+#[test]
+fn derivatives_are_rhs_and_directional_derivatives_its_differences() {
+    let m = model();
+    let mut inst = instance(Interface::ModelExchange, &m);
+    inst.enter_initialization(0.0).unwrap();
+    inst.exit_initialization().unwrap();
+    let dim = inst.n_states();
+    let mut y: Vec<f64> = inst.continuous_states().to_vec();
+    for (i, v) in y.iter_mut().enumerate() {
+        *v += 0.01 * (i as f64 + 1.0).sin();
+    }
+    inst.set_continuous_states(&y).unwrap();
+    inst.set_f64(&[VR_TORQUE], &[0.1, -0.2, 0.3]).unwrap();
+    let controls = Controls { torque: Vector3::new(0.1, -0.2, 0.3), modal_force: vec![0.0; 3], ..Controls::default() };
+    let mut ws = Workspace::new(&m);
+    let f = |y: &[f64], ws: &mut Workspace| {
+        let mut d = vec![0.0; y.len()];
+        rhs(&m, ws, 0.0, y, &Drive::free(&controls), &mut d).unwrap();
+        d
+    };
+    assert_eq!(inst.derivatives().unwrap(), f(&y, &mut ws).as_slice());
+    let states: Vec<u32> = (0..6).map(|b| VR_STATE + b).collect();
+    let ders: Vec<u32> = (0..6).map(|b| VR_DERIVATIVE + b).collect();
+    let seed: Vec<f64> = (0..dim).map(|i| (0.3 * i as f64).cos()).collect();
+    let mut got = vec![0.0; dim];
+    inst.directional_derivative(&ders, &states, &seed, &mut got).unwrap();
+    let h = 1e-6;
+    let plus: Vec<f64> = y.iter().zip(&seed).map(|(y, s)| y + h * s).collect();
+    let minus: Vec<f64> = y.iter().zip(&seed).map(|(y, s)| y - h * s).collect();
+    let (fp, fm) = (f(&plus, &mut ws), f(&minus, &mut ws));
+    let scale = got.iter().fold(0.0f64, |a, v| a.max(v.abs()));
+    for i in 0..dim {
+        assert!((got[i] - (fp[i] - fm[i]) / (2.0 * h)).abs() <= 1e-6 * scale, "element {i}: {} vs {}", got[i], (fp[i] - fm[i]) / (2.0 * h));
+    }
+    let mut short = vec![0.0; 2];
+    assert!(inst.directional_derivative(&ders, &states, &seed, &mut short).unwrap_err().contains("sensitivities"));
+}
+
+#[test]
+fn a_wrong_token_or_identifier_is_refused() {
+    let m = model();
+    let a = archive(&m, "sail", "sail").unwrap();
+    let err = Instance::new(Interface::ModelExchange, &a.resource, Some("{other}")).err().unwrap();
+    assert!(err.contains("instantiationToken"), "{err}");
+    assert!(archive(&m, "1sail", "x").is_err());
+    assert!(archive(&m, "sa-il", "x").is_err());
+    assert!(a.binary_path.starts_with("binaries/") && a.binary_path.contains("/sail"));
+}
