@@ -11,6 +11,7 @@ __all__ = [
     "ModalBody", "MassProperties", "SolarPressure", "PointForce", "StiffnessTable", "Model", "Simulator", "LinearModel",
     "Trajectory", "SquareSail", "StructuralResult", "FilmStress", "attitude_matrices", "run_batch", "batch_thread_count",
     "example_boom_cross", "example_cantilever_beam", "example_skewed_cross",
+    "fmu_archive",
 ]
 
 PAPER_PRESSURE: float

@@ -206,10 +206,10 @@ impl Instance {
         }
         let mut at = 0;
         for &vr in vrs {
-            let v = self.variable(vr)?.clone();
-            let out = &mut values[at..at + v.size];
-            at += v.size;
-            match v.kind {
+            let (kind, size) = self.variable(vr).map(|v| (v.kind, v.size))?;
+            let out = &mut values[at..at + size];
+            at += size;
+            match kind {
                 Kind::Time => out[0] = self.t,
                 Kind::State(b) => out.copy_from_slice(&self.y[self.layout.blocks()[b].1.clone()]),
                 Kind::Derivative(b) => {
@@ -222,11 +222,12 @@ impl Instance {
                 Kind::Pressure => out[0] = self.params.pressure.unwrap_or(0.0),
                 Kind::Damping => out.copy_from_slice(&self.params.damping),
                 Kind::Probe(k) => {
-                    let q = self.y[self.layout.q()].to_vec();
-                    let u = self.built()?.model.probe_terms()[k].1.displacement(&q);
+                    self.built()?;
+                    let model = &self.built.as_ref().expect("built just now").model;
+                    let u = model.probe_terms()[k].1.displacement(&self.y[self.layout.q()]);
                     out.copy_from_slice(u.as_slice());
                 }
-                Kind::Formulation | Kind::Substeps => return Err(format!("variable {} is not a Float64", v.name)),
+                Kind::Formulation | Kind::Substeps => return Err(format!("variable {} is not a Float64", self.variable(vr)?.name)),
             }
         }
         Ok(())
@@ -240,14 +241,15 @@ impl Instance {
         }
         let mut at = 0;
         for &vr in vrs {
-            let v = self.variable(vr)?.clone();
-            self.check_settable(&v)?;
-            let val = &values[at..at + v.size];
-            at += v.size;
+            let v = self.variable(vr)?;
+            self.check_settable(v)?;
+            let (kind, size) = (v.kind, v.size);
+            let val = &values[at..at + size];
+            at += size;
             if let Some(i) = val.iter().position(|x| !x.is_finite()) {
                 return Err(format!("invalid {}: expected finite values, got {} at element {i}", v.name, val[i]));
             }
-            match v.kind {
+            match kind {
                 Kind::State(b) => {
                     let r = self.layout.blocks()[b].1.clone();
                     self.y[r].copy_from_slice(val);
@@ -263,7 +265,7 @@ impl Instance {
                     self.params.damping.copy_from_slice(val);
                     self.built = None;
                 }
-                _ => return Err(format!("variable {} is not a settable Float64", v.name)),
+                _ => return Err(format!("variable {} is not a settable Float64", self.variable(vr)?.name)),
             }
         }
         self.dydt_fresh = false;
@@ -354,8 +356,7 @@ impl Instance {
             return Err(format!("called in mode {:?}", self.mode));
         }
         let substeps = self.params.substeps as usize;
-        let c = self.controls.clone();
-        self.built()?;
+        let c = &self.controls;
         let sim = self.built.as_mut().and_then(|b| b.sim.as_mut()).ok_or("called before fmi3ExitInitializationMode")?;
         let modal = if c.modal_force.is_empty() { None } else { Some(c.modal_force.as_slice()) };
         sim.step_with(h, substeps, Some(&c.force.into()), Some(&c.torque.into()), modal).map_err(|e| e.to_string())?;
