@@ -2,7 +2,8 @@
 //! and hands it to the extension, which embeds it (`src/fmu.rs`), so that a pip-installed
 //! sailcore writes FMUs without a Rust toolchain.  A nested `cargo build` of that one crate,
 //! release profile, in its own target directory (`target/fmu-binary`: the outer build holds
-//! the lock of its own), for the same target as this extension.
+//! the lock of its own), for the same target as this extension.  CI pays for it once: the
+//! core and its dependencies compile a second time there (about a minute on 2 cores).
 //!
 //! `SAILCORE_FMU_BINARY=/path/to/libsailcore_fmu.so` embeds a binary built elsewhere instead.
 
@@ -24,8 +25,12 @@ fn main() {
     for dep in ["rust/sailcore-fmu", "rust/sailcore-core", "rust/sailcore-ode", "Cargo.toml", "Cargo.lock"] {
         println!("cargo:rerun-if-changed={}", root.join(dep).display());
     }
-    let target_dir = env::var_os("SAILCORE_FMU_TARGET_DIR").map(PathBuf::from).unwrap_or_else(|| root.join("target").join("fmu-binary"));
+    // SAILCORE_FMU_TARGET_DIR, else <CARGO_TARGET_DIR or the workspace's target>/fmu-binary.
+    let target_dir = env::var_os("SAILCORE_FMU_TARGET_DIR").map(PathBuf::from).unwrap_or_else(|| {
+        env::var_os("CARGO_TARGET_DIR").map(PathBuf::from).unwrap_or_else(|| root.join("target")).join("fmu-binary")
+    });
     println!("cargo:rerun-if-env-changed=SAILCORE_FMU_TARGET_DIR");
+    println!("cargo:rerun-if-env-changed=CARGO_TARGET_DIR");
     let target = env::var("TARGET").expect("cargo sets TARGET");
     let host = env::var("HOST").expect("cargo sets HOST");
     let cargo = env::var_os("CARGO").unwrap_or_else(|| "cargo".into());
