@@ -28,6 +28,7 @@ from .result import Result
 from .simulator import Checkpoint, Simulator
 from .structure import default_sail
 from .sweeps import sweep
+from . import fmu  # sailcore.fmu.build
 
 __all__ = [
     "ModalBody", "MassProperties", "Model", "Simulator", "Result", "StiffnessTable", "SolarPressure", "PointForce",
@@ -35,3 +36,12 @@ __all__ = [
     "SailcoreError", "InputError", "IntegrationError", "SingularMassError", "StructuralError",
 ]
 __version__ = "0.1.0"
+
+
+def __getattr__(name):
+    # sailcore.basilisk on first use: it imports Basilisk (pip install 'sailcore[basilisk]').
+    if name == "basilisk":
+        import importlib
+
+        return importlib.import_module(".basilisk", __name__)
+    raise AttributeError(f"module 'sailcore' has no attribute {name!r}")
