@@ -286,7 +286,7 @@ impl Instance {
             return Err(format!("value reference {vr} is not a String"));
         }
         self.check_settable(&v)?;
-        self.params.formulation = Formulation::from_name(name).ok_or_else(|| format!("invalid formulation: expected \"foreshortening\" or \"conventional\", got {name:?}"))?;
+        self.params.formulation = Formulation::from_name(name).ok_or_else(|| format!("invalid formulation: expected \"foreshortening\", \"conventional\" or \"nonlinear\", got {name:?}"))?;
         self.built = None;
         self.dydt_fresh = false;
         Ok(())

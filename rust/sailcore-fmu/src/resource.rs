@@ -31,6 +31,21 @@ pub struct Body {
     pub normals: Vec<[f64; 3]>,
     pub probes: Vec<(String, usize)>,
     pub parents: Vec<Option<usize>>,
+    /// The nonlinear terms of a body for the "nonlinear" formulation (absent for a linear body).
+    #[serde(default, skip_serializing_if = "Option::is_none")]
+    pub nonlinear: Option<Nonlinear>,
+}
+
+/// The nonlinear terms (`sailcore_core::NonlinearData`): E (n_nodes, 3, n, n), B (n, n, n),
+/// A (n, n, n, n) flattened row-major; the fitted range per coordinate, `null` for no limit
+/// (JSON has no infinity).
+#[derive(Serialize, Deserialize, Clone, Debug, PartialEq)]
+#[serde(deny_unknown_fields)]
+pub struct Nonlinear {
+    pub expansion: Vec<f64>,
+    pub restoring_quadratic: Vec<f64>,
+    pub restoring_cubic: Vec<f64>,
+    pub fitted_range: Vec<Option<f64>>,
 }
 
 /// A pressure law (Eqs. 54-55).
@@ -178,6 +193,12 @@ impl Resource {
             normals: b.normals().iter().map(|v| [v.x, v.y, v.z]).collect(),
             probes: b.probes().iter().map(|(k, v)| (k.clone(), *v)).collect(),
             parents: b.parents().to_vec(),
+            nonlinear: b.nonlinear().map(|t| Nonlinear {
+                expansion: t.expansion_flat().to_vec(),
+                restoring_quadratic: t.quadratic_flat().to_vec(),
+                restoring_cubic: t.cubic_flat().to_vec(),
+                fitted_range: t.fitted_range().iter().map(|r| r.is_finite().then_some(*r)).collect(),
+            }),
         };
         debug_assert_eq!(body.modes.len(), n_nodes * 3 * n);
         let stiffness_table = model.stiffness_table().map(|t| Table {
@@ -249,7 +270,7 @@ impl Resource {
     /// The parameters' start values: the model's own.
     pub fn default_parameters(&self) -> Result<Parameters, CoreError> {
         let formulation = Formulation::from_name(&self.formulation)
-            .ok_or_else(|| invalid("resources/model.json formulation", "\"foreshortening\" or \"conventional\"", format!("{:?}", self.formulation)))?;
+            .ok_or_else(|| invalid("resources/model.json formulation", "\"foreshortening\", \"conventional\" or \"nonlinear\"", format!("{:?}", self.formulation)))?;
         Ok(Parameters { pressure: self.pressure_parameter(), damping: self.damping.clone().unwrap_or_else(|| vec![0.0; self.n_modes()]), formulation, substeps: 1 })
     }
 
@@ -267,6 +288,12 @@ impl Resource {
             normals: Some(b.normals.clone()),
             probes: b.probes.clone(),
             parents: Some(b.parents.clone()),
+            nonlinear: b.nonlinear.as_ref().map(|t| sailcore_core::NonlinearData {
+                expansion: t.expansion.clone(),
+                quadratic: t.restoring_quadratic.clone(),
+                cubic: t.restoring_cubic.clone(),
+                fitted_range: t.fitted_range.iter().map(|r| r.unwrap_or(f64::INFINITY)).collect(),
+            }),
             ..BodyData::default()
         };
         let body = Arc::new(ModalBody::new(data)?);

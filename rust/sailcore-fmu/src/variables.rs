@@ -114,7 +114,7 @@ pub fn variables(n: usize, probes: &[String], pressure: bool) -> Vec<Variable> {
     if n > 0 {
         out.push(Variable { vr: VR_DAMPING, name: "damping".into(), kind: Kind::Damping, size: n, array: true, description: "modal damping ratios" });
     }
-    out.push(Variable { vr: VR_FORMULATION, name: "formulation".into(), kind: Kind::Formulation, size: 1, array: false, description: "\"foreshortening\" or \"conventional\"" });
+    out.push(Variable { vr: VR_FORMULATION, name: "formulation".into(), kind: Kind::Formulation, size: 1, array: false, description: "\"foreshortening\", \"conventional\" or \"nonlinear\" (a nonlinear body only)" });
     out.push(Variable { vr: VR_SUBSTEPS, name: "substeps".into(), kind: Kind::Substeps, size: 1, array: false, description: "fixed Dormand-Prince 5 steps per co-simulation step" });
     for (k, p) in probes.iter().enumerate() {
         out.push(Variable { vr: VR_PROBE + k as u32, name: format!("probe_{p}"), kind: Kind::Probe(k), size: 3, array: true, description: "elastic displacement u_f of the probe node, body frame, m" });

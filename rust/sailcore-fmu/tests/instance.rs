@@ -39,6 +39,24 @@ fn the_resource_rebuilds_the_model_exactly() {
 }
 
 #[test]
+fn a_nonlinear_model_travels_with_its_terms() {
+    let body = skewed_cross(3, 6, 20.0);
+    let n = body.n_modes();
+    // E symmetric in (k, l); B, A fully symmetric (t_{i..} = s Π (1 + 0.2 i_j)); one range infinite
+    let expansion = (0..body.n_nodes() * 3 * n * n).map(|i| 1e-3 * (((i / (n * n)) % 5) as f64 - 2.0) * (1.0 + ((i % n) + (i / n) % n) as f64)).collect();
+    let sym = |order: u32, s: f64| -> Vec<f64> {
+        (0..n.pow(order)).map(|flat| (0..order).fold((flat, s), |(idx, p), _| (idx / n, p * (1.0 + 0.2 * (idx % n) as f64))).1).collect()
+    };
+    let data = sailcore_core::NonlinearData { expansion, quadratic: sym(3, 1e-3), cubic: sym(4, 1e-4), fitted_range: vec![1.0, f64::INFINITY, 2.0] };
+    let body = Arc::new(body.with_nonlinear(data).unwrap());
+    let m = Model::new(body, Formulation::Nonlinear, &[], None).unwrap();
+    let res = Resource::from_json(&Resource::from_model(&m).to_json()).unwrap();
+    let again = res.model(&res.default_parameters().unwrap()).unwrap();
+    assert_eq!(again.integrals().formulation(), Formulation::Nonlinear);
+    assert_eq!(again.body().nonlinear(), m.body().nonlinear());
+}
+
+#[test]
 fn a_cosimulation_step_is_the_simulators_step() {
     let m = model();
     let mut inst = instance(Interface::CoSimulation, &m);
