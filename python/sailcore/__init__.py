@@ -28,10 +28,13 @@ from .result import Result
 from .simulator import Checkpoint, Simulator
 from .structure import default_sail
 from .sweeps import sweep
+from .files import load
+from .scenario import RunSet
 
 __all__ = [
     "ModalBody", "MassProperties", "Model", "Simulator", "Result", "StiffnessTable", "SolarPressure", "PointForce",
     "SquareSail", "StructuralResult", "default_sail", "run_batch", "sweep", "PAPER_PRESSURE", "Checkpoint", "LinearModel",
     "SailcoreError", "InputError", "IntegrationError", "SingularMassError", "StructuralError",
+    "load", "RunSet",
 ]
 __version__ = "0.1.0"

@@ -53,7 +53,9 @@ UNITS = {
     "t": "s", "position": "m", "velocity": "m/s", "quaternion": "1", "omega": "rad/s",
     "q": "m kg^0.5", "qdot": "m kg^0.5/s", "energy": "J", "linear_momentum": "kg m/s",
     "angular_momentum": "kg m^2/s", "hub_displacement": "m", "hub_velocity": "m/s", "hub_angle": "rad",
-    "nfev": "1", "nsteps": "1", "nrejected": "1", "cpu_seconds": "s",
+    "nfev": "1", "nsteps": "1", "nrejected": "1", "cpu_seconds": "s", "status": "1",
+    "force": "N", "torque": "N m", "modal_force": "N kg^-0.5", "nodal_displacements": "m",
+    "mesh_nodes": "m", "mesh_film": "1", "mesh_beams": "1", "mesh_cables": "1",
     # bodies
     "nodes": "m", "mass": "kg", "modes": "m kg^-0.5", "rotations": "rad kg^-0.5", "area": "m^2",
     "normals": "1", "parents": "1", "probe_nodes": "1",
@@ -176,18 +178,38 @@ def save_body(body, path) -> None:
     write_npz(path, dict(arrays, units=units_array(arrays)))
 
 
+def result_arrays(result, *, samples_only: bool = False) -> dict:
+    """What a ``Result``'s ``.npz`` holds, by name: the sample arrays (probes as
+    ``probe_<name>``), the derived ones (:func:`derived_arrays`), the held inputs ``force``,
+    ``torque``, ``modal_force`` when known, a full FE run's ``nodal_displacements`` and
+    ``mesh_<key>``, the counts, ``formulation``, ``status``, ``message`` and ``units``.
+    ``samples_only``: only the (T, ...) arrays a ``.csv`` can hold, no units."""
+    arrays = dict(result.arrays(), **derived_arrays(result))
+    for k in ("force", "torque", "modal_force"):
+        a = getattr(result, k, None)
+        if a is not None:
+            arrays[k] = np.ascontiguousarray(a)
+    if samples_only:
+        return arrays
+    if getattr(result, "nodal_displacements", None) is not None:
+        arrays["nodal_displacements"] = result.nodal_displacements
+    for k, v in (getattr(result, "mesh", None) or {}).items():
+        arrays[f"mesh_{k}"] = v
+    return dict(nfev=np.array(result.nfev), nsteps=np.array(result.nsteps), nrejected=np.array(result.nrejected),
+                formulation=np.array(result.formulation), status=np.array(getattr(result, "status", 0)),
+                message=np.array(getattr(result, "message", "")), units=units_array(arrays), **arrays)
+
+
 def save_result(result, path) -> None:
-    """Write a ``Result`` to ``.npz`` (arrays, probes as ``probe_<name>``, counts and the
-    formulation) or ``.csv`` (one column per component), atomically."""
+    """Write a ``Result`` to ``.npz`` (:func:`result_arrays`) or ``.csv`` (one column per
+    component of the sample arrays), atomically."""
     path = Path(os.fspath(path))
     if path.suffix not in (".npz", ".csv"):
         raise ValueError(f"invalid path: expected a .npz or .csv file, got {str(path)!r}")
-    arrays = dict(result.arrays(), **derived_arrays(result))
     if path.suffix == ".npz":
-        write_npz(path, dict(nfev=result.nfev, nsteps=result.nsteps, nrejected=result.nrejected,
-                             formulation=result.formulation, units=units_array(arrays), **arrays))
+        write_npz(path, result_arrays(result))
     else:
-        write_csv(path, *csv_columns(arrays, len(result.t)))
+        write_csv(path, *csv_columns(result_arrays(result, samples_only=True), len(result.t)))
 
 
 # -- reading ---------------------------------------------------------------------------------
@@ -299,15 +321,16 @@ def load_body(path):
         raise _input_error(path, f"not a valid ModalBody: {' '.join(str(exc).split())}") from exc
 
 
-def read_result_npz(path) -> tuple[dict, dict, dict]:
+def read_result_npz(path, arrays: dict | None = None) -> tuple[dict, dict, dict]:
     """The arrays, probes {name: (T, 3)} and metadata (nfev, nsteps, nrejected,
     formulation) of a result ``.npz`` written by :func:`save_result`; only ``.npz`` can be
-    read back (a ``.csv`` has no probe names or counts).  ``InputError`` (naming the file)
-    for a damaged file or a file that is not a result."""
+    read back (a ``.csv`` has no probe names or counts).  ``arrays``: the archive's arrays
+    already read (one run of a run set, its prefix taken off), checked the same way.
+    ``InputError`` (naming the file) for a damaged file or a file that is not a result."""
     path = Path(os.fspath(path))
     if path.suffix != ".npz":
         raise ValueError(f"invalid path: only .npz results can be read back, got {str(path)!r}")
-    f = _read_npz(path, "Result")
+    f = _read_npz(path, "Result") if arrays is None else arrays
     hint = ""
     if "variants" in f:
         hint = " (a scenario output file: its results are under '<variant>/t', ...)"
@@ -334,7 +357,7 @@ def read_result_npz(path) -> tuple[dict, dict, dict]:
                                      f"({n_t} samples)")
     probes = {}
     for k, a in f.items():
-        if k.startswith("probe_"):
+        if k.startswith("probe_") and k not in ("probe_names", "probe_nodes"):
             if a.shape != (n_t, 3) or a.dtype.kind not in "iuf":
                 raise _input_error(path, f"not a Result file: array {k!r} has shape {_shape(a)} and dtype {a.dtype}, "
                                          f"expected ({n_t}, 3) real numbers")

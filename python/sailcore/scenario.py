@@ -60,7 +60,7 @@ if sys.version_info >= (3, 11):
 else:  # pragma: no cover - exercised on 3.9/3.10 only
     import tomli as tomllib
 
-__all__ = ["ScenarioError", "Scenario", "Variant", "load_scenario", "parse_scenario", "EXAMPLES_DIR"]
+__all__ = ["ScenarioError", "Scenario", "Variant", "RunSet", "load_scenario", "parse_scenario", "EXAMPLES_DIR"]
 
 #: The shipped example scenarios (package data; ``examples/`` in the source tree links here).
 # The shipped scenarios live in the package (so that `sailcore run rotational` works from a
@@ -405,13 +405,58 @@ def _run_in_pieces(sim: Simulator, t_end: float, t_eval: np.ndarray, opts: dict,
 @dataclass
 class RunSet:
     """The results of all variants of a scenario: ``results`` label -> Result, ``cpu`` label
-    -> CPU seconds of the run."""
+    -> CPU seconds of the run.  ``runs["conventional"]`` is one run (by label, file key or
+    formulation).  A set read back from a file (:meth:`load`, :func:`sailcore.load`) has
+    ``scenario`` and ``body`` None and the scenario's ``name``."""
 
-    scenario: Scenario
-    body: ModalBody
+    scenario: Scenario | None
+    body: ModalBody | None
     results: dict
     cpu: dict
     t_end: float
+    name: str = ""
+    #: label -> file key (:attr:`Variant.key`); None: from the scenario's variants
+    keys: dict | None = None
+
+    def __post_init__(self):
+        if not self.name and self.scenario is not None:
+            self.name = self.scenario.name
+
+    @classmethod
+    def load(cls, path) -> "RunSet":
+        """Read a run set written by :meth:`save` (``sailcore run --out FILE.npz``)."""
+        from .files import load_runset
+
+        return load_runset(path)
+
+    def _keys(self) -> dict:
+        if self.keys is not None:
+            return dict(self.keys)
+        return {v.label: v.key for v in self.scenario.variants}
+
+    @property
+    def formulations(self) -> list:
+        """The runs' file keys ("foreshortening", "conventional_revised", "full", ...)."""
+        return [self._keys()[label] for label in self.results]
+
+    def __getitem__(self, name: str) -> Result:
+        """One run by its label, its file key or its formulation (when only one run has it)."""
+        keys = self._keys()
+        if name in self.results:
+            return self.results[name]
+        for label, key in keys.items():
+            if key == name:
+                return self.results[label]
+        matches = [label for label in self.results if label.split(",")[0] == name]
+        if len(matches) == 1:
+            return self.results[matches[0]]
+        raise KeyError(f"invalid run: expected one of {list(keys.values())}, got {name!r}")
+
+    def __len__(self) -> int:
+        return len(self.results)
+
+    def __repr__(self) -> str:
+        return f"RunSet({self.name!r}: {', '.join(self.formulations)}; {self.t_end:g} s)"
 
     def save(self, path) -> None:
         """Write every variant to one ``.npz`` (keys ``<key>/<array>``, plus ``variants``, the
@@ -420,23 +465,22 @@ class RunSet:
         ``foreshortening_revised``; the arrays include the derived ones of
         :func:`sailcore.io.derived_arrays`."""
         path = Path(path)
-        keys = {v.label: v.key for v in self.scenario.variants}
+        keys = self._keys()
         if path.suffix == ".npz":
             arrays = {"variants": np.array([keys[k] for k in self.results], dtype=str),
-                      "labels": np.array(list(self.results), dtype=str), "scenario": np.array(self.scenario.name)}
+                      "labels": np.array(list(self.results), dtype=str), "scenario": np.array(self.name)}
             for label, res in self.results.items():
                 k = keys[label]
-                arrays[f"{k}/nsteps"] = np.array(res.nsteps)
-                arrays[f"{k}/nfev"] = np.array(res.nfev)
                 arrays[f"{k}/cpu_seconds"] = np.array(self.cpu[label])
-                for key, value in dict(res.arrays(), **io.derived_arrays(res)).items():
-                    arrays[f"{k}/{key}"] = value
+                for key, value in io.result_arrays(res).items():
+                    if key != "units":
+                        arrays[f"{k}/{key}"] = value
             io.write_npz(path, dict(arrays, units=io.units_array(arrays)))
         elif path.suffix == ".csv":
             first = next(iter(self.results.values()))
             cols, names = [first.t[:, None]], [f"t [{io.unit_of('t')}]"]
             for label, res in self.results.items():
-                arrays = {k: v for k, v in dict(res.arrays(), **io.derived_arrays(res)).items() if k != "t"}
+                arrays = {k: v for k, v in io.result_arrays(res, samples_only=True).items() if k != "t"}
                 c, n = io.csv_columns(arrays, len(res.t), prefix=f"{keys[label]}_")
                 cols.append(c)
                 names += n
@@ -446,7 +490,8 @@ class RunSet:
 
     def peak_deflection(self, probe: str | None = None) -> dict:
         """label -> max |u_z| (m) of ``probe`` (default: the first output probe)."""
-        probe = probe or (self.scenario.output["probes"] or ["tip1"])[0]
+        if probe is None:
+            probe = (self.scenario.output["probes"] or ["tip1"])[0] if self.scenario is not None else "tip1"
         return {label: float(np.max(np.abs(r.probe(probe)[:, 2]))) for label, r in self.results.items()}
 
 

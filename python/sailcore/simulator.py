@@ -37,6 +37,21 @@ class Checkpoint:
     modal_force: tuple
     prescribed: dict = field(default_factory=dict)
 
+    def save(self, path) -> None:
+        """Write the checkpoint to ``path`` (by convention ``.ckpt``; a pickle behind a
+        sailcore header, so its prescribed-motion callables must be module-level functions);
+        :meth:`load` or :func:`sailcore.load` reads it back (load only files you trust)."""
+        from .files import save_checkpoint
+
+        save_checkpoint(self, path)
+
+    @classmethod
+    def load(cls, path) -> "Checkpoint":
+        """Read a checkpoint written by :meth:`save` (a pickle: only files you trust)."""
+        from .files import load_checkpoint
+
+        return load_checkpoint(path)
+
 
 def _named(e: TypeError) -> TypeError:
     """The binding's TypeError with the argument it names (pyo3 keeps it in a note:
@@ -163,7 +178,7 @@ class Simulator:
     # -- integration ------------------------------------------------------------------
     def run(self, t_end: float, *, rtol: float = 1e-6, atol: float = 1e-9, t_eval=None,
             max_step: float | None = None, first_step: float | None = None, max_steps: int | None = None,
-            method: str = "RK45") -> Result:
+            method: str = "RK45", progress=None) -> Result:
         """Integrate adaptively from the current state to exactly ``t_end``; output at
         ``t_eval`` (by dense output: the steps are the same with or without it) or, when
         None, at every step.  ``method``: "RK45" (Dormand-Prince 5(4), the paper's ode45),
@@ -176,18 +191,41 @@ class Simulator:
         stays there.  Ctrl-C stops the run within about 50 ms; the ``KeyboardInterrupt``
         carries ``.t`` and ``.result`` likewise.  A run whose probes move more than 5 % of
         the body's size warns once (``RuntimeWarning``): the modes describe small
-        deformations."""
+        deformations.  ``progress``: a bar of the simulated time (None: shown when
+        interactive and the run lasts over a second; True, False, or a callable
+        f(fraction); :mod:`sailcore.progress`).  The Result records the held inputs
+        (``force``, ``torque``, ``modal_force``) and how the run ended (``status``,
+        ``message``)."""
+        from . import progress as _progress
+
+        held = self._core.controls
+        try:
+            span = float(t_end) - self._core.t
+        except (TypeError, ValueError):
+            span = None
+        bar = _progress.bar(progress, total=span if span and span > 0 else None,
+                            desc=f"Simulator.run ({self.formulation})", unit="s")
         try:
             tr = self._core.run(t_end, rtol=rtol, atol=atol, t_eval=t_eval, max_step=max_step, first_step=first_step,
-                                max_steps=max_steps, method=method)
+                                max_steps=max_steps, method=method, progress=bar)
         except (IntegrationError, KeyboardInterrupt) as e:  # the samples reached come along
+            if bar is not None:
+                bar.close(False)
             tr = getattr(e, "trajectory", None)
             if tr is not None:
-                e.result = Result._from_trajectory(tr, self.formulation)
+                e.result = Result._from_trajectory(tr, self.formulation, error=e, controls=held)
             raise
         except TypeError as e:
+            if bar is not None:
+                bar.close(False)
             raise _named(e) from None
-        return Result._from_trajectory(tr, self.formulation)
+        except BaseException:
+            if bar is not None:
+                bar.close(False)
+            raise
+        if bar is not None:
+            bar.close(True)
+        return Result._from_trajectory(tr, self.formulation, controls=held)
 
     def step(self, dt: float, *, force=None, torque=None, modal_force=None, substeps: int = 1) -> None:
         """Advance exactly ``dt`` with ``substeps`` fixed Dormand-Prince 5 steps (the control
@@ -225,7 +263,9 @@ class Simulator:
 
     def stop_recording(self) -> Result | None:
         """Stop recording; the recorded states as a :class:`Result` (energy, momenta, probes
-        filled in), or None when nothing was being recorded."""
+        filled in; ``nfev`` the evaluations of the steps; ``force``, ``torque``,
+        ``modal_force`` the inputs held over each step), or None when nothing was being
+        recorded."""
         tr = self._core.stop_recording()
         return None if tr is None else Result._from_trajectory(tr, self.formulation)
 

@@ -21,6 +21,10 @@
   long-term maneuver runs 1.5e11 m from the inertial origin).  ``frame="body"`` draws
   r_f + u_f instead (the elastic motion alone, without the rigid motion).
 
+A full FE run (``SquareSail.transient``) carries its own mesh and the displacement of every
+node (``Result.mesh``, ``Result.nodal_displacements``): its time series is written on that
+mesh, from those displacements (``body`` may then be None, and only the run is written).
+
 The cells are the body's ``connectivity`` (film triangles, beams and cables, with a cell
 datum ``part``: 1 film, 2 beam, 3 cable); a body without one is written as points
 (vertex cells).  Every file is written atomically (a temporary file moved over the
@@ -150,6 +154,27 @@ def _write_pvd(path: Path, entries: list) -> None:
         fh.write("\n".join(lines).encode())
 
 
+class _Mesh:
+    """The mesh a full FE run carries (``Result.mesh``), as the body-like object the writers
+    read: ``nodes``, ``n_nodes``, ``connectivity``, ``normals`` (area-weighted film normals,
+    +z where no film)."""
+
+    def __init__(self, mesh: dict):
+        self.nodes = np.asarray(mesh["nodes"], dtype=float)
+        self.n_nodes = len(self.nodes)
+        self.connectivity = {k: np.asarray(mesh.get(k, np.zeros((0, w), dtype=np.int64)), dtype=np.int64)
+                             for k, w in (("film", 3), ("beams", 2), ("cables", 2))}
+        acc = np.zeros_like(self.nodes)
+        tri = self.connectivity["film"]
+        if len(tri):
+            x = self.nodes
+            n2a = np.cross(x[tri[:, 1]] - x[tri[:, 0]], x[tri[:, 2]] - x[tri[:, 0]])
+            for k in range(3):
+                np.add.at(acc, tri[:, k], n2a)
+        norm = np.linalg.norm(acc, axis=1)
+        self.normals = np.where(norm[:, None] > 0, acc / np.where(norm > 0, norm, 1.0)[:, None], [0.0, 0.0, 1.0])
+
+
 def write_vtk(directory, body, result=None, *, name: str = "result", stride: int = 1, frame: str = "inertial",
               mode_scale: float | None = None, shift_origin: bool = True) -> list:
     """Write ``body.vtu``, ``mode_<k>.vtu`` and ``modes.pvd`` of ``body``, and with a
@@ -161,8 +186,14 @@ def write_vtk(directory, body, result=None, *, name: str = "result", stride: int
     R_O, i.e. in the inertial axes with their origin moved to where O starts, so that a run
     far from the inertial origin (maneuver 3 starts 1.5e11 m from the sun) stays within the
     single precision a viewer renders with; ``False`` writes R_O + A (r_f + u_f) as is.
-    Needs meshio (``pip install 'sailcore[vtk]'``)."""
+    A full FE run's Result carries its mesh and nodal displacements and is written on them
+    (``body`` may be None: then only the run is written).  Needs meshio
+    (``pip install 'sailcore[vtk]'``)."""
     meshio = require_meshio()
+    own = result is not None and getattr(result, "nodal_displacements", None) is not None
+    if body is None and not own:
+        raise ValueError("invalid body: None needs a result that carries its own mesh (a full FE run, "
+                         "SquareSail.transient)")
     if not isinstance(name, str) or not name or any(c in name for c in '/\\:*?"<>|') or name.startswith("."):
         raise ValueError(f"invalid name: expected a plain file name stem, got {name!r}")
     if isinstance(stride, bool) or not isinstance(stride, (int, np.integer)) or stride < 1:
@@ -175,6 +206,14 @@ def write_vtk(directory, body, result=None, *, name: str = "result", stride: int
     if not directory.parent.is_dir():
         raise FileNotFoundError(f"{directory}: cannot write VTK files: no such folder {str(directory.parent)!r}")
     directory.mkdir(exist_ok=True)
+    written = [] if body is None else _write_body(meshio, directory, body, mode_scale)
+    if result is not None:
+        written += _write_series(meshio, directory, body, result, name, int(stride), frame, shift_origin)
+    return written
+
+
+def _write_body(meshio, directory: Path, body, mode_scale) -> list:
+    """``body.vtu``, ``mode_<k>.vtu`` and ``modes.pvd``."""
     blocks, parts = _cells(body)
     nodes = np.asarray(body.nodes)
     normals = np.asarray(body.normals)
@@ -202,27 +241,37 @@ def write_vtk(directory, body, result=None, *, name: str = "result", stride: int
         path = directory / "modes.pvd"
         _write_pvd(path, entries)
         written.append(path)
+    return written
 
-    if result is not None:
-        t = np.asarray(result.t)
-        samples = list(range(0, len(t), int(stride)))
-        if len(t) and samples[-1] != len(t) - 1:
-            samples.append(len(t) - 1)
-        picked = _Samples(result, samples)
+
+def _write_series(meshio, directory: Path, body, result, name: str, stride: int, frame: str, shift_origin: bool) -> list:
+    """``<name>_<i>.vtu`` for every ``stride``-th sample (and the last) and ``<name>.pvd``:
+    on the run's own mesh when it carries one, else on ``body``'s."""
+    t = np.asarray(result.t)
+    samples = list(range(0, len(t), stride))
+    if len(t) and samples[-1] != len(t) - 1:
+        samples.append(len(t) - 1)
+    picked = _Samples(result, samples)
+    if getattr(result, "nodal_displacements", None) is not None:
+        body = _Mesh(result.mesh)
+        u_f = np.asarray(result.nodal_displacements)[samples]
+    else:
         u_f = elastic_displacements(body, picked)
-        origin = np.asarray(result.position)[0] if shift_origin and len(t) else None
-        x = _place(body, picked, u_f, frame, origin)
-        width = max(len(str(len(t) - 1)), 4)
-        entries = []
-        for j, i in enumerate(samples):
-            path = directory / f"{name}_{i:0{width}d}.vtu"
-            _write_mesh(meshio, path, x[j], blocks, parts,
-                        {"elastic_displacement": u_f[j], "normal_deflection": np.einsum("ij,ij->i", u_f[j], normals)})
-            written.append(path)
-            entries.append((float(t[i]), path.name))
-        path = directory / f"{name}.pvd"
-        _write_pvd(path, entries)
+    blocks, parts = _cells(body)
+    normals = np.asarray(body.normals)
+    origin = np.asarray(result.position)[0] if shift_origin and len(t) else None
+    x = _place(body, picked, u_f, frame, origin)
+    width = max(len(str(len(t) - 1)), 4)
+    written, entries = [], []
+    for j, i in enumerate(samples):
+        path = directory / f"{name}_{i:0{width}d}.vtu"
+        _write_mesh(meshio, path, x[j], blocks, parts,
+                    {"elastic_displacement": u_f[j], "normal_deflection": np.einsum("ij,ij->i", u_f[j], normals)})
         written.append(path)
+        entries.append((float(t[i]), path.name))
+    path = directory / f"{name}.pvd"
+    _write_pvd(path, entries)
+    written.append(path)
     return written
 
 

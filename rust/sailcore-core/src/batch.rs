@@ -10,7 +10,7 @@
 //! thread ran them, and do not depend on the number of threads (each run is a pure
 //! function of its inputs).
 
-use std::sync::atomic::{AtomicUsize, Ordering};
+use std::sync::atomic::{AtomicU64, AtomicUsize, Ordering};
 use std::sync::{Arc, Mutex};
 
 use crate::error::CoreError;
@@ -85,6 +85,7 @@ pub fn run_batch_interruptible(model: &Arc<Model>, runs: &[BatchRun], options: &
         span(b).total_cmp(&span(a)) // a total order even with NaN (rejected later, per run)
     });
     let next = AtomicUsize::new(0);
+    let progress = interrupt.map(|hook| Arc::new(BatchProgress::new(hook.clone(), runs)));
     let worker = || {
         // One simulator per thread, re-used from run to run while the model stays the same
         // (its workspace is sized once).
@@ -99,12 +100,11 @@ pub fn run_batch_interruptible(model: &Arc<Model>, runs: &[BatchRun], options: &
             let run_model = run.model.as_ref().unwrap_or(model);
             let sim = match &mut sim {
                 Some(s) if Arc::ptr_eq(s.model(), run_model) => s,
-                slot => {
-                    let mut s = Simulator::new(run_model.clone());
-                    s.set_interrupt(interrupt.cloned());
-                    slot.insert(s)
-                }
+                slot => slot.insert(Simulator::new(run_model.clone())),
             };
+            // The run's hook: the batch's, with its progress weighted into the batch's.
+            let run_hook = progress.as_ref().map(|p| Arc::new(RunProgress { batch: p.clone(), index: i }));
+            sim.set_interrupt(run_hook.clone().map(|h| h as Arc<dyn Interrupt>));
             if interrupt.is_some_and(|h| h.interrupted()) {
                 let error = Some(CoreError::Interrupted { t: run.state.t });
                 *slots[i].lock().unwrap_or_else(|e| e.into_inner()) = Some(Ok(RunOutcome { trajectory: Trajectory::default(), error }));
@@ -113,6 +113,9 @@ pub fn run_batch_interruptible(model: &Arc<Model>, runs: &[BatchRun], options: &
             let outcome = sim
                 .set_state(run.state.clone())
                 .and_then(|()| sim.run(run.t_end, &options.run, options.t_eval.as_deref()));
+            if let Some(h) = &run_hook {
+                h.progress(1.0);
+            }
             *slots[i].lock().unwrap_or_else(|e| e.into_inner()) = Some(outcome);
         }
     };
@@ -128,6 +131,51 @@ pub fn run_batch_interruptible(model: &Arc<Model>, runs: &[BatchRun], options: &
         .into_iter()
         .map(|slot| slot.into_inner().unwrap_or_else(|e| e.into_inner()).expect("every run was taken by a worker"))
         .collect()
+}
+
+/// Fixed-point unit of [`BatchProgress`]: the whole batch is `PROGRESS_SCALE`.
+const PROGRESS_SCALE: f64 = (1u64 << 52) as f64;
+
+/// The progress of a batch, summed over its runs in O(1) per report: each run's share of
+/// the simulated time of all runs (equal shares when none spans any time), in fixed point.
+struct BatchProgress {
+    hook: Arc<dyn Interrupt>,
+    /// The share of each run (sums to 1).
+    weights: Vec<f64>,
+    /// What each run reported last, fixed point.
+    done: Vec<AtomicU64>,
+    /// Their sum, fixed point.
+    total: AtomicU64,
+}
+
+impl BatchProgress {
+    fn new(hook: Arc<dyn Interrupt>, runs: &[BatchRun]) -> Self {
+        let spans: Vec<f64> = runs.iter().map(|r| (r.t_end - r.state.t).max(0.0)).map(|s| if s.is_finite() { s } else { 0.0 }).collect();
+        let sum: f64 = spans.iter().sum();
+        let weights = if sum > 0.0 { spans.iter().map(|s| s / sum).collect() } else { vec![1.0 / runs.len().max(1) as f64; runs.len()] };
+        BatchProgress { hook, weights, done: runs.iter().map(|_| AtomicU64::new(0)).collect(), total: AtomicU64::new(0) }
+    }
+}
+
+/// The hook one run of a batch polls: the batch's hook, its progress weighted by the run's
+/// share.
+struct RunProgress {
+    batch: Arc<BatchProgress>,
+    index: usize,
+}
+
+impl Interrupt for RunProgress {
+    fn interrupted(&self) -> bool {
+        self.batch.hook.interrupted()
+    }
+    fn progress(&self, fraction: f64) {
+        let b = &self.batch;
+        let new = (b.weights[self.index] * fraction.clamp(0.0, 1.0) * PROGRESS_SCALE) as u64;
+        let old = b.done[self.index].swap(new, Ordering::Relaxed);
+        // wrapping: a run may report less than before (a rejected step's stage times)
+        let total = b.total.fetch_add(new.wrapping_sub(old), Ordering::Relaxed).wrapping_add(new.wrapping_sub(old));
+        b.hook.progress((total as f64 / PROGRESS_SCALE).min(1.0));
+    }
 }
 
 #[cfg(test)]
@@ -236,6 +284,34 @@ mod tests {
         // A run's state is checked against its own model.
         let bad = vec![BatchRun { model: Some(other.clone()), ..BatchRun::new(at_rest(&base, 0.0), 1.0) }];
         assert!(matches!(&run_batch(&base, &bad, &options)[0], Err(CoreError::InvalidInput { field, .. }) if field == "state"));
+    }
+
+    #[test]
+    fn a_batch_reports_its_progress_through_the_interrupt_hook() {
+        // Each run's share of [t0, t_end] is weighted by its span and summed: the batch ends at 1.
+        struct Record(Mutex<Vec<f64>>);
+        impl Interrupt for Record {
+            fn interrupted(&self) -> bool {
+                false
+            }
+            fn progress(&self, fraction: f64) {
+                self.0.lock().unwrap().push(fraction);
+            }
+        }
+        let model = model();
+        let mut runs = runs(&model, 3);
+        runs[0].t_end = 60.0;
+        let hook = Arc::new(Record(Mutex::new(Vec::new())));
+        let dyn_hook: Arc<dyn Interrupt> = hook.clone();
+        let options = BatchOptions { run: RunOptions::default(), t_eval: None, n_threads: 2 };
+        let out = run_batch_interruptible(&model, &runs, &options, Some(&dyn_hook));
+        assert!(out.iter().all(|o| o.as_ref().is_ok_and(|o| o.error.is_none())));
+        let seen = hook.0.lock().unwrap();
+        assert!(seen.len() > runs.len(), "only {} reports", seen.len());
+        assert!(seen.iter().all(|f| (0.0..=1.0).contains(f)));
+        assert!(seen.iter().any(|f| *f > 0.05 && *f < 0.95), "no report in between: {seen:?}");
+        let last = seen.iter().cloned().fold(0.0, f64::max);
+        assert!((last - 1.0).abs() < 1e-12, "ended at {last}");
     }
 
     #[test]

@@ -13,6 +13,14 @@ use std::sync::Arc;
 pub trait Interrupt: Send + Sync {
     /// `true` to stop the work.
     fn interrupted(&self) -> bool;
+
+    /// The work has done `fraction` (0 to 1) of what it was asked: told just before each
+    /// poll of [`interrupted`](Self::interrupted) by work that knows its extent (a
+    /// simulator's `run`: the share of `[t0, t_end]` reached; a batch: the share of all its
+    /// runs' simulated time; the FE transient: `t / t_end`).  Progress travels through the
+    /// same hook as cancellation, so long work costs one hook, polled at one place.  Must be
+    /// cheap (an atomic store); the default ignores it.
+    fn progress(&self, _fraction: f64) {}
 }
 
 /// The simulator polls its hook at the first right-hand-side evaluation of each `run` or
@@ -28,6 +36,11 @@ impl InterruptHandle {
     #[inline]
     pub fn interrupted(&self) -> bool {
         self.0.interrupted()
+    }
+    /// Report progress (see [`Interrupt::progress`]).
+    #[inline]
+    pub fn progress(&self, fraction: f64) {
+        self.0.progress(fraction)
     }
 }
 

@@ -99,7 +99,13 @@ pub struct Trajectory {
     /// [`ModalBody::size`](crate::ModalBody::size) it tells whether the run left the
     /// small-deformation range of the modes ([`Trajectory::is_large_deformation`]).
     pub max_probe_displacement: f64,
-    /// Right-hand side evaluations, accepted steps, rejected steps of the run.
+    /// Held inputs of a recording ([`Simulator::start_recording`]), T × (6 + n): force (3,
+    /// N) and torque (3, N m) at O, body frame, and the modal forces (n), those held over the
+    /// step that ended at each sample (at the first: those held when recording started);
+    /// empty for a run, whose inputs are held throughout.
+    pub controls: Vec<f64>,
+    /// Right-hand side evaluations, accepted steps, rejected steps of the run (of a
+    /// recording: the evaluations of its fixed steps, and the steps).
     pub nfev: usize,
     pub nsteps: usize,
     pub nrejected: usize,
@@ -139,6 +145,13 @@ pub struct RunOutcome {
     pub error: Option<CoreError>,
 }
 
+/// Append the held inputs `[force, torque, modal_force]` to a recording.
+fn push_controls(rec: &mut Trajectory, c: &Controls) {
+    rec.controls.extend_from_slice(c.force.as_slice());
+    rec.controls.extend_from_slice(c.torque.as_slice());
+    rec.controls.extend_from_slice(&c.modal_force);
+}
+
 /// The ODE system handed to the integrator: the model, the simulator's workspace and what
 /// drives the body (held controls, prescribed motion, origin of the position block).
 struct System<'a> {
@@ -151,11 +164,13 @@ struct System<'a> {
     interrupt: Option<&'a InterruptHandle>,
     /// Evaluations since the system was made.
     evals: usize,
+    /// `(t0, t_end)` of a run, for the hook's progress (`None` for a fixed step).
+    span: Option<(f64, f64)>,
 }
 
 impl<'a> System<'a> {
     fn new(model: &'a Model, ws: &'a mut Workspace, drive: Drive<'a>, interrupt: Option<&'a InterruptHandle>) -> Self {
-        System { model, ws, drive, failure: None, interrupt, evals: 0 }
+        System { model, ws, drive, failure: None, interrupt, evals: 0, span: None }
     }
 }
 
@@ -166,6 +181,11 @@ impl OdeSystem for System<'_> {
     #[inline]
     fn rhs(&mut self, t: f64, y: &[f64], dydt: &mut [f64]) -> Result<(), RhsError> {
         if let Some(hook) = self.interrupt {
+            if self.evals % POLL_EVALUATIONS == 0 {
+                if let Some((t0, t1)) = self.span.filter(|(t0, t1)| t1 > t0) {
+                    hook.progress(((t - t0) / (t1 - t0)).clamp(0.0, 1.0));
+                }
+            }
             if self.evals % POLL_EVALUATIONS == 0 && hook.interrupted() {
                 // The time is replaced by the time reached (`CoreError::at_time`).
                 self.failure = Some(CoreError::Interrupted { t });
@@ -577,6 +597,7 @@ impl Simulator {
         rk.init(t0, &self.scratch).map_err(|e| map_ode_error(e, None))?;
         let prescribed = self.prescribed.as_deref();
         let mut sys = System::new(&self.model, &mut self.ws, Drive { controls: &self.state.controls, prescribed, origin }, self.interrupt.as_ref());
+        sys.span = Some((t0, t_end));
         let mut error = None;
         match t_eval {
             Some(te) => {
@@ -681,6 +702,7 @@ impl Simulator {
         if let Err(e) = res {
             return Err(map_ode_error(e, sys.failure.take()));
         }
+        let evals = sys.evals;
         if self.scratch.iter().any(|v| !v.is_finite()) {
             return Err(CoreError::Integration { t, reason: "non-finite state after the step".into() });
         }
@@ -695,6 +717,8 @@ impl Simulator {
         if let Some(rec) = &mut self.recording {
             // The state is the truth already (unit quaternion, prescribed ω): no callback.
             push_sample(rec, lay, &Vector3::zeros(), None, t_new, &self.state.y)?;
+            push_controls(rec, &self.state.controls);
+            rec.nfev += evals;
         }
         Ok(())
     }
@@ -707,6 +731,8 @@ impl Simulator {
         let mut rec = Trajectory::default();
         rec.reserve(1024, lay.dim(), self.model.probes.len());
         push_sample(&mut rec, lay, &Vector3::zeros(), None, self.state.t, &self.state.y).expect("no callback runs for a stored state");
+        rec.controls.reserve(1024 * (6 + self.model.n_modes()));
+        push_controls(&mut rec, &self.state.controls);
         self.recording = Some(rec);
     }
 
@@ -717,7 +743,8 @@ impl Simulator {
 
     /// Stop recording and return the recorded states as a [`Trajectory`] (energy, momenta
     /// and probe displacements filled in; `nsteps` the steps taken, each its own sample;
-    /// `nfev` is 0: fixed steps count no evaluations here), or `None` when not recording.
+    /// `nfev` the right-hand side evaluations of those steps; `controls` the held inputs),
+    /// or `None` when not recording.
     pub fn stop_recording(&mut self) -> Option<Trajectory> {
         let mut rec = self.recording.take()?;
         rec.nsteps = rec.t.len().saturating_sub(1);

@@ -119,7 +119,7 @@ fn path_tree(model: &Model, x: &[Vector3<f64>]) -> Vec<Option<usize>> {
 }
 
 /// The mesh a viewer draws: film triangles, beams (booms and mast), cables.
-fn connectivity(model: &Model) -> Connectivity {
+pub fn connectivity(model: &Model) -> Connectivity {
     Connectivity {
         film: model.membranes.iter().map(|m| m.nodes).collect(),
         beams: model.beams.iter().map(|b| b.nodes).collect(),

@@ -13,7 +13,7 @@ pub mod assembly;
 pub mod calculix;
 pub mod elements;
 pub mod error;
-mod export;
+pub mod export;
 pub mod limits;
 pub mod loads;
 pub mod mesh;

@@ -521,6 +521,7 @@ impl FreeSail {
                         }
                         st.renormalize();
                         if let Some(hk) = &handle {
+                            hk.progress(st.t / t_end);
                             if hk.interrupted() {
                                 return Err(FeError::Interrupted { step: format!("transient (at t = {} s)", st.t) });
                             }

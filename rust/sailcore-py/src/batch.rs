@@ -12,7 +12,7 @@ use sailcore_core::{Controls, CoreError, Model, Simulator, State};
 
 use crate::convert::{count, read_array, read_vec3};
 use crate::errors::{guarded, invalid, to_py};
-use crate::signals::watched;
+use crate::signals::{progress_callback, watched};
 use crate::simulator::{failure, load_spec, run_options, warn_large_deformation, PyModel, PySimulator, PyTrajectory};
 
 const STATE_FIELDS: [&str; 7] = ["t", "position", "velocity", "quaternion", "omega", "q", "qdot"];
@@ -32,9 +32,10 @@ const STATE_FIELDS: [&str; 7] = ["t", "position", "velocity", "quaternion", "ome
 /// model per distinct pair of model and loads object).
 /// Returns B Trajectory objects; one whose run failed numerically has `.error` set.  A
 /// rejected input raises at once (InputError with `.index`).  `n_threads = 0`: all cores
-/// (`batch_thread_count` says how many a batch uses).
+/// (`batch_thread_count` says how many a batch uses).  `progress`: a callable given the
+/// fraction of all runs' simulated time done, called about every 20 ms from this thread.
 #[pyfunction]
-#[pyo3(signature = (simulator, initial_states, t_end, *, rtol=1e-6, atol=1e-9, t_eval=None, max_step=None, first_step=None, max_steps=None, method="RK45", controls=None, n_threads=0, models=None, loads=None))]
+#[pyo3(signature = (simulator, initial_states, t_end, *, rtol=1e-6, atol=1e-9, t_eval=None, max_step=None, first_step=None, max_steps=None, method="RK45", controls=None, n_threads=0, models=None, loads=None, progress=None))]
 #[allow(clippy::too_many_arguments)]
 fn run_batch(
     py: Python<'_>,
@@ -52,7 +53,9 @@ fn run_batch(
     n_threads: i128,
     models: Option<&Bound<'_, PyAny>>,
     loads: Option<&Bound<'_, PyAny>>,
+    progress: Option<&Bound<'_, PyAny>>,
 ) -> PyResult<Vec<PyTrajectory>> {
+    let progress = progress_callback(progress)?;
     let max_steps = max_steps.map(|m| count("max_steps", m, 1)).transpose()?;
     let n_threads = count("n_threads", n_threads, 0)?;
     if simulator.is_prescribed() {
@@ -210,7 +213,7 @@ fn run_batch(
     let t_eval = t_eval.map(|te| read_array("t_eval", te, &[None]).map(|v| v.0)).transpose()?;
     let options = BatchOptions { run: run_options(rtol, atol, max_step, first_step, max_steps, method)?, t_eval, n_threads };
     // Ctrl-C: the runs go on worker threads while this thread watches Python's signals.
-    let (outcomes, raised) = guarded("run_batch", || Ok(watched(py, |hook| run_batch_interruptible(&model, &runs, &options, Some(&hook)))))?;
+    let (outcomes, raised) = guarded("run_batch", || Ok(watched(py, progress, |hook| run_batch_interruptible(&model, &runs, &options, Some(&hook)))))?;
     if let Some(raised) = raised {
         // Ctrl-C: the KeyboardInterrupt carries every run's samples up to where it stopped.
         let partial = outcomes

@@ -131,7 +131,7 @@ fn read_connectivity(obj: &Bound<'_, PyAny>) -> PyResult<Connectivity> {
 }
 
 /// A read-only (k, W) int64 array of cells.
-fn cell_array<'py, const W: usize>(py: Python<'py>, cells: &[[usize; W]]) -> PyResult<Bound<'py, PyAny>> {
+pub(crate) fn cell_array<'py, const W: usize>(py: Python<'py>, cells: &[[usize; W]]) -> PyResult<Bound<'py, PyAny>> {
     let flat: Vec<i64> = cells.iter().flatten().map(|&i| i as i64).collect();
     let a = numpy::PyArray1::from_vec(py, flat).into_any().call_method1("reshape", ((cells.len(), W),))?;
     let kwargs = PyDict::new(py);

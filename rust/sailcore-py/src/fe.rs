@@ -11,7 +11,7 @@ use sailcore_fe::statics::StaticReport;
 use sailcore_fe::stress::FilmStress;
 use sailcore_fe::{Analysis, AnalysisOptions, ParamValue, ReferenceState, SailParams, TransientOptions, PAPER_PRESSURE};
 
-use crate::body::{PyMassProperties, PyModalBody};
+use crate::body::{cell_array, PyMassProperties, PyModalBody};
 use crate::convert::{array, count, frozen_array, read_array, read_vec3};
 use crate::errors::{guarded, invalid, to_py};
 use crate::loads::PyStiffnessTable;
@@ -66,6 +66,22 @@ fn progress_sink(verbose: bool) -> Option<&'static (dyn Fn(&str) + Sync)> {
     }
 }
 
+/// The progress bar `sailcore.progress.bar(progress, total, desc, unit)` makes for
+/// `progress` (None: shown when interactive, True, False, or a callable f(fraction)): None
+/// (no bar) or a callable with `close(ok)`; the core's hook calls it (signals.rs).
+fn progress_bar<'py>(py: Python<'py>, progress: Option<&Bound<'py, PyAny>>, total: Option<f64>, desc: &str, unit: &str) -> PyResult<Bound<'py, PyAny>> {
+    let progress = progress.cloned().unwrap_or_else(|| py.None().into_bound(py));
+    py.import("sailcore.progress")?.call_method1("bar", (progress, total, desc, unit))
+}
+
+/// Close a bar of [`progress_bar`] (`ok`: the work ended, the bar goes to 100 %).
+fn close_bar(bar: &Bound<'_, PyAny>, ok: bool) -> PyResult<()> {
+    if !bar.is_none() {
+        bar.call_method1("close", (ok,))?;
+    }
+    Ok(())
+}
+
 /// The parametric five-point connected square sail (defaults: Li, Ma & Wang 2011, Sec. III).
 ///
 /// Every dimension (m), material (`<part>_density` kg/m³, `<part>_young` Pa,
@@ -117,8 +133,10 @@ impl PySquareSail {
     /// modes.  `reference` picks the body's nodal positions r_f: "pretensioned" (the flat
     /// pretensioned sail, the paper's transient start and Table 2's inertia) or "loaded"
     /// (the pressure-deformed equilibrium the modes are taken about).  `verbose` reports
-    /// progress on stderr.
-    #[pyo3(signature = (pressure=PAPER_PRESSURE, n_modes=10, *, inertia_relief=false, follower=false, verbose=false, reference="pretensioned"))]
+    /// progress on stderr; `progress` shows a bar of the elapsed time (None: when
+    /// interactive; True, False, or a callable f(fraction), given NaN: the analysis does not
+    /// know its extent).
+    #[pyo3(signature = (pressure=PAPER_PRESSURE, n_modes=10, *, inertia_relief=false, follower=false, verbose=false, reference="pretensioned", progress=None))]
     #[allow(clippy::too_many_arguments)]
     fn analyze(
         &self,
@@ -129,6 +147,7 @@ impl PySquareSail {
         follower: bool,
         verbose: bool,
         reference: &str,
+        progress: Option<&Bound<'_, PyAny>>,
     ) -> PyResult<PyStructuralResult> {
         let n_modes = count("n_modes", n_modes, 1)?;
         let reference = match reference {
@@ -138,11 +157,12 @@ impl PySquareSail {
         };
         let opts = AnalysisOptions { pressure, n_modes, inertia_relief, follower, reference, ..Default::default() };
         let params = &self.params;
-        let signals = SignalCheck::new();
+        let bar = progress_bar(py, progress, None, "SquareSail.analyze", "")?;
+        let signals = SignalCheck::with_callback(Some(&bar));
         let hook: Arc<dyn Interrupt> = signals.clone();
-        let analysis = py
-            .detach(|| guarded("SquareSail.analyze", || Ok(sailcore_fe::analyze_interruptible(params, &opts, progress_sink(verbose), Some(hook)))))?
-            .map_err(|e| signals.take().unwrap_or_else(|| to_py(e)))?;
+        let analysis = py.detach(|| guarded("SquareSail.analyze", || Ok(sailcore_fe::analyze_interruptible(params, &opts, progress_sink(verbose), Some(hook)))));
+        close_bar(&bar, matches!(analysis, Ok(Ok(_))))?;
+        let analysis = analysis?.map_err(|e| signals.take().unwrap_or_else(|| to_py(e)))?;
         PyStructuralResult::new(py, analysis, self.params.clone())
     }
 
@@ -159,8 +179,14 @@ impl PySquareSail {
     /// `sailcore.Result` on the reduced model's terms (no modal coordinates; formulation
     /// "full"; the body frame is the hub node's triad) with `.report`, a dict of the step,
     /// stable step, steps, added and total mass, starting residual, seconds, and per sample
-    /// the loads' work and impulse and the strain energy.
-    #[pyo3(signature = (t_end, *, loads=None, t_eval=None, dt=None, safety=0.8, mass_scaling=None, rotary_inertia=1.0, position=None, velocity=None, omega=None, max_steps=None, verbose=false))]
+    /// the loads' work and impulse and the strain energy.  With `nodal_displacements`
+    /// (default) the Result also carries `nodal_displacements` (T, N, 3), the elastic
+    /// displacement of every node in the body frame (m; the probes' field), and `mesh`, a dict
+    /// of `nodes` (N, 3, the pretensioned equilibrium relative to the hub, m) and the cells
+    /// `film` (k, 3), `beams`, `cables` (k, 2): what `sailcore.io.write_vtk` draws.
+    /// `progress`: a bar of the simulated time (None: when interactive; True, False, or a
+    /// callable f(fraction)).
+    #[pyo3(signature = (t_end, *, loads=None, t_eval=None, dt=None, safety=0.8, mass_scaling=None, rotary_inertia=1.0, position=None, velocity=None, omega=None, max_steps=None, verbose=false, nodal_displacements=true, progress=None))]
     #[allow(clippy::too_many_arguments)]
     fn transient<'py>(
         &self,
@@ -177,6 +203,8 @@ impl PySquareSail {
         omega: Option<&Bound<'py, PyAny>>,
         max_steps: Option<i128>,
         verbose: bool,
+        nodal_displacements: bool,
+        progress: Option<&Bound<'py, PyAny>>,
     ) -> PyResult<Bound<'py, PyAny>> {
         let specs = match loads {
             None => Vec::new(),
@@ -196,15 +224,52 @@ impl PySquareSail {
             max_steps: max_steps.map(|m| count("max_steps", m, 1)).transpose()?.unwrap_or(defaults.max_steps),
         };
         let params = &self.params;
-        let signals = SignalCheck::new();
+        let bar = progress_bar(py, progress, Some(t_end), "SquareSail.transient", "s")?;
+        let signals = SignalCheck::with_callback(Some(&bar));
         let hook: Arc<dyn Interrupt> = signals.clone();
-        let run = py
-            .detach(|| {
-                guarded("SquareSail.transient", || {
-                    Ok(sailcore_fe::transient(params, &specs, t_end, t_eval.as_deref(), &opts, progress_sink(verbose), Some(hook)))
-                })
-            })?
-            .map_err(|e| signals.take().unwrap_or_else(|| to_py(e)))?;
+        let outcome = py.detach(|| {
+            guarded("SquareSail.transient", || {
+                // `sailcore_fe::transient` in two calls, so that every node can be watched:
+                // nodes appended to the model's probes come back as probe displacements
+                // (the same field, computed the same way) and are split off below.
+                let mut sail = match sailcore_fe::FreeSail::new(params, &opts, progress_sink(verbose), Some(hook.clone())) {
+                    Ok(sail) => sail,
+                    Err(e) => return Ok(Err(e)),
+                };
+                let named = sail.model.probes.len();
+                if nodal_displacements {
+                    let n = sail.model.n_nodes();
+                    sail.model.probes.extend((0..n).map(|i| (format!("#node {i}"), i)));
+                }
+                let run = sail.run(&specs, t_end, t_eval.as_deref(), &opts, progress_sink(verbose), Some(hook));
+                Ok(run.map(|run| (run, sail, named)))
+            })
+        });
+        close_bar(&bar, matches!(outcome, Ok(Ok(_))))?;
+        let (mut run, sail, named) = outcome?.map_err(|e| signals.take().unwrap_or_else(|| to_py(e)))?;
+        let mut nodal = None;
+        if nodal_displacements {
+            let n = sail.model.n_nodes();
+            let width = 3 * (named + n);
+            let samples = run.trajectory.t.len();
+            let mut probes = Vec::with_capacity(3 * named * samples);
+            let mut field = Vec::with_capacity(3 * n * samples);
+            for row in run.trajectory.probes.chunks_exact(width) {
+                probes.extend_from_slice(&row[..3 * named]);
+                field.extend_from_slice(&row[3 * named..]);
+            }
+            run.trajectory.probes = probes;
+            run.probe_names.truncate(named);
+            let hub = sail.x0[sail.model.hub];
+            let nodes: Vec<f64> = sail.x0.iter().flat_map(|x| (x - hub).iter().copied().collect::<Vec<_>>()).collect();
+            let c = sailcore_fe::export::connectivity(&sail.model);
+            let mesh = PyDict::new(py);
+            mesh.set_item("nodes", frozen_array(py, &nodes, &[n, 3])?)?;
+            mesh.set_item("film", cell_array(py, &c.film)?)?;
+            mesh.set_item("beams", cell_array(py, &c.beams)?)?;
+            mesh.set_item("cables", cell_array(py, &c.cables)?)?;
+            nodal = Some((array(py, field, &[samples, n, 3])?, mesh));
+        }
         let r = &run.report;
         let n = r.work.len();
         let report = PyDict::new(py);
@@ -221,13 +286,18 @@ impl PySquareSail {
         let trajectory = Py::new(py, PyTrajectory::from_parts(run.trajectory, sailcore_core::Layout::new(0), run.probe_names))?;
         let result = py.import("sailcore.result")?.getattr("Result")?.call_method1("_from_trajectory", (trajectory, "full"))?;
         result.setattr("report", report)?;
+        if let Some((field, mesh)) = nodal {
+            result.setattr("nodal_displacements", field)?;
+            result.setattr("mesh", mesh)?;
+        }
         Ok(result)
     }
 
     /// The Table 3 procedure: frequencies of the first `n_modes` modes at each load factor
     /// (multiples of `pressure`, ascending), with pseudo inertia relief by default.  Returns
     /// the StiffnessTable the simulator's load-dependent stiffness uses.
-    #[pyo3(signature = (loads=None, inertia_relief=true, *, n_modes=3, pressure=PAPER_PRESSURE, verbose=false))]
+    /// `progress`: a bar of the elapsed time (None: when interactive; True, False, a callable).
+    #[pyo3(signature = (loads=None, inertia_relief=true, *, n_modes=3, pressure=PAPER_PRESSURE, verbose=false, progress=None))]
     fn frequency_table(
         &self,
         py: Python<'_>,
@@ -236,6 +306,7 @@ impl PySquareSail {
         n_modes: i128,
         pressure: f64,
         verbose: bool,
+        progress: Option<&Bound<'_, PyAny>>,
     ) -> PyResult<PyStiffnessTable> {
         let n_modes = count("n_modes", n_modes, 1)?;
         let loads = match loads {
@@ -243,15 +314,16 @@ impl PySquareSail {
             Some(l) => read_array("loads", l, &[None])?.0,
         };
         let params = &self.params;
-        let signals = SignalCheck::new();
+        let bar = progress_bar(py, progress, None, "SquareSail.frequency_table", "")?;
+        let signals = SignalCheck::with_callback(Some(&bar));
         let hook: Arc<dyn Interrupt> = signals.clone();
-        let rows = py
-            .detach(|| {
-                guarded("SquareSail.frequency_table", || {
-                    Ok(sailcore_fe::frequency_table_interruptible(params, &loads, pressure, n_modes, inertia_relief, progress_sink(verbose), Some(hook)))
-                })
-            })?
-            .map_err(|e| signals.take().unwrap_or_else(|| to_py(e)))?;
+        let rows = py.detach(|| {
+            guarded("SquareSail.frequency_table", || {
+                Ok(sailcore_fe::frequency_table_interruptible(params, &loads, pressure, n_modes, inertia_relief, progress_sink(verbose), Some(hook)))
+            })
+        });
+        close_bar(&bar, matches!(rows, Ok(Ok(_))))?;
+        let rows = rows?.map_err(|e| signals.take().unwrap_or_else(|| to_py(e)))?;
         let table = sailcore_core::StiffnessTable {
             loads: rows.iter().map(|r| r.load).collect(),
             frequencies_hz: rows.iter().flat_map(|r| r.frequencies_hz.iter().copied()).collect(),

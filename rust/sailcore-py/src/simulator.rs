@@ -14,11 +14,11 @@ use sailcore_core::{
 };
 
 use crate::body::PyModalBody;
-use crate::convert::{array, count, read_array, read_vec3};
+use crate::convert::{array, count, frozen_array, read_array, read_vec3};
 use crate::errors::{guarded, invalid, to_py, SailcoreError};
 use crate::linear::PyLinearModel;
 use crate::loads::{PyPointForce, PySolarPressure, PyStiffnessTable};
-use crate::signals::SignalCheck;
+use crate::signals::{progress_callback, SignalCheck};
 
 /// The frozen reduced model of one body: integral constants of a formulation, loads resolved
 /// against the body, the load-dependent stiffness.  Shared by any number of simulators.
@@ -299,6 +299,17 @@ impl PyTrajectory {
     #[getter]
     fn probe_names(&self) -> Vec<String> {
         self.probe_names.clone()
+    }
+    /// Held inputs of a recording (T, 6 + n): force (3, N), torque (3, N m) at O in the
+    /// body frame and the modal forces (n); None for a run (its inputs are held throughout).
+    #[getter]
+    fn controls<'py>(&self, py: Python<'py>) -> PyResult<Option<Bound<'py, PyAny>>> {
+        let c = &self.inner.controls;
+        if c.is_empty() {
+            return Ok(None);
+        }
+        let width = 6 + self.layout.n_modes();
+        Ok(Some(frozen_array(py, c, &[c.len() / width, width])?))
     }
     #[getter]
     fn nfev(&self) -> usize {
@@ -714,8 +725,11 @@ impl PySimulator {
 
     /// Integrate adaptively from the current state to exactly `t_end`; returns the
     /// Trajectory.  A numerical failure raises IntegrationError with `.t` (time reached)
-    /// and `.trajectory` (the samples up to it); the simulator stays there.
-    #[pyo3(signature = (t_end, *, rtol=1e-6, atol=1e-9, t_eval=None, max_step=None, first_step=None, max_steps=None, method="RK45"))]
+    /// and `.trajectory` (the samples up to it); the simulator stays there.  `progress`: a
+    /// callable given the fraction of `[t, t_end]` done (NaN before the first report),
+    /// called from this thread about every 50 ms while the run lasts (the interrupt poll's
+    /// hook); an exception it raises stops the run like Ctrl-C.
+    #[pyo3(signature = (t_end, *, rtol=1e-6, atol=1e-9, t_eval=None, max_step=None, first_step=None, max_steps=None, method="RK45", progress=None))]
     #[allow(clippy::too_many_arguments)]
     fn run(
         &self,
@@ -728,13 +742,19 @@ impl PySimulator {
         first_step: Option<f64>,
         max_steps: Option<i128>,
         method: &str,
+        progress: Option<&Bound<'_, PyAny>>,
     ) -> PyResult<PyTrajectory> {
         let max_steps = max_steps.map(|m| count("max_steps", m, 1)).transpose()?;
         let options = run_options(rtol, atol, max_step, first_step, max_steps, method)?;
         let t_eval = t_eval.map(|te| read_array("t_eval", te, &[None]).map(|v| v.0)).transpose()?;
+        let progress = progress_callback(progress)?;
         let mut guard = self.lock()?;
+        // set under the simulator's lock, with the GIL held: no run is polling the hook now
+        self.signals.set_callback(progress);
         let sim = &mut *guard;
-        let outcome = py.detach(|| guarded("run", || Ok(sim.run(t_end, &options, t_eval.as_deref()))))?.map_err(to_py)?;
+        let outcome = py.detach(|| guarded("run", || Ok(sim.run(t_end, &options, t_eval.as_deref()))));
+        self.signals.set_callback(None);
+        let outcome = outcome?.map_err(to_py)?;
         let model = guard.model().clone();
         drop(guard);
         if outcome.trajectory.is_large_deformation(model.body().size()) && !self.warned.swap(true, Ordering::Relaxed) {
