@@ -202,6 +202,8 @@ class Trajectory:
     @property
     def probe_names(self) -> list[str]: ...
     @property
+    def controls(self) -> Optional[np.ndarray]: ...
+    @property
     def nfev(self) -> int: ...
     @property
     def nsteps(self) -> int: ...
@@ -281,6 +283,7 @@ class Simulator:
         first_step: Optional[float] = None,
         max_steps: Optional[int] = None,
         method: str = "RK45",
+        progress: Optional[Callable[[float], Any]] = None,
     ) -> Trajectory: ...
     def step(
         self,
@@ -374,6 +377,7 @@ class SquareSail:
         follower: bool = False,
         verbose: bool = False,
         reference: str = "pretensioned",
+        progress: Any = None,
     ) -> StructuralResult: ...
     def calculix_deck(self, pressure: float = ..., n_modes: int = 10) -> str: ...
     def frequency_table(
@@ -384,6 +388,7 @@ class SquareSail:
         n_modes: int = 3,
         pressure: float = ...,
         verbose: bool = False,
+        progress: Any = None,
     ) -> StiffnessTable: ...
     def transient(
         self,
@@ -400,6 +405,8 @@ class SquareSail:
         omega: Optional[_Vector] = None,
         max_steps: Optional[int] = None,
         verbose: bool = False,
+        nodal_displacements: bool = True,
+        progress: Any = None,
     ) -> Any: ...
 
 def attitude_matrices(quaternions: npt.ArrayLike) -> np.ndarray: ...
@@ -419,6 +426,7 @@ def run_batch(
     n_threads: int = 0,
     models: Optional[Sequence[Optional[Model]]] = None,
     loads: Optional[Sequence[Optional[Sequence[Union[SolarPressure, PointForce]]]]] = None,
+    progress: Optional[Callable[[float], Any]] = None,
 ) -> list[Trajectory]: ...
 def batch_thread_count(n_runs: int, n_threads: int = 0) -> int: ...
 def example_boom_cross(

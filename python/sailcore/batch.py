@@ -12,6 +12,7 @@ from typing import Iterable, Mapping
 
 from . import _core
 from ._core import ModalBody
+from . import progress as _progress
 from .result import Result
 from .simulator import Simulator
 
@@ -48,6 +49,7 @@ def run_batch(
     n_threads: int | None = None,
     models: Iterable | None = None,
     loads_per_run: Iterable | None = None,
+    progress=None,
     **simulator_options,
 ) -> BatchResults:
     """Run B independent simulations of one model in parallel; returns B ``Result``\\ s.
@@ -81,6 +83,9 @@ def run_batch(
     finished, with ``.index``, ``.t``, ``.result`` (that run's samples) and ``.results``
     (all B results).  Ctrl-C stops every run within about 50 ms; the ``KeyboardInterrupt``
     carries ``.results``, each run's samples up to where it stopped.
+    progress : a bar of the share of all runs' simulated time done (None: shown when
+        interactive and the batch lasts over a second; True, False, or a callable
+        f(fraction); :mod:`sailcore.progress`).
     """
     if isinstance(simulator_or_body, Simulator):
         if simulator_options:
@@ -92,18 +97,21 @@ def run_batch(
         raise TypeError(f"invalid simulator_or_body: expected a sailcore.Simulator or ModalBody, got {type(simulator_or_body).__name__}")
     if n_threads is not None and (isinstance(n_threads, bool) or not isinstance(n_threads, int) or n_threads < 1):
         raise ValueError(f"invalid n_threads: expected an integer >= 1 or None, got {n_threads!r}")
-    results = _run(sim, initial_states, t_end, rtol=rtol, atol=atol, t_eval=t_eval, max_step=max_step,
-                   first_step=first_step, max_steps=max_steps, method=method, controls=controls, n_threads=n_threads,
-                   models=models, loads_per_run=loads_per_run)
+    with _progress.task(progress, total=100.0, desc="run_batch", unit="%") as bar:
+        results = _run(sim, initial_states, t_end, rtol=rtol, atol=atol, t_eval=t_eval, max_step=max_step,
+                       first_step=first_step, max_steps=max_steps, method=method, controls=controls, n_threads=n_threads,
+                       models=models, loads_per_run=loads_per_run, progress=bar)
     for err in results.errors:
         if err is not None:
             raise err
     return results
 
 
-def _run(sim: Simulator, initial_states, t_end, *, controls, n_threads, models, loads_per_run, **run_options) -> BatchResults:
+def _run(sim: Simulator, initial_states, t_end, *, controls, n_threads, models, loads_per_run, progress=None,
+         **run_options) -> BatchResults:
     """``run_batch`` on a Simulator without raising a run's numerical failure: it is kept in
-    ``errors`` (with ``.index``, ``.t``, ``.result``, ``.results``)."""
+    ``errors`` (with ``.index``, ``.t``, ``.result``, ``.results``).  ``progress``: None or
+    a callable f(fraction of all runs' simulated time)."""
     models = None if models is None else list(models)
     formulations = ([sim.formulation if m is None else getattr(m, "formulation", sim.formulation) for m in models]
                     if models is not None else None)
@@ -111,7 +119,7 @@ def _run(sim: Simulator, initial_states, t_end, *, controls, n_threads, models, 
         trajectories = _core.run_batch(
             sim._core, initial_states, t_end, **run_options,
             controls=None if controls is None else list(controls), n_threads=0 if n_threads is None else n_threads,
-            models=models, loads=None if loads_per_run is None else list(loads_per_run),
+            models=models, loads=None if loads_per_run is None else list(loads_per_run), progress=progress,
         )
     except KeyboardInterrupt as e:  # Ctrl-C: every run's samples up to where it stopped
         e.results = [Result._from_trajectory(tr, formulations[i] if formulations else sim.formulation)

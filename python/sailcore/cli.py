@@ -14,12 +14,12 @@ import difflib
 import math
 import os
 import sys
-import threading
 import time
 from pathlib import Path
 
 import numpy as np
 
+from . import progress as _progress
 from .scenario import EXAMPLES_DIR, ScenarioError, load_scenario, parse_scenario
 from .loads import PAPER_PRESSURE
 from .structure import default_sail
@@ -37,55 +37,6 @@ DEFAULT_SCENARIO = {
     "integrator": {"t_end": 400.0, "rtol": 1e-8, "atol": 1e-10},
     "output": {"dt": 0.5, "probes": ["tip1", "tip2", "tip3", "tip4"], "kind": "translational"},
 }
-
-
-class _Progress:
-    """A progress bar on stderr that appears only once a task has taken more than a second
-    (and only on a terminal, unless forced)."""
-
-    def __init__(self, label: str, enabled: bool):
-        self.label, self.enabled = label, enabled
-        self.start = time.perf_counter()
-        self.fraction = None
-        self.shown = False
-        self._stop = threading.Event()
-        self._thread = None
-
-    def __enter__(self):
-        if self.enabled:
-            self._thread = threading.Thread(target=self._tick, daemon=True)
-            self._thread.start()
-        return self
-
-    def update(self, fraction: float) -> None:
-        self.fraction = fraction
-
-    def _draw(self) -> None:
-        elapsed = time.perf_counter() - self.start
-        if self.fraction is None:
-            bar = f"{self.label} ... {elapsed:5.1f} s"
-        else:
-            n = int(30 * min(self.fraction, 1.0))
-            bar = f"{self.label} [{'#' * n}{'.' * (30 - n)}] {100 * self.fraction:3.0f}% {elapsed:5.1f} s"
-        sys.stderr.write("\r" + bar)
-        sys.stderr.flush()
-        self.shown = True
-
-    def _tick(self) -> None:
-        while not self._stop.wait(0.2):
-            if time.perf_counter() - self.start > 1.0:
-                self._draw()
-
-    def __exit__(self, *exc):
-        self._stop.set()
-        if self._thread is not None:
-            self._thread.join()
-        if self.shown:
-            if exc[0] is None:
-                self._draw()
-            sys.stderr.write("\n")
-            sys.stderr.flush()
-        return False
 
 
 class _UsageError(Exception):
@@ -152,6 +103,17 @@ def _cmd_run(args) -> int:
     _check_output("--out", args.out, (".npz", ".csv"))
     _check_output("--plot", args.plot, (".png", ".pdf", ".svg"))
     _check_output("--compare", args.compare, (".png", ".pdf", ".svg"))
+    if args.every < 1:
+        raise ScenarioError(f"--every: expected an integer >= 1 (every N-th sample), got {args.every}")
+    if args.vtk is not None:
+        vtk = Path(args.vtk)
+        if vtk.exists() and not vtk.is_dir():
+            raise ScenarioError(f"--vtk: cannot write into {args.vtk!r}: not a folder")
+        if not vtk.parent.is_dir():
+            raise ScenarioError(f"--vtk: cannot write into {args.vtk!r}: no such folder {str(vtk.parent)!r}")
+        from .viewers import require_meshio
+
+        require_meshio()
     if args.compare and not any(v.formulation == "full" for v in scenario.variants):
         raise ScenarioError("--compare: needs the full FE model among model.formulations (add \"full\")")
     if args.body is not None and not Path(args.body).is_file():
@@ -163,7 +125,9 @@ def _cmd_run(args) -> int:
         from .plotting import require_matplotlib
 
         require_matplotlib()
-    show = args.progress or (sys.stderr.isatty() and not args.quiet)
+    # a bar on a terminal (or with --progress), never in a log or a pipe (sailcore.progress)
+    show = bool(args.progress or (sys.stderr.isatty() and not args.quiet))
+    _progress.set_default(show)
     cpu0 = time.process_time()
     if args.body is not None:
         from .body import ModalBody
@@ -175,14 +139,12 @@ def _cmd_run(args) -> int:
         except ValueError as exc:  # InputError: the message names the file and what is wrong with it
             raise ScenarioError(f"--body: {exc}") from None
         body_label = f"body {Path(args.body).name}"
-    else:
-        with _Progress(f"building the body ({scenario.body['kind']})", show):
-            body = scenario.build_body()
+    else:  # the FE analysis shows its own bar on a terminal
+        body = scenario.build_body()
         body_label = scenario.body_label()
     cpu_body = time.process_time() - cpu0
     probes = _plot_probes(scenario, body, args.probe)
-    with _Progress(f"running {scenario.name}", show) as bar:
-        runs = scenario.run(body, t_end=args.t_end, progress=bar.update if show else None)
+    runs = scenario.run(body, t_end=args.t_end)
     if args.out:
         runs.save(args.out)
     if args.plot:
@@ -190,12 +152,28 @@ def _cmd_run(args) -> int:
     if args.compare:  # the reduced runs against the full FE model (sailcore.comparison)
         from .comparison import comparison_figure
 
-        comparison_figure(runs.results, kind=scenario.kind, probe=probes[0], angle_axis=scenario.output["angle_axis"],
-                          title=f"{scenario.description or scenario.name}: reduced against full FE", path=args.compare,
-                          dpi=args.dpi)
+        for probe in probes:  # one figure per probe: FILE.png, FILE_tip3.png, ...
+            comparison_figure(runs.results, kind=scenario.kind, probe=probe, angle_axis=scenario.output["angle_axis"],
+                              title=f"{scenario.description or scenario.name}: reduced against full FE ({probe})",
+                              path=_probe_path(args.compare, probe, probes), dpi=args.dpi)
+    if args.vtk:  # every run side by side for ParaView: <key>.pvd (the full FE run on its own mesh)
+        from .viewers import write_vtk
+
+        keys = {v.label: v.key for v in scenario.variants}
+        write_vtk(args.vtk, runs.body)
+        for label, res in runs.results.items():
+            write_vtk(args.vtk, runs.body, res, name=keys[label], stride=args.every, modes=False)
     if not args.quiet:
         _summary(scenario, runs, body_label, cpu_body, probes, args)
     return 0
+
+
+def _probe_path(path: str, probe: str, probes: list) -> str:
+    """The figure of ``probe``: ``path`` for the first, ``<stem>_<probe><suffix>`` after."""
+    if probe == probes[0]:
+        return path
+    p = Path(path)
+    return str(p.with_name(f"{p.stem}_{probe}{p.suffix}"))
 
 
 def _plot_probes(scenario, body, chosen) -> list:
@@ -203,6 +181,7 @@ def _plot_probes(scenario, body, chosen) -> list:
     probe of the scenario), by default the first output probe and every probe a point force
     acts on (the rotational maneuvers' loaded tip 3)."""
     output = list(scenario.output["probes"]) or ["tip1"]
+    source = {}  # where a default probe came from, for the message
     if chosen:
         names = []
         for name in chosen:
@@ -211,13 +190,17 @@ def _plot_probes(scenario, body, chosen) -> list:
                     names.append(n)
     else:
         names = output[:1]
-        for load in scenario.loads:
+        source[names[0]] = "output.probes[0]"
+        for i, load in enumerate(scenario.loads):
             if load["type"] == "point_force" and isinstance(load["probe"], str) and load["probe"] not in names:
                 names.append(load["probe"])
+                source[load["probe"]] = f"loads[{i}].probe"
     for name in names:
         if name not in body.probes:
             close = difflib.get_close_matches(name, list(body.probes), n=1)
             hint = f"; did you mean {close[0]!r}?" if close else ""
+            if name in source:  # not given on the command line: name the scenario's field
+                raise ScenarioError(f"{source[name]}: expected one of {sorted(body.probes)}, got {name!r}{hint}")
             raise ScenarioError(f"--probe: expected one of {sorted(body.probes)} or 'all', got {name!r}{hint}")
     return names
 
@@ -277,15 +260,19 @@ def _summary(scenario, runs, body_label, cpu_body, probes, args) -> None:
     for opt, value in (("results", args.out), ("figure", args.plot)):
         if value:
             print(f"  {opt}: {value}")
+    if args.compare:
+        names = ", ".join(_probe_path(args.compare, p, probes) for p in probes)
+        print(f"  comparison with the full FE model: {names}")
+    if args.vtk:
+        print(f"  VTK files: {args.vtk} (open {', '.join(v.key + '.pvd' for v in scenario.variants)} in ParaView)")
 
 
 def _cmd_modes(args) -> int:
     if not 1 <= args.n_modes <= 10_000:
         raise ScenarioError(f"--n-modes: expected an integer from 1 to 10000, got {args.n_modes}")
     _check_output("--out", args.out, (".npz",))
-    show = args.progress or (sys.stderr.isatty() and not args.quiet)
-    with _Progress("building default_sail", show):
-        body = default_sail(args.n_modes)
+    _progress.set_default(bool(args.progress or (sys.stderr.isatty() and not args.quiet)))
+    body = default_sail(args.n_modes)  # the FE analysis shows its own bar
     if args.out:
         body.save(args.out)
     if not args.quiet:
@@ -315,13 +302,19 @@ def _parser() -> argparse.ArgumentParser:
     run.add_argument("scenario", nargs="?", metavar="SCENARIO",
                      help="scenario file (.toml), or a shipped example: NAME or examples/NAME.toml")
     run.add_argument("--out", metavar="FILE", help="write the results (.npz or .csv)")
-    run.add_argument("--plot", metavar="FILE.png", help="write the four-panel figure (needs matplotlib)")
+    run.add_argument("--plot", metavar="FILE.png",
+                     help="write the four-panel figure: FILE.png, FILE.pdf or FILE.svg, by its suffix (needs matplotlib)")
     run.add_argument("--probe", action="append", metavar="NAME",
                      help="probe to plot and summarise (repeatable; 'all': every output probe of the scenario; "
                           "default: the first output probe and the probes a point force acts on)")
     run.add_argument("--dpi", type=int, default=90, metavar="N", help="resolution of a PNG figure (default 90)")
     run.add_argument("--compare", metavar="FILE.png",
-                     help="write the figure of the reduced runs against the full FE model (needs 'full' in model.formulations)")
+                     help="write the figure of the reduced runs against the full FE model (.png, .pdf or .svg; needs "
+                          "'full' in model.formulations); one per --probe: FILE.png, FILE_<probe>.png, ...")
+    run.add_argument("--vtk", metavar="DIR",
+                     help="write every run as a VTK time series into DIR for ParaView (<formulation>.pvd side by side; "
+                          "the full FE run on its own mesh; needs meshio)")
+    run.add_argument("--every", type=int, default=1, metavar="N", help="--vtk: every N-th sample (and the last)")
     run.add_argument("--body", metavar="FILE.npz", help="use this saved ModalBody instead of the scenario's body")
     run.add_argument("--t-end", type=float, metavar="S", help="override integrator.t_end (s)")
     run.add_argument("--progress", action="store_true", help="show the progress bar even when not on a terminal")

@@ -85,11 +85,17 @@ def _export_npz(args) -> str:
 
 
 def _export_vtk(args) -> str:
-    from .result import Result
+    from .files import load_result
     from .viewers import write_vtk
 
-    result = Result.load(args.result) if args.result else None
-    paths = write_vtk(args.out, _body(args), result)
+    if args.every < 1:
+        raise ValueError(f"--every: expected an integer >= 1 (every N-th sample), got {args.every}")
+    # a Result file, or one run of a run set (sailcore run --out): --formulation names it
+    result = load_result(args.result, args.formulation) if args.result else None
+    if result is not None and result.nodal_displacements is not None and not args.body:
+        paths = write_vtk(args.out, None, result, stride=args.every)  # a full FE run carries its mesh
+        return f"{len(paths)} VTK files in {args.out}: open result.pvd (the full FE run) in ParaView"
+    paths = write_vtk(args.out, _body(args), result, stride=args.every)
     series = " and result.pvd (the run)" if result is not None else ""
     return f"{len(paths)} VTK files in {args.out}: open modes.pvd{series} in ParaView"
 
@@ -197,7 +203,12 @@ def register(sub) -> None:
     exp.add_argument("--n-modes", type=int, default=10, metavar="N", help="number of modes (default 10)")
     exp.add_argument("--set", action="append", metavar="NAME=VALUE", help="a SquareSail parameter (repeatable)")
     exp.add_argument("--body", metavar="FILE.npz", help="npz, vtk, png: a saved ModalBody instead of the sail")
-    exp.add_argument("--result", metavar="RUN.npz", help="vtk: a saved Result to write as a time series (of --body's body)")
+    exp.add_argument("--result", metavar="RUN.npz",
+                     help="vtk: a saved Result, or the output of 'sailcore run --out', to write as a time series "
+                          "(of --body's body; a full FE run carries its own mesh)")
+    exp.add_argument("--formulation", metavar="NAME",
+                     help="vtk: the run of a --result run set to write (e.g. foreshortening, conventional, full)")
+    exp.add_argument("--every", type=int, default=1, metavar="N", help="vtk: write every N-th sample (and the last)")
     exp.add_argument("-q", "--quiet", action="store_true", help="print nothing on success")
     exp.set_defaults(func=_cmd_export)
     imp = sub.add_parser("import", help="read modes of another FE program into a ModalBody (.npz)",

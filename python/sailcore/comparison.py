@@ -72,14 +72,28 @@ def errors(full, reduced, *, probe: str = "tip1", kind: str = "rotational", angl
     return out
 
 
-def comparison_figure(results: Mapping[str, object], *, reference: str = FULL, kind: str = "rotational",
+def _kind_of(result) -> str:
+    """"rotational" when ``result`` turns by more than 1e-6 rad, else "translational"."""
+    from .plotting import hub_rotation_vector
+
+    angle = np.linalg.norm(hub_rotation_vector(result), axis=1) if len(result.t) else np.zeros(1)
+    return "rotational" if float(np.max(angle)) > 1e-6 else "translational"
+
+
+def comparison_figure(results: Mapping[str, object], *, reference: str = FULL, kind: str | None = None,
                       probe: str = "tip1", angle_axis: str = "y", title: str | None = None, path=None, dpi: int = 90):
     """Four panels as the paper's (a: hub displacement or angle, b: stretching u_x and
     c: deflection u_z of ``probe``, d: the reduced runs' deflection error), every run of
     ``results`` (label -> Result) overlaid, ``reference`` (the full FE run) drawn in black.
+    ``kind``: "translational" (panel a: hub displacement) or "rotational" (hub angle); None
+    (default): rotational when the full run turns by more than 1e-6 rad, else translational.
     Saved to ``path`` when given; returns the Figure."""
     if reference not in results:
         raise ValueError(f"invalid results: expected a run labelled {reference!r} (the full FE model), got {list(results)}")
+    if kind is None:
+        kind = _kind_of(results[reference])
+    elif kind not in ("translational", "rotational"):
+        raise ValueError(f"invalid kind: expected 'translational', 'rotational' or None, got {kind!r}")
     plt = require_matplotlib()
     full = results[reference]
     fig, axes = plt.subplots(2, 2, figsize=(9.0, 6.4), sharex=True, constrained_layout=True)

@@ -170,13 +170,16 @@ def mode_shape_figure(body, k: int, *, mode_scale: float | None = None, path=Non
 def mode_shape_figures(body, directory, *, modes=None, mode_scale: float | None = None, dpi: int = 100,
                        prefix: str = "mode") -> list:
     """One PNG per mode of ``body`` (all, or the 0-based indices ``modes``), drawn by
-    :func:`mode_shape_figure`, written to ``directory`` as ``<prefix>_<k>.png`` (k from 1);
-    returns the paths."""
+    :func:`mode_shape_figure`, written to ``directory`` as ``<prefix>_<k>.png`` (k from 1; the folder is created
+    if missing, its parent must exist); returns the paths."""
     from pathlib import Path
 
     directory = Path(directory)
-    if not directory.is_dir():
-        raise FileNotFoundError(f"{directory}: cannot write the mode figures: no such folder")
+    if directory.exists() and not directory.is_dir():
+        raise NotADirectoryError(f"{directory}: cannot write the mode figures: not a folder")
+    if not directory.parent.is_dir():
+        raise FileNotFoundError(f"{directory}: cannot write the mode figures: no such folder {str(directory.parent)!r}")
+    directory.mkdir(exist_ok=True)  # as write_vtk: the folder is created, its parent must exist
     plt = require_matplotlib()
     indices = range(body.n_modes) if modes is None else list(modes)
     width = len(str(body.n_modes))
@@ -229,6 +232,8 @@ def rigid_acceleration(body, loads) -> float:
 
 
 _STYLES = ["-", "--", "-.", ":"]
+#: Line styles by probe when a figure shows several (solid, dashes, dots, dash-dots, long dashes).
+_PROBE_STYLES = ["-", (0, (6, 3)), (0, (1, 2)), (0, (6, 2, 1, 2)), (0, (10, 4))]
 
 
 def maneuver_figure(results: Mapping[str, object], *, kind: str = "translational", probe="tip1",
@@ -291,12 +296,13 @@ def maneuver_figure(results: Mapping[str, object], *, kind: str = "translational
     colors = plt.rcParams["axes.prop_cycle"].by_key()["color"]
 
     def style(run, j):
-        """Line style by run, colour by probe (several probes) or by run (one probe); the
-        difference curves (run None) are solid, black for one probe."""
+        """One probe: line style and colour by run, the difference curves (run None) solid
+        black.  Several probes: colour by run (black for differences), line style by probe,
+        so that probes moving alike (tip2 and tip4) stay visible as interleaved dashes."""
+        color = "k" if run is None else colors[run % len(colors)]
         if many:
-            color = "k" if j is None else colors[j % len(colors)]
-        else:
-            color = "k" if run is None else colors[run % len(colors)]
+            return {"linestyle": "-" if j is None else _PROBE_STYLES[j % len(_PROBE_STYLES)], "linewidth": 1.3,
+                    "color": color}
         return {"linestyle": "-" if run is None else _STYLES[run % len(_STYLES)], "linewidth": 1.3, "color": color}
 
     for i, res in enumerate(results.values()):
@@ -333,9 +339,11 @@ def maneuver_figure(results: Mapping[str, object], *, kind: str = "translational
 
     handles = []
     if len(results) > 1 or many:
-        handles += [Line2D([], [], **style(i, None), label=label) for i, label in enumerate(results)]
+        handles += [Line2D([], [], **dict(style(i, None), linestyle="-" if many else style(i, None)["linestyle"]),
+                           label=label) for i, label in enumerate(results)]
     if many:
-        handles += [Line2D([], [], color=colors[j % len(colors)], linewidth=1.3, label=p) for j, p in enumerate(probes)]
+        handles += [Line2D([], [], color="0.4", linewidth=1.3, linestyle=_PROBE_STYLES[j % len(_PROBE_STYLES)], label=p)
+                    for j, p in enumerate(probes)]
     if handles:
         axes[0, 0].legend(handles=handles, fontsize="small")
     if title:

@@ -18,11 +18,24 @@ Ctrl-C.
 
 from __future__ import annotations
 
+import contextlib
 import math
 import sys
 from typing import Callable
 
-__all__ = ["bar", "interactive", "Bar", "Scaled"]
+__all__ = ["bar", "task", "interactive", "set_default", "Bar", "Scaled"]
+
+#: What ``progress=None`` means: None (automatic: :func:`interactive`), True or False.
+_DEFAULT = None
+
+
+def set_default(value: bool | None) -> None:
+    """Make ``progress=None`` mean ``value`` in this process (None: automatic, the default);
+    the command line sets it from ``--progress`` and ``--quiet``."""
+    global _DEFAULT
+    if value not in (None, True, False):
+        raise TypeError(f"invalid value: expected None, True or False, got {value!r}")
+    _DEFAULT = value
 
 
 def interactive(stream=None) -> bool:
@@ -100,7 +113,7 @@ def bar(progress=None, total: float | None = 1.0, desc: str = "", unit: str = ""
     for ``None`` when :func:`interactive`; the callable itself (wrapped) when one is given.
     ``TypeError`` naming ``progress`` for anything else."""
     if progress is None:
-        progress = interactive()
+        progress = interactive() if _DEFAULT is None else _DEFAULT
     if progress is False:
         return None
     if progress is True:
@@ -108,3 +121,17 @@ def bar(progress=None, total: float | None = 1.0, desc: str = "", unit: str = ""
     if callable(progress):
         return progress if isinstance(progress, (Bar, Scaled, _Callback)) else _Callback(progress)
     raise TypeError(f"invalid progress: expected None, True, False or a callable f(fraction), got {type(progress).__name__}")
+
+
+@contextlib.contextmanager
+def task(progress=None, total: float | None = 1.0, desc: str = "", unit: str = ""):
+    """``with task(progress, ...) as f:`` the :func:`bar` of ``progress`` (None when no bar),
+    closed at the end: at 100 % when the block ends normally."""
+    b = bar(progress, total, desc, unit)
+    ok = False
+    try:
+        yield b
+        ok = True
+    finally:
+        if b is not None:
+            b.close(ok)

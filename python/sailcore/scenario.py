@@ -51,6 +51,8 @@ import numpy as np
 from . import io
 from ._core import ModalBody, PointForce, SolarPressure, StiffnessTable
 from .loads import PAPER_PRESSURE
+from . import progress as _progress
+from .progress import Scaled
 from .result import Result
 from .simulator import Simulator
 from .structure import SquareSail, default_sail
@@ -339,7 +341,13 @@ class Scenario:
 
     def run(self, body: ModalBody | None = None, *, t_end: float | None = None,
             progress: Callable[[float], None] | None = None) -> "RunSet":
-        """Run every variant; ``progress(fraction)`` is called as the runs advance."""
+        """Run every variant.  ``progress``: one bar for all of them (None: shown when
+        interactive; True, False, or a callable f(fraction)), each variant an equal share,
+        reported from inside each run, the full FE model's too."""
+        with _progress.task(progress, total=100.0, desc=f"running {self.name}", unit="%") as bar:
+            return self._run(body, t_end, bar)
+
+    def _run(self, body, t_end, progress) -> "RunSet":
         body = self.build_body() if body is None else body
         self.check_probes(body)
         loads = self.resolve_loads(body)
@@ -347,27 +355,24 @@ class Scenario:
         t_eval = self.sample_times(t_end)
         opts = {k: v for k, v in self.integrator.items() if k != "t_end"}
         results, cpu = {}, {}
+        n = len(self.variants)
         for v, variant in enumerate(self.variants):
+            # no bar of the run's own: the caller's progress (if any) gets its share
+            part = False if progress is None else Scaled(progress, v / n, (v + 1) / n)
             if variant.formulation == "full":
                 t0 = time.process_time()
-                results[variant.label] = self.run_full(loads, t_end, t_eval)
+                results[variant.label] = self.run_full(loads, t_end, t_eval, progress=part)
                 cpu[variant.label] = time.process_time() - t0
-                if progress is not None:
-                    progress((v + 1) / len(self.variants))
                 continue
             sim = self.simulator(body, loads, variant)
             t0 = time.process_time()
-            if progress is None:
-                res = sim.run(t_end, t_eval=t_eval, **opts)
-            else:
-                done = lambda f, v=v: progress((v + f) / len(self.variants))  # noqa: E731
-                res = _run_in_pieces(sim, t_end, t_eval, opts, done)
+            res = sim.run(t_end, t_eval=t_eval, progress=part, **opts)
             cpu[variant.label] = time.process_time() - t0
             results[variant.label] = res
         return RunSet(self, body, results, cpu, t_end)
 
 
-    def run_full(self, loads, t_end: float, t_eval: np.ndarray) -> Result:
+    def run_full(self, loads, t_end: float, t_eval: np.ndarray, progress=None) -> Result:
         """The full nonlinear FE model of the sail the body names (``SquareSail.transient``),
         from the pretensioned equilibrium at rest, with the same loads and initial position,
         velocity and spin; ``[model.full]`` sets its step."""
@@ -382,24 +387,7 @@ class Scenario:
                                 "(expected [1, 0, 0, 0])")
         state = {k: self.initial[k] for k in ("position", "velocity", "omega") if k in self.initial}
         sail = self._square_sail() if kind == "square_sail" else SquareSail()
-        return sail.transient(t_end, loads=loads, t_eval=t_eval, **state, **self.full)
-
-
-def _run_in_pieces(sim: Simulator, t_end: float, t_eval: np.ndarray, opts: dict, done, n_pieces: int = 20):
-    """Run to ``t_end`` reporting ``done(fraction)``: the first 1/n_pieces alone, then, if
-    that says the whole run takes more than a second, piece by piece, else in one go."""
-    stops = np.linspace(0.0, t_end, n_pieces + 1)[1:]
-    parts, a = [], -1.0
-    wall = time.perf_counter()
-    for i, b in enumerate(stops):
-        if i == 1 and (time.perf_counter() - wall) * n_pieces < 1.0:
-            b = t_end
-        parts.append(sim.run(b, t_eval=t_eval[(t_eval > a) & (t_eval <= b)], **opts))
-        done(b / t_end)
-        a = b
-        if b == t_end:
-            break
-    return Result.concatenate(parts)
+        return sail.transient(t_end, loads=loads, t_eval=t_eval, progress=progress, **state, **self.full)
 
 
 @dataclass

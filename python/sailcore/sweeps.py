@@ -39,6 +39,7 @@ from typing import Any, Callable, Iterable, Mapping, Sequence
 import numpy as np
 
 from . import batch
+from . import progress as _progress
 from ._core import InputError, ModalBody, Model, PointForce, SolarPressure, StiffnessTable
 from .loads import PAPER_PRESSURE
 from .result import Result
@@ -112,12 +113,13 @@ class SailStructure:
 def _structure_body(s: SailStructure) -> ModalBody:
     if not s.parameters and s.pressure == PAPER_PRESSURE:
         return default_sail(s.n_modes)  # the same cached body as everywhere else
-    return s.sail().analyze(s.pressure, s.n_modes).body
+    return s.sail().analyze(s.pressure, s.n_modes, progress=False).body  # the sweep's bar counts it
 
 
 @functools.lru_cache(maxsize=64)
 def _structure_table(s: SailStructure, load_factors: tuple) -> StiffnessTable:
-    return s.sail().frequency_table(list(load_factors), inertia_relief=True, n_modes=min(s.n_modes, 3), pressure=s.pressure)
+    return s.sail().frequency_table(list(load_factors), inertia_relief=True, n_modes=min(s.n_modes, 3), pressure=s.pressure,
+                                     progress=False)
 
 
 @dataclass(frozen=True)
@@ -364,19 +366,38 @@ def _body(case: Case) -> ModalBody:
     return case.body.body() if isinstance(case.body, SailStructure) else case.body
 
 
-def _in_parallel(f: Callable, items: list, n_threads: int | None) -> list:
-    """``[f(x) for x in items]`` on threads (the FE analyses release the GIL)."""
+def _in_parallel(f: Callable, items: list, n_threads: int | None, progress: Callable | None = None) -> list:
+    """``[f(x) for x in items]`` on threads (the FE analyses release the GIL);
+    ``progress(fraction)`` after each item."""
+    out = []
     if len(items) <= 1:
-        return [f(x) for x in items]
-    with ThreadPoolExecutor(max_workers=min(len(items), n_threads or os.cpu_count() or 1)) as pool:
-        return list(pool.map(f, items))
+        results = map(f, items)
+    else:
+        pool = ThreadPoolExecutor(max_workers=min(len(items), n_threads or os.cpu_count() or 1))
+        results = pool.map(f, items)
+    try:
+        for x in results:
+            out.append(x)
+            if progress is not None:
+                progress(len(out) / len(items))
+    finally:
+        if len(items) > 1:
+            pool.shutdown()
+    return out
 
 
-def _run_local(cases: Sequence[Case], options: dict, n_threads: int | None) -> batch.BatchResults:
+def _run_local(cases: Sequence[Case], options: dict, n_threads: int | None, progress: Callable | None = None) -> batch.BatchResults:
     """All ``cases`` in one Rust batch: one model per distinct (body, formulation, table,
-    damping), the loads of each case on it (``run_batch(models=, loads_per_run=)``)."""
+    damping), the loads of each case on it (``run_batch(models=, loads_per_run=)``).
+    ``progress(fraction)``: the FE analyses of the structures not yet built count for the
+    first half, the batch for the rest."""
     # The structures' FE analyses first, side by side (each once per process).
-    _in_parallel(SailStructure.body, list(dict.fromkeys(c.body for c in cases if isinstance(c.body, SailStructure))), n_threads)
+    structures = list(dict.fromkeys(c.body for c in cases if isinstance(c.body, SailStructure)))
+    split = 0.5 if structures else 0.0
+    _in_parallel(SailStructure.body, structures, n_threads,
+                 None if progress is None or not split else _progress.Scaled(progress, 0.0, split))
+    if progress is not None:
+        options = dict(options, progress=_progress.Scaled(progress, split, 1.0))
     models: dict = {}
     run_models, run_loads = [], []
     for case in cases:
@@ -506,7 +527,7 @@ def _column(name: str, values: list) -> np.ndarray:
 def sweep(variants: Iterable[Case], *, executor: Executor | None = None, rtol: float = 1e-6, atol: float = 1e-9, t_eval=None,
           max_step: float | None = None, first_step: float | None = None, max_steps: int | None = None,
           method: str = "RK45", probes: Sequence[str] = ("tip1",), metrics: Mapping[str, Callable] | None = None,
-          n_threads: int | None = None, chunk_size: int | None = None) -> SweepResult:
+          n_threads: int | None = None, chunk_size: int | None = None, progress=None) -> SweepResult:
     """Run every case of ``variants`` and gather them in one table.
 
     executor : None (one Rust batch here, on ``n_threads`` threads, None: all cores) or any
@@ -527,6 +548,10 @@ def sweep(variants: Iterable[Case], *, executor: Executor | None = None, rtol: f
     the metrics.  A case rejected as input raises ``InputError`` (``.index``: the case).
     Warns :class:`FixedModesWarning` when a pressure differs from the modes' own with no
     stiffness table.
+    progress : a bar of the work done (None: shown when interactive and the sweep lasts over
+        a second; True, False, or a callable f(fraction); :mod:`sailcore.progress`): the FE
+        analyses of the structures (a prestress Monte Carlo) and then the runs' simulated
+        time; with an executor, the chunks done.
     """
     cases = list(variants)
     if not cases:
@@ -539,8 +564,17 @@ def sweep(variants: Iterable[Case], *, executor: Executor | None = None, rtol: f
     options = dict(rtol=rtol, atol=atol, t_eval=t_eval, max_step=max_step, first_step=first_step, max_steps=max_steps,
                    method=method)
     metrics = dict(metrics or {})
+    with _progress.task(progress, total=100.0, desc=f"sweep ({len(cases)} cases)", unit="%") as bar:
+        results, errors, n_used, n_tasks = _sweep_runs(cases, options, executor, n_threads, chunk_size, bar)
+    rows = [_summary(c, r, e, probes, metrics) for c, r, e in zip(cases, results, errors)]
+    return SweepResult(cases=cases, results=results, errors=errors, table=_make_table(cases, rows), n_threads=n_used,
+                       n_tasks=n_tasks)
+
+
+def _sweep_runs(cases, options, executor, n_threads, chunk_size, bar):
+    """The results, errors, threads used and tasks of :func:`sweep`'s runs."""
     if executor is None:
-        out = _run_local(cases, options, n_threads)
+        out = _run_local(cases, options, n_threads, bar)
         results, errors, n_used, n_tasks = list(out), list(out.errors), out.n_threads, 1
     else:
         if not isinstance(executor, Executor):
@@ -563,7 +597,7 @@ def sweep(variants: Iterable[Case], *, executor: Executor | None = None, rtol: f
                     e.index, e.result = len(results), r
                 results.append(r)
                 errors.append(e)
+            if bar is not None:
+                bar((k + 1) / len(futures))
         n_used, n_tasks = None, len(chunks)
-    rows = [_summary(c, r, e, probes, metrics) for c, r, e in zip(cases, results, errors)]
-    return SweepResult(cases=cases, results=results, errors=errors, table=_make_table(cases, rows), n_threads=n_used,
-                       n_tasks=n_tasks)
+    return results, errors, n_used, n_tasks

@@ -176,7 +176,7 @@ class _Mesh:
 
 
 def write_vtk(directory, body, result=None, *, name: str = "result", stride: int = 1, frame: str = "inertial",
-              mode_scale: float | None = None, shift_origin: bool = True) -> list:
+              mode_scale: float | None = None, shift_origin: bool = True, modes: bool = True) -> list:
     """Write ``body.vtu``, ``mode_<k>.vtu`` and ``modes.pvd`` of ``body``, and with a
     ``result`` the time series ``<name>_<i>.vtu`` (every ``stride``-th sample, the last one
     always) and ``<name>.pvd``, into ``directory`` (created if missing, its parent must
@@ -187,7 +187,8 @@ def write_vtk(directory, body, result=None, *, name: str = "result", stride: int
     far from the inertial origin (maneuver 3 starts 1.5e11 m from the sun) stays within the
     single precision a viewer renders with; ``False`` writes R_O + A (r_f + u_f) as is.
     A full FE run's Result carries its mesh and nodal displacements and is written on them
-    (``body`` may be None: then only the run is written).  Needs meshio
+    (``body`` may be None: then only the run is written).  ``modes=False`` writes the run
+    alone (no ``body.vtu``, no modes: several runs into one folder).  Needs meshio
     (``pip install 'sailcore[vtk]'``)."""
     meshio = require_meshio()
     own = result is not None and getattr(result, "nodal_displacements", None) is not None
@@ -206,7 +207,7 @@ def write_vtk(directory, body, result=None, *, name: str = "result", stride: int
     if not directory.parent.is_dir():
         raise FileNotFoundError(f"{directory}: cannot write VTK files: no such folder {str(directory.parent)!r}")
     directory.mkdir(exist_ok=True)
-    written = [] if body is None else _write_body(meshio, directory, body, mode_scale)
+    written = [] if body is None or not modes else _write_body(meshio, directory, body, mode_scale)
     if result is not None:
         written += _write_series(meshio, directory, body, result, name, int(stride), frame, shift_origin)
     return written
