@@ -307,3 +307,26 @@ def test_run_help_says_which_figure_files_it_writes(tmp_path):
     out = cli("run", "--help", cwd=tmp_path)
     assert "FILE.pdf or FILE.svg" in " ".join(out.stdout.split())
     assert "FILE_<probe>.png" in " ".join(out.stdout.split())
+
+
+def test_a_load_far_beyond_the_modes_is_named_when_the_mass_matrix_fails():
+    sim = sailcore.Simulator(sailcore.default_sail(), loads=[sailcore.SolarPressure(9.12)])
+    with pytest.raises(sailcore.SingularMassError) as e:
+        sim.run(400.0)
+    message = str(e.value)
+    assert "far beyond the range of the modes" in message
+    assert "loads[0] = SolarPressure(9.12 Pa, 1e+06 × the paper's 9.12e-06 Pa)" in message
+    assert e.value.result.status == -1
+
+
+def test_a_difference_at_round_off_is_drawn_as_zero_and_said_so():
+    pytest.importorskip("matplotlib")
+    from sailcore.plotting import maneuver_figure
+
+    b = examples.boom_cross(n_elements=6, n_modes=3)
+    runs = {f: sailcore.Simulator(b, formulation=f, loads=[sailcore.SolarPressure(9.12e-6)]).run(50.0, t_eval=range(51))
+            for f in ("foreshortening", "conventional")}
+    fig = maneuver_figure(runs, kind="translational", probe="tip1", difference=("foreshortening", "conventional"))
+    panel = fig.axes[4]
+    assert "round-off" in panel.get_ylabel()
+    assert all(np.all(line.get_ydata() == 0) for line in panel.get_lines())

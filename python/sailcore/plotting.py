@@ -167,6 +167,29 @@ def mode_shape_figure(body, k: int, *, mode_scale: float | None = None, path=Non
     return fig
 
 
+#: A difference below this fraction of the compared quantity is round-off, drawn as zero.
+ROUNDOFF = 1e-12
+
+
+def _difference_panel(ylabel: str, t, pairs) -> tuple:
+    """A difference panel ``(ylabel, [(t, b - a, None, probe)])``; differences at round-off
+    level (below :data:`ROUNDOFF` of |a|, |b|) are drawn as zero and said so, not plotted as
+    a curve of noise (two formulations that agree exactly, as on the in-plane-free boom
+    cross)."""
+    lines, noise = [], []
+    for b, a, j in pairs:
+        d = np.asarray(b) - np.asarray(a)
+        scale = max(float(np.max(np.abs(a), initial=0.0)), float(np.max(np.abs(b), initial=0.0)))
+        peak = float(np.max(np.abs(d), initial=0.0))
+        if peak <= ROUNDOFF * scale:
+            noise.append(peak)
+            d = np.zeros_like(d)
+        lines.append((t, d, None, j))
+    if noise and len(noise) == len(pairs):
+        ylabel += f"\n(equal to round-off: |Δ| ≤ {max(noise):.1e})"
+    return ylabel, lines
+
+
 def mode_shape_figures(body, directory, *, modes=None, mode_scale: float | None = None, dpi: int = 100,
                        prefix: str = "mode") -> list:
     """One PNG per mode of ``body`` (all, or the 0-based indices ``modes``), drawn by
@@ -287,9 +310,9 @@ def maneuver_figure(results: Mapping[str, object], *, kind: str = "translational
         a, b = (results[d] for d in difference)
         short = f"{_short_label(difference[1])} − {_short_label(difference[0])}"
         if kind == "rotational":
-            extras.append((f"hub angle difference (deg)\n{short}", [(a.t, hub(b)[0] - hub(a)[0], None, None)]))
-        extras.append((f"deflection difference u_z (m)\n{short}",
-                       [(a.t, b.probe(p)[:, 2] - a.probe(p)[:, 2], None, j) for j, p in enumerate(probes)]))
+            extras.append(_difference_panel(f"hub angle difference (deg)\n{short}", a.t, [(hub(b)[0], hub(a)[0], None)]))
+        extras.append(_difference_panel(f"deflection difference u_z (m)\n{short}", a.t,
+                                        [(b.probe(p)[:, 2], a.probe(p)[:, 2], j) for j, p in enumerate(probes)]))
     rows = 2 + (len(extras) + 1) // 2
     fig, axes = plt.subplots(rows, 2, figsize=(9.0, 3.2 * rows), sharex=True, constrained_layout=True)
     many = len(probes) > 1

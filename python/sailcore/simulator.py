@@ -84,6 +84,31 @@ def _table(stiffness_table):
                     f"got {type(stiffness_table).__name__}")
 
 
+def _explain_singular(e, result: Result, sim) -> None:
+    """Say, in the message of a ``SingularMassError``, how far the deformation had gone and
+    which loads drove it there (a pressure far above the one the modes were computed under
+    deforms the body far beyond the range its modes describe)."""
+    import numpy as np
+
+    from .loads import PAPER_PRESSURE
+
+    size = float(np.max(np.linalg.norm(np.asarray(sim.body.nodes), axis=1)))
+    moved = max((float(np.max(np.linalg.norm(result.probe(n), axis=1), initial=0.0)) for n in result.probe_names),
+                default=0.0)
+    named = []
+    for i, load in enumerate(sim.loads):
+        if isinstance(load, _core.SolarPressure):
+            named.append(f"loads[{i}] = SolarPressure({load.pressure:g} Pa, {load.pressure / PAPER_PRESSURE:.3g} × "
+                         f"the paper's {PAPER_PRESSURE:g} Pa)")
+        else:
+            named.append(f"loads[{i}] = {load!r}")
+    cause = (f"the load is far beyond the range of the modes ({'; '.join(named)})" if named
+             else "the state is far beyond the range of the modes (no loads: the initial q or qdot?)")
+    where = (f"; by the last sample the probes had moved {moved:.3g} m ({100 * moved / size:.3g} % of the body's "
+             f"size {size:.4g} m)") if size > 0 and len(result.t) else ""
+    e.args = (f"{e}: {cause}{where}; the modes describe small deformations, about 5 % of the size at most",)
+
+
 class Simulator:
     """The reduced floating-frame model of ``body`` (Li, Ma & Wang 2011, Eqs. 26-53).
 
@@ -214,6 +239,8 @@ class Simulator:
             tr = getattr(e, "trajectory", None)
             if tr is not None:
                 e.result = Result._from_trajectory(tr, self.formulation, error=e, controls=held)
+                if isinstance(e, _core.SingularMassError):
+                    _explain_singular(e, e.result, self)
             raise
         except TypeError as e:
             if bar is not None:
