@@ -54,6 +54,8 @@ def run_batch(
 ) -> BatchResults:
     """Run B independent simulations of one model in parallel; returns B ``Result``\\ s.
 
+    Parameters
+    ----------
     simulator_or_body : a ``Simulator`` (its model and held controls are used; its state is
         not changed) or a ``ModalBody`` (then ``simulator_options`` — formulation, loads,
         stiffness_table — build the simulator).  Prescribed motions are Python callbacks
@@ -77,15 +79,17 @@ def run_batch(
         ``PointForce``: the run's model with these loads instead (its integral constants,
         stiffness table and damping kept, so nothing is recomputed; runs given the same
         sequence object share one model).  The state a run starts from is unchanged.
+    progress : a bar of the share of all runs' simulated time done (None: shown when
+        interactive and the batch lasts over a second; True, False, or a callable
+        f(fraction); :mod:`sailcore.progress`).
 
+    Notes
+    -----
     A rejected input raises ``InputError`` (a ``ValueError``; ``.index`` names the run).  A
     numerical failure raises the first failing run's ``IntegrationError`` after all runs
     finished, with ``.index``, ``.t``, ``.result`` (that run's samples) and ``.results``
     (all B results).  Ctrl-C stops every run within about 50 ms; the ``KeyboardInterrupt``
     carries ``.results``, each run's samples up to where it stopped.
-    progress : a bar of the share of all runs' simulated time done (None: shown when
-        interactive and the batch lasts over a second; True, False, or a callable
-        f(fraction); :mod:`sailcore.progress`).
     """
     if isinstance(simulator_or_body, Simulator):
         if simulator_options:

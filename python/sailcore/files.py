@@ -16,6 +16,21 @@ before data, one ``InputError`` naming the file for anything damaged).  A checkp
 a pickle behind a sailcore header (it holds the model and the prescribed-motion callables,
 which only pickle can carry): load only checkpoint files you wrote or trust, as with any
 pickle.  A ``.csv`` cannot be read back (no probe names, counts or formulation).
+
+>>> import os, tempfile
+>>> import numpy as np
+>>> import sailcore
+>>> from sailcore import examples
+>>> body = examples.boom_cross(n_modes=2)
+>>> result = sailcore.Simulator(body, loads=[sailcore.SolarPressure(9.12e-6)]).run(10.0, t_eval=[0.0, 5.0, 10.0])
+>>> folder = tempfile.mkdtemp()
+>>> result.save(os.path.join(folder, "run.npz"))
+>>> back = sailcore.load(os.path.join(folder, "run.npz"))
+>>> type(back).__name__, back.success, back.status, np.array_equal(back.q, result.q)
+('Result', True, 0, True)
+>>> body.save(os.path.join(folder, "body.npz"))
+>>> sailcore.load(os.path.join(folder, "body.npz")).n_modes
+2
 """
 
 from __future__ import annotations

@@ -71,6 +71,7 @@ class Bar:
         self._bar.update(max(n - self._bar.n, 0.0))
 
     def close(self, ok: bool = True) -> None:
+        """End the bar: at 100 % when ``ok`` (the work ended), as it stands otherwise."""
         if ok and self.total is not None and self._bar.n < self.total:
             self._bar.update(self.total - self._bar.n)
         self._bar.close()
@@ -90,6 +91,7 @@ class Scaled:
             self.target(math.nan)
 
     def close(self, ok: bool = True) -> None:
+        """Report ``stop`` when ``ok`` (this piece of the work ended)."""
         if ok:
             self.target(self.stop)
 

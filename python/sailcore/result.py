@@ -38,6 +38,16 @@ class Result:
     the elastic displacement of every node in the body frame (m), and ``mesh``, a dict of
     ``nodes`` (N, 3) m and the cells ``film``, ``beams``, ``cables``: what
     :func:`sailcore.io.write_vtk` draws (``body`` may then be None).
+
+    >>> import sailcore
+    >>> from sailcore import examples
+    >>> sim = sailcore.Simulator(examples.boom_cross(n_modes=2))
+    >>> sim.set_controls(torque=[0.0, 0.0, 1e-3])
+    >>> r = sim.run(20.0, t_eval=[0.0, 10.0, 20.0])
+    >>> r.success, r.status, r.message
+    (True, 0, 'The solver successfully reached the end of the integration interval.')
+    >>> r.torque[-1].tolist(), r.probe("tip1").shape
+    ([0.0, 0.0, 0.001], (3, 3))
     """
 
     def __init__(self, *, t, position, velocity, quaternion, omega, q, qdot, energy, linear_momentum,

@@ -323,11 +323,14 @@ class Scenario:
         return kind
 
     def check_probes(self, body: ModalBody) -> None:
+        """``ScenarioError`` (``output.probes[i]``) for an output probe ``body`` lacks."""
         for i, name in enumerate(self.output["probes"]):
             if name not in body.probes:
                 raise ScenarioError(f"output.probes[{i}]: expected one of {sorted(body.probes)}, got {_show(name)}")
 
     def sample_times(self, t_end: float | None = None) -> np.ndarray:
+        """The output times (s): every ``output.dt`` from 0, and ``t_end`` (default
+        ``integrator.t_end``) last."""
         t_end = self.integrator["t_end"] if t_end is None else t_end
         dt = min(self.output["dt"], t_end)
         if t_end / dt > _MAX_SAMPLES:
@@ -395,7 +398,18 @@ class RunSet:
     """The results of all variants of a scenario: ``results`` label -> Result, ``cpu`` label
     -> CPU seconds of the run.  ``runs["conventional"]`` is one run (by label, file key or
     formulation).  A set read back from a file (:meth:`load`, :func:`sailcore.load`) has
-    ``scenario`` and ``body`` None and the scenario's ``name``."""
+    ``scenario`` and ``body`` None and the scenario's ``name``.
+
+    >>> from sailcore.scenario import parse_scenario
+    >>> scenario = parse_scenario({"name": "quick", "body": {"kind": "boom_cross", "n_modes": 2},
+    ...                            "model": {"formulations": ["foreshortening", "conventional"]},
+    ...                            "loads": [{"type": "solar_pressure"}], "integrator": {"t_end": 10.0}})
+    >>> runs = scenario.run(progress=False)
+    >>> runs
+    RunSet('quick': foreshortening, conventional; 10 s)
+    >>> runs["conventional"].formulation, float(runs["conventional"].t[-1])
+    ('conventional', 10.0)
+    """
 
     scenario: Scenario | None
     body: ModalBody | None

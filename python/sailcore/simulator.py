@@ -9,6 +9,7 @@ return a :class:`~sailcore.result.Result`.
 from __future__ import annotations
 
 import functools
+import inspect
 import operator
 from dataclasses import dataclass, field
 from typing import Callable, Iterable
@@ -65,14 +66,24 @@ def _named(e: TypeError) -> TypeError:
 
 class _instance_or_class:
     """A method that also works on the class: ``obj.f(...)`` and ``Cls.f(...)`` (then with
-    ``self = None``)."""
+    ``self = None``).  What it returns is a plain function with ``f``'s name, docstring and
+    signature (less ``cls`` and ``self``), so that ``help()`` shows them."""
 
     def __init__(self, f):
         self.f = f
         functools.update_wrapper(self, f)
 
     def __get__(self, obj, cls):
-        return functools.partial(self.f, cls, obj)
+        f = self.f
+
+        @functools.wraps(f)
+        def bound(*args, **kwargs):
+            return f(cls, obj, *args, **kwargs)
+
+        sig = inspect.signature(f)
+        bound.__signature__ = sig.replace(parameters=list(sig.parameters.values())[2:])
+        del bound.__wrapped__  # help() and inspect read the signature above, not f's
+        return bound
 
 
 def _table(stiffness_table):
@@ -112,6 +123,8 @@ def _explain_singular(e, result: Result, sim) -> None:
 class Simulator:
     """The reduced floating-frame model of ``body`` (Li, Ma & Wang 2011, Eqs. 26-53).
 
+    Parameters
+    ----------
     body : a ModalBody, or a ``Model`` to share (then formulation, loads and
         stiffness_table come from it).
     formulation : "foreshortening" (Eqs. 4-12, geometric stiffening) or "conventional".
@@ -167,10 +180,12 @@ class Simulator:
 
     @property
     def formulation(self) -> str:
+        """The formulation: "foreshortening", "conventional" or "nonlinear"."""
         return self.model.formulation
 
     @property
     def n_modes(self) -> int:
+        """The number of modal coordinates n."""
         return self.model.n_modes
 
     # -- state ------------------------------------------------------------------------
@@ -307,16 +322,22 @@ class Simulator:
         about it with the blocks in ``state`` (a dict like :attr:`state`) replaced, the held
         inputs at their values.  Exact derivatives of the Rust right-hand side (dual numbers).
 
+        Parameters
+        ----------
         inputs : "torque", "force" (3 each, at O, body frame), "force:PROBE" (3, at a probe
             node, body frame, e.g. a tip vane), "modal_force" (n).
         outputs : "attitude" (small rotation vector from the nominal attitude, body frame),
             "omega", "position", "velocity", "q", "qdot", "probe:PROBE" (elastic
             displacement, body frame).
-        Returns a ``LinearModel`` with ``A``, ``B``, ``C``, ``D`` (read-only numpy arrays),
-        ``state_names``, ``input_names``, ``output_names``, ``residual`` (the nominal
-        accelerations: zero at an equilibrium) and ``to_statespace()`` (python-control).
-        The states are ``[position (3), attitude (3), q (n), velocity (3), omega (3), qdot
-        (n)]``, deviations from the nominal state (docs/formulation.md §7).
+
+        Returns
+        -------
+        LinearModel
+            With ``A``, ``B``, ``C``, ``D`` (read-only numpy arrays),
+            ``state_names``, ``input_names``, ``output_names``, ``residual`` (the nominal
+            accelerations: zero at an equilibrium) and ``to_statespace()`` (python-control).
+            The states are ``[position (3), attitude (3), q (n), velocity (3), omega (3),
+            qdot (n)]``, deviations from the nominal state (docs/formulation.md §7).
         """
         if isinstance(inputs, str) or isinstance(outputs, str):
             raise TypeError("invalid inputs/outputs: expected a sequence of names, e.g. inputs=('torque',), got a str")

@@ -126,6 +126,8 @@ def _structure_table(s: SailStructure, load_factors: tuple) -> StiffnessTable:
 class Case:
     """One run of a sweep.
 
+    Parameters
+    ----------
     body : a ``ModalBody`` or a :class:`SailStructure` (default: the paper's sail).
     t_end : end time, s.
     formulation : "foreshortening" or "conventional".
@@ -530,6 +532,8 @@ def sweep(variants: Iterable[Case], *, executor: Executor | None = None, rtol: f
           n_threads: int | None = None, chunk_size: int | None = None, progress=None) -> SweepResult:
     """Run every case of ``variants`` and gather them in one table.
 
+    Parameters
+    ----------
     executor : None (one Rust batch here, on ``n_threads`` threads, None: all cores) or any
         ``concurrent.futures.Executor`` (a process pool, ``Client.get_executor()`` of Dask):
         chunks of ``chunk_size`` cases (default: as many as make 32 chunks at most) each
@@ -540,18 +544,25 @@ def sweep(variants: Iterable[Case], *, executor: Executor | None = None, rtol: f
     probes : probes whose peak |u_z| (m) goes in the table as ``max_deflection_<probe>``.
     metrics : more columns, name -> callable(Result) -> float (evaluated here, not on the
         workers).
-    Returns a :class:`SweepResult`.  Columns of ``table``: ``index``; the axis values
-    (``pressure``, ``initial.omega``, ... ; NaN for cases without that axis); ``label``;
-    ``ok`` (False: a numerical failure stopped the run, see ``errors``); ``t_end`` reached,
-    ``nfev``, ``nsteps``; ``displacement`` |R_O(end) - R_O(0)| (m); ``rotation_angle`` of
-    the attitude change (rad); ``omega_end`` |ω(end)| (rad/s); ``max_deflection_<probe>``;
-    the metrics.  A case rejected as input raises ``InputError`` (``.index``: the case).
-    Warns :class:`FixedModesWarning` when a pressure differs from the modes' own with no
-    stiffness table.
     progress : a bar of the work done (None: shown when interactive and the sweep lasts over
         a second; True, False, or a callable f(fraction); :mod:`sailcore.progress`): the FE
         analyses of the structures (a prestress Monte Carlo) and then the runs' simulated
         time; with an executor, the chunks done.
+
+    Returns
+    -------
+    SweepResult
+        Columns of ``table``: ``index``; the axis values (``pressure``, ``initial.omega``,
+        ... ; NaN for cases without that axis); ``label``; ``ok`` (False: a numerical
+        failure stopped the run, see ``errors``); ``t_end`` reached, ``nfev``, ``nsteps``;
+        ``displacement`` |R_O(end) - R_O(0)| (m); ``rotation_angle`` of the attitude change
+        (rad); ``omega_end`` |ω(end)| (rad/s); ``max_deflection_<probe>``; the metrics.
+
+    Notes
+    -----
+    A case rejected as input raises ``InputError`` (``.index``: the case).  Warns
+    :class:`FixedModesWarning` when a pressure differs from the modes' own with no stiffness
+    table.
     """
     cases = list(variants)
     if not cases:

@@ -11,6 +11,53 @@ use sailcore_core::{BodyData, Connectivity, MassProperties, ModalBody};
 use crate::convert::{frozen_array, read_array};
 use crate::errors::{invalid, to_py};
 
+/// Lumped-mass modal data of one flexible body (Li, Ma & Wang 2011, Sec. II), validated and
+/// frozen: the model every simulator of the body shares.
+///
+/// Body frame Oxyz, relative to the reference point O, SI units.
+///
+/// Parameters
+/// ----------
+/// nodes : (N, 3) array
+///     Node positions r_f, m.
+/// mass : (N,) array
+///     Lumped masses, kg.
+/// modes : (N, 3, n) array
+///     Translational mode shapes, normalised to unit modal mass (the sum over nodes of
+///     m_i φ_ik · φ_il is δ_kl), so q is in m kg^0.5.
+/// omega : (n,) array
+///     Circular frequencies of the modes, rad/s (hub fixed, prestressed).
+/// rotations : (N, 3, n) array, optional
+///     Nodal rotation vectors per unit q, as FE programs give them (θx = ∂w/∂y,
+///     θy = -∂w/∂x for a deflection w along z); follower forces need them.
+/// area : (N,) array, optional
+///     Area carried by each node for the solar pressure, m² (default 0).
+/// normals : (N, 3) array, optional
+///     Unit normals the pressure acts along (default +z).
+/// probes : dict, optional
+///     Name -> node index of the nodes results report ("hub", "tip1".."tip4").
+/// parents : (N,) array, optional
+///     The foreshortening path tree: parents[i] is the node before i on its path from O
+///     (-1 for a root, where the shortening is zero); the foreshortening formulation sums
+///     each segment's second-order shortening along these paths (Eqs. 10-12 generalised,
+///     docs/formulation.md §2).  Default: the root is the "hub" probe (or the node nearest
+///     O) and every other node's parent is its nearest node strictly closer to the root;
+///     the FE sail passes its element paths.
+/// normalize : bool
+///     Scale each mode to unit modal mass on these lumped masses (for shapes normalised
+///     otherwise); the frequencies are kept.
+/// orthonormalize : bool
+///     Re-solve modes that are not orthonormal on the lumped masses (modes of another
+///     program's consistent mass matrix) as the Ritz problem in their span;
+///     ``frequency_shift`` reports the change of each frequency (a UserWarning above 1 %)
+///     and ``given_omega`` keeps the frequencies given.
+/// connectivity : dict, optional
+///     The mesh for viewers: {"film": (k, 3), "beams": (k, 2), "cables": (k, 2)} node
+///     indices.
+///
+/// Bad input raises InputError (a ValueError) naming the array and what is wrong.
+/// ``save(path)`` and ``ModalBody.load(path)`` write and read ``.npz``; ``sailcore.load``
+/// reads it too.
 #[pyclass(name = "ModalBody", module = "sailcore._core", frozen)]
 pub struct PyModalBody {
     pub inner: Arc<ModalBody>,

@@ -71,14 +71,17 @@ impl PyLinearModel {
     fn d(&self, py: Python<'_>) -> Py<PyArray2<f64>> {
         self.d.clone_ref(py)
     }
+    /// Names of the states, in the order of the rows of A (e.g. "position_x", "attitude_y", "q1").
     #[getter]
     fn state_names(&self) -> Vec<String> {
         self.state_names.clone()
     }
+    /// Names of the inputs, in the order of the columns of B (e.g. "torque_x").
     #[getter]
     fn input_names(&self) -> Vec<String> {
         self.input_names.clone()
     }
+    /// Names of the outputs, in the order of the rows of C (e.g. "attitude_x", "omega_z").
     #[getter]
     fn output_names(&self) -> Vec<String> {
         self.output_names.clone()
