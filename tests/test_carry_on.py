@@ -330,3 +330,26 @@ def test_a_difference_at_round_off_is_drawn_as_zero_and_said_so():
     panel = fig.axes[4]
     assert "round-off" in panel.get_ylabel()
     assert all(np.all(line.get_ydata() == 0) for line in panel.get_lines())
+
+
+def test_a_notebook_counts_as_watching(monkeypatch):
+    import types
+
+    import sailcore.progress as progress
+
+    class ZMQInteractiveShell:  # what ipykernel's get_ipython() returns
+        pass
+
+    fake = types.ModuleType("IPython")
+    fake.get_ipython = lambda: ZMQInteractiveShell()
+    monkeypatch.setitem(sys.modules, "IPython", fake)
+    assert progress.interactive()
+    b = progress.bar(None, total=5.0, desc="notebook")
+    assert isinstance(b, progress.Bar)
+    b.close()
+    assert progress.bar(False) is None  # off with the keyword
+    progress.set_default(False)  # the CLI's -q
+    try:
+        assert progress.bar(None) is None
+    finally:
+        progress.set_default(None)

@@ -60,7 +60,7 @@ class Bar:
 
         self.total = None if total is None else float(total)
         fmt = "{l_bar}{bar}| {n:.4g}/{total:.4g} " + unit + " [{elapsed}<{remaining}]" if unit and total else None
-        self._bar = tqdm(total=self.total, desc=desc, unit=unit or "it", delay=1.0, leave=False, file=sys.stderr,
+        self._bar = tqdm(total=self.total, desc=desc, unit=unit or "it", delay=1.0, leave=True, file=sys.stderr,
                          dynamic_ncols=True, **({"bar_format": fmt} if fmt else {}))
 
     def __call__(self, fraction: float) -> None:
