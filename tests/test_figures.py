@@ -73,8 +73,13 @@ def test_the_translational_figure_shows_the_lag_and_the_difference(translational
     for line, r in zip(e.get_lines(), res.values()):
         np.testing.assert_allclose(line.get_ydata(), 1e3 * plotting.hub_deviation(r, accel))
     (diff,) = f.get_lines()
-    np.testing.assert_allclose(diff.get_ydata(),
-                               res["conventional"].probe("tip1")[:, 2] - res["foreshortening"].probe("tip1")[:, 2])
+    a, b = res["foreshortening"].probe("tip1")[:, 2], res["conventional"].probe("tip1")[:, 2]
+    if np.abs(b - a).max() <= plotting.ROUNDOFF * max(np.abs(a).max(), np.abs(b).max()):
+        # the two formulations agree to round-off here: drawn as zero and said so (issue 23)
+        np.testing.assert_array_equal(diff.get_ydata(), 0.0)
+        assert "equal to round-off" in f.get_ylabel()
+    else:
+        np.testing.assert_allclose(diff.get_ydata(), b - a)
     with pytest.raises(ValueError, match="invalid difference"):
         plotting.maneuver_figure(res, difference=("foreshortening", "revised"))
     with pytest.raises(ValueError, match="only for the translational"):
