@@ -29,11 +29,14 @@ from .simulator import Checkpoint, FittedRangeWarning, Simulator
 from .structure import default_sail
 from .sweeps import sweep
 from . import fmu  # sailcore.fmu.build
+from .files import load
+from .scenario import RunSet
 
 __all__ = [
     "ModalBody", "MassProperties", "Model", "Simulator", "Result", "StiffnessTable", "SolarPressure", "PointForce",
     "SquareSail", "StructuralResult", "default_sail", "run_batch", "sweep", "PAPER_PRESSURE", "Checkpoint", "LinearModel",
     "SailcoreError", "InputError", "IntegrationError", "SingularMassError", "StructuralError", "FittedRangeWarning",
+    "load", "RunSet",
 ]
 __version__ = "0.1.0"
 

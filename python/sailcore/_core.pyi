@@ -217,6 +217,8 @@ class Trajectory:
     @property
     def probe_names(self) -> list[str]: ...
     @property
+    def controls(self) -> Optional[np.ndarray]: ...
+    @property
     def nfev(self) -> int: ...
     @property
     def nsteps(self) -> int: ...
@@ -299,6 +301,7 @@ class Simulator:
         first_step: Optional[float] = None,
         max_steps: Optional[int] = None,
         method: str = "RK45",
+        progress: Optional[Callable[[float], Any]] = None,
     ) -> Trajectory: ...
     def step(
         self,
@@ -393,6 +396,7 @@ class SquareSail:
         verbose: bool = False,
         reference: str = "pretensioned",
         static_correction: Sequence[str] = ...,
+        progress: Any = None,
     ) -> StructuralResult: ...
     def nonlinear_body(
         self,
@@ -414,6 +418,7 @@ class SquareSail:
         n_modes: int = 3,
         pressure: float = ...,
         verbose: bool = False,
+        progress: Any = None,
     ) -> StiffnessTable: ...
     def transient(
         self,
@@ -433,6 +438,8 @@ class SquareSail:
         damping: float = 0.0,
         nodes: Optional[Union[str, Sequence[Union[int, str]]]] = None,
         verbose: bool = False,
+        nodal_displacements: bool = True,
+        progress: Any = None,
     ) -> Any: ...
 
 def attitude_matrices(quaternions: npt.ArrayLike) -> np.ndarray: ...
@@ -452,6 +459,7 @@ def run_batch(
     n_threads: int = 0,
     models: Optional[Sequence[Optional[Model]]] = None,
     loads: Optional[Sequence[Optional[Sequence[Union[SolarPressure, PointForce]]]]] = None,
+    progress: Optional[Callable[[float], Any]] = None,
 ) -> list[Trajectory]: ...
 def batch_thread_count(n_runs: int, n_threads: int = 0) -> int: ...
 def example_boom_cross(

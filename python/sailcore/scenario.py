@@ -51,6 +51,8 @@ import numpy as np
 from . import io
 from ._core import ModalBody, PointForce, SolarPressure, StiffnessTable
 from .loads import PAPER_PRESSURE
+from . import progress as _progress
+from .progress import Scaled
 from .result import Result
 from .simulator import Simulator
 from .structure import SquareSail, default_sail
@@ -60,7 +62,7 @@ if sys.version_info >= (3, 11):
 else:  # pragma: no cover - exercised on 3.9/3.10 only
     import tomli as tomllib
 
-__all__ = ["ScenarioError", "Scenario", "Variant", "load_scenario", "parse_scenario", "EXAMPLES_DIR"]
+__all__ = ["ScenarioError", "Scenario", "Variant", "RunSet", "load_scenario", "parse_scenario", "EXAMPLES_DIR"]
 
 #: The shipped example scenarios (package data; ``examples/`` in the source tree links here).
 # The shipped scenarios live in the package (so that `sailcore run rotational` works from a
@@ -343,11 +345,14 @@ class Scenario:
         return kind
 
     def check_probes(self, body: ModalBody) -> None:
+        """``ScenarioError`` (``output.probes[i]``) for an output probe ``body`` lacks."""
         for i, name in enumerate(self.output["probes"]):
             if name not in body.probes:
                 raise ScenarioError(f"output.probes[{i}]: expected one of {sorted(body.probes)}, got {_show(name)}")
 
     def sample_times(self, t_end: float | None = None) -> np.ndarray:
+        """The output times (s): every ``output.dt`` from 0, and ``t_end`` (default
+        ``integrator.t_end``) last."""
         t_end = self.integrator["t_end"] if t_end is None else t_end
         dt = min(self.output["dt"], t_end)
         if t_end / dt > _MAX_SAMPLES:
@@ -361,7 +366,13 @@ class Scenario:
 
     def run(self, body: ModalBody | None = None, *, t_end: float | None = None,
             progress: Callable[[float], None] | None = None) -> "RunSet":
-        """Run every variant; ``progress(fraction)`` is called as the runs advance."""
+        """Run every variant.  ``progress``: one bar for all of them (None: shown when
+        interactive; True, False, or a callable f(fraction)), each variant an equal share,
+        reported from inside each run, the full FE model's too."""
+        with _progress.task(progress, total=100.0, desc=f"running {self.name}", unit="%") as bar:
+            return self._run(body, t_end, bar)
+
+    def _run(self, body, t_end, progress) -> "RunSet":
         body = self.build_body() if body is None else body
         self.check_probes(body)
         loads = self.resolve_loads(body)
@@ -369,27 +380,24 @@ class Scenario:
         t_eval = self.sample_times(t_end)
         opts = {k: v for k, v in self.integrator.items() if k != "t_end"}
         results, cpu = {}, {}
+        n = len(self.variants)
         for v, variant in enumerate(self.variants):
+            # no bar of the run's own: the caller's progress (if any) gets its share
+            part = False if progress is None else Scaled(progress, v / n, (v + 1) / n)
             if variant.formulation == "full":
                 t0 = time.process_time()
-                results[variant.label] = self.run_full(loads, t_end, t_eval)
+                results[variant.label] = self.run_full(loads, t_end, t_eval, progress=part)
                 cpu[variant.label] = time.process_time() - t0
-                if progress is not None:
-                    progress((v + 1) / len(self.variants))
                 continue
             sim = self.simulator(body, loads, variant)
             t0 = time.process_time()
-            if progress is None:
-                res = sim.run(t_end, t_eval=t_eval, **opts)
-            else:
-                done = lambda f, v=v: progress((v + f) / len(self.variants))  # noqa: E731
-                res = _run_in_pieces(sim, t_end, t_eval, opts, done)
+            res = sim.run(t_end, t_eval=t_eval, progress=part, **opts)
             cpu[variant.label] = time.process_time() - t0
             results[variant.label] = res
         return RunSet(self, body, results, cpu, t_end)
 
 
-    def run_full(self, loads, t_end: float, t_eval: np.ndarray) -> Result:
+    def run_full(self, loads, t_end: float, t_eval: np.ndarray, progress=None) -> Result:
         """The full nonlinear FE model of the sail the body names (``SquareSail.transient``),
         from the pretensioned equilibrium at rest, with the same loads and initial position,
         velocity and spin; ``[model.full]`` sets its step."""
@@ -404,36 +412,75 @@ class Scenario:
                                 "(expected [1, 0, 0, 0])")
         state = {k: self.initial[k] for k in ("position", "velocity", "omega") if k in self.initial}
         sail = self._square_sail() if kind == "square_sail" else SquareSail()
-        return sail.transient(t_end, loads=loads, t_eval=t_eval, **state, **self.full)
-
-
-def _run_in_pieces(sim: Simulator, t_end: float, t_eval: np.ndarray, opts: dict, done, n_pieces: int = 20):
-    """Run to ``t_end`` reporting ``done(fraction)``: the first 1/n_pieces alone, then, if
-    that says the whole run takes more than a second, piece by piece, else in one go."""
-    stops = np.linspace(0.0, t_end, n_pieces + 1)[1:]
-    parts, a = [], -1.0
-    wall = time.perf_counter()
-    for i, b in enumerate(stops):
-        if i == 1 and (time.perf_counter() - wall) * n_pieces < 1.0:
-            b = t_end
-        parts.append(sim.run(b, t_eval=t_eval[(t_eval > a) & (t_eval <= b)], **opts))
-        done(b / t_end)
-        a = b
-        if b == t_end:
-            break
-    return Result.concatenate(parts)
+        return sail.transient(t_end, loads=loads, t_eval=t_eval, progress=progress, **state, **self.full)
 
 
 @dataclass
 class RunSet:
     """The results of all variants of a scenario: ``results`` label -> Result, ``cpu`` label
-    -> CPU seconds of the run."""
+    -> CPU seconds of the run.  ``runs["conventional"]`` is one run (by label, file key or
+    formulation).  A set read back from a file (:meth:`load`, :func:`sailcore.load`) has
+    ``scenario`` and ``body`` None and the scenario's ``name``.
 
-    scenario: Scenario
-    body: ModalBody
+    >>> from sailcore.scenario import parse_scenario
+    >>> scenario = parse_scenario({"name": "quick", "body": {"kind": "boom_cross", "n_modes": 2},
+    ...                            "model": {"formulations": ["foreshortening", "conventional"]},
+    ...                            "loads": [{"type": "solar_pressure"}], "integrator": {"t_end": 10.0}})
+    >>> runs = scenario.run(progress=False)
+    >>> runs
+    RunSet('quick': foreshortening, conventional; 10 s)
+    >>> runs["conventional"].formulation, float(runs["conventional"].t[-1])
+    ('conventional', 10.0)
+    """
+
+    scenario: Scenario | None
+    body: ModalBody | None
     results: dict
     cpu: dict
     t_end: float
+    name: str = ""
+    #: label -> file key (:attr:`Variant.key`); None: from the scenario's variants
+    keys: dict | None = None
+
+    def __post_init__(self):
+        if not self.name and self.scenario is not None:
+            self.name = self.scenario.name
+
+    @classmethod
+    def load(cls, path) -> "RunSet":
+        """Read a run set written by :meth:`save` (``sailcore run --out FILE.npz``)."""
+        from .files import load_runset
+
+        return load_runset(path)
+
+    def _keys(self) -> dict:
+        if self.keys is not None:
+            return dict(self.keys)
+        return {v.label: v.key for v in self.scenario.variants}
+
+    @property
+    def formulations(self) -> list:
+        """The runs' file keys ("foreshortening", "conventional_revised", "full", ...)."""
+        return [self._keys()[label] for label in self.results]
+
+    def __getitem__(self, name: str) -> Result:
+        """One run by its label, its file key or its formulation (when only one run has it)."""
+        keys = self._keys()
+        if name in self.results:
+            return self.results[name]
+        for label, key in keys.items():
+            if key == name:
+                return self.results[label]
+        matches = [label for label in self.results if label.split(",")[0] == name]
+        if len(matches) == 1:
+            return self.results[matches[0]]
+        raise KeyError(f"invalid run: expected one of {list(keys.values())}, got {name!r}")
+
+    def __len__(self) -> int:
+        return len(self.results)
+
+    def __repr__(self) -> str:
+        return f"RunSet({self.name!r}: {', '.join(self.formulations)}; {self.t_end:g} s)"
 
     def save(self, path) -> None:
         """Write every variant to one ``.npz`` (keys ``<key>/<array>``, plus ``variants``, the
@@ -442,23 +489,22 @@ class RunSet:
         ``foreshortening_revised``; the arrays include the derived ones of
         :func:`sailcore.io.derived_arrays`."""
         path = Path(path)
-        keys = {v.label: v.key for v in self.scenario.variants}
+        keys = self._keys()
         if path.suffix == ".npz":
             arrays = {"variants": np.array([keys[k] for k in self.results], dtype=str),
-                      "labels": np.array(list(self.results), dtype=str), "scenario": np.array(self.scenario.name)}
+                      "labels": np.array(list(self.results), dtype=str), "scenario": np.array(self.name)}
             for label, res in self.results.items():
                 k = keys[label]
-                arrays[f"{k}/nsteps"] = np.array(res.nsteps)
-                arrays[f"{k}/nfev"] = np.array(res.nfev)
                 arrays[f"{k}/cpu_seconds"] = np.array(self.cpu[label])
-                for key, value in dict(res.arrays(), **io.derived_arrays(res)).items():
-                    arrays[f"{k}/{key}"] = value
+                for key, value in io.result_arrays(res).items():
+                    if key != "units":
+                        arrays[f"{k}/{key}"] = value
             io.write_npz(path, dict(arrays, units=io.units_array(arrays)))
         elif path.suffix == ".csv":
             first = next(iter(self.results.values()))
             cols, names = [first.t[:, None]], [f"t [{io.unit_of('t')}]"]
             for label, res in self.results.items():
-                arrays = {k: v for k, v in dict(res.arrays(), **io.derived_arrays(res)).items() if k != "t"}
+                arrays = {k: v for k, v in io.result_arrays(res, samples_only=True).items() if k != "t"}
                 c, n = io.csv_columns(arrays, len(res.t), prefix=f"{keys[label]}_")
                 cols.append(c)
                 names += n
@@ -468,7 +514,8 @@ class RunSet:
 
     def peak_deflection(self, probe: str | None = None) -> dict:
         """label -> max |u_z| (m) of ``probe`` (default: the first output probe)."""
-        probe = probe or (self.scenario.output["probes"] or ["tip1"])[0]
+        if probe is None:
+            probe = (self.scenario.output["probes"] or ["tip1"])[0] if self.scenario is not None else "tip1"
         return {label: float(np.max(np.abs(r.probe(probe)[:, 2]))) for label, r in self.results.items()}
 
 

@@ -9,6 +9,7 @@ return a :class:`~sailcore.result.Result`.
 from __future__ import annotations
 
 import functools
+import inspect
 import operator
 import warnings
 from dataclasses import dataclass, field
@@ -60,6 +61,21 @@ class Checkpoint:
     modal_force: tuple
     prescribed: dict = field(default_factory=dict)
 
+    def save(self, path) -> None:
+        """Write the checkpoint to ``path`` (by convention ``.ckpt``; a pickle behind a
+        sailcore header, so its prescribed-motion callables must be module-level functions);
+        :meth:`load` or :func:`sailcore.load` reads it back (load only files you trust)."""
+        from .files import save_checkpoint
+
+        save_checkpoint(self, path)
+
+    @classmethod
+    def load(cls, path) -> "Checkpoint":
+        """Read a checkpoint written by :meth:`save` (a pickle: only files you trust)."""
+        from .files import load_checkpoint
+
+        return load_checkpoint(path)
+
 
 def _named(e: TypeError) -> TypeError:
     """The binding's TypeError with the argument it names (pyo3 keeps it in a note:
@@ -73,14 +89,24 @@ def _named(e: TypeError) -> TypeError:
 
 class _instance_or_class:
     """A method that also works on the class: ``obj.f(...)`` and ``Cls.f(...)`` (then with
-    ``self = None``)."""
+    ``self = None``).  What it returns is a plain function with ``f``'s name, docstring and
+    signature (less ``cls`` and ``self``), so that ``help()`` shows them."""
 
     def __init__(self, f):
         self.f = f
         functools.update_wrapper(self, f)
 
     def __get__(self, obj, cls):
-        return functools.partial(self.f, cls, obj)
+        f = self.f
+
+        @functools.wraps(f)
+        def bound(*args, **kwargs):
+            return f(cls, obj, *args, **kwargs)
+
+        sig = inspect.signature(f)
+        bound.__signature__ = sig.replace(parameters=list(sig.parameters.values())[2:])
+        del bound.__wrapped__  # help() and inspect read the signature above, not f's
+        return bound
 
 
 def _table(stiffness_table):
@@ -92,9 +118,36 @@ def _table(stiffness_table):
                     f"got {type(stiffness_table).__name__}")
 
 
+def _explain_singular(e, result: Result, sim) -> None:
+    """Say, in the message of a ``SingularMassError``, how far the deformation had gone and
+    which loads drove it there (a pressure far above the one the modes were computed under
+    deforms the body far beyond the range its modes describe)."""
+    import numpy as np
+
+    from .loads import PAPER_PRESSURE
+
+    size = float(np.max(np.linalg.norm(np.asarray(sim.body.nodes), axis=1)))
+    moved = max((float(np.max(np.linalg.norm(result.probe(n), axis=1), initial=0.0)) for n in result.probe_names),
+                default=0.0)
+    named = []
+    for i, load in enumerate(sim.loads):
+        if isinstance(load, _core.SolarPressure):
+            named.append(f"loads[{i}] = SolarPressure({load.pressure:g} Pa, {load.pressure / PAPER_PRESSURE:.3g} × "
+                         f"the paper's {PAPER_PRESSURE:g} Pa)")
+        else:
+            named.append(f"loads[{i}] = {load!r}")
+    cause = (f"the load is far beyond the range of the modes ({'; '.join(named)})" if named
+             else "the state is far beyond the range of the modes (no loads: the initial q or qdot?)")
+    where = (f"; by the last sample the probes had moved {moved:.3g} m ({100 * moved / size:.3g} % of the body's "
+             f"size {size:.4g} m)") if size > 0 and len(result.t) else ""
+    e.args = (f"{e}: {cause}{where}; the modes describe small deformations, about 5 % of the size at most",)
+
+
 class Simulator:
     """The reduced floating-frame model of ``body`` (Li, Ma & Wang 2011, Eqs. 26-53).
 
+    Parameters
+    ----------
     body : a ModalBody, or a ``Model`` to share (then formulation, loads and
         stiffness_table come from it).
     formulation : "foreshortening" (Eqs. 4-12, geometric stiffening), "conventional", or
@@ -154,10 +207,12 @@ class Simulator:
 
     @property
     def formulation(self) -> str:
+        """The formulation: "foreshortening", "conventional" or "nonlinear"."""
         return self.model.formulation
 
     @property
     def n_modes(self) -> int:
+        """The number of modal coordinates n."""
         return self.model.n_modes
 
     # -- state ------------------------------------------------------------------------
@@ -190,7 +245,7 @@ class Simulator:
     # -- integration ------------------------------------------------------------------
     def run(self, t_end: float, *, rtol: float = 1e-6, atol: float = 1e-9, t_eval=None,
             max_step: float | None = None, first_step: float | None = None, max_steps: int | None = None,
-            method: str = "RK45") -> Result:
+            method: str = "RK45", progress=None) -> Result:
         """Integrate adaptively from the current state to exactly ``t_end``; output at
         ``t_eval`` (by dense output: the steps are the same with or without it) or, when
         None, at every step.  ``method``: "RK45" (Dormand-Prince 5(4), the paper's ode45),
@@ -203,18 +258,43 @@ class Simulator:
         stays there.  Ctrl-C stops the run within about 50 ms; the ``KeyboardInterrupt``
         carries ``.t`` and ``.result`` likewise.  A run whose probes move more than 5 % of
         the body's size warns once (``RuntimeWarning``): the modes describe small
-        deformations."""
+        deformations.  ``progress``: a bar of the simulated time (None: shown when
+        interactive and the run lasts over a second; True, False, or a callable
+        f(fraction); :mod:`sailcore.progress`).  The Result records the held inputs
+        (``force``, ``torque``, ``modal_force``) and how the run ended (``status``,
+        ``message``)."""
+        from . import progress as _progress
+
+        held = self._core.controls
+        try:
+            span = float(t_end) - self._core.t
+        except (TypeError, ValueError):
+            span = None
+        bar = _progress.bar(progress, total=span if span and span > 0 else None,
+                            desc=f"Simulator.run ({self.formulation})", unit="s")
         try:
             tr = self._core.run(t_end, rtol=rtol, atol=atol, t_eval=t_eval, max_step=max_step, first_step=first_step,
-                                max_steps=max_steps, method=method)
+                                max_steps=max_steps, method=method, progress=bar)
         except (IntegrationError, KeyboardInterrupt) as e:  # the samples reached come along
+            if bar is not None:
+                bar.close(False)
             tr = getattr(e, "trajectory", None)
             if tr is not None:
-                e.result = Result._from_trajectory(tr, self.formulation)
+                e.result = Result._from_trajectory(tr, self.formulation, error=e, controls=held)
+                if isinstance(e, _core.SingularMassError):
+                    _explain_singular(e, e.result, self)
             raise
         except TypeError as e:
+            if bar is not None:
+                bar.close(False)
             raise _named(e) from None
-        result = Result._from_trajectory(tr, self.formulation)
+        except BaseException:
+            if bar is not None:
+                bar.close(False)
+            raise
+        if bar is not None:
+            bar.close(True)
+        result = Result._from_trajectory(tr, self.formulation, controls=held)
         _check_fitted_range(result.q, self._fitted_range)
         return result
 
@@ -254,7 +334,9 @@ class Simulator:
 
     def stop_recording(self) -> Result | None:
         """Stop recording; the recorded states as a :class:`Result` (energy, momenta, probes
-        filled in), or None when nothing was being recorded."""
+        filled in; ``nfev`` the evaluations of the steps; ``force``, ``torque``,
+        ``modal_force`` the inputs held over each step), or None when nothing was being
+        recorded."""
         tr = self._core.stop_recording()
         if tr is None:
             return None
@@ -273,16 +355,22 @@ class Simulator:
         about it with the blocks in ``state`` (a dict like :attr:`state`) replaced, the held
         inputs at their values.  Exact derivatives of the Rust right-hand side (dual numbers).
 
+        Parameters
+        ----------
         inputs : "torque", "force" (3 each, at O, body frame), "force:PROBE" (3, at a probe
             node, body frame, e.g. a tip vane), "modal_force" (n).
         outputs : "attitude" (small rotation vector from the nominal attitude, body frame),
             "omega", "position", "velocity", "q", "qdot", "probe:PROBE" (elastic
             displacement, body frame).
-        Returns a ``LinearModel`` with ``A``, ``B``, ``C``, ``D`` (read-only numpy arrays),
-        ``state_names``, ``input_names``, ``output_names``, ``residual`` (the nominal
-        accelerations: zero at an equilibrium) and ``to_statespace()`` (python-control).
-        The states are ``[position (3), attitude (3), q (n), velocity (3), omega (3), qdot
-        (n)]``, deviations from the nominal state (docs/formulation.md §7).
+
+        Returns
+        -------
+        LinearModel
+            With ``A``, ``B``, ``C``, ``D`` (read-only numpy arrays),
+            ``state_names``, ``input_names``, ``output_names``, ``residual`` (the nominal
+            accelerations: zero at an equilibrium) and ``to_statespace()`` (python-control).
+            The states are ``[position (3), attitude (3), q (n), velocity (3), omega (3),
+            qdot (n)]``, deviations from the nominal state (docs/formulation.md §7).
         """
         if isinstance(inputs, str) or isinstance(outputs, str):
             raise TypeError("invalid inputs/outputs: expected a sequence of names, e.g. inputs=('torque',), got a str")

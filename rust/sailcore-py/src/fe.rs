@@ -11,7 +11,7 @@ use sailcore_fe::statics::StaticReport;
 use sailcore_fe::stress::FilmStress;
 use sailcore_fe::{Analysis, AnalysisOptions, NodeSet, ParamValue, ReferenceState, SailParams, TransientOptions, PAPER_PRESSURE};
 
-use crate::body::{PyMassProperties, PyModalBody};
+use crate::body::{cell_array, PyMassProperties, PyModalBody};
 use crate::convert::{array, count, frozen_array, read_array, read_vec3};
 use crate::errors::{guarded, invalid, to_py};
 use crate::loads::{node_ref, PyStiffnessTable};
@@ -76,6 +76,22 @@ fn progress_sink(verbose: bool) -> Option<&'static (dyn Fn(&str) + Sync)> {
     }
 }
 
+/// The progress bar `sailcore.progress.bar(progress, total, desc, unit)` makes for
+/// `progress` (None: shown when interactive, True, False, or a callable f(fraction)): None
+/// (no bar) or a callable with `close(ok)`; the core's hook calls it (signals.rs).
+fn progress_bar<'py>(py: Python<'py>, progress: Option<&Bound<'py, PyAny>>, total: Option<f64>, desc: &str, unit: &str) -> PyResult<Bound<'py, PyAny>> {
+    let progress = progress.cloned().unwrap_or_else(|| py.None().into_bound(py));
+    py.import("sailcore.progress")?.call_method1("bar", (progress, total, desc, unit))
+}
+
+/// Close a bar of [`progress_bar`] (`ok`: the work ended, the bar goes to 100 %).
+fn close_bar(bar: &Bound<'_, PyAny>, ok: bool) -> PyResult<()> {
+    if !bar.is_none() {
+        bar.call_method1("close", (ok,))?;
+    }
+    Ok(())
+}
+
 /// The parametric five-point connected square sail (defaults: Li, Ma & Wang 2011, Sec. III).
 ///
 /// Every dimension (m), material (`<part>_density` kg/m³, `<part>_young` Pa,
@@ -130,8 +146,10 @@ impl PySquareSail {
     /// adds static-correction shapes to the modes, as Ritz vectors of the loaded tangent
     /// (K- and M-orthogonal to the modes and each other): "pressure" (the film under uniform
     /// pressure), a probe name (a force along z there, e.g. "tip3"), "inertia" (the six
-    /// rigid-acceleration patterns of inertia relief).  `verbose` reports progress on stderr.
-    #[pyo3(signature = (pressure=PAPER_PRESSURE, n_modes=10, *, inertia_relief=false, follower=false, verbose=false, reference="pretensioned", static_correction=Vec::new()))]
+    /// rigid-acceleration patterns of inertia relief).  `verbose` reports progress on stderr;
+    /// `progress` shows a bar of the elapsed time (None: when interactive; True, False, or a
+    /// callable f(fraction), given NaN: the analysis does not know its extent).
+    #[pyo3(signature = (pressure=PAPER_PRESSURE, n_modes=10, *, inertia_relief=false, follower=false, verbose=false, reference="pretensioned", static_correction=Vec::new(), progress=None))]
     #[allow(clippy::too_many_arguments)]
     fn analyze(
         &self,
@@ -143,6 +161,7 @@ impl PySquareSail {
         verbose: bool,
         reference: &str,
         static_correction: Vec<String>,
+        progress: Option<&Bound<'_, PyAny>>,
     ) -> PyResult<PyStructuralResult> {
         let n_modes = count("n_modes", n_modes, 1)?;
         let reference = match reference {
@@ -152,11 +171,12 @@ impl PySquareSail {
         };
         let opts = AnalysisOptions { pressure, n_modes, inertia_relief, follower, reference, static_correction, ..Default::default() };
         let params = &self.params;
-        let signals = SignalCheck::new();
+        let bar = progress_bar(py, progress, None, "SquareSail.analyze", "")?;
+        let signals = SignalCheck::with_callback(Some(&bar));
         let hook: Arc<dyn Interrupt> = signals.clone();
-        let analysis = py
-            .detach(|| guarded("SquareSail.analyze", || Ok(sailcore_fe::analyze_interruptible(params, &opts, progress_sink(verbose), Some(hook)))))?
-            .map_err(|e| signals.take().unwrap_or_else(|| to_py(e)))?;
+        let analysis = py.detach(|| guarded("SquareSail.analyze", || Ok(sailcore_fe::analyze_interruptible(params, &opts, progress_sink(verbose), Some(hook)))));
+        close_bar(&bar, matches!(analysis, Ok(Ok(_))))?;
+        let analysis = analysis?.map_err(|e| signals.take().unwrap_or_else(|| to_py(e)))?;
         PyStructuralResult::new(py, analysis, self.params.clone())
     }
 
@@ -241,18 +261,22 @@ impl PySquareSail {
     /// `omega` must be zero).  `damping` (1/s): mass-proportional damping α (a force −α m v
     /// on every node, −α J ω on every nodal spin) for dynamic relaxation to a static
     /// equilibrium; critical for a mode of frequency f at α = 4π f (the first mode's
-    /// `analyze().frequencies_hz[0]`); it does not shorten the stable step.  `nodes`: extra
-    /// nodes whose displacements are recorded, a set name ("film", "boom", "mast", "hub",
-    /// "all") or a sequence of node indices and probe names.  Returns a `sailcore.Result` on
-    /// the reduced model's terms (no modal coordinates; formulation "full"; the body frame
-    /// is the hub node's triad) with `.nodal_displacements` (T, len(nodes), 3, m, body
-    /// frame, as `probe`), `.node_indices` (len(nodes),), `.max_film_deflection` (T,, m:
-    /// the film's body-frame u_z of largest magnitude, signed, as `analyze().max_deflection`)
-    /// and `.report`, a dict of the step, stable step, steps, added and total mass, starting
-    /// residual, seconds, and per sample the loads' work and impulse, the strain energy, the
-    /// energy the damping dissipated, and the support's `hub_reaction_force` and
-    /// `hub_reaction_moment` (T, 3; zeros when the hub is free).
-    #[pyo3(signature = (t_end, *, loads=None, t_eval=None, dt=None, safety=0.8, mass_scaling=None, rotary_inertia=1.0, position=None, velocity=None, omega=None, max_steps=None, hub_fixed=false, damping=0.0, nodes=None, verbose=false))]
+    /// `analyze().frequencies_hz[0]`); it does not shorten the stable step.  Returns a
+    /// `sailcore.Result` on the reduced model's terms (no modal coordinates; formulation
+    /// "full"; the body frame is the hub node's triad) with `.nodal_displacements`
+    /// (T, len(nodes), 3, m, body frame, the probes' field) of the nodes `nodes` names (a
+    /// set name "film", "boom", "mast", "hub", "all", or a sequence of node indices and probe
+    /// names; default with `nodal_displacements=True`: every node, and then also `.mesh`, a
+    /// dict of `nodes` (N, 3, the pretensioned equilibrium relative to the hub, m) and the
+    /// cells `film` (k, 3), `beams`, `cables` (k, 2): what `sailcore.io.write_vtk` draws),
+    /// `.node_indices` (len(nodes),), `.max_film_deflection` (T,, m: the film's body-frame
+    /// u_z of largest magnitude, signed, as `analyze().max_deflection`) and `.report`, a dict
+    /// of the step, stable step, steps, added and total mass, starting residual, seconds,
+    /// and per sample the loads' work and impulse, the strain energy, the energy the damping
+    /// dissipated, and the support's `hub_reaction_force` and `hub_reaction_moment` (T, 3;
+    /// zeros when the hub is free).  `progress`: a bar of the simulated time (None: when
+    /// interactive; True, False, or a callable f(fraction)).
+    #[pyo3(signature = (t_end, *, loads=None, t_eval=None, dt=None, safety=0.8, mass_scaling=None, rotary_inertia=1.0, position=None, velocity=None, omega=None, max_steps=None, hub_fixed=false, damping=0.0, nodes=None, verbose=false, nodal_displacements=true, progress=None))]
     #[allow(clippy::too_many_arguments)]
     fn transient<'py>(
         &self,
@@ -272,6 +296,8 @@ impl PySquareSail {
         damping: f64,
         nodes: Option<&Bound<'py, PyAny>>,
         verbose: bool,
+        nodal_displacements: bool,
+        progress: Option<&Bound<'py, PyAny>>,
     ) -> PyResult<Bound<'py, PyAny>> {
         let specs = match loads {
             None => Vec::new(),
@@ -291,18 +317,46 @@ impl PySquareSail {
             max_steps: max_steps.map(|m| count("max_steps", m, 1)).transpose()?.unwrap_or(defaults.max_steps),
             hub_fixed,
             damping,
-            nodes: nodes.map(node_set).transpose()?.unwrap_or_default(),
+            // every node by default (the field write_vtk draws), or the set asked for
+            nodes: match nodes {
+                Some(v) => node_set(v)?,
+                None if nodal_displacements => NodeSet::All,
+                None => NodeSet::None,
+            },
         };
+        let whole_mesh = matches!(opts.nodes, NodeSet::All);
         let params = &self.params;
-        let signals = SignalCheck::new();
+        let bar = progress_bar(py, progress, Some(t_end), "SquareSail.transient", "s")?;
+        let signals = SignalCheck::with_callback(Some(&bar));
         let hook: Arc<dyn Interrupt> = signals.clone();
-        let run = py
-            .detach(|| {
-                guarded("SquareSail.transient", || {
-                    Ok(sailcore_fe::transient(params, &specs, t_end, t_eval.as_deref(), &opts, progress_sink(verbose), Some(hook)))
-                })
-            })?
-            .map_err(|e| signals.take().unwrap_or_else(|| to_py(e)))?;
+        let outcome = py.detach(|| {
+            guarded("SquareSail.transient", || {
+                // `sailcore_fe::transient` in two calls, to keep the sail's mesh and its
+                // pretensioned positions for `Result.mesh`
+                let sail = match sailcore_fe::FreeSail::new(params, &opts, progress_sink(verbose), Some(hook.clone())) {
+                    Ok(sail) => sail,
+                    Err(e) => return Ok(Err(e)),
+                };
+                let run = sail.run(&specs, t_end, t_eval.as_deref(), &opts, progress_sink(verbose), Some(hook));
+                Ok(run.map(|run| (run, sail)))
+            })
+        });
+        close_bar(&bar, matches!(outcome, Ok(Ok(_))))?;
+        let (run, sail) = outcome?.map_err(|e| signals.take().unwrap_or_else(|| to_py(e)))?;
+        let mesh = if whole_mesh {
+            let n = sail.model.n_nodes();
+            let hub = sail.x0[sail.model.hub];
+            let nodes: Vec<f64> = sail.x0.iter().flat_map(|x| (x - hub).iter().copied().collect::<Vec<_>>()).collect();
+            let c = sailcore_fe::export::connectivity(&sail.model);
+            let mesh = PyDict::new(py);
+            mesh.set_item("nodes", frozen_array(py, &nodes, &[n, 3])?)?;
+            mesh.set_item("film", cell_array(py, &c.film)?)?;
+            mesh.set_item("beams", cell_array(py, &c.beams)?)?;
+            mesh.set_item("cables", cell_array(py, &c.cables)?)?;
+            Some(mesh)
+        } else {
+            None
+        };
         let r = &run.report;
         let n = r.work.len();
         let report = PyDict::new(py);
@@ -323,16 +377,22 @@ impl PySquareSail {
         let result = py.import("sailcore.result")?.getattr("Result")?.call_method1("_from_trajectory", (trajectory, "full"))?;
         result.setattr("report", report)?;
         let n_out = r.nodes.len();
-        result.setattr("nodal_displacements", array(py, r.nodal_displacements.clone(), &[n, n_out, 3])?)?;
+        if n_out > 0 {
+            result.setattr("nodal_displacements", array(py, r.nodal_displacements.clone(), &[n, n_out, 3])?)?;
+        }
         result.setattr("node_indices", numpy::PyArray1::from_vec(py, r.nodes.iter().map(|&k| k as i64).collect::<Vec<_>>()))?;
         result.setattr("max_film_deflection", array(py, r.max_film_deflection.clone(), &[n])?)?;
+        if let Some(mesh) = mesh {
+            result.setattr("mesh", mesh)?;
+        }
         Ok(result)
     }
 
     /// The Table 3 procedure: frequencies of the first `n_modes` modes at each load factor
     /// (multiples of `pressure`, ascending), with pseudo inertia relief by default.  Returns
     /// the StiffnessTable the simulator's load-dependent stiffness uses.
-    #[pyo3(signature = (loads=None, inertia_relief=true, *, n_modes=3, pressure=PAPER_PRESSURE, verbose=false))]
+    /// `progress`: a bar of the elapsed time (None: when interactive; True, False, a callable).
+    #[pyo3(signature = (loads=None, inertia_relief=true, *, n_modes=3, pressure=PAPER_PRESSURE, verbose=false, progress=None))]
     fn frequency_table(
         &self,
         py: Python<'_>,
@@ -341,6 +401,7 @@ impl PySquareSail {
         n_modes: i128,
         pressure: f64,
         verbose: bool,
+        progress: Option<&Bound<'_, PyAny>>,
     ) -> PyResult<PyStiffnessTable> {
         let n_modes = count("n_modes", n_modes, 1)?;
         let loads = match loads {
@@ -348,15 +409,16 @@ impl PySquareSail {
             Some(l) => read_array("loads", l, &[None])?.0,
         };
         let params = &self.params;
-        let signals = SignalCheck::new();
+        let bar = progress_bar(py, progress, None, "SquareSail.frequency_table", "")?;
+        let signals = SignalCheck::with_callback(Some(&bar));
         let hook: Arc<dyn Interrupt> = signals.clone();
-        let rows = py
-            .detach(|| {
-                guarded("SquareSail.frequency_table", || {
-                    Ok(sailcore_fe::frequency_table_interruptible(params, &loads, pressure, n_modes, inertia_relief, progress_sink(verbose), Some(hook)))
-                })
-            })?
-            .map_err(|e| signals.take().unwrap_or_else(|| to_py(e)))?;
+        let rows = py.detach(|| {
+            guarded("SquareSail.frequency_table", || {
+                Ok(sailcore_fe::frequency_table_interruptible(params, &loads, pressure, n_modes, inertia_relief, progress_sink(verbose), Some(hook)))
+            })
+        });
+        close_bar(&bar, matches!(rows, Ok(Ok(_))))?;
+        let rows = rows?.map_err(|e| signals.take().unwrap_or_else(|| to_py(e)))?;
         let table = sailcore_core::StiffnessTable {
             loads: rows.iter().map(|r| r.load).collect(),
             frequencies_hz: rows.iter().flat_map(|r| r.frequencies_hz.iter().copied()).collect(),
