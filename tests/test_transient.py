@@ -109,9 +109,14 @@ def test_hub_fixed_without_damping_keeps_energy_and_records_node_sets(sail):
     np.testing.assert_array_equal(r.nodal_displacements[:, 0], r.probe("tip1"))
     np.testing.assert_array_equal(r.nodal_displacements[:, 2], r.probe("tip3"))
     assert not r.nodal_displacements[:, 1].any()
-    # without nodes: an empty set, the film's largest deflection all the same
+    # without nodes: every node and the mesh (what write_vtk draws); with
+    # nodal_displacements=False none, the film's largest deflection all the same
     free = sail.transient(20.0, loads=[sailcore.SolarPressure(p)], t_eval=[0.0, 20.0])
-    assert free.nodal_displacements.shape == (2, 0, 3) and free.node_indices.shape == (0,)
+    n_nodes = free.mesh["nodes"].shape[0]
+    assert free.nodal_displacements.shape == (2, n_nodes, 3) and free.node_indices.shape == (n_nodes,)
+    np.testing.assert_array_equal(free.nodal_displacements[:, sail.analyze(p, 1).body.probes["tip1"]], free.probe("tip1"))
+    bare = sail.transient(20.0, loads=[sailcore.SolarPressure(p)], t_eval=[0.0, 20.0], nodal_displacements=False)
+    assert bare.nodal_displacements is None and bare.mesh is None and bare.node_indices.shape == (0,)
     assert 0.1 < free.max_film_deflection[-1] < 1.0
     assert not free.report["hub_reaction_force"].any()
 

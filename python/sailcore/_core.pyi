@@ -405,6 +405,7 @@ class SquareSail:
         *,
         amplitude: float = 2.5,
         inertia_correction: bool = True,
+        rotational_inertia_correction: bool = True,
         patterns: str = "loads",
         verbose: bool = False,
     ) -> ModalBody: ...

@@ -93,7 +93,7 @@ def _export_vtk(args) -> str:
         raise ValueError(f"--every: expected an integer >= 1 (every N-th sample), got {args.every}")
     # a Result file, or one run of a run set (sailcore run --out): --formulation names it
     result = load_result(args.result, args.formulation) if args.result else None
-    if result is not None and result.nodal_displacements is not None and not args.body:
+    if result is not None and result.mesh is not None and not args.body:
         paths = write_vtk(args.out, None, result, stride=args.every)  # a full FE run carries its mesh
         return f"{len(paths)} VTK files in {args.out}: open result.pvd (the full FE run) in ParaView"
     paths = write_vtk(args.out, _body(args), result, stride=args.every)

@@ -198,7 +198,8 @@ def result_arrays(result, *, samples_only: bool = False) -> dict:
             arrays[k] = np.ascontiguousarray(a)
     if samples_only:
         return arrays
-    if getattr(result, "nodal_displacements", None) is not None:
+    # the nodal field travels with its mesh (a subset of nodes, `transient(nodes=...)`, stays in memory)
+    if getattr(result, "nodal_displacements", None) is not None and getattr(result, "mesh", None) is not None:
         arrays["nodal_displacements"] = result.nodal_displacements
     for k, v in (getattr(result, "mesh", None) or {}).items():
         arrays[f"mesh_{k}"] = v

@@ -191,7 +191,7 @@ def write_vtk(directory, body, result=None, *, name: str = "result", stride: int
     alone (no ``body.vtu``, no modes: several runs into one folder).  Needs meshio
     (``pip install 'sailcore[vtk]'``)."""
     meshio = require_meshio()
-    own = result is not None and getattr(result, "nodal_displacements", None) is not None
+    own = result is not None and getattr(result, "mesh", None) is not None and getattr(result, "nodal_displacements", None) is not None
     if body is None and not own:
         raise ValueError("invalid body: None needs a result that carries its own mesh (a full FE run, "
                          "SquareSail.transient)")
@@ -253,7 +253,7 @@ def _write_series(meshio, directory: Path, body, result, name: str, stride: int,
     if len(t) and samples[-1] != len(t) - 1:
         samples.append(len(t) - 1)
     picked = _Samples(result, samples)
-    if getattr(result, "nodal_displacements", None) is not None:
+    if getattr(result, "nodal_displacements", None) is not None and getattr(result, "mesh", None) is not None:
         body = _Mesh(result.mesh)
         u_f = np.asarray(result.nodal_displacements)[samples]
     else:

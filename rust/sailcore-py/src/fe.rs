@@ -190,7 +190,8 @@ impl PySquareSail {
     /// solutions under the loads' patterns, to `amplitude` times their levels, and under
     /// each coordinate and pair of coordinates over the range they reach.  q = 0 is the
     /// pretensioned state (the full model's start); `fitted_range` travels with the body.
-    /// `inertia_correction=False` leaves out the inertia-relief coordinate.  `patterns`:
+    /// `inertia_correction=False` leaves out the inertia-relief coordinate of the pressure,
+    /// `rotational_inertia_correction=False` those of the point forces' torques.  `patterns`:
     /// "loads" (default) applies the loads' own patterns and K Φ a, so the fit passes
     /// through the FE's equilibria under the real loads; "modal" applies only modal patterns
     /// M Φ f, so that every static solution lies on the condensed manifold (the loads then
