@@ -166,6 +166,7 @@ def test_type_errors_name_the_argument(body):
             call()
 
 
-def test_a_panic_of_the_core_is_a_sailcore_error_not_a_panic_exception():
-    with pytest.raises(sailcore.SailcoreError, match="internal error"):
+def test_dependent_synthetic_shapes_are_an_input_error_not_a_panic():
+    # This used to reach the panic guard ("internal error"); the builder now validates first.
+    with pytest.raises(sailcore.InputError, match="invalid n_modes: expected at most 12 modes for per_boom = 2"):
         examples.skewed_cross(n_modes=40, per_boom=2)  # dependent synthetic shapes

@@ -45,7 +45,7 @@ def test_ctrl_c_stops_a_long_step_and_leaves_the_state(model):
     before = sim.state
     timer = _ctrl_c_after(0.3)
     with pytest.raises(KeyboardInterrupt):
-        sim.step(0.1, substeps=10**12)
+        sim.step(0.1, substeps=10**7)
     timer.wait()
     after = sim.state
     assert all(np.array_equal(before[k], after[k]) for k in before)

@@ -8,7 +8,7 @@ import numpy.typing as npt
 __all__ = [
     "SailcoreError", "InputError", "IntegrationError", "SingularMassError", "StructuralError",
     "PAPER_PRESSURE", "SOLAR_LUMINOSITY", "SPEED_OF_LIGHT",
-    "ModalBody", "MassProperties", "SolarPressure", "PointForce", "StiffnessTable", "Model", "Simulator", "LinearModel",
+    "ModalBody", "MassProperties", "SolarPressure", "PointForce", "StiffnessTable", "Model", "Simulator", "LinearModel", "CancelToken",
     "Trajectory", "SquareSail", "StructuralResult", "FilmStress", "attitude_matrices", "run_batch", "batch_thread_count",
     "example_boom_cross", "example_cantilever_beam", "example_skewed_cross",
 ]
@@ -212,6 +212,13 @@ class Trajectory:
     def __len__(self) -> int: ...
 
 @final
+class CancelToken:
+    def __init__(self) -> None: ...
+    def cancel(self) -> None: ...
+    @property
+    def cancelled(self) -> bool: ...
+
+@final
 class LinearModel:
     @property
     def A(self) -> np.ndarray: ...
@@ -285,7 +292,7 @@ class Simulator:
     def step(
         self,
         dt: float,
-        substeps: int = 1,
+        substeps: int = ...,  # 1
         force: Optional[_Vector] = None,
         torque: Optional[_Vector] = None,
         modal_force: Optional[_Vector] = None,
@@ -368,20 +375,20 @@ class SquareSail:
     def analyze(
         self,
         pressure: float = ...,
-        n_modes: int = 10,
+        n_modes: int = ...,  # 10
         *,
         inertia_relief: bool = False,
         follower: bool = False,
         verbose: bool = False,
         reference: str = "pretensioned",
     ) -> StructuralResult: ...
-    def calculix_deck(self, pressure: float = ..., n_modes: int = 10) -> str: ...
+    def calculix_deck(self, pressure: float = ..., n_modes: int = ...) -> str: ...  # n_modes = 10
     def frequency_table(
         self,
         loads: Optional[npt.ArrayLike] = None,
         inertia_relief: bool = True,
         *,
-        n_modes: int = 3,
+        n_modes: int = ...,  # 3
         pressure: float = ...,
         verbose: bool = False,
     ) -> StiffnessTable: ...
@@ -416,11 +423,12 @@ def run_batch(
     max_steps: Optional[int] = None,
     method: str = "RK45",
     controls: Optional[Sequence[dict[str, Any]]] = None,
-    n_threads: int = 0,
+    n_threads: int = ...,  # 0
     models: Optional[Sequence[Optional[Model]]] = None,
     loads: Optional[Sequence[Optional[Sequence[Union[SolarPressure, PointForce]]]]] = None,
+    cancel: Optional[CancelToken] = None,
 ) -> list[Trajectory]: ...
-def batch_thread_count(n_runs: int, n_threads: int = 0) -> int: ...
+def batch_thread_count(n_runs: int, n_threads: int = ...) -> int: ...  # n_threads = 0
 def example_boom_cross(
     *,
     boom_length: float = 106.0,

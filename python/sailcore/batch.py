@@ -101,7 +101,8 @@ def run_batch(
     return results
 
 
-def _run(sim: Simulator, initial_states, t_end, *, controls, n_threads, models, loads_per_run, **run_options) -> BatchResults:
+def _run(sim: Simulator, initial_states, t_end, *, controls, n_threads, models, loads_per_run, cancel=None,
+         **run_options) -> BatchResults:
     """``run_batch`` on a Simulator without raising a run's numerical failure: it is kept in
     ``errors`` (with ``.index``, ``.t``, ``.result``, ``.results``)."""
     models = None if models is None else list(models)
@@ -111,7 +112,7 @@ def _run(sim: Simulator, initial_states, t_end, *, controls, n_threads, models, 
         trajectories = _core.run_batch(
             sim._core, initial_states, t_end, **run_options,
             controls=None if controls is None else list(controls), n_threads=0 if n_threads is None else n_threads,
-            models=models, loads=None if loads_per_run is None else list(loads_per_run),
+            models=models, loads=None if loads_per_run is None else list(loads_per_run), cancel=cancel,
         )
     except KeyboardInterrupt as e:  # Ctrl-C: every run's samples up to where it stopped
         e.results = [Result._from_trajectory(tr, formulations[i] if formulations else sim.formulation)

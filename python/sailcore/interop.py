@@ -116,7 +116,9 @@ def read_inp(path) -> Deck:
     ``*ELEMENT``, ``*MATERIAL``/``*DENSITY``, ``*BEAM``/``*SHELL``/``*MEMBRANE``/``*SOLID
     SECTION``, ``*MASS``); other keywords are skipped.  ``InputError`` naming the file and
     line for what cannot be read (``*INCLUDE`` is refused: pass the flattened deck)."""
-    path = Path(os.fspath(path))
+    from .io import check_regular_file
+
+    path = check_regular_file(path)
     text = path.read_text(errors="replace").splitlines()
     deck = Deck({}, [], {}, {}, {}, {})
     key, opts, material = "", {}, None
@@ -141,7 +143,10 @@ def read_inp(path) -> Deck:
                 continue
             values = [v.strip() for v in line.split(",")]
             if key == "NODE":
-                deck.nodes[int(values[0])] = np.array([float(v) if v else 0.0 for v in (values[1:4] + ["", "", ""])[:3]])
+                xyz = np.array([float(v) if v else 0.0 for v in (values[1:4] + ["", "", ""])[:3]])
+                if not np.all(np.isfinite(xyz)):
+                    raise ValueError(f"node coordinates must be finite, got {xyz.tolist()}")
+                deck.nodes[int(values[0])] = xyz
             elif key == "ELEMENT":
                 pending += [v for v in values if v]
                 if line.endswith(","):
@@ -150,14 +155,20 @@ def read_inp(path) -> Deck:
                 deck.elements.append((int(pending[0]), etype, opts.get("ELSET", "").upper(), [int(v) for v in pending[1:]]))
                 pending = []
             elif key == "DENSITY":
-                deck.densities[material] = float(values[0])
+                rho = float(values[0])
+                if not (np.isfinite(rho) and rho >= 0.0):
+                    raise ValueError(f"a density must be finite and >= 0 kg/m^3, got {rho}")
+                deck.densities[material] = rho
             elif key in ("BEAM SECTION", "SHELL SECTION", "MEMBRANE SECTION", "SOLID SECTION"):
                 elset = opts.get("ELSET", "").upper()
                 if elset not in deck.sections:  # the first data line holds the dimensions
                     deck.sections[elset] = (opts.get("SECTION", key).upper(), opts.get("MATERIAL", "").upper(),
                                             [float(v) for v in values if v])
             elif key == "MASS":
-                deck.point_masses[opts.get("ELSET", "").upper()] = float(values[0])
+                m = float(values[0])
+                if not (np.isfinite(m) and m >= 0.0):
+                    raise ValueError(f"a point mass must be finite and >= 0 kg, got {m}")
+                deck.point_masses[opts.get("ELSET", "").upper()] = m
         except (ValueError, IndexError) as exc:
             raise _input_error(path, f"line {number}: cannot read {raw.strip()[:60]!r} under *{key}: {exc}") from None
     if not deck.nodes:
@@ -205,6 +216,14 @@ def lumped_mass(deck: Deck, path="deck") -> tuple[dict, dict]:
         rho = deck.densities.get(mat)
         if rho is None:
             raise _input_error(path, f"material {mat!r} of ELSET={elset} has no *DENSITY")
+        absent = [n for n in conn if n not in deck.nodes]
+        if absent or not conn:
+            raise _input_error(path, f"element {eid} ({etype}, ELSET={elset}): " + (
+                f"node {absent[0]} is not in the deck's *NODE data" if absent else "no nodes"))
+        need = 2 if kind in ("PIPE", "RECT") else 1
+        if len(dims) < need:
+            raise _input_error(path, f"section of ELSET={elset} ({kind}): expected {need} dimension(s) on its first "
+                                     f"data line, got {len(dims)}")
         x = [deck.nodes[n] for n in conn]
         if etype in _LINE:
             ends = (conn[0], conn[-1])
@@ -231,7 +250,9 @@ def read_frd(path) -> tuple[dict, dict, list]:
     """The node coordinates {id: (3,)}, the elements {id: [node ids]} and the modes [(mode
     number, eigenvalue ω² in (rad/s)², generalized mass, {id: (3,) displacement})] of the
     frequency steps of an ASCII ``.frd`` file."""
-    path = Path(os.fspath(path))
+    from .io import check_regular_file
+
+    path = check_regular_file(path)
     with open(path, "rb") as fh:
         head = fh.read(4096)
     if b"\0" in head:
@@ -394,14 +415,18 @@ def read_calculix(deck_path, frd_path, *, probes: Optional[dict] = None) -> Impo
                                      f"request *NODE FILE U in the frequency step")
     shapes = np.zeros((len(keep), 3, len(modes)))
     beam_rot = {}
-    for k, (_, _, _, disp) in enumerate(modes):
+    for k, (number, _, _, disp) in enumerate(modes):
         for i, n in enumerate(keep):
-            if n in disp:
-                shapes[i, :, k] = disp[n]
-            elif n in shells:  # the mean of the shell's layers: the mid-surface
-                shapes[i, :, k] = np.mean([disp[j] for j in shells[n]], axis=0)
-            else:  # the beam node's motion from its expanded section
-                shapes[i, :, k], beam_rot[i, k] = _section_motion(*beams[n], disp)
+            try:
+                if n in disp:
+                    shapes[i, :, k] = disp[n]
+                elif n in shells:  # the mean of the shell's layers: the mid-surface
+                    shapes[i, :, k] = np.mean([disp[j] for j in shells[n]], axis=0)
+                else:  # the beam node's motion from its expanded section
+                    shapes[i, :, k], beam_rot[i, k] = _section_motion(*beams[n], disp)
+            except (KeyError, IndexError) as exc:  # a truncated or partial MODE block
+                raise _input_error(frd_path, f"mode {number}: no displacement for node {exc.args[0] if exc.args else '?'} "
+                                             f"(needed for deck node {n}): a truncated or partial MODE block") from None
     eig = np.array([m[1] for m in modes])
     if np.any(~(eig > 0)):
         k = int(np.argmax(~(eig > 0)))
@@ -480,8 +505,18 @@ def read_modes_npz(path) -> ImportedModes:
     if modes.shape != (n_nodes, 3, len(omega)):
         raise _input_error(path, f"array 'modes' has shape {modes.shape}, expected ({n_nodes}, 3, {len(omega)})")
     probes = {}
-    if "probe_names" in f and "probe_nodes" in f:
-        probes = {str(k): int(v) for k, v in zip(f["probe_names"].tolist(), f["probe_nodes"].tolist())}
+    if ("probe_names" in f) != ("probe_nodes" in f):
+        raise _input_error(path, "'probe_names' and 'probe_nodes' come together: one of them is missing")
+    if "probe_names" in f:
+        names, ids = np.atleast_1d(f["probe_names"]).tolist(), np.atleast_1d(f["probe_nodes"]).tolist()
+        if len(names) != len(ids):
+            raise _input_error(path, f"{len(names)} probe names but {len(ids)} probe nodes")
+        if len(set(names)) != len(names):
+            raise _input_error(path, f"probe name {next(k for k in names if names.count(k) > 1)!r} appears twice")
+        bad = [(k, v) for k, v in zip(names, ids) if not (isinstance(v, int) and 0 <= v < n_nodes)]
+        if bad:
+            raise _input_error(path, f"probe {bad[0][0]!r}: node {bad[0][1]!r} is not a node index 0..{n_nodes - 1}")
+        probes = {str(k): int(v) for k, v in zip(names, ids)}
     units = str(f["units"]) if "units" in f else ""
     for line in units.splitlines():
         k, _, unit = line.partition("=")

@@ -45,6 +45,10 @@ _RESULT_ARRAYS = ("t", "position", "velocity", "quaternion", "omega", "q", "qdot
 _BODY_ARRAYS = ("nodes", "mass", "modes", "omega", "area", "normals", "parents", "probe_names", "probe_nodes")
 _COUNTS = ("nfev", "nsteps", "nrejected")
 _CONNECTIVITY = ("film", "beams", "cables")
+#: What the readers read: the format's arrays, optional ones, and the names they only look
+#: for to give a hint ("t", "variants", "nodes"); connectivity_* and probe_* by prefix.
+_BODY_READ = frozenset(_BODY_ARRAYS + ("rotations", "frequency_shift", "t", "variants"))
+_RESULT_READ = frozenset(_RESULT_ARRAYS + _COUNTS + ("formulation", "variants", "nodes"))
 
 #: SI unit of every array the files hold, by name ("1" for dimensionless); ``probe_<name>``
 #: arrays are displacements (m).
@@ -97,7 +101,8 @@ def csv_columns(arrays: dict, n_t: int, prefix: str = "") -> tuple:
     (name -> (T,) or (T, k) array) for a ``.csv``."""
     cols, names = [], []
     for k, v in arrays.items():
-        v = np.asarray(v).reshape(n_t, -1)
+        v = np.asarray(v)
+        v = v.reshape(n_t, int(np.prod(v.shape[1:], dtype=np.int64)))  # (not -1: an empty run has T = 0)
         cols.append(v)
         unit = f" [{unit_of(k)}]"
         name = f"{prefix}{k}"
@@ -120,6 +125,7 @@ def atomic_write(path) -> Iterator:
     folder = path.parent
     if not folder.is_dir():
         raise FileNotFoundError(f"{path}: cannot write: no such folder {str(folder)!r}")
+    _remove_stale_temporaries(path)
     for _ in range(100):
         tmp = folder / f".{path.name}.{secrets.token_hex(4)}.tmp"
         try:
@@ -129,6 +135,7 @@ def atomic_write(path) -> Iterator:
             continue
     else:  # pragma: no cover
         raise FileExistsError(f"{path}: cannot create a temporary file in {str(folder)!r}")
+    _lock(fd)  # while this save runs, the next one knows its temporary is not stale
     try:
         with contextlib.suppress(OSError):  # a replaced file keeps its permissions
             os.chmod(tmp, stat.S_IMODE(os.stat(path).st_mode))
@@ -141,6 +148,57 @@ def atomic_write(path) -> Iterator:
         with contextlib.suppress(OSError):
             os.unlink(tmp)
         raise
+
+
+#: A temporary of a save older than this (s) whose writer cannot be told alive is stale
+#: (only where file locks are not available).
+_STALE_SECONDS = 3600.0
+
+
+def _lock(fd: int) -> bool:
+    """Take an exclusive, non-blocking lock on ``fd`` (POSIX ``flock``); whether it was
+    taken (False: another process holds it, or locks are not available)."""
+    try:
+        import fcntl
+    except ImportError:  # pragma: no cover - Windows
+        return False
+    try:
+        fcntl.flock(fd, fcntl.LOCK_EX | fcntl.LOCK_NB)
+        return True
+    except OSError:
+        return False
+
+
+def _remove_stale_temporaries(path: Path) -> None:
+    """Remove the ``.NAME.xxxxxxxx.tmp`` temporaries of ``path`` that an interrupted save
+    (kill -9, a power cut) left behind: those no running save holds locked (every save
+    locks its own), or without locks those older than an hour."""
+    prefix = f".{path.name}."
+    try:
+        entries = list(os.scandir(path.parent))
+    except OSError:
+        return
+    for entry in entries:
+        name = entry.name
+        stem = name[len(prefix):-len(".tmp")] if name.startswith(prefix) and name.endswith(".tmp") else ""
+        if len(stem) != 8 or any(c not in "0123456789abcdef" for c in stem):
+            continue
+        with contextlib.suppress(OSError):
+            if not entry.is_file(follow_symlinks=False):
+                continue
+            fd = os.open(entry.path, os.O_RDONLY | getattr(os, "O_BINARY", 0))
+            try:
+                stale = _lock(fd)
+                if not stale:
+                    try:
+                        import fcntl  # noqa: F401 - locks exist: a held lock means a live save
+                    except ImportError:  # pragma: no cover
+                        import time
+                        stale = time.time() - os.fstat(fd).st_mtime > _STALE_SECONDS
+                if stale:
+                    os.unlink(entry.path)
+            finally:
+                os.close(fd)
 
 
 def write_npz(path, arrays: dict) -> None:
@@ -191,10 +249,32 @@ def save_result(result, path) -> None:
 
 
 # -- reading ---------------------------------------------------------------------------------
-def _read_npz(path, what: str) -> dict:
-    """Every array of the ``.npz`` archive ``path`` by name, checked header first; an
-    ``InputError`` naming the file for anything that is not a sound archive of arrays."""
+#: Largest total size of the arrays read from one archive, bytes (2 GiB, as the core's
+#: ``limits::MAX_BYTES``): a small compressed file may claim gigabytes.
+MAX_READ_BYTES = 2 << 30
+
+
+def check_regular_file(path) -> Path:
+    """``path`` as a Path if it is a regular file (symlinks followed); an ``InputError``
+    naming it for a FIFO, a device (``/dev/zero``), a socket (reading those blocks or never
+    ends); ``OSError`` as it is for a missing file, a folder, no permission."""
     path = Path(os.fspath(path))
+    mode = os.stat(path).st_mode
+    if stat.S_ISDIR(mode):
+        raise IsADirectoryError(f"{path}: is a folder, not a file")
+    if not stat.S_ISREG(mode):
+        kind = ("a FIFO (named pipe)" if stat.S_ISFIFO(mode) else "a device" if stat.S_ISCHR(mode) or stat.S_ISBLK(mode)
+                else "a socket" if stat.S_ISSOCK(mode) else "not a regular file")
+        raise _input_error(path, f"{kind}, not a regular file: refused (reading it could block or never end)")
+    return path
+
+
+def _read_npz(path, what: str, wanted=None) -> dict:
+    """The arrays of the ``.npz`` archive ``path`` by name (only those ``wanted(name)``
+    accepts, when given: an extra array is never read), checked header first against the
+    archive and :data:`MAX_READ_BYTES`; an ``InputError`` naming the file for anything
+    that is not a sound archive of arrays ("too large" when the arrays would exceed the cap)."""
+    path = check_regular_file(path)
     with open(path, "rb") as fh:  # OSError (missing, a folder, no permission) as it is
         head = fh.read(8)
         fh.seek(0, os.SEEK_END)
@@ -207,12 +287,15 @@ def _read_npz(path, what: str) -> dict:
         raise _input_error(path, f"not a {what} .npz archive (not a zip file)")
     out = {}
     name = None
+    total = 0
     try:
         with zipfile.ZipFile(path) as zf:
             for info in zf.infolist():
                 if not info.filename.endswith(".npy"):
                     continue
                 name = info.filename[:-4]
+                if wanted is not None and not wanted(name):
+                    continue
                 with zf.open(info) as member:
                     version = np.lib.format.read_magic(member)
                     if version == (1, 0):
@@ -226,15 +309,27 @@ def _read_npz(path, what: str) -> dict:
                     need = int(np.prod(shape, dtype=object)) * dtype.itemsize
                     if need > info.file_size:
                         raise ValueError(f"its header claims {need} bytes, the archive holds {info.file_size}")
+                    total += need
+                    if total > MAX_READ_BYTES:
+                        raise _TooLarge(f"too large: array {name!r} {tuple(shape)} of {dtype} takes {need / 1e9:.1f} GB "
+                                        f"({total / 1e9:.1f} GB read so far; the limit is {MAX_READ_BYTES / 1e9:.1f} GB)")
                 with zf.open(info) as member:
                     out[name] = np.lib.format.read_array(member, allow_pickle=False)
             name = None
+    except _TooLarge as exc:
+        raise _input_error(path, str(exc)) from None
+    except MemoryError:
+        raise _input_error(path, f"too large: not enough memory to read array {name!r} of this {what} .npz archive") from None
     except Exception as exc:  # any failure to decode the archive is a damaged file
         where = f" (array {name!r})" if name is not None else ""
         msg = " ".join(str(exc).split())[:200]
         raise _input_error(path, f"damaged or not a {what} .npz archive{where}: "
                                  f"{type(exc).__name__}{': ' + msg if msg else ''}") from exc
     return out
+
+
+class _TooLarge(ValueError):
+    """An archive whose arrays exceed :data:`MAX_READ_BYTES`."""
 
 
 def _shape(a: np.ndarray) -> str:
@@ -259,7 +354,7 @@ def load_body(path):
     ``InputError`` (naming the file) for a damaged file or a file that is not a body."""
     from ._core import InputError, ModalBody
 
-    f = _read_npz(path, "ModalBody")
+    f = _read_npz(path, "ModalBody", lambda k: k in _BODY_READ or k.startswith("connectivity_"))
     hint = " (a Result or scenario output file?)" if "t" in f or "variants" in f else ""
     _missing(path, f, _BODY_ARRAYS, "ModalBody", hint)
     _numeric(path, f, ("nodes", "mass", "modes", "omega", "area", "normals", "parents", "rotations"), "ModalBody")
@@ -307,7 +402,7 @@ def read_result_npz(path) -> tuple[dict, dict, dict]:
     path = Path(os.fspath(path))
     if path.suffix != ".npz":
         raise ValueError(f"invalid path: only .npz results can be read back, got {str(path)!r}")
-    f = _read_npz(path, "Result")
+    f = _read_npz(path, "Result", lambda k: k in _RESULT_READ or k.startswith("probe_"))
     hint = ""
     if "variants" in f:
         hint = " (a scenario output file: its results are under '<variant>/t', ...)"

@@ -48,6 +48,9 @@ class Result:
     @classmethod
     def concatenate(cls, parts: Sequence["Result"]) -> "Result":
         """Consecutive runs joined into one Result (counts added)."""
+        parts = list(parts)
+        if not parts:
+            raise ValueError("invalid parts: expected at least one Result to concatenate, got none")
         if len(parts) == 1:
             return parts[0]
         first = parts[0]

@@ -453,9 +453,14 @@ class RunSet:
 # -- parsing ---------------------------------------------------------------------------------
 def load_scenario(path) -> Scenario:
     """Read and validate a scenario file (TOML)."""
+    from .io import check_regular_file
+
     path = Path(path)
     try:
+        check_regular_file(path)
         text = path.read_bytes().decode("utf-8")
+    except ValueError as exc:  # InputError: a FIFO, a device
+        raise ScenarioError(str(exc)) from None
     except OSError as exc:
         raise ScenarioError(f"{path}: cannot read ({exc.strerror})") from None
     except UnicodeDecodeError:

@@ -48,6 +48,12 @@ def _named(e: TypeError) -> TypeError:
     return e
 
 
+def _not_bool(name: str, value) -> None:
+    """A count given as True/False is a mistake (True would run as 1): TypeError naming it."""
+    if isinstance(value, bool):
+        raise TypeError(f"invalid {name}: expected an integer, got bool {value!r}")
+
+
 class _instance_or_class:
     """A method that also works on the class: ``obj.f(...)`` and ``Cls.f(...)`` (then with
     ``self = None``)."""
@@ -177,10 +183,11 @@ class Simulator:
         carries ``.t`` and ``.result`` likewise.  A run whose probes move more than 5 % of
         the body's size warns once (``RuntimeWarning``): the modes describe small
         deformations."""
+        _not_bool("max_steps", max_steps)
         try:
             tr = self._core.run(t_end, rtol=rtol, atol=atol, t_eval=t_eval, max_step=max_step, first_step=first_step,
                                 max_steps=max_steps, method=method)
-        except (IntegrationError, KeyboardInterrupt) as e:  # the samples reached come along
+        except (IntegrationError, KeyboardInterrupt, SystemExit) as e:  # the samples reached come along
             tr = getattr(e, "trajectory", None)
             if tr is not None:
                 e.result = Result._from_trajectory(tr, self.formulation)
@@ -192,6 +199,7 @@ class Simulator:
     def step(self, dt: float, *, force=None, torque=None, modal_force=None, substeps: int = 1) -> None:
         """Advance exactly ``dt`` with ``substeps`` fixed Dormand-Prince 5 steps (the control
         path); the given inputs are held from now on."""
+        _not_bool("substeps", substeps)
         try:
             self._core.step(dt, substeps, force, torque, modal_force)
         except TypeError as e:
@@ -283,4 +291,8 @@ class Simulator:
         return self
 
     def __repr__(self) -> str:
-        return f"Simulator({self.formulation}, n_modes={self.n_modes}, t={self._core.t:g} s)"
+        try:
+            t = f"t={self._core.t:g} s"
+        except _core.SailcoreError:  # another thread's run holds the state
+            t = "running in another thread"
+        return f"Simulator({self.formulation}, n_modes={self.n_modes}, {t})"

@@ -38,7 +38,7 @@ from typing import Any, Callable, Iterable, Mapping, Sequence
 
 import numpy as np
 
-from . import batch
+from . import _core, batch
 from ._core import InputError, ModalBody, Model, PointForce, SolarPressure, StiffnessTable
 from .loads import PAPER_PRESSURE
 from .result import Result
@@ -159,6 +159,9 @@ class Case:
             if not isinstance(load, (SolarPressure, PointForce)):
                 raise TypeError(f"invalid Case.loads[{i}]: expected SolarPressure or PointForce, got {type(load).__name__}")
         object.__setattr__(self, "loads", tuple(self.loads))
+        # A number, not a str or bool that float() would coerce ('5' -> 5.0, True -> 1.0).
+        if isinstance(self.t_end, (bool, str, bytes)) or not isinstance(self.t_end, (int, float, np.integer, np.floating)):
+            raise TypeError(f"invalid Case.t_end: expected a number (s), got {type(self.t_end).__name__} {self.t_end!r}")
         object.__setattr__(self, "initial", _frozen_items(self.initial))
         object.__setattr__(self, "controls", _frozen_items(self.controls))
         table = self.stiffness_table
@@ -372,7 +375,7 @@ def _in_parallel(f: Callable, items: list, n_threads: int | None) -> list:
         return list(pool.map(f, items))
 
 
-def _run_local(cases: Sequence[Case], options: dict, n_threads: int | None) -> batch.BatchResults:
+def _run_local(cases: Sequence[Case], options: dict, n_threads: int | None, cancel=None) -> batch.BatchResults:
     """All ``cases`` in one Rust batch: one model per distinct (body, formulation, table,
     damping), the loads of each case on it (``run_batch(models=, loads_per_run=)``)."""
     # The structures' FE analyses first, side by side (each once per process).
@@ -394,13 +397,24 @@ def _run_local(cases: Sequence[Case], options: dict, n_threads: int | None) -> b
     controls = [{k: np.asarray(v, dtype=float) for k, v in c.controls} for c in cases]
     return batch._run(sim, initial, np.array([float(c.t_end) for c in cases]), n_threads=n_threads, models=run_models,
                       loads_per_run=run_loads if any(l is not None for l in run_loads) else None,
-                      controls=controls if any(controls) else None, **options)
+                      controls=controls if any(controls) else None, cancel=cancel, **options)
 
 
-def _run_chunk(cases: list, options: dict, n_threads: int) -> list:
+def _cancel(futures: list, token) -> None:
+    """Cancel the chunks not started and stop the running ones (``token``)."""
+    for f in futures:
+        f.cancel()
+    if token is not None:
+        token.cancel()
+
+
+def _run_chunk(cases: list, options: dict, n_threads: int, cancel=None) -> list:
     """An executor's task: one local batch; per run its Result and its failure (the
-    exception, without the samples it carries: they are the Result)."""
-    out = _run_local(cases, options, n_threads)
+    exception, without the samples it carries: they are the Result).  ``cancel``: a
+    ``_core.CancelToken`` shared with the waiting thread (thread executors only)."""
+    if cancel is not None and cancel.cancelled:
+        raise KeyboardInterrupt("cancelled")
+    out = _run_local(cases, options, n_threads, cancel)
     for e in out.errors:
         if e is not None:
             e.result = e.results = None
@@ -528,6 +542,8 @@ def sweep(variants: Iterable[Case], *, executor: Executor | None = None, rtol: f
     Warns :class:`FixedModesWarning` when a pressure differs from the modes' own with no
     stiffness table.
     """
+    if n_threads is not None and (isinstance(n_threads, bool) or not isinstance(n_threads, int) or n_threads < 1):
+        raise InputError(f"invalid n_threads: expected None (all cores) or an integer >= 1, got {n_threads!r}")
     cases = list(variants)
     if not cases:
         raise InputError("invalid variants: expected at least one Case, got none")
@@ -545,18 +561,25 @@ def sweep(variants: Iterable[Case], *, executor: Executor | None = None, rtol: f
     else:
         if not isinstance(executor, Executor):
             raise TypeError(f"invalid executor: expected a concurrent.futures.Executor, got {type(executor).__name__}")
-        size = chunk_size or max(1, math.ceil(len(cases) / 32))
+        size = max(1, math.ceil(len(cases) / 32)) if chunk_size is None else chunk_size
         if isinstance(size, bool) or not isinstance(size, int) or size < 1:
             raise InputError(f"invalid chunk_size: expected an integer >= 1, got {chunk_size!r}")
         chunks = [cases[i:i + size] for i in range(0, len(cases), size)]
-        futures = [executor.submit(_run_chunk, chunk, options, n_threads or 1) for chunk in chunks]
+        # Worker threads do not see Ctrl-C: on one (or any failure) here, the pending chunks
+        # are cancelled and the running ones stopped through this token.
+        token = _core.CancelToken() if isinstance(executor, ThreadPoolExecutor) else None
+        futures = [executor.submit(_run_chunk, chunk, options, n_threads or 1, token) for chunk in chunks]
         results, errors = [], []
         for k, fut in enumerate(futures):
             try:
                 part = fut.result()
             except InputError as e:  # name the case in the whole sweep
+                _cancel(futures, token)
                 if hasattr(e, "index"):
                     e.index += k * size
+                raise
+            except BaseException:
+                _cancel(futures, token)
                 raise
             for r, e in part:
                 if e is not None:  # its index in the sweep, its samples

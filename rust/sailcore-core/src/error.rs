@@ -32,13 +32,16 @@ pub enum CoreError {
     /// integration failure.
     #[error("interrupted at t = {} s", Num(*.t))]
     Interrupted { t: f64 },
+    /// A fallible allocation of `bytes` for `what` failed (see [`crate::limits`]).
+    #[error("out of memory: {what} needs {} more", crate::limits::human_bytes(*.bytes))]
+    OutOfMemory { what: String, bytes: u64 },
 }
 
 impl CoreError {
     /// The time reached (s) of a numerical failure or interruption; `None` for bad input.
     pub fn time_reached(&self) -> Option<f64> {
         match self {
-            CoreError::InvalidInput { .. } => None,
+            CoreError::InvalidInput { .. } | CoreError::OutOfMemory { .. } => None,
             CoreError::SingularMass { t } | CoreError::Callback { t, .. } | CoreError::Integration { t, .. } | CoreError::Interrupted { t } => Some(*t),
         }
     }
@@ -46,7 +49,7 @@ impl CoreError {
     /// The same error with its time (if it has one) set to `t_reached`, s.
     pub(crate) fn at_time(mut self, t_reached: f64) -> CoreError {
         match &mut self {
-            CoreError::InvalidInput { .. } => {}
+            CoreError::InvalidInput { .. } | CoreError::OutOfMemory { .. } => {}
             CoreError::SingularMass { t } | CoreError::Callback { t, .. } | CoreError::Integration { t, .. } | CoreError::Interrupted { t } => *t = t_reached,
         }
         self

@@ -123,6 +123,11 @@ pub fn cantilever_fe(length: f64, n_elements: usize, ei: f64, mass_per_length: f
     require(ei.is_finite() && ei > 0.0, "ei", "a finite bending stiffness > 0 N m^2", ei)?;
     require(mass_per_length.is_finite() && mass_per_length >= 0.0, "mass_per_length", "a finite mass per length >= 0 kg/m", mass_per_length)?;
     require(tip_mass.is_finite() && tip_mass >= 0.0, "tip_mass", "a finite mass >= 0 kg", tip_mass)?;
+    // Dense solve: the (2 (ne + 1))² assembled matrix and about 16 ne × ne work matrices
+    // (condensation, the symmetric eigenproblem, the mode shapes).
+    let ne64 = n_elements as u64;
+    let dense = 4u64.saturating_mul((ne64 + 1).saturating_mul(ne64 + 1)).saturating_add(16u64.saturating_mul(ne64.saturating_mul(ne64)));
+    crate::limits::check_bytes("n_elements", format!("{n_elements} elements (dense {n_elements} x {n_elements} eigenproblem)"), crate::limits::f64_bytes(dense, 1))?;
     let ne = n_elements;
     let h = length / ne as f64;
     let nn = ne + 1;
@@ -441,7 +446,7 @@ pub fn boom_cross(p: &BoomCross) -> Result<ModalBody, CoreError> {
     }
     require(p.hub_mass.is_finite() && p.hub_mass >= 0.0, "hub_mass", "a finite mass >= 0 kg", p.hub_mass)?;
     require(p.payload_mass.is_finite() && p.payload_mass >= 0.0, "payload_mass", "a finite mass >= 0 kg", p.payload_mass)?;
-    require(p.mast_length.is_finite(), "mast_length", "a finite length, m", p.mast_length)?;
+    require(p.mast_length.is_finite() && p.mast_length >= 0.0, "mast_length", "a finite length >= 0 m", p.mast_length)?;
     if let Some(a) = p.sail_area {
         require(a.is_finite() && a >= 0.0, "sail_area", "a finite area >= 0 m^2", a)?;
     }
@@ -558,6 +563,22 @@ pub fn boom_cross(p: &BoomCross) -> Result<ModalBody, CoreError> {
 /// * Areas 1 m² per boom node (0 at hub and payload), normals +z (default), parents the
 ///   default tree.  Probes: "hub", "tip1".."tip4".
 pub fn skewed_cross(n_modes: usize, per_boom: usize, length: f64) -> ModalBody {
+    try_skewed_cross(n_modes, per_boom, length).expect("the fixture body is valid")
+}
+
+/// [`skewed_cross`] with its arguments checked: `per_boom` ≥ 1, `length` finite and > 0,
+/// the body's memory within [`crate::limits::MAX_BYTES`], and `n_modes` no more than the
+/// synthetic shapes span (beyond about 4 per_boom + 4 they become linearly dependent: the
+/// error names the largest count that works).
+pub fn try_skewed_cross(n_modes: usize, per_boom: usize, length: f64) -> Result<ModalBody, CoreError> {
+    require(per_boom >= 1, "per_boom", "at least 1 node per boom", per_boom)?;
+    require(length.is_finite() && length > 0.0, "length", "a finite length > 0 m", length)?;
+    let n_nodes64 = 4u64.saturating_mul(per_boom as u64).saturating_add(2);
+    // modes + rotations (3 n_modes each) and the node data, about three copies in all
+    // (build, ModalBody, its integrals).
+    let bytes = crate::limits::f64_bytes(n_nodes64, 6u64.saturating_mul(n_modes as u64).saturating_add(8)).saturating_mul(3);
+    let field = if (n_modes as u64) > n_nodes64 { "n_modes" } else { "per_boom" };
+    crate::limits::check_bytes(field, format!("{n_nodes64} nodes x {n_modes} modes"), bytes)?;
     let mut nodes = vec![[0.0, 0.0, 0.0], [0.0, 0.0, 2.0]];
     let mut mass = vec![50.0, 200.0];
     let dirs = [[1.0, 0.0], [0.0, 1.0], [-1.0, 0.0], [0.0, -1.0]];
@@ -615,6 +636,7 @@ pub fn skewed_cross(n_modes: usize, per_boom: usize, length: f64) -> ModalBody {
         (0..n_nodes).map(|i| mass[i] * (0..3).map(|a| m[(i * 3 + a) * n_modes + k] * m[(i * 3 + a) * n_modes + l]).sum::<f64>()).sum()
     };
     for k in 0..n_modes {
+        let norm0 = dot(&modes, k, k).sqrt();
         for l in 0..k {
             let c = dot(&modes, k, l);
             for idx in 0..n_nodes * 3 {
@@ -623,6 +645,13 @@ pub fn skewed_cross(n_modes: usize, per_boom: usize, length: f64) -> ModalBody {
             }
         }
         let norm = dot(&modes, k, k).sqrt();
+        if !(norm > 1e-6 * norm0) {
+            return Err(invalid(
+                "n_modes",
+                format!("at most {k} modes for per_boom = {per_boom} (the synthetic shapes beyond are linearly dependent)"),
+                n_modes.to_string(),
+            ));
+        }
         for idx in 0..n_nodes * 3 {
             modes[idx * n_modes + k] /= norm;
             rots[idx * n_modes + k] /= norm;
@@ -640,7 +669,7 @@ pub fn skewed_cross(n_modes: usize, per_boom: usize, length: f64) -> ModalBody {
         probes,
         ..Default::default()
     })
-    .expect("the fixture body is valid")
+    .map_err(|e| rename(e, "modes", "n_modes"))
 }
 
 /// β₁L = 1.875104068711961, the first root of 1 + cos βL cosh βL = 0 (clamped-free beam).
@@ -1092,6 +1121,20 @@ mod tests {
         assert_eq!(field_of(boom_cross(&BoomCross { in_plane: true, n_modes: 8 * ne + 1, ..Default::default() }).unwrap_err()), "n_modes");
         // n_modes = 0 is a rigid body.
         assert_eq!(boom_cross(&BoomCross { n_modes: 0, ..Default::default() }).unwrap().n_modes(), 0);
+    }
+
+    #[test]
+    fn examples_sizes_that_would_not_fit_and_dependent_shapes_are_input_errors_not_aborts_or_panics() {
+        // issue 21: these aborted the process (allocation) or panicked (the fixture's expect).
+        assert_eq!(field_of(cantilever_fe(10.0, 30_000, 1.0, 1.0, 0.0).unwrap_err()), "n_elements");
+        let big = BoomCross { n_elements: 100_000, ..Default::default() };
+        let e = boom_cross(&big).unwrap_err();
+        assert!(e.to_string().contains("too large") && e.to_string().contains("GB"), "{e}");
+        assert_eq!(field_of(try_skewed_cross(3, 1_000_000, 30.0).unwrap_err()), "per_boom");
+        assert_eq!(field_of(try_skewed_cross(1000, 8, 30.0).unwrap_err()), "n_modes");
+        assert_eq!(field_of(try_skewed_cross(3, 0, 30.0).unwrap_err()), "per_boom");
+        assert_eq!(try_skewed_cross(12, 8, 30.0).unwrap().n_modes(), 12);
+        assert_eq!(field_of(boom_cross(&BoomCross { mast_length: -1.0, ..Default::default() }).unwrap_err()), "mast_length");
     }
 
     #[test]

@@ -14,6 +14,7 @@ pub mod error;
 pub mod examples;
 pub mod integrals;
 pub mod interrupt;
+pub mod limits;
 pub mod linear;
 pub mod loads;
 pub mod modal_flow;

@@ -120,14 +120,22 @@ impl Trajectory {
         self.max_probe_displacement > LARGE_DEFORMATION_RATIO * body_size
     }
 
-    /// Reserve room for `samples` more samples of a state of `dim` values and `probes` probes.
-    fn reserve(&mut self, samples: usize, dim: usize, probes: usize) {
-        self.t.reserve(samples);
-        self.y.reserve(samples * dim);
-        self.energy.reserve(samples);
-        self.linear_momentum.reserve(samples * 3);
-        self.angular_momentum.reserve(samples * 3);
-        self.probes.reserve(samples * probes * 3);
+    /// Memory of one sample of a state of `dim` values and `probes` probes, bytes.
+    pub fn bytes_per_sample(dim: usize, probes: usize) -> u64 {
+        crate::limits::f64_bytes(1, (dim + 7 + 3 * probes) as u64)
+    }
+
+    /// Reserve room for `samples` more samples of a state of `dim` values and `probes`
+    /// probes, fallibly ([`CoreError::OutOfMemory`] instead of an abort).
+    pub fn try_reserve(&mut self, samples: usize, dim: usize, probes: usize) -> Result<(), CoreError> {
+        use crate::limits::try_reserve;
+        let what = "the run's samples";
+        try_reserve(&mut self.t, samples, what)?;
+        try_reserve(&mut self.y, samples.saturating_mul(dim), what)?;
+        try_reserve(&mut self.energy, samples, what)?;
+        try_reserve(&mut self.linear_momentum, samples.saturating_mul(3), what)?;
+        try_reserve(&mut self.angular_momentum, samples.saturating_mul(3), what)?;
+        try_reserve(&mut self.probes, samples.saturating_mul(probes).saturating_mul(3), what)
     }
 }
 
@@ -295,6 +303,12 @@ fn map_ode_error(e: OdeError, failure: Option<CoreError>) -> CoreError {
             other => CoreError::Integration { t: f64::NAN, reason: other.to_string() },
         },
     }
+}
+
+/// The spacing of f64 values at `t` (s): a step shorter than half of it leaves t unchanged.
+fn ulp(t: f64) -> f64 {
+    let a = t.abs();
+    f64::from_bits(a.to_bits() + 1) - a
 }
 
 /// The first non-finite held input, named (`force`, `torque`, `modal_force`).
@@ -529,6 +543,10 @@ impl Simulator {
                 }
             }
         }
+        if let Some(te) = t_eval {
+            let per = Trajectory::bytes_per_sample(self.model.state_dim(), self.model.probes.len());
+            crate::limits::check_bytes("t_eval", format!("{} samples", crate::limits::count(te.len() as u64)), per.saturating_mul(te.len() as u64))?;
+        }
         // A run that cannot reach t_end within max_steps steps of at most max_step would
         // only burn time until max_steps ends it: refuse it up front.
         let min_steps_needed = (t_end - t0) / options.max_step;
@@ -568,8 +586,10 @@ impl Simulator {
         let lay = self.model.layout();
         let mut traj = Trajectory::default();
         if let Some(te) = t_eval {
-            traj.reserve(te.len(), lay.dim(), self.model.probes.len());
+            traj.try_reserve(te.len(), lay.dim(), self.model.probes.len())?;
         }
+        // Without t_eval every accepted step is stored: at most MAX_BYTES of samples.
+        let max_stored = (crate::limits::MAX_BYTES / Trajectory::bytes_per_sample(lay.dim(), self.model.probes.len())) as usize;
         // The integrator carries R_O − origin (Drive::origin).
         let origin = Vector3::from_column_slice(&self.state.y[lay.position()]);
         self.scratch.copy_from_slice(&self.state.y);
@@ -611,6 +631,24 @@ impl Simulator {
                     if steps >= options.max_steps {
                         error = Some(CoreError::Integration { t, reason: format!("too many steps: {steps} taken") });
                         break;
+                    }
+                    if traj.t.len() >= max_stored {
+                        error = Some(CoreError::Integration {
+                            t,
+                            reason: format!(
+                                "output limit reached: {} samples stored ({}) without t_eval; give t_eval to store fewer samples",
+                                traj.t.len(),
+                                crate::limits::human_bytes(crate::limits::MAX_BYTES)
+                            ),
+                        });
+                        break;
+                    }
+                    if traj.t.len() == traj.t.capacity() {
+                        let more = traj.t.len().max(64).min(max_stored - traj.t.len()).max(1);
+                        if let Err(e) = traj.try_reserve(more, lay.dim(), self.model.probes.len()) {
+                            error = Some(e);
+                            break;
+                        }
                     }
                     match rk.step_to(&mut sys, t_end) {
                         Ok((t_new, stop_reached)) => {
@@ -667,7 +705,21 @@ impl Simulator {
         if substeps == 0 {
             return Err(CoreError::InvalidInput { field: "substeps".into(), expected: "a number of substeps >= 1".into(), got: "0".into() });
         }
+        if substeps > crate::limits::MAX_SUBSTEPS {
+            return Err(CoreError::InvalidInput {
+                field: "substeps".into(),
+                expected: format!("at most {} substeps per step (a run's default max_steps; use run for long spans)", crate::limits::MAX_SUBSTEPS),
+                got: crate::limits::count(substeps as u64),
+            });
+        }
         let t = self.state.t;
+        if t + dt == t {
+            return Err(CoreError::InvalidInput {
+                field: "dt".into(),
+                expected: format!("a step that moves t = {} s (the spacing of floats there is {} s)", Num(t), Num(ulp(t))),
+                got: format!("{} s", Num(dt)),
+            });
+        }
         self.step_unchecked(dt, substeps).map_err(|e| e.at_time(t))
     }
 
@@ -705,7 +757,7 @@ impl Simulator {
     pub fn start_recording(&mut self) {
         let lay = self.model.layout();
         let mut rec = Trajectory::default();
-        rec.reserve(1024, lay.dim(), self.model.probes.len());
+        let _ = rec.try_reserve(1024, lay.dim(), self.model.probes.len());
         push_sample(&mut rec, lay, &Vector3::zeros(), None, self.state.t, &self.state.y).expect("no callback runs for a stored state");
         self.recording = Some(rec);
     }
@@ -789,6 +841,28 @@ mod tests {
     use super::*;
     use crate::examples::skewed_cross;
     use crate::{Formulation, LoadSpec, PressureLaw, PAPER_PRESSURE};
+
+    #[test]
+    fn absurd_substeps_and_steps_that_cannot_move_t_are_refused_and_leave_the_state() {
+        let mut sim = Simulator::new(Arc::new(Model::new(Arc::new(crate::examples::skewed_cross(3, 4, 30.0)), crate::Formulation::Foreshortening, &[], None).unwrap()));
+        let field = |e: CoreError| match e {
+            CoreError::InvalidInput { field, .. } => field,
+            other => panic!("not an input error: {other}"),
+        };
+        assert_eq!(field(sim.step(0.1, usize::MAX).unwrap_err()), "substeps");
+        assert_eq!(field(sim.step(0.1, crate::limits::MAX_SUBSTEPS + 1).unwrap_err()), "substeps");
+        let mut st = sim.state().clone();
+        st.t = 1e17;
+        sim.set_state(st.clone()).unwrap();
+        assert_eq!(field(sim.step(0.5, 1).unwrap_err()), "dt");
+        assert_eq!(sim.state().y, st.y);
+        sim.step(32.0, 1).unwrap();
+        assert_eq!(sim.state().t, 1e17 + 32.0);
+        // t_eval whose samples would exceed the cap: refused before anything is allocated.
+        let mut sim = Simulator::new(sim.model().clone());
+        let t_eval = vec![0.0; 100_000_000];
+        assert_eq!(field(sim.run(1.0, &RunOptions::default(), Some(&t_eval)).unwrap_err()), "t_eval");
+    }
 
     #[test]
     fn dop853_gives_the_rk45_answer_with_fewer_evaluations_and_t_eval_does_not_change_the_steps() {

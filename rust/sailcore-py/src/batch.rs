@@ -10,9 +10,9 @@ use pyo3::types::PyDict;
 use sailcore_core::batch::{run_batch_interruptible, thread_count, BatchOptions, BatchRun};
 use sailcore_core::{Controls, CoreError, Model, Simulator, State};
 
-use crate::convert::{count, read_array, read_vec3};
+use crate::convert::{count, read_array, read_vec3, Whole};
 use crate::errors::{guarded, invalid, to_py};
-use crate::signals::watched;
+use crate::signals::{watched, CancelToken};
 use crate::simulator::{failure, load_spec, run_options, warn_large_deformation, PyModel, PySimulator, PyTrajectory};
 
 const STATE_FIELDS: [&str; 7] = ["t", "position", "velocity", "quaternion", "omega", "q", "qdot"];
@@ -34,7 +34,7 @@ const STATE_FIELDS: [&str; 7] = ["t", "position", "velocity", "quaternion", "ome
 /// rejected input raises at once (InputError with `.index`).  `n_threads = 0`: all cores
 /// (`batch_thread_count` says how many a batch uses).
 #[pyfunction]
-#[pyo3(signature = (simulator, initial_states, t_end, *, rtol=1e-6, atol=1e-9, t_eval=None, max_step=None, first_step=None, max_steps=None, method="RK45", controls=None, n_threads=0, models=None, loads=None))]
+#[pyo3(signature = (simulator, initial_states, t_end, *, rtol=1e-6, atol=1e-9, t_eval=None, max_step=None, first_step=None, max_steps=None, method="RK45", controls=None, n_threads=Whole(0), models=None, loads=None, cancel=None))]
 #[allow(clippy::too_many_arguments)]
 fn run_batch(
     py: Python<'_>,
@@ -46,12 +46,13 @@ fn run_batch(
     t_eval: Option<&Bound<'_, PyAny>>,
     max_step: Option<f64>,
     first_step: Option<f64>,
-    max_steps: Option<i128>,
+    max_steps: Option<Whole>,
     method: &str,
     controls: Option<&Bound<'_, PyAny>>,
-    n_threads: i128,
+    n_threads: Whole,
     models: Option<&Bound<'_, PyAny>>,
     loads: Option<&Bound<'_, PyAny>>,
+    cancel: Option<PyRef<'_, CancelToken>>,
 ) -> PyResult<Vec<PyTrajectory>> {
     let max_steps = max_steps.map(|m| count("max_steps", m, 1)).transpose()?;
     let n_threads = count("n_threads", n_threads, 0)?;
@@ -210,7 +211,8 @@ fn run_batch(
     let t_eval = t_eval.map(|te| read_array("t_eval", te, &[None]).map(|v| v.0)).transpose()?;
     let options = BatchOptions { run: run_options(rtol, atol, max_step, first_step, max_steps, method)?, t_eval, n_threads };
     // Ctrl-C: the runs go on worker threads while this thread watches Python's signals.
-    let (outcomes, raised) = guarded("run_batch", || Ok(watched(py, |hook| run_batch_interruptible(&model, &runs, &options, Some(&hook)))))?;
+    let cancel = cancel.as_deref();
+    let (outcomes, raised) = guarded("run_batch", || Ok(watched(py, cancel, |hook| run_batch_interruptible(&model, &runs, &options, Some(&hook)))))?;
     if let Some(raised) = raised {
         // Ctrl-C: the KeyboardInterrupt carries every run's samples up to where it stopped.
         let partial = outcomes
@@ -246,8 +248,8 @@ fn run_batch(
 /// The number of threads `run_batch(..., n_threads=n_threads)` uses for `n_runs` runs
 /// (`n_threads = 0`: the machine's available parallelism; never more than the runs).
 #[pyfunction]
-#[pyo3(signature = (n_runs, n_threads=0))]
-fn batch_thread_count(n_runs: i128, n_threads: i128) -> PyResult<usize> {
+#[pyo3(signature = (n_runs, n_threads=Whole(0)))]
+fn batch_thread_count(n_runs: Whole, n_threads: Whole) -> PyResult<usize> {
     let n_runs = count("n_runs", n_runs, 0)?;
     let n_threads = count("n_threads", n_threads, 0)?;
     Ok(thread_count(&BatchOptions { n_threads, ..Default::default() }, n_runs))

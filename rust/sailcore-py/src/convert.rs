@@ -96,10 +96,26 @@ pub fn frozen_array<'py>(py: Python<'py>, data: &[f64], shape: &[usize]) -> PyRe
     Ok(a)
 }
 
-/// A count or index ≥ `min` given as a Python int (floats are refused by the extraction
-/// already; negative values would be an `OverflowError` for `usize`): `InputError` naming
-/// `field` otherwise.
-pub fn count(field: &str, value: i128, min: i128) -> PyResult<usize> {
+/// A Python int argument that is not a bool (`substeps=True` would otherwise count as 1):
+/// `TypeError` for a bool, the `i128` extraction's error for anything else.
+#[derive(Clone, Copy, Debug)]
+pub struct Whole(pub i128);
+
+impl<'a, 'py> FromPyObject<'a, 'py> for Whole {
+    type Error = PyErr;
+    fn extract(obj: pyo3::Borrowed<'a, 'py, PyAny>) -> Result<Self, Self::Error> {
+        if obj.is_instance_of::<pyo3::types::PyBool>() {
+            return Err(pyo3::exceptions::PyTypeError::new_err("expected an integer, got bool"));
+        }
+        Ok(Whole(obj.extract::<i128>()?))
+    }
+}
+
+/// A count or index ≥ `min` given as a Python int (floats and bools are refused by the
+/// extraction already; negative values would be an `OverflowError` for `usize`):
+/// `InputError` naming `field` otherwise.
+pub fn count(field: &str, value: Whole, min: i128) -> PyResult<usize> {
+    let value = value.0;
     if value >= min {
         // Beyond the machine's range means "no limit" (e.g. max_steps = 2**70).
         Ok(usize::try_from(value).unwrap_or(usize::MAX))

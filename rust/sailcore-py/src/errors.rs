@@ -93,6 +93,7 @@ pub fn to_py(err: impl Into<Failure>) -> PyErr {
                 CoreError::SingularMass { t } => (SingularMassError::new_err(message), Some(t)),
                 CoreError::Integration { t, .. } | CoreError::Callback { t, .. } => (IntegrationError::new_err(message), Some(t)),
                 CoreError::Interrupted { t } => (pyo3::exceptions::PyKeyboardInterrupt::new_err(message), Some(t)),
+                CoreError::OutOfMemory { .. } => (pyo3::exceptions::PyMemoryError::new_err(message), None),
             };
             if let Some(t) = t {
                 Python::attach(|py| {

@@ -81,12 +81,7 @@ fn example_cantilever_beam(
 #[pyfunction]
 #[pyo3(signature = (n_modes=3, per_boom=8, length=30.0))]
 fn example_skewed_cross(n_modes: usize, per_boom: usize, length: f64) -> PyResult<PyModalBody> {
-    if per_boom == 0 || !(length.is_finite() && length > 0.0) {
-        return Err(invalid("per_boom/length", "per_boom >= 1 and length > 0 m", format!("{per_boom}, {length}")));
-    }
-    // The synthetic shapes become dependent beyond about 10 modes (the builder then panics
-    // on its own validation): the guard turns that into a SailcoreError, not a PanicException.
-    let body = guarded("example_skewed_cross", || Ok(examples::skewed_cross(n_modes, per_boom, length)))?;
+    let body = guarded("example_skewed_cross", || examples::try_skewed_cross(n_modes, per_boom, length).map_err(to_py))?;
     Ok(PyModalBody::new_handle(Arc::new(body)))
 }
 

@@ -12,7 +12,7 @@ use sailcore_fe::stress::FilmStress;
 use sailcore_fe::{Analysis, AnalysisOptions, ParamValue, ReferenceState, SailParams, TransientOptions, PAPER_PRESSURE};
 
 use crate::body::{PyMassProperties, PyModalBody};
-use crate::convert::{array, count, frozen_array, read_array, read_vec3};
+use crate::convert::{array, count, frozen_array, read_array, read_vec3, Whole};
 use crate::errors::{guarded, invalid, to_py};
 use crate::loads::PyStiffnessTable;
 use crate::signals::SignalCheck;
@@ -118,13 +118,13 @@ impl PySquareSail {
     /// pretensioned sail, the paper's transient start and Table 2's inertia) or "loaded"
     /// (the pressure-deformed equilibrium the modes are taken about).  `verbose` reports
     /// progress on stderr.
-    #[pyo3(signature = (pressure=PAPER_PRESSURE, n_modes=10, *, inertia_relief=false, follower=false, verbose=false, reference="pretensioned"))]
+    #[pyo3(signature = (pressure=PAPER_PRESSURE, n_modes=Whole(10), *, inertia_relief=false, follower=false, verbose=false, reference="pretensioned"))]
     #[allow(clippy::too_many_arguments)]
     fn analyze(
         &self,
         py: Python<'_>,
         pressure: f64,
-        n_modes: i128,
+        n_modes: Whole,
         inertia_relief: bool,
         follower: bool,
         verbose: bool,
@@ -175,7 +175,7 @@ impl PySquareSail {
         position: Option<&Bound<'py, PyAny>>,
         velocity: Option<&Bound<'py, PyAny>>,
         omega: Option<&Bound<'py, PyAny>>,
-        max_steps: Option<i128>,
+        max_steps: Option<Whole>,
         verbose: bool,
     ) -> PyResult<Bound<'py, PyAny>> {
         let specs = match loads {
@@ -183,6 +183,12 @@ impl PySquareSail {
             Some(l) => l.try_iter()?.enumerate().map(|(i, h)| load_spec(i, &h?)).collect::<PyResult<Vec<_>>>()?,
         };
         let t_eval = t_eval.map(|t| read_array("t_eval", t, &[None]).map(|a| a.0)).transpose()?;
+        if let Some(te) = &t_eval {
+            // The samples are stored on the reduced model's terms (13 rigid states, about 6 probes).
+            let per = sailcore_core::Trajectory::bytes_per_sample(13, 6);
+            sailcore_core::limits::check_bytes("t_eval", format!("{} samples", sailcore_core::limits::count(te.len() as u64)), per.saturating_mul(te.len() as u64))
+                .map_err(to_py)?;
+        }
         let vec3 = |field: &str, v: Option<&Bound<'py, PyAny>>| -> PyResult<[f64; 3]> { Ok(v.map(|v| read_vec3(field, v)).transpose()?.map(|v| v.into()).unwrap_or([0.0; 3])) };
         let defaults = TransientOptions::default();
         let opts = TransientOptions {
@@ -227,13 +233,13 @@ impl PySquareSail {
     /// The Table 3 procedure: frequencies of the first `n_modes` modes at each load factor
     /// (multiples of `pressure`, ascending), with pseudo inertia relief by default.  Returns
     /// the StiffnessTable the simulator's load-dependent stiffness uses.
-    #[pyo3(signature = (loads=None, inertia_relief=true, *, n_modes=3, pressure=PAPER_PRESSURE, verbose=false))]
+    #[pyo3(signature = (loads=None, inertia_relief=true, *, n_modes=Whole(3), pressure=PAPER_PRESSURE, verbose=false))]
     fn frequency_table(
         &self,
         py: Python<'_>,
         loads: Option<&Bound<'_, PyAny>>,
         inertia_relief: bool,
-        n_modes: i128,
+        n_modes: Whole,
         pressure: f64,
         verbose: bool,
     ) -> PyResult<PyStiffnessTable> {
@@ -265,8 +271,8 @@ impl PySquareSail {
     /// The CalculiX input deck (`.inp` text) of this sail and of the analysis `analyze` runs:
     /// the cable pretension and the `pressure` step (Pa, dead along +z), both nonlinear, then
     /// the `n_modes` lowest prestressed modes (`sailcore_fe::calculix`; `docs/formats.md`).
-    #[pyo3(signature = (pressure=PAPER_PRESSURE, n_modes=10))]
-    fn calculix_deck(&self, pressure: f64, n_modes: i128) -> PyResult<String> {
+    #[pyo3(signature = (pressure=PAPER_PRESSURE, n_modes=Whole(10)))]
+    fn calculix_deck(&self, pressure: f64, n_modes: Whole) -> PyResult<String> {
         let n_modes = count("n_modes", n_modes, 1)?;
         sailcore_fe::calculix_deck(&self.params, &sailcore_fe::DeckOptions { pressure, n_modes }).map_err(to_py)
     }

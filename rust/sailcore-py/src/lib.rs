@@ -48,6 +48,7 @@ fn _core(m: &Bound<'_, PyModule>) -> PyResult<()> {
     m.add_class::<simulator::PySimulator>()?;
     m.add_class::<simulator::PyTrajectory>()?;
     m.add_class::<linear::PyLinearModel>()?;
+    m.add_class::<signals::CancelToken>()?;
     m.add_function(wrap_pyfunction!(attitude_matrices, m)?)?;
     fe::register(m)?;
     batch::register(m)?;

@@ -54,11 +54,37 @@ impl Interrupt for SignalCheck {
     }
 }
 
+/// A cancellation flag shared between the thread that waits for work on worker threads
+/// (a sweep's chunks on a `ThreadPoolExecutor`) and that work: Python delivers Ctrl-C only
+/// to the main thread, so the waiting thread calls `cancel()` and every `run_batch` given
+/// this token stops at its next poll with `KeyboardInterrupt`.
+#[pyclass(name = "CancelToken", module = "sailcore._core", frozen)]
+#[derive(Debug, Default)]
+pub struct CancelToken(pub Arc<InterruptFlag>);
+
+#[pymethods]
+impl CancelToken {
+    #[new]
+    fn py_new() -> Self {
+        CancelToken::default()
+    }
+    /// Stop the work given this token (at its next poll, within about 20 ms).
+    fn cancel(&self) {
+        self.0.raise();
+    }
+    /// Whether `cancel` was called.
+    #[getter]
+    fn cancelled(&self) -> bool {
+        self.0.interrupted()
+    }
+}
+
 /// Run `work` on a scoped thread with an interrupt flag it polls, while this thread (the
 /// GIL released) checks Python's signals every 20 ms and raises the flag on one, and wakes
 /// as soon as the work ends.  Returns the work's value and the exception a signal handler
-/// raised, if any.
-pub fn watched<T: Send>(py: Python<'_>, work: impl FnOnce(Arc<dyn Interrupt>) -> T + Send) -> (T, Option<PyErr>) {
+/// raised, if any; also stopped (with `KeyboardInterrupt("cancelled")`) when `cancel` is
+/// raised by another thread.
+pub fn watched<T: Send>(py: Python<'_>, cancel: Option<&CancelToken>, work: impl FnOnce(Arc<dyn Interrupt>) -> T + Send) -> (T, Option<PyErr>) {
     let flag = Arc::new(InterruptFlag::new());
     let hook: Arc<dyn Interrupt> = flag.clone();
     // The work wakes this thread when it is done: the call's wall time is the work's, not
@@ -80,6 +106,9 @@ pub fn watched<T: Send>(py: Python<'_>, work: impl FnOnce(Arc<dyn Interrupt>) ->
                 if raised.is_none() {
                     if let Err(e) = Python::attach(|py| py.check_signals()) {
                         raised = Some(e);
+                        flag.raise();
+                    } else if cancel.is_some_and(|c| c.0.interrupted()) {
+                        raised = Some(pyo3::exceptions::PyKeyboardInterrupt::new_err("cancelled"));
                         flag.raise();
                     }
                 }

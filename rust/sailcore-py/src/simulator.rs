@@ -14,7 +14,7 @@ use sailcore_core::{
 };
 
 use crate::body::PyModalBody;
-use crate::convert::{array, count, read_array, read_vec3};
+use crate::convert::{array, count, read_array, read_vec3, Whole};
 use crate::errors::{guarded, invalid, to_py, SailcoreError};
 use crate::linear::PyLinearModel;
 use crate::loads::{PyPointForce, PySolarPressure, PyStiffnessTable};
@@ -142,6 +142,13 @@ impl PyModel {
             return Err(invalid("q", "finite modal coordinates", format!("{} at {i}", values[i])));
         }
         let body = self.inner.body();
+        let states = if ndim == 1 { 1 } else { shape[0] } as u64;
+        sailcore_core::limits::check_bytes(
+            "q",
+            format!("{} states of {} nodes", sailcore_core::limits::count(states), body.n_nodes()),
+            sailcore_core::limits::f64_bytes(states.saturating_mul(body.n_nodes() as u64), 3),
+        )
+        .map_err(to_py)?;
         let u = py.detach(|| self.inner.integrals().nodal_displacements(body, &values));
         let n_nodes = body.n_nodes();
         if ndim == 1 {
@@ -351,6 +358,16 @@ pub(crate) fn run_options(
 /// The Python exception of a run's numerical failure (`.t` set by the error map), with a
 /// callback's own exception as its cause.
 pub(crate) fn failure(py: Python<'_>, e: CoreError, cause: Option<PyErr>) -> PyErr {
+    // A callback that raised KeyboardInterrupt, SystemExit or another BaseException that is
+    // not an Exception: that exception itself, unchanged (`except IntegrationError` must not
+    // swallow a Ctrl-C that arrived inside the callback).
+    if let Some(raised) = cause.as_ref().filter(|c| !c.is_instance_of::<pyo3::exceptions::PyException>(py)) {
+        let raised = raised.clone_ref(py);
+        if let Some(t) = e.time_reached() {
+            let _ = raised.value(py).setattr("t", t);
+        }
+        return raised;
+    }
     let err = to_py(e);
     if let Some(cb) = cause {
         err.set_cause(py, Some(cb));
@@ -726,7 +743,7 @@ impl PySimulator {
         t_eval: Option<&Bound<'_, PyAny>>,
         max_step: Option<f64>,
         first_step: Option<f64>,
-        max_steps: Option<i128>,
+        max_steps: Option<Whole>,
         method: &str,
     ) -> PyResult<PyTrajectory> {
         let max_steps = max_steps.map(|m| count("max_steps", m, 1)).transpose()?;
@@ -764,11 +781,11 @@ impl PySimulator {
     /// Advance exactly `dt` with `substeps` fixed Dormand-Prince 5 steps, the controls held;
     /// any of `force`, `torque` (3,) and `modal_force` (n,) given are held from now on (the
     /// control loop's path: float64 arrays are read in place, nothing is allocated).
-    #[pyo3(signature = (dt, substeps=1, force=None, torque=None, modal_force=None))]
+    #[pyo3(signature = (dt, substeps=Whole(1), force=None, torque=None, modal_force=None))]
     fn step(
         &self,
         dt: f64,
-        substeps: i128,
+        substeps: Whole,
         force: Option<&Bound<'_, PyAny>>,
         torque: Option<&Bound<'_, PyAny>>,
         modal_force: Option<&Bound<'_, PyAny>>,
