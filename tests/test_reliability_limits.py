@@ -299,3 +299,70 @@ def test_repr_of_a_simulator_another_thread_runs(body):
     finally:
         th.join()
     assert "t=" in repr(sim)
+
+
+# -- 11., 14. CalculiX and neutral readers: values checked, messages that name the fault ------
+_DECK = """*NODE
+1, 0.0, 0.0, 0.0
+2, 1.0, 0.0, 0.0
+*ELEMENT, TYPE=B31, ELSET=BOOM
+1, 1, {end}
+*MATERIAL, NAME=M
+*DENSITY
+{rho}
+*BEAM SECTION, ELSET=BOOM, MATERIAL=M, SECTION={section}
+{dims}
+"""
+
+
+def _deck(tmp_path, end="2", rho="1000.0", section="PIPE", dims="0.1, 0.01", node2="1.0, 0.0, 0.0"):
+    path = tmp_path / "d.inp"
+    path.write_text(_DECK.format(end=end, rho=rho, section=section, dims=dims).replace("1.0, 0.0, 0.0", node2))
+    return path
+
+
+def test_a_sound_deck_lumps_its_mass(tmp_path):
+    mass, _ = interop.lumped_mass(interop.read_inp(_deck(tmp_path)))
+    assert mass[1] == mass[2] > 0
+
+
+@pytest.mark.parametrize("kw, message", [
+    (dict(node2="nan, 0.0, 0.0"), r"line 3: .*node coordinates must be finite"),
+    (dict(rho="-1000.0"), r"line 8: .*density must be finite and >= 0"),
+    (dict(rho="nan"), r"line 8: .*density must be finite and >= 0"),
+])
+def test_read_inp_refuses_non_finite_nodes_and_negative_densities(tmp_path, kw, message):
+    with pytest.raises(InputError, match=message):
+        interop.read_inp(_deck(tmp_path, **kw))
+
+
+@pytest.mark.parametrize("kw, message", [
+    (dict(end="99"), r"element 1 \(B31, ELSET=BOOM\): node 99 is not in the deck"),
+    (dict(dims="0.1"), r"section of ELSET=BOOM \(PIPE\): expected 2 dimension\(s\)"),
+])
+def test_lumped_mass_names_missing_nodes_and_dimensions(tmp_path, kw, message):
+    with pytest.raises(InputError, match=message):
+        interop.lumped_mass(interop.read_inp(_deck(tmp_path, **kw)), "d.inp")
+
+
+def test_read_modes_npz_checks_probe_names_against_probe_nodes(body, tmp_path):
+    path = tmp_path / "m.npz"
+    np.savez(path, nodes=np.zeros((1, 3)), mass=np.ones(1), modes=np.zeros((1, 3, 1)), omega=np.ones(1),
+             probe_names=np.array(["hub", "tip1", "tip2", "tip3", "tip4"]), probe_nodes=np.array([0]))
+    with pytest.raises(InputError, match="5 probe names but 1 probe nodes"):
+        interop.read_modes_npz(path)
+    np.savez(path, nodes=np.zeros((1, 3)), mass=np.ones(1), modes=np.zeros((1, 3, 1)), omega=np.ones(1),
+             probe_names=np.array(["hub"]), probe_nodes=np.array([3]))
+    with pytest.raises(InputError, match="probe 'hub': node 3 is not a node index 0..0"):
+        interop.read_modes_npz(path)
+
+
+def test_concatenating_nothing_and_saving_an_empty_result(body, tmp_path):
+    with pytest.raises(ValueError, match="at least one Result"):
+        Result.concatenate([])
+    sim = Simulator(body)
+    empty = sim.run(1.0, t_eval=np.array([]))
+    assert len(empty) == 0
+    empty.save(tmp_path / "empty.csv")
+    header = (tmp_path / "empty.csv").read_text().splitlines()
+    assert len(header) == 1 and header[0].startswith("t [s],")
