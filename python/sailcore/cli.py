@@ -16,6 +16,7 @@ import os
 import sys
 import threading
 import time
+import warnings
 from pathlib import Path
 
 import numpy as np
@@ -155,8 +156,9 @@ def _cmd_run(args) -> int:
     if args.compare and not any(v.formulation == "full" for v in scenario.variants):
         raise ScenarioError("--compare: needs the full FE model among model.formulations (add \"full\")")
     if args.body is not None and not Path(args.body).is_file():
-        raise ScenarioError(f"--body: cannot read {args.body!r}: "
-                            f"{'it is a folder' if Path(args.body).is_dir() else 'no such file'}")
+        kind = ("it is a folder" if Path(args.body).is_dir() else
+                "a device, a FIFO or a socket, not a regular file" if Path(args.body).exists() else "no such file")
+        raise ScenarioError(f"--body: cannot read {args.body!r}: {kind}")
     if not 10 <= args.dpi <= 1200:
         raise ScenarioError(f"--dpi: expected an integer from 10 to 1200, got {args.dpi}")
     if args.plot or args.compare:  # fail before the runs, not after
@@ -340,6 +342,12 @@ def _parser() -> argparse.ArgumentParser:
     return p
 
 
+def _warning_line(message, category, filename, lineno, file=None, line=None) -> None:
+    """A warning as the command line shows it: "sailcore: warning: ..." on one line of
+    stderr (Python's default adds the file, line and source of the warning call)."""
+    print(f"sailcore: warning: {' '.join(str(message).split())} ({category.__name__})", file=sys.stderr)
+
+
 def main(argv=None) -> int:
     """Run the command line on ``argv`` (default ``sys.argv[1:]``) and return the exit status:
     0 done, 1 an internal error (a bug), 2 bad input (one line on stderr), 130 interrupted.
@@ -358,7 +366,9 @@ def main(argv=None) -> int:
     import sailcore
 
     try:
-        return args.func(args)
+        with warnings.catch_warnings():
+            warnings.showwarning = _warning_line  # one line each, no source line
+            return args.func(args)
     except BrokenPipeError:  # e.g. `sailcore run | head`: stop quietly
         os.dup2(os.open(os.devnull, os.O_WRONLY), sys.stdout.fileno())
         return 1

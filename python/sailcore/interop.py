@@ -69,6 +69,10 @@ class ImportedModes:
     probes: dict = dataclasses.field(default_factory=dict)
     node_ids: Optional[np.ndarray] = None
     source: str = ""
+    #: The path tree (N,) (-1 at the root) and the mesh {"film": (F, 3), "beams": (B, 2),
+    #: "cables": (C, 2)} when the source has them (the neutral .npz keeps both).
+    parents: Optional[np.ndarray] = None
+    connectivity: Optional[dict] = None
 
     def body(self, *, orthonormalize: bool = True, normalize: bool = False):
         """The ``ModalBody`` of these modes (``orthonormalize`` re-solves them on the lumped
@@ -78,6 +82,7 @@ class ImportedModes:
 
         return ModalBody(self.nodes, self.mass, self.modes, self.omega, rotations=self.rotations,
                          area=self.area, normals=self.normals, probes=self.probes or None,
+                         parents=self.parents, connectivity=self.connectivity,
                          normalize=normalize, orthonormalize=orthonormalize)
 
 
@@ -477,6 +482,11 @@ def write_modes_npz(path, modes) -> Path:
         v = getattr(modes, k, None)
         if v is not None:
             arrays[k] = np.asarray(v, dtype=float)
+    parents = getattr(modes, "parents", None)
+    if parents is not None:  # the path tree: without it a reader would have to guess one
+        arrays["parents"] = np.asarray(parents, dtype=np.int64)
+    for k, v in (getattr(modes, "connectivity", None) or {}).items():
+        arrays[f"connectivity_{k}"] = np.asarray(v, dtype=np.int64)
     probes = dict(modes.probes or {})
     arrays["probe_names"] = np.array(list(probes.keys()), dtype=str)
     arrays["probe_nodes"] = np.array(list(probes.values()), dtype=np.int64)
@@ -522,9 +532,18 @@ def read_modes_npz(path) -> ImportedModes:
         k, _, unit = line.partition("=")
         if k in NEUTRAL_UNITS and unit != NEUTRAL_UNITS[k]:
             raise _input_error(path, f"array {k!r} is in {unit!r}; the format's unit is {NEUTRAL_UNITS[k]!r}")
+    connectivity = {k[len("connectivity_"):]: v for k, v in f.items() if k.startswith("connectivity_")} or None
+    for k, v in (connectivity or {}).items():
+        if v.dtype.kind not in "iu":
+            raise _input_error(path, f"array 'connectivity_{k}' has dtype {v.dtype}, expected integer node indices")
+    parents = f.get("parents")
+    if parents is not None and (parents.dtype.kind not in "iu" or parents.shape != (n_nodes,)):
+        raise _input_error(path, f"array 'parents' has shape {parents.shape} and dtype {parents.dtype}, "
+                                 f"expected ({n_nodes},) integer node indices (-1 at the root)")
     return ImportedModes(nodes=nodes, mass=f["mass"], modes=modes, omega=omega,
                          rotations=f.get("rotations"), area=f.get("area"), normals=f.get("normals"),
-                         probes=probes, source=f"neutral .npz {Path(path).name}")
+                         probes=probes, source=f"neutral .npz {Path(path).name}", parents=parents,
+                         connectivity=connectivity)
 
 
 # -- NASTRAN ---------------------------------------------------------------------------------------

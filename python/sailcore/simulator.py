@@ -10,8 +10,11 @@ from __future__ import annotations
 
 import functools
 import operator
+import warnings
 from dataclasses import dataclass, field
 from typing import Callable, Iterable
+
+import numpy as np
 
 from . import _core
 from ._core import InputError, IntegrationError, Model, StiffnessTable
@@ -92,7 +95,7 @@ class Simulator:
         ``prescribed_acceleration`` (t -> (3,), inertial, m/s²) moves O as well.
     """
 
-    __slots__ = ("_core", "model", "_prescribed")
+    __slots__ = ("_core", "model", "_prescribed", "_warned_steps")
 
     def __init__(
         self,
@@ -119,6 +122,7 @@ class Simulator:
                                               ("prescribed_acceleration", prescribed_acceleration)) if v is not None}
         self._core = _core.Simulator(model, prescribed_omega=prescribed_omega, prescribed_omega_dot=prescribed_omega_dot,
                                      prescribed_acceleration=prescribed_acceleration)
+        self._warned_steps = False
 
     # -- what it is -------------------------------------------------------------------
     @property
@@ -184,6 +188,7 @@ class Simulator:
         the body's size warns once (``RuntimeWarning``): the modes describe small
         deformations."""
         _not_bool("max_steps", max_steps)
+        t0 = self._core.t
         try:
             tr = self._core.run(t_end, rtol=rtol, atol=atol, t_eval=t_eval, max_step=max_step, first_step=first_step,
                                 max_steps=max_steps, method=method)
@@ -194,7 +199,37 @@ class Simulator:
             raise
         except TypeError as e:
             raise _named(e) from None
-        return Result._from_trajectory(tr, self.formulation)
+        result = Result._from_trajectory(tr, self.formulation)
+        if method.upper() != "LAWSON45" and not self._warned_steps:
+            self._warn_if_unresolved(result, float(t_end) - t0, rtol, atol)
+        return result
+
+    def _warn_if_unresolved(self, result: Result, span: float, rtol, atol) -> None:
+        """``RuntimeWarning`` (once per simulator) when the error control cannot have resolved
+        the elastic response: it took steps longer than 1/Ω of the highest mode (fewer than 2π
+        per period: that mode is held by the method's stability bound), or the modal
+        amplitudes stayed below 100 atol (the error test then ignores them).  With 1 kHz
+        modes and a 0.01 N tip force RK45 was 27-92 % off at the default tolerances and
+        LAWSON45 0.2 % (docs/errors.md)."""
+        omega = self.model.body.omega
+        w = float(np.max(omega)) if len(omega) else 0.0
+        q = result.q
+        q_max = float(np.max(np.abs(q))) if q.size else 0.0
+        a = float(np.max(atol))
+        if result.nsteps <= 0 or w <= 0.0 or span <= 0.0 or q_max == 0.0:
+            return
+        h = span / result.nsteps
+        if h * w > 1.0:
+            why = f"the steps the error control took (mean {h:.3g} s = {h * w:.2g}/Omega) exceed 1/Omega"
+        elif q_max < 100.0 * a:
+            why = f"the modal amplitudes (max |q| = {q_max:.3g}) stay below 100 atol (atol = {a:g})"
+        else:
+            return
+        self._warned_steps = True
+        warnings.warn(
+            f"the elastic response is not resolved at rtol={rtol:g}, atol={a:g}: {why} (highest mode "
+            f"{w / (2 * np.pi):.4g} Hz, period {2 * np.pi / w:.3g} s) and may be far off; use method='LAWSON45' "
+            f"or tighter tolerances (atol well below max |q|)", RuntimeWarning, stacklevel=3)
 
     def step(self, dt: float, *, force=None, torque=None, modal_force=None, substeps: int = 1) -> None:
         """Advance exactly ``dt`` with ``substeps`` fixed Dormand-Prince 5 steps (the control

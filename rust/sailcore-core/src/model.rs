@@ -143,6 +143,15 @@ fn resolve_loads(
                 if !(reference_pressure.is_finite() && *reference_pressure >= 0.0) {
                     return Err(invalid(format!("loads[{idx}].reference_pressure"), "a finite pressure >= 0 Pa", reference_pressure.to_string()));
                 }
+                // A pressure acts on the nodal areas: on a body without any it would do nothing.
+                let zero_law = matches!(law, PressureLaw::Constant(p) if *p == 0.0);
+                if !zero_law && body.area().iter().all(|&a| a == 0.0) {
+                    return Err(invalid(
+                        format!("loads[{idx}]"),
+                        "a body with pressure areas for a SolarPressure (ModalBody(..., area=...)): the pressure acts on the nodal areas",
+                        format!("a body whose area is 0 at all {} nodes (the load would do nothing)", body.n_nodes()),
+                    ));
+                }
                 terms.push(LoadTerm::Pressure(*law));
             }
             LoadSpec::PointForce { node, force, follower, scale } => {
@@ -180,6 +189,30 @@ impl Model {
         Ok(Model { specs: loads.to_vec(), loads: terms, stiffness, ..self.clone() })
     }
 
+
+    /// Whether a load follows the varying law of Eqs. 54-55 (a pressure 1/|R_O|²).
+    pub fn has_varying_load(&self) -> bool {
+        self.specs.iter().any(|l| match l {
+            LoadSpec::SolarPressure { law, .. } => matches!(law, PressureLaw::Varying { .. }),
+            LoadSpec::PointForce { scale, .. } => matches!(scale, Some(SolarScale { law: PressureLaw::Varying { .. }, .. })),
+        })
+    }
+
+    /// `Ok` unless a varying load (Eqs. 54-55, the sun at the inertial origin) meets the
+    /// reference point O at `position` (inertial, m) at zero distance from the sun, where
+    /// the law is singular (1/|R_O|²) and evaluates to nothing: the error names the field
+    /// `position` and the distance.
+    pub fn check_sun_distance(&self, position: &[f64]) -> Result<(), CoreError> {
+        let r = position.iter().map(|x| x * x).sum::<f64>().sqrt();
+        if r == 0.0 && self.has_varying_load() {
+            return Err(invalid(
+                "position".into(),
+                "the sail away from the sun for a varying load (Eq. 55: p = 2 I_s / (4 pi c |R_O|^2), the sun at the inertial origin): set_state(position=...) at, e.g., 1.5254e11 m",
+                format!("|R_O| = {r} m (the load would be singular; it would act as zero)"),
+            ));
+        }
+        Ok(())
+    }
 
     /// The body this model was built from.
     pub fn body(&self) -> &Arc<ModalBody> {

@@ -543,6 +543,7 @@ impl Simulator {
                 }
             }
         }
+        self.model.check_sun_distance(&self.state.y[self.model.layout().position()])?;
         if let Some(te) = t_eval {
             let per = Trajectory::bytes_per_sample(self.model.state_dim(), self.model.probes.len());
             crate::limits::check_bytes("t_eval", format!("{} samples", crate::limits::count(te.len() as u64)), per.saturating_mul(te.len() as u64))?;
@@ -564,6 +565,10 @@ impl Simulator {
             first_step: options.first_step,
             max_step: options.max_step,
             max_num_steps: options.max_steps.max(1),
+            // The heuristic first step sees only the initial derivatives: from rest it can
+            // span many periods of a stiff mode, whose first trial step then throws q far
+            // out of range (SingularMass at t = 0).  A tenth of the shortest period bounds it.
+            first_step_limit: self.first_step_limit(),
         };
         match options.method {
             Method::Rk45 => self.run_method(Dopri5::new(dim, opts).map_err(|e| map_ode_error(e, None))?, t_end, options, t_eval),
@@ -573,6 +578,16 @@ impl Simulator {
                 let rk = Lawson45::new(dim, opts).map_err(|e| map_ode_error(e, None))?;
                 self.run_method(LawsonRun { rk, flow }, t_end, options, t_eval)
             }
+        }
+    }
+
+    /// A tenth of the shortest modal period, s (2π / (10 max Ω_k)); infinite without modes.
+    fn first_step_limit(&self) -> f64 {
+        let w = self.model.body().omega().iter().fold(0.0f64, |a, &w| a.max(w));
+        if w > 0.0 {
+            std::f64::consts::TAU / (10.0 * w)
+        } else {
+            f64::INFINITY
         }
     }
 
@@ -712,6 +727,7 @@ impl Simulator {
                 got: crate::limits::count(substeps as u64),
             });
         }
+        self.model.check_sun_distance(&self.state.y[self.model.layout().position()])?;
         let t = self.state.t;
         if t + dt == t {
             return Err(CoreError::InvalidInput {

@@ -47,6 +47,12 @@ pub struct Options {
     /// [`integrate`](crate::ExplicitRk::integrate), `>= 1`. Default `usize::MAX` (no limit,
     /// as scipy). The stepping API leaves the loop, and so the limit, to the caller.
     pub max_num_steps: usize,
+    /// Largest automatically selected first step, `> 0` (may be infinite; ignored when
+    /// `first_step` is given).  A caller that knows the system's fastest time scale (the
+    /// highest modal frequency) bounds the heuristic with it: the heuristic sees only the
+    /// initial derivatives and can pick a first step many periods long.  Default
+    /// `f64::INFINITY`.
+    pub first_step_limit: f64,
 }
 
 impl Default for Options {
@@ -57,6 +63,7 @@ impl Default for Options {
             first_step: None,
             max_step: f64::INFINITY,
             max_num_steps: usize::MAX,
+            first_step_limit: f64::INFINITY,
         }
     }
 }
@@ -100,6 +107,9 @@ impl Options {
             if !(h > 0.0 && h.is_finite()) {
                 return Err(OdeError::invalid("first_step", "a finite value > 0", h));
             }
+        }
+        if self.first_step_limit.is_nan() || self.first_step_limit <= 0.0 {
+            return Err(OdeError::invalid("first_step_limit", "> 0", self.first_step_limit));
         }
         if self.max_num_steps == 0 {
             return Err(OdeError::invalid("max_num_steps", ">= 1", 0));

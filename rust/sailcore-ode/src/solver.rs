@@ -313,7 +313,8 @@ impl<M: RkMethod> ExplicitRk<M> {
         Ok((100.0 * h0)
             .min(h1)
             .min(interval_length)
-            .min(self.options.max_step))
+            .min(self.options.max_step)
+            .min(self.options.first_step_limit))
     }
 
     /// Takes one accepted step (retrying with smaller steps after rejections) and reports

@@ -177,7 +177,12 @@ impl PyModalBody {
             read_array("omega", omega, &[None])?.0
         };
         let n_modes = omega.len();
-        let (modes, _) = read_array("modes", modes, &[Some(n_nodes), Some(3), Some(n_modes)])?;
+        // The modes' column count is what the other arrays must match: a wrong-length
+        // omega is blamed on omega, not on modes.
+        let (modes, modes_shape) = read_array("modes", modes, &[Some(n_nodes), Some(3), None])?;
+        if modes_shape[2] != n_modes {
+            return Err(invalid("omega", &format!("{} frequencies, one per mode (modes has shape ({n_nodes}, 3, {}))", modes_shape[2], modes_shape[2]), format!("{n_modes} values")));
+        }
         let rotations = rotations.map(|r| read_array("rotations", r, &[Some(n_nodes), Some(3), Some(n_modes)]).map(|v| v.0)).transpose()?;
         let area = area.map(|a| read_array("area", a, &[Some(n_nodes)]).map(|v| v.0)).transpose()?;
         let normals =

@@ -17,7 +17,7 @@ use crate::errors::{guarded, invalid, to_py};
 use crate::loads::PyStiffnessTable;
 use crate::signals::SignalCheck;
 use crate::simulator::{load_spec, PyTrajectory};
-use sailcore_core::Interrupt;
+use sailcore_core::{Interrupt, LoadSpec, PressureLaw};
 
 fn param_to_py<'py>(py: Python<'py>, v: ParamValue) -> PyResult<Bound<'py, PyAny>> {
     Ok(match v {
@@ -201,6 +201,17 @@ impl PySquareSail {
             omega: vec3("omega", omega)?,
             max_steps: max_steps.map(|m| count("max_steps", m, 1)).transpose()?.unwrap_or(defaults.max_steps),
         };
+        let varying = specs.iter().any(|l| match l {
+            LoadSpec::SolarPressure { law, .. } => matches!(law, PressureLaw::Varying { .. }),
+            LoadSpec::PointForce { scale, .. } => scale.is_some_and(|s| matches!(s.law, PressureLaw::Varying { .. })),
+        });
+        if varying && opts.position == [0.0; 3] {
+            return Err(invalid(
+                "position",
+                "the sail away from the sun for a varying load (Eq. 55, the sun at the inertial origin), e.g. position=(0, 0, 1.5254e11)",
+                "(0, 0, 0) m: at zero distance the law is singular",
+            ));
+        }
         let params = &self.params;
         let signals = SignalCheck::new();
         let hook: Arc<dyn Interrupt> = signals.clone();

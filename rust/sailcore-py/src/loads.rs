@@ -63,7 +63,11 @@ impl PySolarPressure {
             pressure: non_negative("SolarPressure.pressure", pressure)?,
             varying,
             luminosity: non_negative("SolarPressure.luminosity", luminosity)?,
-            speed_of_light: non_negative("SolarPressure.speed_of_light", speed_of_light)?,
+            speed_of_light: if speed_of_light > 0.0 && speed_of_light.is_finite() {
+                speed_of_light
+            } else {
+                return Err(invalid("SolarPressure.speed_of_light", "a finite speed > 0 m/s (Eq. 55 divides by it)", speed_of_light));
+            },
         })
     }
     /// Pa: the constant level, or the reference level of the varying law.

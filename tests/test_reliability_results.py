@@ -1,0 +1,144 @@
+"""Reliability, third round (issue 21): no silent wrong results.  Round trips keep the path
+tree and the mesh; loads that would do nothing are refused; stiff modes get a bounded first
+step and a warning when the error control only holds them by stability; vague messages
+name the real fault."""
+
+import os
+import warnings
+
+import numpy as np
+import pytest
+
+import sailcore
+from sailcore import InputError, ModalBody, PointForce, Simulator, SolarPressure, examples, interop
+from sailcore.cli import main
+
+
+@pytest.fixture(scope="module")
+def body():
+    return examples.boom_cross(n_elements=3, n_modes=3)
+
+
+# -- 7. round trips keep the path tree and the mesh -------------------------------------------------
+def test_the_neutral_npz_keeps_parents_and_connectivity(tmp_path):
+    sail = sailcore.default_sail(n_modes=3)
+    assert sail.connectivity is not None
+    path = interop.write_modes_npz(tmp_path / "m.npz", sail)
+    imported = interop.read_modes_npz(path)
+    assert np.array_equal(imported.parents, sail.parents)
+    assert set(imported.connectivity) == set(sail.connectivity)
+    for k, v in sail.connectivity.items():
+        assert np.array_equal(imported.connectivity[k], v)
+    back = imported.body(orthonormalize=False)
+    assert np.array_equal(back.parents, sail.parents)
+    # the foreshortening's stretching is the same as the original body's
+    r0 = Simulator(sail, loads=[SolarPressure()]).run(20.0, t_eval=[20.0]).probe("tip1")
+    r1 = Simulator(back, loads=[SolarPressure()]).run(20.0, t_eval=[20.0]).probe("tip1")
+    np.testing.assert_allclose(r1, r0, rtol=1e-9, atol=1e-15)
+
+
+def test_a_neutral_npz_with_bad_parents_is_refused(tmp_path, body):
+    path = interop.write_modes_npz(tmp_path / "m.npz", body)
+    f = dict(np.load(path))
+    f["parents"] = f["parents"][:-1]
+    np.savez(path, **f)
+    with pytest.raises(InputError, match="array 'parents' has shape"):
+        interop.read_modes_npz(path)
+
+
+# -- 8. loads that would silently do nothing ------------------------------------------------------
+def test_a_solar_pressure_on_a_body_without_area_is_refused(body):
+    bare = ModalBody(body.nodes, body.mass, body.modes, body.omega, rotations=body.rotations, probes=body.probes)
+    with pytest.raises(InputError, match=r"invalid loads\[0\]: .*pressure areas.*area is 0 at all \d+ nodes"):
+        Simulator(bare, loads=[SolarPressure()])
+    Simulator(bare, loads=[SolarPressure(0.0)])  # a zero pressure does nothing by definition
+    Simulator(bare, loads=[PointForce("tip1", (0, 0, 0.01))])
+
+
+@pytest.mark.parametrize("loads", [
+    [SolarPressure(varying=True)],
+    [SolarPressure(varying=True), SolarPressure()],
+    [PointForce("tip3", (0, 0, 0.01), solar=SolarPressure(varying=True))],
+])
+def test_a_varying_load_at_zero_distance_is_refused_naming_the_distance(body, loads):
+    sim = Simulator(body, loads=loads)
+    with pytest.raises(InputError, match=r"invalid position: .*away from the sun.*\|R_O\| = 0 m"):
+        sim.run(1.0)
+    with pytest.raises(InputError, match=r"invalid position: "):
+        sim.step(0.1)
+    sim.set_state(position=(0.0, 0.0, 1.5254e11))
+    sim.run(1.0)
+    assert np.linalg.norm(sim.position) > 0
+
+
+def test_a_varying_load_at_zero_distance_is_refused_by_the_fe_transient_too():
+    with pytest.raises(InputError, match="invalid position: .*away from the sun"):
+        sailcore.SquareSail(film_divisions=2, boom_elements=2).transient(1.0, loads=[SolarPressure(varying=True)])
+
+
+@pytest.mark.parametrize("c", [0.0, -3e8, float("inf"), float("nan")])
+def test_a_speed_of_light_that_is_not_positive_and_finite_is_refused(c):
+    with pytest.raises(InputError, match="invalid SolarPressure.speed_of_light"):
+        SolarPressure(varying=True, speed_of_light=c)
+
+
+# -- 9. stiff modes at the default tolerances ------------------------------------------------------
+def _stiff(frequencies_hz):
+    """The boom cross with its modes' frequencies replaced (the shapes kept)."""
+    b = examples.boom_cross(n_elements=4, n_modes=len(frequencies_hz))
+    return ModalBody(b.nodes, b.mass, b.modes, 2 * np.pi * np.asarray(frequencies_hz), rotations=b.rotations,
+                     area=b.area, probes=b.probes, parents=b.parents)
+
+
+@pytest.mark.parametrize("method", ["RK45", "DOP853"])
+def test_stiff_modes_start_with_a_bounded_first_step(method):
+    # 100 Hz - 10 kHz: the heuristic first step threw q far out (SingularMassError at t = 0).
+    b = _stiff([100.0, 1000.0, 10000.0])
+    with warnings.catch_warnings():
+        warnings.simplefilter("ignore", RuntimeWarning)
+        r = Simulator(b, loads=[PointForce("tip1", (0, 0, 0.01))]).run(0.05, method=method)
+    assert r.t[-1] == 0.05 and np.all(np.isfinite(r.q))
+
+
+def test_a_run_that_only_holds_a_stiff_mode_by_stability_warns_once():
+    b = _stiff([1000.0, 1100.0, 1200.0])
+    sim = Simulator(b, loads=[PointForce("tip1", (0, 0, 0.01))])
+    with pytest.warns(RuntimeWarning, match=r"not resolved at rtol=1e-06, atol=1e-09: the modal amplitudes.*"
+                                             r"highest mode 1200 Hz.*LAWSON45"):
+        sim.run(0.2)
+    with warnings.catch_warnings():
+        warnings.simplefilter("error")
+        sim.run(0.4)  # once per simulator
+        Simulator(b, loads=[PointForce("tip1", (0, 0, 0.01))]).run(0.2, method="LAWSON45")
+
+
+def test_a_run_that_resolves_its_modes_does_not_warn(body):
+    with warnings.catch_warnings():
+        warnings.simplefilter("error")
+        Simulator(body, loads=[SolarPressure()]).run(50.0)
+
+
+# -- 14. messages that name the fault ---------------------------------------------------------------
+def test_a_wrong_length_omega_is_blamed_on_omega(body):
+    with pytest.raises(InputError, match=r"invalid omega: expected 3 frequencies, one per mode \(modes has shape \(\d+, 3, 3\)\), got 2 values"):
+        ModalBody(body.nodes, body.mass, body.modes, body.omega[:2])
+
+
+@pytest.mark.skipif(not os.path.exists("/dev/zero"), reason="no /dev/zero")
+def test_cli_body_that_is_a_device_says_so(capsys, tmp_path):
+    assert main(["run", "--body", "/dev/zero", "--out", str(tmp_path / "r.npz")]) == 2
+    err = capsys.readouterr().err
+    assert "--body" in err and "device" in err and "no such file" not in err
+
+
+def test_cli_warnings_are_one_line_before_the_error(monkeypatch, capsys):
+    import sailcore.cli as cli
+
+    def command(args):
+        warnings.warn("the probes moved far", RuntimeWarning)
+        raise InputError("invalid t_end: expected a number")
+
+    monkeypatch.setattr(cli, "_cmd_modes", command)
+    assert main(["modes"]) == 2
+    err = capsys.readouterr().err.splitlines()
+    assert err == ["sailcore: warning: the probes moved far (RuntimeWarning)", "sailcore: error: invalid t_end: expected a number"]
