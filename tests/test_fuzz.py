@@ -293,3 +293,24 @@ def test_mutated_npz_files(kind, tmp_path):
         except Exception as exc:  # pragma: no cover
             raise AssertionError(f"{kind} case {case}: {type(exc).__name__}: {exc}") from exc
     assert outcomes["refused"] > 100
+
+
+#: The size mutations that found the three aborts of issue 21 (a failed allocation killed
+#: the interpreter with SIGABRT): a boom cross of 30000-100000 elements per boom (inside the
+#: reader's limit), millions of output samples under the 1e7-sample limit.
+SIZE_MUTATIONS = [
+    {"body": {"kind": "boom_cross", "n_modes": 3, "parameters": {"n_elements": 100000}}},
+    {"body": {"kind": "boom_cross", "n_modes": 3, "parameters": {"n_elements": 30000, "in_plane": True}}},
+    {"integrator": {"t_end": 4.0}, "output": {"dt": 5e-7}},
+    {"integrator": {"t_end": 1e7}, "output": {"dt": 1.0}},
+]
+
+
+@pytest.mark.parametrize("mutation", range(len(SIZE_MUTATIONS)))
+def test_size_mutations_are_refused_not_aborted(mutation):
+    data = copy.deepcopy(DATA["boom_cross"])
+    for section, values in SIZE_MUTATIONS[mutation].items():
+        data[section] = {**data.get(section, {}), **values} if section != "body" else values
+    sc = parse_scenario(data)
+    with pytest.raises((InputError, ScenarioError), match="too large"):
+        sc.run()

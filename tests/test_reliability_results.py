@@ -142,3 +142,58 @@ def test_cli_warnings_are_one_line_before_the_error(monkeypatch, capsys):
     assert main(["modes"]) == 2
     err = capsys.readouterr().err.splitlines()
     assert err == ["sailcore: warning: the probes moved far (RuntimeWarning)", "sailcore: error: invalid t_end: expected a number"]
+
+
+# -- 10. spin near the lowest modal frequency ---------------------------------------------------------
+@pytest.mark.parametrize("formulation", ["foreshortening", "conventional"])
+def test_a_spin_near_the_lowest_mode_warns_for_every_formulation(body, formulation):
+    w1 = float(np.min(body.omega))
+    sim = Simulator(body, formulation=formulation)
+    sim.set_state(omega=(0.0, 0.0, 0.5 * w1))
+    with pytest.warns(RuntimeWarning, match=rf"spins at up to .* 50 % of the lowest modal frequency.*{formulation}"):
+        sim.run(1.0)
+    slow = Simulator(body, formulation=formulation)
+    slow.set_state(omega=(0.0, 0.0, 0.1 * w1))
+    with warnings.catch_warnings():
+        warnings.simplefilter("error")
+        slow.run(1.0)
+
+
+# -- 11. unchecked values ---------------------------------------------------------------------------
+@pytest.mark.parametrize("kw, field", [(dict(rtol=1e292), "rtol"), (dict(atol=1e308), "atol"), (dict(atol=1.0), "atol")])
+def test_tolerances_that_accept_any_error_are_refused(body, kw, field):
+    with pytest.raises(InputError, match=f"invalid {field}: "):
+        Simulator(body).run(1.0, **kw)
+
+
+def test_a_scenario_with_absurd_tolerances_is_refused_before_the_run():
+    from sailcore.scenario import ScenarioError, parse_scenario
+
+    sc = parse_scenario({"body": {"kind": "boom_cross", "n_modes": 2, "parameters": {"n_elements": 2}},
+                         "integrator": {"t_end": 1.0, "rtol": 1e292}})
+    with pytest.raises((InputError, ScenarioError), match="rtol"):
+        sc.run()
+
+
+def test_vtk_export_refuses_the_run_of_another_body(body, tmp_path):
+    pytest.importorskip("meshio")
+    other = examples.boom_cross(n_elements=3, n_modes=3, boom_length=50.0)
+    run = Simulator(other, loads=[SolarPressure()]).run(20.0, t_eval=[0.0, 10.0, 20.0])
+    with pytest.raises(ValueError, match="the run of another body"):
+        sailcore.io.write_vtk(tmp_path / "vtk", body, run)
+    assert not (tmp_path / "vtk").exists()
+    own = Simulator(body, loads=[SolarPressure()]).run(20.0, t_eval=[0.0, 10.0, 20.0])
+    assert sailcore.io.write_vtk(tmp_path / "vtk", body, own)
+
+
+def test_a_step_beyond_the_stability_limit_is_blamed_on_the_step():
+    b = _stiff([10.0, 50.0, 100.0])
+    sim = Simulator(b, loads=[PointForce("tip1", (0, 0, 10.0))])
+    before = sim.state
+    with pytest.raises(sailcore.IntegrationError, match=r"fixed substep dt/substeps = 100 s is beyond the stability "
+                                                        r"limit of the highest mode.*use substeps >= \d+"):
+        for _ in range(5):
+            sim.step(100.0)
+    sim2 = Simulator(b, loads=[PointForce("tip1", (0, 0, 10.0))])
+    sim2.step(0.001)  # within the limit: fine
+    assert sim2.t == 0.001 and before["t"] == 0.0

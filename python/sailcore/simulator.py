@@ -95,7 +95,7 @@ class Simulator:
         ``prescribed_acceleration`` (t -> (3,), inertial, m/s²) moves O as well.
     """
 
-    __slots__ = ("_core", "model", "_prescribed", "_warned_steps")
+    __slots__ = ("_core", "model", "_prescribed", "_warned_steps", "_warned_spin")
 
     def __init__(
         self,
@@ -122,7 +122,7 @@ class Simulator:
                                               ("prescribed_acceleration", prescribed_acceleration)) if v is not None}
         self._core = _core.Simulator(model, prescribed_omega=prescribed_omega, prescribed_omega_dot=prescribed_omega_dot,
                                      prescribed_acceleration=prescribed_acceleration)
-        self._warned_steps = False
+        self._warned_steps = self._warned_spin = False
 
     # -- what it is -------------------------------------------------------------------
     @property
@@ -202,13 +202,39 @@ class Simulator:
         result = Result._from_trajectory(tr, self.formulation)
         if method.upper() != "LAWSON45" and not self._warned_steps:
             self._warn_if_unresolved(result, float(t_end) - t0, rtol, atol)
+        if not self._warned_spin:
+            self._warn_if_spin_near_a_mode(result)
         return result
+
+    #: Spin rates above this fraction of the lowest modal frequency warn: the centrifugal
+    #: load (Ω² of the modal stiffness Ω_1²) is then beyond what linear modes about the
+    #: non-spinning state describe.
+    SPIN_WARNING_RATIO = 0.3
+
+    def _warn_if_spin_near_a_mode(self, result: Result) -> None:
+        """``RuntimeWarning`` (once per simulator) when |ω| reached ``SPIN_WARNING_RATIO`` of
+        the lowest modal frequency: at 0.05 rad/s on the coarse sail (86 % of Ω_1) the full
+        FE model's tip moved 0.449 m, the foreshortening model 0.050 m and the conventional
+        0.087 m, with only the conventional run warning (large deformation)."""
+        omega = self.model.body.omega
+        if not len(omega) or not len(result.t):
+            return
+        w1 = float(np.min(omega))
+        spin = float(np.max(np.linalg.norm(result.omega, axis=1)))
+        if w1 > 0.0 and spin > self.SPIN_WARNING_RATIO * w1:
+            self._warned_spin = True
+            warnings.warn(
+                f"the body spins at up to {spin:.3g} rad/s, {100 * spin / w1:.0f} % of the lowest modal frequency "
+                f"({w1:.3g} rad/s): the centrifugal stiffening and softening are beyond the range of modes about the "
+                f"non-spinning state, and the {self.formulation} model's deflections may be far off (compare "
+                f"SquareSail.transient)", RuntimeWarning, stacklevel=3)
 
     def _warn_if_unresolved(self, result: Result, span: float, rtol, atol) -> None:
         """``RuntimeWarning`` (once per simulator) when the error control cannot have resolved
         the elastic response: it took steps longer than 1/Ω of the highest mode (fewer than 2π
-        per period: that mode is held by the method's stability bound), or the modal
-        amplitudes stayed below 100 atol (the error test then ignores them).  With 1 kHz
+        per period: that mode is held by the method's stability bound), or, over more than
+        100/Ω_max, the modal amplitudes stayed below 100 atol (the error test then ignores
+        them while the stiff mode's phase drifts).  With 1 kHz
         modes and a 0.01 N tip force RK45 was 27-92 % off at the default tolerances and
         LAWSON45 0.2 % (docs/errors.md)."""
         omega = self.model.body.omega
@@ -221,7 +247,7 @@ class Simulator:
         h = span / result.nsteps
         if h * w > 1.0:
             why = f"the steps the error control took (mean {h:.3g} s = {h * w:.2g}/Omega) exceed 1/Omega"
-        elif q_max < 100.0 * a:
+        elif q_max < 100.0 * a and w * span >= 100.0:  # over many periods of a stiff mode
             why = f"the modal amplitudes (max |q| = {q_max:.3g}) stay below 100 atol (atol = {a:g})"
         else:
             return

@@ -174,6 +174,8 @@ def write_vtk(directory, body, result=None, *, name: str = "result", stride: int
         raise NotADirectoryError(f"{directory}: cannot write VTK files: not a folder")
     if not directory.parent.is_dir():
         raise FileNotFoundError(f"{directory}: cannot write VTK files: no such folder {str(directory.parent)!r}")
+    if result is not None:
+        _check_result_of(body, result)
     directory.mkdir(exist_ok=True)
     blocks, parts = _cells(body)
     nodes = np.asarray(body.nodes)
@@ -226,10 +228,37 @@ def write_vtk(directory, body, result=None, *, name: str = "result", stride: int
     return written
 
 
+def _check_result_of(body, result) -> None:
+    """``ValueError`` unless ``result`` can be a run of ``body``: as many modal coordinates,
+    and its recorded probe displacements equal to the body's own nodal field at the same q
+    (a run of another body with the same mode count would otherwise be drawn silently)."""
+    q = np.asarray(result.q)
+    if q.ndim != 2 or q.shape[1] != body.n_modes:
+        raise ValueError(f"invalid result: expected a run of this body ({body.n_modes} modal coordinates), "
+                         f"got one with q of shape {q.shape}")
+    names = [n for n in result.probe_names if n in body.probes]
+    if len(q) == 0 or not result.probe_names:
+        return
+    if not names:
+        raise ValueError(f"invalid result: expected a run of this body (probes {sorted(body.probes)}), "
+                         f"got one with probes {list(result.probe_names)}")
+    picked = _Samples(result, [int(np.argmax(np.linalg.norm(q, axis=1)))])
+    u = elastic_displacements(body, picked)[0]
+    for name in names:
+        recorded = np.asarray(result.probe(name))[picked.index[0]]
+        expected = u[body.probes[name]]
+        scale = max(float(np.linalg.norm(recorded)), float(np.linalg.norm(expected)), 1e-300)
+        if np.linalg.norm(recorded - expected) > 1e-6 * scale + 1e-15:
+            raise ValueError(f"invalid result: expected a run of this body, got one whose probe {name!r} moved "
+                             f"{np.linalg.norm(recorded):.4g} m where this body's modes give {np.linalg.norm(expected):.4g} m "
+                             f"at the same q (the run of another body?)")
+
+
 class _Samples:
     """The samples ``index`` of a result (the arrays the deformed positions need)."""
 
     def __init__(self, result, index):
+        self.index = index
         self.q = np.asarray(result.q)[index]
         self.position = np.asarray(result.position)[index]
         self.quaternion = np.asarray(result.quaternion)[index]

@@ -544,6 +544,17 @@ impl Simulator {
             }
         }
         self.model.check_sun_distance(&self.state.y[self.model.layout().position()])?;
+        // Tolerances that accept any error (scenario rtol = 1e292, atol = 1e308 ran "fine").
+        if options.rtol > 1.0 {
+            return Err(CoreError::InvalidInput { field: "rtol".into(), expected: "a relative tolerance <= 1 (above 1 any error passes)".into(), got: Num(options.rtol).to_string() });
+        }
+        if options.atol >= 1.0 {
+            return Err(CoreError::InvalidInput {
+                field: "atol".into(),
+                expected: "an absolute tolerance < 1 (the quaternion's components are at most 1: atol >= 1 accepts any attitude)".into(),
+                got: Num(options.atol).to_string(),
+            });
+        }
         if let Some(te) = t_eval {
             let per = Trajectory::bytes_per_sample(self.model.state_dim(), self.model.probes.len());
             crate::limits::check_bytes("t_eval", format!("{} samples", crate::limits::count(te.len() as u64)), per.saturating_mul(te.len() as u64))?;
@@ -736,7 +747,28 @@ impl Simulator {
                 got: format!("{} s", Num(dt)),
             });
         }
-        self.step_unchecked(dt, substeps).map_err(|e| e.at_time(t))
+        self.step_unchecked(dt, substeps).map_err(|e| self.blame_the_step(e.at_time(t), dt, substeps))
+    }
+
+    /// A fixed step longer than the explicit method's stability limit for the highest mode
+    /// (|h Ω| ≲ 3.3 for Dormand-Prince 5 on the imaginary axis) throws q out of range: the
+    /// failure names the step, not the modal range.
+    fn blame_the_step(&self, e: CoreError, dt: f64, substeps: usize) -> CoreError {
+        let h = dt / substeps as f64;
+        let w = self.model.body().omega().iter().fold(0.0f64, |a, &w| a.max(w));
+        match e {
+            CoreError::SingularMass { t } | CoreError::Integration { t, .. } if h * w > 3.0 => CoreError::Integration {
+                t,
+                reason: format!(
+                    "the fixed substep dt/substeps = {} s is beyond the stability limit of the highest mode ({} rad/s: about 3/Omega = {} s); use substeps >= {} or a smaller dt",
+                    Num(h),
+                    Num(w),
+                    Num(3.0 / w),
+                    Num((dt * w / 3.0).ceil())
+                ),
+            },
+            other => other,
+        }
     }
 
     fn step_unchecked(&mut self, dt: f64, substeps: usize) -> Result<(), CoreError> {
