@@ -23,7 +23,8 @@ from bodies import boom_cross, cantilever_beam  # noqa: E402
 
 # The comparisons drive the modes to large amplitudes on purpose (every nonlinear term
 # must be exercised), which the simulator rightly warns about.
-pytestmark = pytest.mark.filterwarnings("ignore:a probe moved:RuntimeWarning")
+pytestmark = [pytest.mark.filterwarnings("ignore:a probe moved:RuntimeWarning"),
+              pytest.mark.filterwarnings("ignore:the body spins:RuntimeWarning")]  # spun on purpose: model vs its reference
 
 TOL = 1e-7
 RUST_TOL = dict(rtol=1e-11, atol=1e-13)

@@ -102,7 +102,9 @@ def test_large_deformation_warns_once_naming_the_formulation():
         sim.run(3.1)  # once per simulator
     stiff = sailcore.Simulator(body, formulation="foreshortening", **spin)
     stiff.set_state(q=[1e-3])
-    with warnings.catch_warnings():
-        warnings.simplefilter("error")
+    # issue 21: the foreshortening run stays small, but a spin above the first frequency is
+    # outside the modes' range for it too: it warns about the spin, not a large deformation.
+    with pytest.warns(RuntimeWarning) as caught:
         r = stiff.run(3.0)
+    assert [str(w.message)[:26] for w in caught] == ["the body spins at up to 5 "]
     assert np.max(np.abs(r.probe("tip"))) < 0.05

@@ -149,11 +149,11 @@ def test_cli_warnings_are_one_line_before_the_error(monkeypatch, capsys):
 def test_a_spin_near_the_lowest_mode_warns_for_every_formulation(body, formulation):
     w1 = float(np.min(body.omega))
     sim = Simulator(body, formulation=formulation)
-    sim.set_state(omega=(0.0, 0.0, 0.5 * w1))
-    with pytest.warns(RuntimeWarning, match=rf"spins at up to .* 50 % of the lowest modal frequency.*{formulation}"):
+    sim.set_state(omega=(0.0, 0.0, 0.6 * w1))
+    with pytest.warns(RuntimeWarning, match=rf"spins at up to .* 60 % of the lowest modal frequency.*{formulation}"):
         sim.run(1.0)
     slow = Simulator(body, formulation=formulation)
-    slow.set_state(omega=(0.0, 0.0, 0.1 * w1))
+    slow.set_state(omega=(0.0, 0.0, 0.3 * w1))
     with warnings.catch_warnings():
         warnings.simplefilter("error")
         slow.run(1.0)

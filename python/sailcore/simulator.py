@@ -209,7 +209,7 @@ class Simulator:
     #: Spin rates above this fraction of the lowest modal frequency warn: the centrifugal
     #: load (Ω² of the modal stiffness Ω_1²) is then beyond what linear modes about the
     #: non-spinning state describe.
-    SPIN_WARNING_RATIO = 0.3
+    SPIN_WARNING_RATIO = 0.5
 
     def _warn_if_spin_near_a_mode(self, result: Result) -> None:
         """``RuntimeWarning`` (once per simulator) when |ω| reached ``SPIN_WARNING_RATIO`` of

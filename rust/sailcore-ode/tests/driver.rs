@@ -197,3 +197,16 @@ fn too_many_steps_keeps_the_partial_result() {
             || matches!(out, Err(ref e) if matches!(e.source, OdeError::TooManySteps { .. }))
     );
 }
+
+#[test]
+fn the_automatic_first_step_respects_first_step_limit() {
+    let first = |limit: f64| {
+        let opts = Options { first_step_limit: limit, ..Options::with_tol(1e-6, 1e-9) };
+        let mut rk = Dopri5::new(2, opts).unwrap();
+        rk.init(0.0, &[2.0, 0.0]).unwrap();
+        rk.step(&mut VanDerPol { mu: 5.0 }).unwrap().h
+    };
+    let free = first(f64::INFINITY);
+    assert!(free > 1e-4, "{free}");
+    assert!(first(1e-4) <= 1e-4);
+}

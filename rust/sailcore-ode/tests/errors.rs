@@ -191,6 +191,8 @@ fn invalid_options_name_the_field() {
         ),
         "max_step"
     );
+    assert_eq!(field(Options { first_step_limit: 0.0, ..d() }, 1), "first_step_limit");
+    assert_eq!(field(Options { first_step_limit: f64::NAN, ..d() }, 1), "first_step_limit");
     assert_eq!(
         field(
             Options {
