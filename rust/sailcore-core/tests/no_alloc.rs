@@ -110,7 +110,12 @@ impl PrescribedMotion for Ramp {
 #[test]
 fn a_prescribed_step_allocates_nothing() {
     let model = loaded_model();
+    let lay = model.layout();
     let mut sim = Simulator::with_prescribed(model, Arc::new(Ramp)).unwrap();
+    // At 1 AU: the model's varying loads are refused at the sun (|R_O| = 0, issue 21).
+    let mut st = sim.state().clone();
+    st.y[lay.position()].copy_from_slice(&[0.0, 0.0, 1.5254e11]);
+    sim.set_state(st).unwrap();
     let (n, ()) = count(|| {
         for _ in 0..50 {
             sim.step(0.5, 2).unwrap();
