@@ -197,3 +197,22 @@ def test_a_step_beyond_the_stability_limit_is_blamed_on_the_step():
     sim2 = Simulator(b, loads=[PointForce("tip1", (0, 0, 10.0))])
     sim2.step(0.001)  # within the limit: fine
     assert sim2.t == 0.001 and before["t"] == 0.0
+
+
+def test_frequency_shift_survives_pickle_and_npz(body, tmp_path):
+    import pickle
+
+    modes = np.array(body.modes)
+    modes[:, :, 0] += 0.01 * modes[:, :, 1]  # not orthonormal: re-solved as a Ritz problem
+    ritz = ModalBody(body.nodes, body.mass, modes, body.omega, rotations=body.rotations, area=body.area,
+                     probes=body.probes, orthonormalize=True)
+    assert ritz.frequency_shift is not None and np.any(ritz.frequency_shift != 0)
+    back = pickle.loads(pickle.dumps(ritz))
+    assert np.array_equal(back.frequency_shift, ritz.frequency_shift)
+    assert np.array_equal(back.given_omega, ritz.given_omega)
+    ritz.save(tmp_path / "b.npz")
+    loaded = ModalBody.load(tmp_path / "b.npz")
+    assert np.array_equal(loaded.frequency_shift, ritz.frequency_shift)
+    assert pickle.loads(pickle.dumps(body)).frequency_shift is None
+    with pytest.raises(InputError, match="invalid given_omega"):
+        body._with_given_omega(-np.asarray(body.omega))

@@ -10,7 +10,9 @@ def body(arrays: dict):
     """A ModalBody from the arrays of its constructor (``nodes``, ``mass``, ``modes``,
     ``omega`` and the optional ones)."""
     a = dict(arrays)
-    return _core.ModalBody(a.pop("nodes"), a.pop("mass"), a.pop("modes"), a.pop("omega"), **a)
+    given = a.pop("given_omega", None)  # the report of a Ritz solve (frequency_shift)
+    b = _core.ModalBody(a.pop("nodes"), a.pop("mass"), a.pop("modes"), a.pop("omega"), **a)
+    return b if given is None else b._with_given_omega(given)
 
 
 def model(body, formulation: str, loads: tuple, stiffness_table, damping=None):

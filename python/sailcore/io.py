@@ -47,7 +47,7 @@ _COUNTS = ("nfev", "nsteps", "nrejected")
 _CONNECTIVITY = ("film", "beams", "cables")
 #: What the readers read: the format's arrays, optional ones, and the names they only look
 #: for to give a hint ("t", "variants", "nodes"); connectivity_* and probe_* by prefix.
-_BODY_READ = frozenset(_BODY_ARRAYS + ("rotations", "frequency_shift", "t", "variants"))
+_BODY_READ = frozenset(_BODY_ARRAYS + ("rotations", "given_omega", "t", "variants"))
 _RESULT_READ = frozenset(_RESULT_ARRAYS + _COUNTS + ("formulation", "variants", "nodes"))
 
 #: SI unit of every array the files hold, by name ("1" for dimensionless); ``probe_<name>``
@@ -224,6 +224,8 @@ def save_body(body, path) -> None:
         extra["rotations"] = body.rotations
     if body.connectivity is not None:
         extra.update({f"connectivity_{k}": v for k, v in body.connectivity.items()})
+    if body.given_omega is not None:  # a Ritz solve's report: frequency_shift survives the file
+        extra["given_omega"] = body.given_omega
     probes = body.probes
     arrays = dict(
         nodes=body.nodes, mass=body.mass, modes=body.modes, omega=body.omega,
@@ -385,11 +387,12 @@ def load_body(path):
         dup = next(k for k in keys if keys.count(k) > 1)
         raise _input_error(path, f"not a ModalBody file: probe name {dup!r} appears twice")
     try:
-        return ModalBody(
+        body = ModalBody(
             f["nodes"], f["mass"], f["modes"], f["omega"], rotations=f.get("rotations"),
             area=f["area"], normals=f["normals"], probes=dict(zip(keys, (int(i) for i in nodes))),
             parents=f["parents"], connectivity=connectivity,
         )
+        return body if "given_omega" not in f else body._with_given_omega(f["given_omega"])
     except (InputError, ValueError, TypeError, OverflowError) as exc:
         raise _input_error(path, f"not a valid ModalBody: {' '.join(str(exc).split())}") from exc
 

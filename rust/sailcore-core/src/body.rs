@@ -351,6 +351,21 @@ impl ModalBody {
         self.orthonormalization.as_ref()
     }
 
+    /// This body with the report of a Ritz solve done when it was first built:
+    /// `given_omega` (n_modes, rad/s, ascending) the frequencies the modes came with.  What
+    /// a body saved after [`BodyData::orthonormalize`] carries through a file or a pickle,
+    /// so that its `frequency_shift` survives (recomputed from its own, sorted, Ω exactly
+    /// as the solve computed it).  Errors: not n_modes finite values > 0 in ascending order.
+    pub fn with_given_omega(mut self, given_omega: Vec<f64>) -> Result<Self, CoreError> {
+        let n = self.n_modes();
+        if given_omega.len() != n || given_omega.iter().any(|w| !(w.is_finite() && *w > 0.0)) || given_omega.windows(2).any(|p| p[1] < p[0]) {
+            return Err(field_error("given_omega", format!("{n} finite frequencies > 0 rad/s in ascending order"), format!("{} values", given_omega.len())));
+        }
+        let frequency_shift = self.omega.iter().zip(&given_omega).map(|(w, g)| (w - g) / g).collect();
+        self.orthonormalization = Some(Orthonormalization { given_omega, frequency_shift });
+        Ok(self)
+    }
+
     /// Translational mode shape of mode `k` at node `i`: φ_k(r_i), body frame, m per unit q.
     #[inline]
     pub fn mode(&self, i: usize, k: usize) -> Vector3<f64> {

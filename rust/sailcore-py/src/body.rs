@@ -398,7 +398,17 @@ impl PyModalBody {
         d.set_item("probes", b.probes(py)?)?;
         d.set_item("parents", b.parents(py)?)?;
         d.set_item("connectivity", b.connectivity(py)?)?;
+        if let Some(g) = b.given_omega(py)? {
+            d.set_item("given_omega", g)?; // frequency_shift survives (issue 21)
+        }
         Ok((py.import("sailcore._pickle")?.getattr("body")?, (d,)))
+    }
+    /// This body with the report of an earlier Ritz solve (`given_omega`, rad/s, ascending):
+    /// how a pickle or a file restores `given_omega` and `frequency_shift`.
+    fn _with_given_omega(&self, given_omega: &Bound<'_, PyAny>) -> PyResult<PyModalBody> {
+        let (g, _) = read_array("given_omega", given_omega, &[Some(self.inner.n_modes())])?;
+        let body = (*self.inner).clone().with_given_omega(g).map_err(to_py)?;
+        Ok(PyModalBody::new_handle(Arc::new(body)))
     }
     fn __repr__(&self) -> String {
         format!(
