@@ -216,3 +216,25 @@ def test_frequency_shift_survives_pickle_and_npz(body, tmp_path):
     assert pickle.loads(pickle.dumps(body)).frequency_shift is None
     with pytest.raises(InputError, match="invalid given_omega"):
         body._with_given_omega(-np.asarray(body.omega))
+
+
+def test_a_body_without_parents_builds_its_tree_along_the_mesh():
+    sail = sailcore.default_sail(n_modes=3)
+    c = sail.connectivity
+    edges = set()
+    for tri in c.get("film", ()):
+        for a, b in ((0, 1), (1, 2), (2, 0)):
+            edges.add(frozenset((int(tri[a]), int(tri[b]))))
+    for k in ("beams", "cables"):
+        for e in c.get(k, ()):
+            edges.add(frozenset((int(e[0]), int(e[1]))))
+    rebuilt = ModalBody(sail.nodes, sail.mass, sail.modes, sail.omega, rotations=sail.rotations, area=sail.area,
+                        normals=sail.normals, probes=sail.probes, connectivity=c)
+    parents = np.asarray(rebuilt.parents)
+    hub = sail.probes["hub"]
+    for i, p in enumerate(parents):
+        if i != hub and p >= 0:
+            assert frozenset((i, int(p))) in edges, (i, p)
+    # shortest paths along the mesh are the FE's own tree here (the nearest-node guess gave a
+    # tip-1 stretching of -8.7e-4 m at 100 s against -1.6e-4 m)
+    assert np.array_equal(parents, np.asarray(sail.parents))

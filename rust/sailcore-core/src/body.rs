@@ -274,7 +274,13 @@ impl ModalBody {
                 validate_parents(&p, n_nodes)?;
                 p
             }
-            None => default_parents(&body.nodes, body.probes.get("hub").copied()),
+            // Along the mesh when it connects every node (shortest paths from the hub), never
+            // by geometry alone then; else the nearest-node tree.
+            None => body
+                .connectivity
+                .as_ref()
+                .and_then(|c| mesh_parents(&body.nodes, c, body.probes.get("hub").copied()))
+                .unwrap_or_else(|| default_parents(&body.nodes, body.probes.get("hub").copied())),
         };
         Ok(body)
     }
@@ -628,6 +634,55 @@ fn validate_parents(parents: &[Option<usize>], n_nodes: usize) -> Result<(), Cor
         }
     }
     Ok(())
+}
+
+/// The foreshortening path tree along a mesh: each node's parent is its predecessor on the
+/// shortest path (edge lengths |r_i − r_j|, Dijkstra; the first path found among equals) from
+/// the root (`root`, the "hub" probe, or the node nearest to O) through the edges of the
+/// film triangles, beams and cables.  `None` when the mesh does not reach every node (the
+/// caller then falls back to [`default_parents`]).
+pub fn mesh_parents(nodes: &[Vector3<f64>], mesh: &Connectivity, root: Option<usize>) -> Option<Vec<Option<usize>>> {
+    use std::cmp::Reverse;
+    use std::collections::BinaryHeap;
+    let n = nodes.len();
+    if n == 0 {
+        return None;
+    }
+    let root = root.unwrap_or_else(|| (0..n).min_by(|&a, &b| nodes[a].norm_squared().total_cmp(&nodes[b].norm_squared())).unwrap_or(0));
+    let mut adj: Vec<Vec<usize>> = vec![Vec::new(); n];
+    let mut link = |a: usize, b: usize| {
+        if a != b && a < n && b < n {
+            adj[a].push(b);
+            adj[b].push(a);
+        }
+    };
+    for t in &mesh.film {
+        link(t[0], t[1]);
+        link(t[1], t[2]);
+        link(t[2], t[0]);
+    }
+    for e in mesh.beams.iter().chain(&mesh.cables) {
+        link(e[0], e[1]);
+    }
+    let mut dist = vec![f64::INFINITY; n];
+    let mut parents = vec![None; n];
+    dist[root] = 0.0;
+    // Non-negative f64 distances order as their bit patterns.
+    let mut heap = BinaryHeap::from([Reverse((0u64, root))]);
+    while let Some(Reverse((bits, i))) = heap.pop() {
+        if f64::from_bits(bits) > dist[i] {
+            continue;
+        }
+        for &j in &adj[i] {
+            let d = dist[i] + (nodes[i] - nodes[j]).norm();
+            if d < dist[j] {
+                heap.push(Reverse((d.to_bits(), j)));
+                dist[j] = d;
+                parents[j] = Some(i);
+            }
+        }
+    }
+    dist.iter().all(|d| d.is_finite()).then_some(parents)
 }
 
 /// The default foreshortening path tree: the root is `root` (the "hub" probe) or the node
@@ -1101,6 +1156,20 @@ mod tests {
             }
         }
         assert!(default_parents(&[], None).is_empty());
+    }
+
+    #[test]
+    fn mesh_parents_follow_the_edges_not_the_geometry() {
+        // A U: 0-1-2-3; node 3 is 1 m from the root, which the nearest-node tree takes as
+        // its parent, but along the mesh it hangs from node 2 (issue 21).
+        let nodes = [Vector3::zeros(), Vector3::new(1.0, 0.0, 0.0), Vector3::new(1.0, 1.0, 0.0), Vector3::new(0.0, 1.0, 0.0)];
+        let mesh = Connectivity { beams: vec![[0, 1], [1, 2], [2, 3]], ..Default::default() };
+        assert_eq!(mesh_parents(&nodes, &mesh, Some(0)), Some(vec![None, Some(0), Some(1), Some(2)]));
+        assert_eq!(default_parents(&nodes, Some(0))[3], Some(0));
+        let partial = Connectivity { beams: vec![[0, 1], [1, 2]], ..Default::default() };
+        assert_eq!(mesh_parents(&nodes, &partial, Some(0)), None);
+        let film = Connectivity { film: vec![[0, 1, 2], [0, 2, 3]], ..Default::default() };
+        assert_eq!(mesh_parents(&nodes, &film, Some(0)), Some(vec![None, Some(0), Some(0), Some(0)]));
     }
 
     #[test]
