@@ -8,7 +8,7 @@ import numpy.typing as npt
 __all__ = [
     "SailcoreError", "InputError", "IntegrationError", "SingularMassError", "StructuralError",
     "PAPER_PRESSURE", "SOLAR_LUMINOSITY", "SPEED_OF_LIGHT",
-    "ModalBody", "MassProperties", "SolarPressure", "PointForce", "StiffnessTable", "Model", "Simulator", "LinearModel",
+    "ModalBody", "MassProperties", "SolarPressure", "PointForce", "StiffnessTable", "Model", "Simulator", "LinearModel", "CancelToken",
     "Trajectory", "SquareSail", "StructuralResult", "FilmStress", "attitude_matrices", "run_batch", "batch_thread_count",
     "example_boom_cross", "example_cantilever_beam", "example_skewed_cross",
     "fmu_archive",
@@ -88,6 +88,7 @@ class ModalBody:
     def frequency_shift(self) -> Optional[np.ndarray]: ...
     @property
     def given_omega(self) -> Optional[np.ndarray]: ...
+    def _with_given_omega(self, given_omega: npt.ArrayLike) -> ModalBody: ...
     @property
     def area(self) -> np.ndarray: ...
     @property
@@ -229,6 +230,13 @@ class Trajectory:
     def __len__(self) -> int: ...
 
 @final
+class CancelToken:
+    def __init__(self) -> None: ...
+    def cancel(self) -> None: ...
+    @property
+    def cancelled(self) -> bool: ...
+
+@final
 class LinearModel:
     @property
     def A(self) -> np.ndarray: ...
@@ -306,7 +314,7 @@ class Simulator:
     def step(
         self,
         dt: float,
-        substeps: int = 1,
+        substeps: int = ...,  # 1
         force: Optional[_Vector] = None,
         torque: Optional[_Vector] = None,
         modal_force: Optional[_Vector] = None,
@@ -389,7 +397,7 @@ class SquareSail:
     def analyze(
         self,
         pressure: float = ...,
-        n_modes: int = 10,
+        n_modes: int = ...,  # 10
         *,
         inertia_relief: bool = False,
         follower: bool = False,
@@ -400,7 +408,7 @@ class SquareSail:
     ) -> StructuralResult: ...
     def nonlinear_body(
         self,
-        n_modes: int = 3,
+        n_modes: int = ...,  # 3
         loads: Optional[Sequence[Union[SolarPressure, PointForce]]] = None,
         *,
         amplitude: float = 2.5,
@@ -409,14 +417,14 @@ class SquareSail:
         patterns: str = "loads",
         verbose: bool = False,
     ) -> ModalBody: ...
-    def condensed_restoring_force(self, body: ModalBody, q: npt.ArrayLike, *, steps: int = 6) -> np.ndarray: ...
-    def calculix_deck(self, pressure: float = ..., n_modes: int = 10) -> str: ...
+    def condensed_restoring_force(self, body: ModalBody, q: npt.ArrayLike, *, steps: int = ...) -> np.ndarray: ...  # steps = 6
+    def calculix_deck(self, pressure: float = ..., n_modes: int = ...) -> str: ...  # n_modes = 10
     def frequency_table(
         self,
         loads: Optional[npt.ArrayLike] = None,
         inertia_relief: bool = True,
         *,
-        n_modes: int = 3,
+        n_modes: int = ...,  # 3
         pressure: float = ...,
         verbose: bool = False,
         progress: Any = None,
@@ -457,12 +465,13 @@ def run_batch(
     max_steps: Optional[int] = None,
     method: str = "RK45",
     controls: Optional[Sequence[dict[str, Any]]] = None,
-    n_threads: int = 0,
+    n_threads: int = ...,  # 0
     models: Optional[Sequence[Optional[Model]]] = None,
     loads: Optional[Sequence[Optional[Sequence[Union[SolarPressure, PointForce]]]]] = None,
     progress: Optional[Callable[[float], Any]] = None,
+    cancel: Optional[CancelToken] = None,
 ) -> list[Trajectory]: ...
-def batch_thread_count(n_runs: int, n_threads: int = 0) -> int: ...
+def batch_thread_count(n_runs: int, n_threads: int = ...) -> int: ...  # n_threads = 0
 def example_boom_cross(
     *,
     boom_length: float = 106.0,

@@ -15,6 +15,8 @@ import warnings
 from dataclasses import dataclass, field
 from typing import Callable, Iterable
 
+import numpy as np
+
 from . import _core
 from ._core import InputError, IntegrationError, Model, StiffnessTable
 from .result import Result
@@ -85,6 +87,12 @@ def _named(e: TypeError) -> TypeError:
         if note.startswith("while processing "):
             return TypeError(f"invalid {note[len('while processing '):].strip(chr(39))}: {e}")
     return e
+
+
+def _not_bool(name: str, value) -> None:
+    """A count given as True/False is a mistake (True would run as 1): TypeError naming it."""
+    if isinstance(value, bool):
+        raise TypeError(f"invalid {name}: expected an integer, got bool {value!r}")
 
 
 class _instance_or_class:
@@ -165,7 +173,7 @@ class Simulator:
         ``prescribed_acceleration`` (t -> (3,), inertial, m/s²) moves O as well.
     """
 
-    __slots__ = ("_core", "model", "_prescribed", "_fitted_range")
+    __slots__ = ("_core", "model", "_prescribed", "_fitted_range", "_warned_steps", "_warned_spin")
 
     def __init__(
         self,
@@ -193,6 +201,7 @@ class Simulator:
                                               ("prescribed_acceleration", prescribed_acceleration)) if v is not None}
         self._core = _core.Simulator(model, prescribed_omega=prescribed_omega, prescribed_omega_dot=prescribed_omega_dot,
                                      prescribed_acceleration=prescribed_acceleration)
+        self._warned_steps = self._warned_spin = False
 
     # -- what it is -------------------------------------------------------------------
     @property
@@ -265,6 +274,8 @@ class Simulator:
         ``message``)."""
         from . import progress as _progress
 
+        _not_bool("max_steps", max_steps)
+        t0 = self._core.t
         held = self._core.controls
         try:
             span = float(t_end) - self._core.t
@@ -275,7 +286,7 @@ class Simulator:
         try:
             tr = self._core.run(t_end, rtol=rtol, atol=atol, t_eval=t_eval, max_step=max_step, first_step=first_step,
                                 max_steps=max_steps, method=method, progress=bar)
-        except (IntegrationError, KeyboardInterrupt) as e:  # the samples reached come along
+        except (IntegrationError, KeyboardInterrupt, SystemExit) as e:  # the samples reached come along
             if bar is not None:
                 bar.close(False)
             tr = getattr(e, "trajectory", None)
@@ -296,11 +307,67 @@ class Simulator:
             bar.close(True)
         result = Result._from_trajectory(tr, self.formulation, controls=held)
         _check_fitted_range(result.q, self._fitted_range)
+        if method.upper() != "LAWSON45" and not self._warned_steps:
+            self._warn_if_unresolved(result, float(t_end) - t0, rtol, atol)
+        if not self._warned_spin:
+            self._warn_if_spin_near_a_mode(result)
         return result
+
+    #: Spin rates above this fraction of the lowest modal frequency warn: the centrifugal
+    #: load (Ω² of the modal stiffness Ω_1²) is then beyond what linear modes about the
+    #: non-spinning state describe.
+    SPIN_WARNING_RATIO = 0.5
+
+    def _warn_if_spin_near_a_mode(self, result: Result) -> None:
+        """``RuntimeWarning`` (once per simulator) when |ω| reached ``SPIN_WARNING_RATIO`` of
+        the lowest modal frequency: at 0.05 rad/s on the coarse sail (86 % of Ω_1) the full
+        FE model's tip moved 0.449 m, the foreshortening model 0.050 m and the conventional
+        0.087 m, with only the conventional run warning (large deformation)."""
+        omega = self.model.body.omega
+        if not len(omega) or not len(result.t):
+            return
+        w1 = float(np.min(omega))
+        spin = float(np.max(np.linalg.norm(result.omega, axis=1)))
+        if w1 > 0.0 and spin > self.SPIN_WARNING_RATIO * w1:
+            self._warned_spin = True
+            warnings.warn(
+                f"the body spins at up to {spin:.3g} rad/s, {100 * spin / w1:.0f} % of the lowest modal frequency "
+                f"({w1:.3g} rad/s): the centrifugal stiffening and softening are beyond the range of modes about the "
+                f"non-spinning state, and the {self.formulation} model's deflections may be far off (compare "
+                f"SquareSail.transient)", RuntimeWarning, stacklevel=3)
+
+    def _warn_if_unresolved(self, result: Result, span: float, rtol, atol) -> None:
+        """``RuntimeWarning`` (once per simulator) when the error control cannot have resolved
+        the elastic response: it took steps longer than 1/Ω of the highest mode (fewer than 2π
+        per period: that mode is held by the method's stability bound), or, over more than
+        100/Ω_max, the modal amplitudes stayed below 100 atol (the error test then ignores
+        them while the stiff mode's phase drifts).  With 1 kHz
+        modes and a 0.01 N tip force RK45 was 27-92 % off at the default tolerances and
+        LAWSON45 0.2 % (docs/errors.md)."""
+        omega = self.model.body.omega
+        w = float(np.max(omega)) if len(omega) else 0.0
+        q = result.q
+        q_max = float(np.max(np.abs(q))) if q.size else 0.0
+        a = float(np.max(atol))
+        if result.nsteps <= 0 or w <= 0.0 or span <= 0.0 or q_max == 0.0:
+            return
+        h = span / result.nsteps
+        if h * w > 1.0:
+            why = f"the steps the error control took (mean {h:.3g} s = {h * w:.2g}/Omega) exceed 1/Omega"
+        elif q_max < 100.0 * a and w * span >= 100.0:  # over many periods of a stiff mode
+            why = f"the modal amplitudes (max |q| = {q_max:.3g}) stay below 100 atol (atol = {a:g})"
+        else:
+            return
+        self._warned_steps = True
+        warnings.warn(
+            f"the elastic response is not resolved at rtol={rtol:g}, atol={a:g}: {why} (highest mode "
+            f"{w / (2 * np.pi):.4g} Hz, period {2 * np.pi / w:.3g} s) and may be far off; use method='LAWSON45' "
+            f"or tighter tolerances (atol well below max |q|)", RuntimeWarning, stacklevel=3)
 
     def step(self, dt: float, *, force=None, torque=None, modal_force=None, substeps: int = 1) -> None:
         """Advance exactly ``dt`` with ``substeps`` fixed Dormand-Prince 5 steps (the control
         path); the given inputs are held from now on."""
+        _not_bool("substeps", substeps)
         try:
             self._core.step(dt, substeps, force, torque, modal_force)
         except TypeError as e:
@@ -404,4 +471,8 @@ class Simulator:
         return self
 
     def __repr__(self) -> str:
-        return f"Simulator({self.formulation}, n_modes={self.n_modes}, t={self._core.t:g} s)"
+        try:
+            t = f"t={self._core.t:g} s"
+        except _core.SailcoreError:  # another thread's run holds the state
+            t = "running in another thread"
+        return f"Simulator({self.formulation}, n_modes={self.n_modes}, {t})"

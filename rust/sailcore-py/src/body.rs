@@ -233,7 +233,12 @@ impl PyModalBody {
             read_array("omega", omega, &[None])?.0
         };
         let n_modes = omega.len();
-        let (modes, _) = read_array("modes", modes, &[Some(n_nodes), Some(3), Some(n_modes)])?;
+        // The modes' column count is what the other arrays must match: a wrong-length
+        // omega is blamed on omega, not on modes.
+        let (modes, modes_shape) = read_array("modes", modes, &[Some(n_nodes), Some(3), None])?;
+        if modes_shape[2] != n_modes {
+            return Err(invalid("omega", &format!("{} frequencies, one per mode (modes has shape ({n_nodes}, 3, {}))", modes_shape[2], modes_shape[2]), format!("{n_modes} values")));
+        }
         let rotations = rotations.map(|r| read_array("rotations", r, &[Some(n_nodes), Some(3), Some(n_modes)]).map(|v| v.0)).transpose()?;
         let area = area.map(|a| read_array("area", a, &[Some(n_nodes)]).map(|v| v.0)).transpose()?;
         let normals =
@@ -509,7 +514,17 @@ impl PyModalBody {
             d.set_item("restoring_cubic", b.restoring_cubic(py)?)?;
             d.set_item("fitted_range", b.fitted_range(py)?)?;
         }
+        if let Some(g) = b.given_omega(py)? {
+            d.set_item("given_omega", g)?; // frequency_shift survives (issue 21)
+        }
         Ok((py.import("sailcore._pickle")?.getattr("body")?, (d,)))
+    }
+    /// This body with the report of an earlier Ritz solve (`given_omega`, rad/s, ascending):
+    /// how a pickle or a file restores `given_omega` and `frequency_shift`.
+    fn _with_given_omega(&self, given_omega: &Bound<'_, PyAny>) -> PyResult<PyModalBody> {
+        let (g, _) = read_array("given_omega", given_omega, &[Some(self.inner.n_modes())])?;
+        let body = (*self.inner).clone().with_given_omega(g).map_err(to_py)?;
+        Ok(PyModalBody::new_handle(Arc::new(body)))
     }
     fn __repr__(&self) -> String {
         format!(

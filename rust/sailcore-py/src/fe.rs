@@ -12,12 +12,12 @@ use sailcore_fe::stress::FilmStress;
 use sailcore_fe::{Analysis, AnalysisOptions, NodeSet, ParamValue, ReferenceState, SailParams, TransientOptions, PAPER_PRESSURE};
 
 use crate::body::{cell_array, PyMassProperties, PyModalBody};
-use crate::convert::{array, count, frozen_array, read_array, read_vec3};
+use crate::convert::{array, count, frozen_array, read_array, read_vec3, Whole};
 use crate::errors::{guarded, invalid, to_py};
 use crate::loads::{node_ref, PyStiffnessTable};
 use crate::signals::SignalCheck;
 use crate::simulator::{load_spec, PyTrajectory};
-use sailcore_core::Interrupt;
+use sailcore_core::{Interrupt, LoadSpec, PressureLaw};
 
 fn param_to_py<'py>(py: Python<'py>, v: ParamValue) -> PyResult<Bound<'py, PyAny>> {
     Ok(match v {
@@ -149,13 +149,13 @@ impl PySquareSail {
     /// rigid-acceleration patterns of inertia relief).  `verbose` reports progress on stderr;
     /// `progress` shows a bar of the elapsed time (None: when interactive; True, False, or a
     /// callable f(fraction), given NaN: the analysis does not know its extent).
-    #[pyo3(signature = (pressure=PAPER_PRESSURE, n_modes=10, *, inertia_relief=false, follower=false, verbose=false, reference="pretensioned", static_correction=Vec::new(), progress=None))]
+    #[pyo3(signature = (pressure=PAPER_PRESSURE, n_modes=Whole(10), *, inertia_relief=false, follower=false, verbose=false, reference="pretensioned", static_correction=Vec::new(), progress=None))]
     #[allow(clippy::too_many_arguments)]
     fn analyze(
         &self,
         py: Python<'_>,
         pressure: f64,
-        n_modes: i128,
+        n_modes: Whole,
         inertia_relief: bool,
         follower: bool,
         verbose: bool,
@@ -196,11 +196,11 @@ impl PySquareSail {
     /// through the FE's equilibria under the real loads; "modal" applies only modal patterns
     /// M Φ f, so that every static solution lies on the condensed manifold (the loads then
     /// enter through their modal projection; the route `condensed_restoring_force` checks).
-    #[pyo3(signature = (n_modes=3, loads=None, *, amplitude=2.5, inertia_correction=true, rotational_inertia_correction=true, patterns="loads", verbose=false))]
+    #[pyo3(signature = (n_modes=Whole(3), loads=None, *, amplitude=2.5, inertia_correction=true, rotational_inertia_correction=true, patterns="loads", verbose=false))]
     fn nonlinear_body<'py>(
         &self,
         py: Python<'py>,
-        n_modes: i128,
+        n_modes: Whole,
         loads: Option<&Bound<'py, PyAny>>,
         amplitude: f64,
         inertia_correction: bool,
@@ -234,8 +234,8 @@ impl PySquareSail {
     /// multipliers, which are the modal force (the in-plane motion condensed; the second
     /// route to the fitted polynomial, docs/formulation.md §14).  `steps`: continuation
     /// steps from the pretensioned state.
-    #[pyo3(signature = (body, q, *, steps=6))]
-    fn condensed_restoring_force<'py>(&self, py: Python<'py>, body: &PyModalBody, q: &Bound<'py, PyAny>, steps: i128) -> PyResult<Bound<'py, PyAny>> {
+    #[pyo3(signature = (body, q, *, steps=Whole(6)))]
+    fn condensed_restoring_force<'py>(&self, py: Python<'py>, body: &PyModalBody, q: &Bound<'py, PyAny>, steps: Whole) -> PyResult<Bound<'py, PyAny>> {
         let n = body.inner.n_modes();
         let (flat, shape) = read_array("q", q, &[None, Some(n)])?;
         let steps = count("steps", steps, 1)?;
@@ -292,7 +292,7 @@ impl PySquareSail {
         position: Option<&Bound<'py, PyAny>>,
         velocity: Option<&Bound<'py, PyAny>>,
         omega: Option<&Bound<'py, PyAny>>,
-        max_steps: Option<i128>,
+        max_steps: Option<Whole>,
         hub_fixed: bool,
         damping: f64,
         nodes: Option<&Bound<'py, PyAny>>,
@@ -305,6 +305,12 @@ impl PySquareSail {
             Some(l) => l.try_iter()?.enumerate().map(|(i, h)| load_spec(i, &h?)).collect::<PyResult<Vec<_>>>()?,
         };
         let t_eval = t_eval.map(|t| read_array("t_eval", t, &[None]).map(|a| a.0)).transpose()?;
+        if let Some(te) = &t_eval {
+            // The samples are stored on the reduced model's terms (13 rigid states, about 6 probes).
+            let per = sailcore_core::Trajectory::bytes_per_sample(13, 6);
+            sailcore_core::limits::check_bytes("t_eval", format!("{} samples", sailcore_core::limits::count(te.len() as u64)), per.saturating_mul(te.len() as u64))
+                .map_err(to_py)?;
+        }
         let vec3 = |field: &str, v: Option<&Bound<'py, PyAny>>| -> PyResult<[f64; 3]> { Ok(v.map(|v| read_vec3(field, v)).transpose()?.map(|v| v.into()).unwrap_or([0.0; 3])) };
         let defaults = TransientOptions::default();
         let opts = TransientOptions {
@@ -325,6 +331,17 @@ impl PySquareSail {
                 None => NodeSet::None,
             },
         };
+        let varying = specs.iter().any(|l| match l {
+            LoadSpec::SolarPressure { law, .. } => matches!(law, PressureLaw::Varying { .. }),
+            LoadSpec::PointForce { scale, .. } => scale.is_some_and(|s| matches!(s.law, PressureLaw::Varying { .. })),
+        });
+        if varying && opts.position == [0.0; 3] {
+            return Err(invalid(
+                "position",
+                "the sail away from the sun for a varying load (Eq. 55, the sun at the inertial origin), e.g. position=(0, 0, 1.5254e11)",
+                "(0, 0, 0) m: at zero distance the law is singular",
+            ));
+        }
         let whole_mesh = matches!(opts.nodes, NodeSet::All);
         let params = &self.params;
         let bar = progress_bar(py, progress, Some(t_end), "SquareSail.transient", "s")?;
@@ -393,13 +410,13 @@ impl PySquareSail {
     /// (multiples of `pressure`, ascending), with pseudo inertia relief by default.  Returns
     /// the StiffnessTable the simulator's load-dependent stiffness uses.
     /// `progress`: a bar of the elapsed time (None: when interactive; True, False, a callable).
-    #[pyo3(signature = (loads=None, inertia_relief=true, *, n_modes=3, pressure=PAPER_PRESSURE, verbose=false, progress=None))]
+    #[pyo3(signature = (loads=None, inertia_relief=true, *, n_modes=Whole(3), pressure=PAPER_PRESSURE, verbose=false, progress=None))]
     fn frequency_table(
         &self,
         py: Python<'_>,
         loads: Option<&Bound<'_, PyAny>>,
         inertia_relief: bool,
-        n_modes: i128,
+        n_modes: Whole,
         pressure: f64,
         verbose: bool,
         progress: Option<&Bound<'_, PyAny>>,
@@ -433,8 +450,8 @@ impl PySquareSail {
     /// The CalculiX input deck (`.inp` text) of this sail and of the analysis `analyze` runs:
     /// the cable pretension and the `pressure` step (Pa, dead along +z), both nonlinear, then
     /// the `n_modes` lowest prestressed modes (`sailcore_fe::calculix`; `docs/formats.md`).
-    #[pyo3(signature = (pressure=PAPER_PRESSURE, n_modes=10))]
-    fn calculix_deck(&self, pressure: f64, n_modes: i128) -> PyResult<String> {
+    #[pyo3(signature = (pressure=PAPER_PRESSURE, n_modes=Whole(10)))]
+    fn calculix_deck(&self, pressure: f64, n_modes: Whole) -> PyResult<String> {
         let n_modes = count("n_modes", n_modes, 1)?;
         sailcore_fe::calculix_deck(&self.params, &sailcore_fe::DeckOptions { pressure, n_modes }).map_err(to_py)
     }

@@ -19,7 +19,7 @@ use std::sync::{Arc, Mutex};
 use std::time::{Duration, Instant};
 
 use pyo3::prelude::*;
-use sailcore_core::Interrupt;
+use sailcore_core::{Interrupt, InterruptFlag};
 
 /// How often the signal check may take the GIL.
 const SIGNAL_PERIOD: Duration = Duration::from_millis(50);
@@ -130,11 +130,42 @@ impl Interrupt for WatchFlag {
     }
 }
 
+/// A cancellation flag shared between the thread that waits for work on worker threads
+/// (a sweep's chunks on a `ThreadPoolExecutor`) and that work: Python delivers Ctrl-C only
+/// to the main thread, so the waiting thread calls `cancel()` and every `run_batch` given
+/// this token stops at its next poll with `KeyboardInterrupt`.
+#[pyclass(name = "CancelToken", module = "sailcore._core", frozen)]
+#[derive(Debug, Default)]
+pub struct CancelToken(pub Arc<InterruptFlag>);
+
+#[pymethods]
+impl CancelToken {
+    #[new]
+    fn py_new() -> Self {
+        CancelToken::default()
+    }
+    /// Stop the work given this token (at its next poll, within about 20 ms).
+    fn cancel(&self) {
+        self.0.raise();
+    }
+    /// Whether `cancel` was called.
+    #[getter]
+    fn cancelled(&self) -> bool {
+        self.0.interrupted()
+    }
+}
+
 /// Run `work` on a scoped thread with an interrupt flag it polls, while this thread (the
 /// GIL released) checks Python's signals every 20 ms (calling `callback(fraction)` first,
 /// when given) and raises the flag on one, and wakes as soon as the work ends.  Returns the
-/// work's value and the exception a signal handler (or the callback) raised, if any.
-pub fn watched<T: Send>(py: Python<'_>, callback: Option<&Bound<'_, PyAny>>, work: impl FnOnce(Arc<dyn Interrupt>) -> T + Send) -> (T, Option<PyErr>) {
+/// work's value and the exception a signal handler (or the callback) raised, if any; also
+/// stopped (with `KeyboardInterrupt("cancelled")`) when `cancel` is raised by another thread.
+pub fn watched<T: Send>(
+    py: Python<'_>,
+    callback: Option<&Bound<'_, PyAny>>,
+    cancel: Option<&CancelToken>,
+    work: impl FnOnce(Arc<dyn Interrupt>) -> T + Send,
+) -> (T, Option<PyErr>) {
     let callback: Option<Py<PyAny>> = callback.filter(|c| !c.is_none()).map(|c| c.clone().unbind());
     let flag = Arc::new(WatchFlag { raised: AtomicBool::new(false), fraction: Fraction::new() });
     let hook: Arc<dyn Interrupt> = flag.clone();
@@ -157,6 +188,9 @@ pub fn watched<T: Send>(py: Python<'_>, callback: Option<&Bound<'_, PyAny>>, wor
                 if raised.is_none() {
                     if let Err(e) = Python::attach(|py| check(py, callback.as_ref(), flag.fraction.get())) {
                         raised = Some(e);
+                        flag.raised.store(true, Ordering::Relaxed);
+                    } else if cancel.is_some_and(|c| c.0.interrupted()) {
+                        raised = Some(pyo3::exceptions::PyKeyboardInterrupt::new_err("cancelled"));
                         flag.raised.store(true, Ordering::Relaxed);
                     }
                 }
