@@ -30,7 +30,7 @@ import sailcore.plotting
 P = sailcore.PAPER_PRESSURE
 AU = 1.5254e11
 MESHES = {"coarse": dict(film_divisions=6, boom_elements=12), "default": {},
-          "fine": dict(film_divisions=16, boom_elements=32), "tiny": dict(film_divisions=2, boom_elements=6)}
+          "fine": dict(film_divisions=14, boom_elements=28), "tiny": dict(film_divisions=2, boom_elements=6)}
 
 
 def cases() -> dict:
