@@ -206,7 +206,7 @@ def write_vtk(directory, body, result=None, *, name: str = "result", stride: int
         raise NotADirectoryError(f"{directory}: cannot write VTK files: not a folder")
     if not directory.parent.is_dir():
         raise FileNotFoundError(f"{directory}: cannot write VTK files: no such folder {str(directory.parent)!r}")
-    if result is not None:
+    if result is not None and not own:  # a full run drawn on its own mesh is its own body
         _check_result_of(body, result)
     directory.mkdir(exist_ok=True)
     written = [] if body is None or not modes else _write_body(meshio, directory, body, mode_scale)
