@@ -19,6 +19,18 @@ def _ctrl_c_after(seconds):
     return subprocess.Popen(["sh", "-c", f"sleep {seconds}; kill -INT {os.getpid()}"])
 
 
+@pytest.fixture(autouse=True)
+def python_handles_ctrl_c():
+    """Python's own SIGINT handler (KeyboardInterrupt), whatever the process inherited: a
+    shell's background job (CI started with `&`, nohup) hands its children SIGINT ignored,
+    and Python then leaves it ignored, so no Ctrl-C would ever arrive."""
+    import signal
+
+    previous = signal.signal(signal.SIGINT, signal.default_int_handler)
+    yield
+    signal.signal(signal.SIGINT, previous)
+
+
 @pytest.fixture(scope="module")
 def model():
     body = examples.boom_cross(n_elements=4, n_modes=3)

@@ -156,6 +156,9 @@ _SWEEP_SCRIPT = textwrap.dedent("""
     import sailcore
     from sailcore import examples
     from sailcore.sweeps import Case, sweep
+    # Ctrl-C raises KeyboardInterrupt even when started from a shell's background job,
+    # which hands its children SIGINT ignored (and Python then leaves it so)
+    signal.signal(signal.SIGINT, signal.default_int_handler)
     body = examples.boom_cross(n_elements=4, n_modes=3)
     cases = [Case(body, t_end=1e9, loads=(sailcore.SolarPressure(),)) for _ in range(8)]
     threading.Timer(0.5, lambda: os.kill(os.getpid(), signal.SIGINT)).start()
