@@ -212,6 +212,14 @@ def test_it_saves_loads_pickles_steps_linearises_and_checkpoints(body, loads, tm
     np.testing.assert_allclose(batch[0].q[-1], fresh.run(10.0).q[-1], rtol=1e-9, atol=1e-12)
 
 
+def test_a_nonlinear_body_under_a_linear_formulation_says_its_fit_is_unused(body):
+    with pytest.warns(UserWarning, match="formulation='nonlinear'"):
+        sailcore.Simulator(body, formulation="foreshortening")
+    with warnings.catch_warnings():
+        warnings.simplefilter("error", UserWarning)
+        sailcore.Simulator(body, formulation="nonlinear")
+
+
 def test_bad_nonlinear_input_is_refused_by_name(body, sail):
     with pytest.raises(ValueError, match="formulation"):
         sailcore.Simulator(sail.analyze(P, 3).body, formulation="nonlinear")

@@ -197,6 +197,11 @@ class Simulator:
             raise TypeError(f"invalid body: expected a sailcore.ModalBody or Model, got {type(body).__name__}")
         self.model = model
         self._fitted_range = model.body.fitted_range if model.formulation == "nonlinear" else None
+        if model.body.is_nonlinear and model.formulation != "nonlinear":
+            # the fit would silently do nothing: only the basis' modes and Ω are used
+            warnings.warn(f"the body carries the nonlinear terms of a fit, which the {model.formulation!r} formulation "
+                          f"ignores (it uses the body's modes and frequencies only): pass formulation='nonlinear' to "
+                          f"use them", UserWarning, stacklevel=2)
         self._prescribed = {k: v for k, v in (("prescribed_omega", prescribed_omega), ("prescribed_omega_dot", prescribed_omega_dot),
                                               ("prescribed_acceleration", prescribed_acceleration)) if v is not None}
         self._core = _core.Simulator(model, prescribed_omega=prescribed_omega, prescribed_omega_dot=prescribed_omega_dot,

@@ -707,12 +707,13 @@ pub fn condensed_restoring_force(params: &SailParams, body: &ModalBody, points: 
         let mut lambda = vec![0.0; n];
         for step in 1..=steps.max(1) {
             let target: Vec<f64> = point.iter().map(|v| v * step as f64 / steps.max(1) as f64).collect();
-            let mut converged = false;
+            let (mut converged, mut last_residual) = (false, f64::NAN);
             for _ in 0..40 {
                 asm.evaluate(&model, &u, &mut f_int, Some(&mut vals));
                 let r1: Vec<f64> = (0..n_free).map(|i| (0..n).map(|k| c[k][i] * lambda[k]).sum::<f64>() - f_int[asm.free_dofs[i]]).collect();
                 let r2: Vec<f64> = (0..n).map(|k| target[k] - asm.free_dofs.iter().enumerate().map(|(i, &d)| c[k][i] * (u[d] - u0[d])).sum::<f64>()).collect();
                 let r1n = r1.iter().map(|v| v * v).sum::<f64>().sqrt();
+                last_residual = r1n;
                 let r2n = r2.iter().zip(&target).map(|(r, t)| (r / t.abs().max(1.0)).powi(2)).sum::<f64>().sqrt();
                 if r1n <= tol && r2n <= 1e-12 {
                     converged = true;
@@ -738,7 +739,7 @@ pub fn condensed_restoring_force(params: &SailParams, body: &ModalBody, points: 
                     step: format!("condensed statics at q[{pi}]"),
                     load_factor: step as f64 / steps.max(1) as f64,
                     converged_load_factor: (step - 1) as f64 / steps.max(1) as f64,
-                    residual: f64::NAN,
+                    residual: last_residual,
                     tolerance: tol,
                     iterations: 40,
                 });
