@@ -19,130 +19,17 @@
 
 use std::ops::Range;
 
-use nalgebra::{Matrix3, Quaternion, RealField, UnitQuaternion, Vector3};
+use nalgebra::{Matrix3, Vector3};
 
 use crate::error::CoreError;
 use crate::integrals::ModalIntegrals;
+use crate::layout::Layout;
 use crate::loads::{GeneralisedForce, LoadTerm};
 use crate::model::Model;
-use crate::pair_sums::{self, sum, PairTable};
+use crate::pair_sums::{self, sum, PairSums};
 use crate::prescribed::{self, PrescribedMotion};
-
-/// Where each block of the state vector y sits for n modes (the table in the module docs):
-/// the only place the offsets are written.
-#[derive(Clone, Copy, Debug, PartialEq, Eq, Hash)]
-pub struct Layout {
-    n_modes: usize,
-}
-
-impl Layout {
-    /// The block names, in their order in y.
-    pub const FIELDS: [&'static str; 6] = ["position", "quaternion", "q", "velocity", "omega", "qdot"];
-
-    /// The layout of a model of `n_modes` modes.
-    #[inline]
-    pub const fn new(n_modes: usize) -> Self {
-        Layout { n_modes }
-    }
-    /// Number of modes n.
-    #[inline]
-    pub const fn n_modes(&self) -> usize {
-        self.n_modes
-    }
-    /// R_O (3), inertial, m.
-    #[inline]
-    pub const fn position(&self) -> Range<usize> {
-        0..3
-    }
-    /// Euler parameters Λ = (λ0, λ1, λ2, λ3) (4) of the attitude, body → inertial.
-    #[inline]
-    pub const fn quaternion(&self) -> Range<usize> {
-        3..7
-    }
-    /// Modal coordinates q (n).
-    #[inline]
-    pub const fn q(&self) -> Range<usize> {
-        7..7 + self.n_modes
-    }
-    /// Ṙ_O (3), inertial, m/s.
-    #[inline]
-    pub const fn velocity(&self) -> Range<usize> {
-        7 + self.n_modes..10 + self.n_modes
-    }
-    /// ω (3), body frame, rad/s.
-    #[inline]
-    pub const fn omega(&self) -> Range<usize> {
-        10 + self.n_modes..13 + self.n_modes
-    }
-    /// Modal rates q̇ (n).
-    #[inline]
-    pub const fn qdot(&self) -> Range<usize> {
-        13 + self.n_modes..13 + 2 * self.n_modes
-    }
-    /// Length of y, 13 + 2n.
-    #[inline]
-    pub const fn dim(&self) -> usize {
-        13 + 2 * self.n_modes
-    }
-    /// The range of the block named `field` (one of [`FIELDS`](Self::FIELDS)).
-    pub fn range(&self, field: &str) -> Option<Range<usize>> {
-        self.blocks().into_iter().find(|(name, _)| *name == field).map(|(_, r)| r)
-    }
-    /// Every block with its name, in the order of y.
-    pub fn blocks(&self) -> [(&'static str, Range<usize>); 6] {
-        let f = Self::FIELDS;
-        [(f[0], self.position()), (f[1], self.quaternion()), (f[2], self.q()), (f[3], self.velocity()), (f[4], self.omega()), (f[5], self.qdot())]
-    }
-}
-
-/// The scalar the right-hand side is written in: `f64` for simulation, and a dual number
-/// (`num_dual::Dual64`) for its exact derivatives (the Jacobians of `linear.rs`).  One
-/// definition of the equations serves both; for `f64` the conversions of the constants
-/// below compile to nothing.
-pub trait Real: RealField + Copy {
-    /// A constant of the model (f64) as this scalar.
-    fn of(x: f64) -> Self;
-
-    /// The O(n²) pair sums of the right-hand side (`crate::pair_sums`) in this scalar:
-    /// the generic loop, which f64 replaces by its SIMD kernel (`backward`: the order of
-    /// its blocks, which changes no result).
-    #[doc(hidden)]
-    #[inline]
-    fn pair_sums(table: &PairTable, q: &[Self], qd: &[Self], out: &mut [Self], _backward: bool) {
-        pair_sums::pair_sums_scalar(table, q, qd, out)
-    }
-}
-
-impl Real for f64 {
-    #[inline(always)]
-    fn of(x: f64) -> f64 {
-        x
-    }
-
-    #[inline]
-    fn pair_sums(table: &PairTable, q: &[f64], qd: &[f64], out: &mut [f64], backward: bool) {
-        pair_sums::pair_sums_simd(table, q, qd, out, backward)
-    }
-}
-
-impl Real for num_dual::Dual64 {
-    #[inline(always)]
-    fn of(x: f64) -> Self {
-        num_dual::Dual64::from(x)
-    }
-}
-
-/// A constant of the model (f64) as the scalar `T`.
-#[inline(always)]
-pub(crate) fn c<T: Real>(x: f64) -> T {
-    T::of(x)
-}
-
-/// A constant 3-vector of the model as `T`.
-#[inline(always)]
-pub(crate) fn cv<T: Real>(v: &Vector3<f64>) -> Vector3<T> {
-    Vector3::new(c(v.x), c(v.y), c(v.z))
-}
+use crate::scalar::attitude_matrix;
+use crate::scalar::{c, cv, Real};
 
 /// The 3-vector in `y[r]` (`r` a 3-long block of [`Layout`]).
 #[inline(always)]
@@ -190,20 +77,6 @@ impl<'a, T: Real> Drive<'a, T> {
     pub fn free(controls: &'a Controls<T>) -> Self {
         Drive { controls, prescribed: None, origin: Vector3::zeros() }
     }
-}
-
-/// Body→inertial rotation matrix A of Euler parameters (λ0, λ1, λ2, λ3) (normalised here).
-///
-/// nalgebra's rotation matrix of the unit quaternion λ0 + λ1 i + λ2 j + λ3 k.  We
-/// normalise with Σ λ_i² summed in the order λ0, λ1, λ2, λ3 instead of calling
-/// `UnitQuaternion::from_quaternion`, whose norm sums λ1, λ2, λ3, λ0 and so differs in the
-/// last bit for about one state in seven: this keeps every trajectory bit-for-bit what it
-/// was (and costs the same, 4 ns).
-#[inline]
-pub fn attitude_matrix<T: Real>(l: &[T]) -> Matrix3<T> {
-    let norm = (l[0] * l[0] + l[1] * l[1] + l[2] * l[2] + l[3] * l[3]).sqrt();
-    let unit = Quaternion::new(l[0] / norm, l[1] / norm, l[2] / norm, l[3] / norm);
-    UnitQuaternion::new_unchecked(unit).to_rotation_matrix().into_inner()
 }
 
 /// Scratch of the right-hand side, sized once from the model (no allocation per call).
@@ -289,7 +162,7 @@ struct ModalSums<T: Real> {
 /// `Q_f,k = F_k + p (bq_k − Σ_l bh_kl q_l) − K_k q_k + ½ ∂_k(ωᵀJω) + 2 Σ_l (ω·W_kl) q̇_l`
 /// with `F` = `modal_force` (n, or empty) and `p` the total uniform pressure.
 #[inline]
-fn modal_pass<T: Real>(ints: &ModalIntegrals, ws: &mut Workspace<T>, q: &[T], qd: &[T], omega: &Vector3<T>, modal_force: &[T], p: T) -> ModalSums<T> {
+fn modal_pass<T: PairSums>(ints: &ModalIntegrals, ws: &mut Workspace<T>, q: &[T], qd: &[T], omega: &Vector3<T>, modal_force: &[T], p: T) -> ModalSums<T> {
     let n = ints.n;
     let (q, qd) = (&q[..n], &qd[..n]);
     T::pair_sums(&ints.pairs, q, qd, &mut ws.sums, ws.backward);
@@ -366,7 +239,7 @@ pub fn rhs(model: &Model, ws: &mut Workspace, t: f64, y: &[f64], drive: &Drive<'
 /// The right-hand side of Eq. 51 in any scalar [`Real`]: `f64` for simulation ([`rhs`]), a
 /// dual number for its exact derivatives (the Jacobians of [`crate::linear`]).  The one
 /// definition of the equations of motion.
-pub fn rhs_generic<T: Real>(model: &Model, ws: &mut Workspace<T>, t: f64, y: &[T], drive: &Drive<'_, T>, dydt: &mut [T]) -> Result<(), CoreError> {
+pub fn rhs_generic<T: PairSums>(model: &Model, ws: &mut Workspace<T>, t: f64, y: &[T], drive: &Drive<'_, T>, dydt: &mut [T]) -> Result<(), CoreError> {
     let ints = &model.ints;
     let n = ints.n;
     let lay = Layout::new(n);
@@ -601,48 +474,4 @@ pub fn invariants(model: &Model, ws: &mut Workspace, t: f64, y: &[f64], drive: &
     }
     let lin = a * p;
     Ok(Invariants { energy: kinetic + strain, linear_momentum: lin, angular_momentum: pos.cross(&lin) + a * h })
-}
-
-#[cfg(test)]
-mod tests {
-    use super::*;
-
-    #[test]
-    fn attitude_matrix_is_a_rotation_and_matches_the_axis_angle_form() {
-        let angle: f64 = 0.7;
-        let axis = Vector3::new(1.0, -2.0, 0.5).normalize();
-        let l = [(angle / 2.0).cos(), axis.x * (angle / 2.0).sin(), axis.y * (angle / 2.0).sin(), axis.z * (angle / 2.0).sin()];
-        let a = attitude_matrix(&l);
-        let r = nalgebra::Rotation3::from_axis_angle(&nalgebra::Unit::new_normalize(axis), angle);
-        assert!((a - r.into_inner()).norm() < 1e-14);
-        // Not normalised: the same rotation, and nalgebra's own normalisation to round-off.
-        let scaled = l.map(|v| 1.3 * v);
-        assert!((attitude_matrix(&scaled) - a).norm() < 1e-15);
-        let from_quaternion = UnitQuaternion::from_quaternion(Quaternion::new(scaled[0], scaled[1], scaled[2], scaled[3]));
-        assert!((attitude_matrix(&scaled) - from_quaternion.to_rotation_matrix().into_inner()).norm() < 1e-15);
-    }
-
-    #[test]
-    fn the_layout_tiles_the_state_vector_in_the_order_of_its_names() {
-        for n in [0, 1, 3, 10] {
-            let lay = Layout::new(n);
-            let blocks = lay.blocks();
-            assert_eq!(blocks.clone().map(|(name, _)| name), Layout::FIELDS);
-            let mut next = 0;
-            for (name, r) in blocks {
-                assert_eq!(r.start, next, "{name} starts where the previous block ends");
-                let len = match name {
-                    "position" | "velocity" | "omega" => 3,
-                    "quaternion" => 4,
-                    _ => n,
-                };
-                assert_eq!(r.len(), len, "{name}");
-                assert_eq!(lay.range(name), Some(r.clone()));
-                next = r.end;
-            }
-            assert_eq!(next, lay.dim());
-            assert_eq!(lay.dim(), 13 + 2 * n);
-            assert_eq!(lay.range("theta"), None);
-        }
-    }
 }

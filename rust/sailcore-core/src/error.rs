@@ -33,7 +33,7 @@ pub enum CoreError {
     #[error("interrupted at t = {} s", Num(*.t))]
     Interrupted { t: f64 },
     /// A fallible allocation of `bytes` for `what` failed (see [`crate::limits`]).
-    #[error("out of memory: {what} needs {} more", crate::limits::human_bytes(*.bytes))]
+    #[error("out of memory: {what} needs {} more", human_bytes(*.bytes))]
     OutOfMemory { what: String, bytes: u64 },
 }
 
@@ -69,5 +69,17 @@ mod tests {
         assert_eq!(e.to_string(), "invalid t_end: expected a finite time >= t = 1e300, got 1e-300");
         assert_eq!(CoreError::Interrupted { t: 2.5 }.to_string(), "interrupted at t = 2.5 s");
         assert_eq!(CoreError::Callback { t: 0.0, message: "boom".into() }.at_time(3.0).time_reached(), Some(3.0));
+    }
+}
+
+/// `bytes` as a short human figure ("2.4 GB", "512 MB").
+pub fn human_bytes(bytes: u64) -> String {
+    let b = bytes as f64;
+    if b >= 1e9 {
+        format!("{:.1} GB", b / 1e9)
+    } else if b >= 1e6 {
+        format!("{:.1} MB", b / 1e6)
+    } else {
+        format!("{:.1} kB", b / 1e3)
     }
 }

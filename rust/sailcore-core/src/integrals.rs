@@ -11,7 +11,7 @@
 use nalgebra::{Matrix3, Vector3};
 
 use crate::body::ModalBody;
-use crate::dynamics::{c, cv, Real};
+use crate::scalar::{c, cv, Real};
 use crate::nonlinear::RestoringForce;
 use crate::pair_sums::PairTable;
 

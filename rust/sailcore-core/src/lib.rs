@@ -13,6 +13,7 @@ pub mod dynamics;
 pub mod error;
 pub mod examples;
 pub mod integrals;
+pub mod layout;
 pub mod interrupt;
 pub mod limits;
 pub mod linear;
@@ -22,10 +23,12 @@ pub mod model;
 pub mod nonlinear;
 pub mod pair_sums;
 pub mod prescribed;
+pub mod scalar;
 pub mod simulator;
 
 pub use body::{BodyData, Connectivity, MassProperties, ModalBody, Orthonormalization};
-pub use dynamics::{Controls, Drive, Invariants, Layout, Workspace};
+pub use dynamics::{Controls, Drive, Invariants, Workspace};
+pub use layout::Layout;
 pub use error::CoreError;
 pub use interrupt::{Interrupt, InterruptFlag, InterruptHandle, POLL_EVALUATIONS};
 /// Compact number printing of messages (re-exported from `sailcore-ode`).

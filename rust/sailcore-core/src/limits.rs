@@ -7,6 +7,7 @@
 //! `MemoryError` — instead of an abort.  `sailcore_fe::limits` does the same for the FE
 //! model.
 
+use crate::error::human_bytes;
 use crate::error::CoreError;
 use sailcore_ode::Num;
 
@@ -18,18 +19,6 @@ pub const MAX_BYTES: u64 = 2 << 30;
 /// Largest number of substeps of one `step` (and of steps a run may need at its
 /// `max_step`): the default `max_steps` of a run.
 pub const MAX_SUBSTEPS: usize = 10_000_000;
-
-/// `bytes` as a short human figure ("2.4 GB", "512 MB").
-pub fn human_bytes(bytes: u64) -> String {
-    let b = bytes as f64;
-    if b >= 1e9 {
-        format!("{:.1} GB", b / 1e9)
-    } else if b >= 1e6 {
-        format!("{:.1} MB", b / 1e6)
-    } else {
-        format!("{:.1} kB", b / 1e3)
-    }
-}
 
 /// `Ok` when `bytes` ≤ [`MAX_BYTES`]; else an input error on `field` saying what it asked
 /// for (`got`, e.g. "200000000 samples") and the estimate.

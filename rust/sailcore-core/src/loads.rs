@@ -3,7 +3,7 @@
 use nalgebra::{Matrix3, Rotation3, Vector3};
 
 use crate::body::ModalBody;
-use crate::dynamics::{attitude_matrix, c, cv, Real};
+use crate::scalar::{attitude_matrix, c, cv, Real};
 use crate::error::CoreError;
 use crate::integrals::{ModalIntegrals, NodeTerms};
 

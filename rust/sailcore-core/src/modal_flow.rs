@@ -36,7 +36,9 @@
 use nalgebra::{DMatrix, Matrix3};
 use sailcore_ode::LinearFlow;
 
-use crate::dynamics::{attitude_matrix, mass_matrix, Layout, Workspace};
+use crate::dynamics::{mass_matrix, Workspace};
+use crate::layout::Layout;
+use crate::scalar::attitude_matrix;
 use crate::error::CoreError;
 use crate::model::Model;
 
@@ -246,7 +248,7 @@ mod tests {
 
     use crate::examples::{boom_cross, BoomCross};
     use crate::{Formulation, LoadSpec, PressureLaw, PAPER_PRESSURE};
-    use sailcore_ode::{Dopri5, FnSystem, Options};
+    use sailcore_ode::{Dopri5, FnSystem, Options, Stepper};
 
     #[test]
     fn the_closed_form_flow_is_the_flow_of_apply_for_either_sign_of_tau() {

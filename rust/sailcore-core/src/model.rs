@@ -8,7 +8,7 @@ use std::sync::Arc;
 use nalgebra::Vector3;
 
 use crate::body::ModalBody;
-use crate::dynamics::Layout;
+use crate::layout::Layout;
 use crate::error::CoreError;
 use crate::integrals::{Formulation, ModalIntegrals, NodeTerms};
 use crate::loads::{LoadSpec, LoadTerm, NodeRef, PressureLaw, SolarScale, StiffnessTable};

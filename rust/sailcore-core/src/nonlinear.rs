@@ -19,7 +19,7 @@
 //! (n(n+1)/2) and `m3 = (q_j q_k q_l)_{j≤k≤l}` (n(n+1)(n+2)/6), `g − Ω² q = B' m2 + A' m3`,
 //! where B', A' carry each monomial's number of orderings.  O(n⁴/6) per evaluation.
 
-use crate::dynamics::{c, Real};
+use crate::scalar::{c, Real};
 use crate::error::CoreError;
 
 /// Relative asymmetry accepted in E, B and A before they are refused (they are then

@@ -24,7 +24,7 @@
 
 use pulp::{Arch, Simd, WithSimd};
 
-use crate::dynamics::{c, Real};
+use crate::scalar::{c, Real};
 
 /// Rows per block of the table: the f64 lanes of one AVX-512 register (two AVX2 ones).
 pub const BLOCK: usize = 8;
@@ -412,3 +412,23 @@ mod tests {
         }
     }
 }
+
+/// The pair sums in the scalar `T`: the generic loop ([`pair_sums_scalar`]), which `f64`
+/// replaces by its SIMD kernel ([`pair_sums_simd`]; `backward`: the order of its blocks,
+/// which changes no result).
+pub trait PairSums: Real {
+    #[doc(hidden)]
+    #[inline]
+    fn pair_sums(table: &PairTable, q: &[Self], qd: &[Self], out: &mut [Self], _backward: bool) {
+        pair_sums_scalar(table, q, qd, out)
+    }
+}
+
+impl PairSums for f64 {
+    #[inline]
+    fn pair_sums(table: &PairTable, q: &[f64], qd: &[f64], out: &mut [f64], backward: bool) {
+        pair_sums_simd(table, q, qd, out, backward)
+    }
+}
+
+impl PairSums for num_dual::Dual64 {}

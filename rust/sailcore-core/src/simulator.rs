@@ -6,9 +6,10 @@ use std::ops::ControlFlow;
 use std::sync::Arc;
 
 use nalgebra::Vector3;
-use sailcore_ode::{Dop853, Dopri5, ExplicitRk, IntegrateError, IntegrateOutcome, Lawson45, Num, OdeError, OdeSystem, Options, RhsError, RkMethod, Stats};
+use sailcore_ode::{Dop853, Dopri5, Lawson45, Num, OdeError, OdeSystem, Options, RhsError, Stepper};
 
-use crate::dynamics::{self, invariants, Controls, Drive, Layout, Workspace};
+use crate::dynamics::{self, invariants, Controls, Drive, Workspace};
+use crate::layout::Layout;
 use crate::error::CoreError;
 use crate::interrupt::{Interrupt, InterruptHandle, POLL_EVALUATIONS};
 use crate::modal_flow::ModalFlow;
@@ -206,71 +207,6 @@ impl OdeSystem for System<'_> {
             self.failure = Some(e);
             RhsError::new(msg)
         })
-    }
-}
-
-/// The adaptive integrator of [`Simulator::run`]: an explicit Runge-Kutta method, or
-/// Lawson45 with the model's modal flow.
-trait RunIntegrator {
-    fn init(&mut self, t0: f64, y0: &[f64]) -> Result<(), OdeError>;
-    fn integrate<S: OdeSystem, F: FnMut(usize, f64, &[f64]) -> ControlFlow<()>>(&mut self, sys: &mut S, t_end: f64, t_eval: &[f64], callback: F) -> Result<IntegrateOutcome, IntegrateError>;
-    /// One accepted step towards `t_stop` (> t): the time reached and whether it is `t_stop`.
-    fn step_to<S: OdeSystem>(&mut self, sys: &mut S, t_stop: f64) -> Result<(f64, bool), OdeError>;
-    fn t(&self) -> f64;
-    fn y(&self) -> &[f64];
-    fn stats(&self) -> Stats;
-}
-
-impl<M: RkMethod> RunIntegrator for ExplicitRk<M> {
-    fn init(&mut self, t0: f64, y0: &[f64]) -> Result<(), OdeError> {
-        ExplicitRk::init(self, t0, y0)
-    }
-    fn integrate<S: OdeSystem, F: FnMut(usize, f64, &[f64]) -> ControlFlow<()>>(&mut self, sys: &mut S, t_end: f64, t_eval: &[f64], callback: F) -> Result<IntegrateOutcome, IntegrateError> {
-        ExplicitRk::integrate(self, sys, t_end, t_eval, callback)
-    }
-    fn step_to<S: OdeSystem>(&mut self, sys: &mut S, t_stop: f64) -> Result<(f64, bool), OdeError> {
-        if self.stop_time().is_none() {
-            self.set_stop_time(t_stop)?;
-        }
-        let rep = self.step(sys)?;
-        Ok((rep.t_new, rep.stop_reached))
-    }
-    fn t(&self) -> f64 {
-        ExplicitRk::t(self)
-    }
-    fn y(&self) -> &[f64] {
-        ExplicitRk::y(self)
-    }
-    fn stats(&self) -> Stats {
-        ExplicitRk::stats(self)
-    }
-}
-
-/// [`Lawson45`] with the flow of the model's linear part.
-struct LawsonRun {
-    rk: Lawson45,
-    flow: ModalFlow,
-}
-
-impl RunIntegrator for LawsonRun {
-    fn init(&mut self, t0: f64, y0: &[f64]) -> Result<(), OdeError> {
-        self.rk.init(t0, y0)
-    }
-    fn integrate<S: OdeSystem, F: FnMut(usize, f64, &[f64]) -> ControlFlow<()>>(&mut self, sys: &mut S, t_end: f64, t_eval: &[f64], callback: F) -> Result<IntegrateOutcome, IntegrateError> {
-        self.rk.integrate(sys, &mut self.flow, t_end, t_eval, callback)
-    }
-    fn step_to<S: OdeSystem>(&mut self, sys: &mut S, t_stop: f64) -> Result<(f64, bool), OdeError> {
-        let reached = self.rk.step(sys, &mut self.flow, t_stop)?;
-        Ok((self.rk.t(), reached))
-    }
-    fn t(&self) -> f64 {
-        self.rk.t()
-    }
-    fn y(&self) -> &[f64] {
-        self.rk.y()
-    }
-    fn stats(&self) -> Stats {
-        self.rk.stats()
     }
 }
 
@@ -552,17 +488,6 @@ impl Simulator {
         if !(t_end.is_finite() && t_end >= t0) {
             return Err(CoreError::InvalidInput { field: "t_end".into(), expected: format!("a finite time >= t = {t0}"), got: t_end.to_string() });
         }
-        if let Some(te) = t_eval {
-            if te.windows(2).any(|w| w[1] < w[0]) {
-                return Err(CoreError::InvalidInput { field: "t_eval".into(), expected: "non-decreasing times".into(), got: "an unsorted array".into() });
-            }
-            if let (Some(&a), Some(&b)) = (te.first(), te.last()) {
-                // (Messages print numbers compactly: CoreError's Display.)
-                if a < t0 || b > t_end || !a.is_finite() || !b.is_finite() {
-                    return Err(CoreError::InvalidInput { field: "t_eval".into(), expected: format!("times within [{t0}, {t_end}]"), got: format!("[{a}, {b}]") });
-                }
-            }
-        }
         self.model.check_sun_distance(&self.state.y[self.model.layout().position()])?;
         // Tolerances that accept any error (scenario rtol = 1e292, atol = 1e308 ran "fine").
         if options.rtol > 1.0 {
@@ -602,12 +527,11 @@ impl Simulator {
             first_step_limit: self.first_step_limit(),
         };
         match options.method {
-            Method::Rk45 => self.run_method(Dopri5::new(dim, opts).map_err(|e| map_ode_error(e, None))?, t_end, options, t_eval),
-            Method::Dop853 => self.run_method(Dop853::new(dim, opts).map_err(|e| map_ode_error(e, None))?, t_end, options, t_eval),
+            Method::Rk45 => self.run_method(Dopri5::new(dim, opts).map_err(|e| map_ode_error(e, None))?, t_end, t_eval),
+            Method::Dop853 => self.run_method(Dop853::new(dim, opts).map_err(|e| map_ode_error(e, None))?, t_end, t_eval),
             Method::Lawson45 => {
                 let flow = ModalFlow::new(&self.model, &mut self.ws, self.prescribed.is_some())?;
-                let rk = Lawson45::new(dim, opts).map_err(|e| map_ode_error(e, None))?;
-                self.run_method(LawsonRun { rk, flow }, t_end, options, t_eval)
+                self.run_method(Lawson45::new(dim, opts, flow).map_err(|e| map_ode_error(e, None))?, t_end, t_eval)
             }
         }
     }
@@ -627,15 +551,16 @@ impl Simulator {
     /// workspace and the drive; the output callback only appends samples.  Output arrays
     /// are reserved for `t_eval` up front and filled in place; with every-step output they
     /// grow with the steps.
-    fn run_method<I: RunIntegrator>(&mut self, mut rk: I, t_end: f64, options: &RunOptions, t_eval: Option<&[f64]>) -> Result<RunOutcome, CoreError> {
+    fn run_method<I: Stepper>(&mut self, mut rk: I, t_end: f64, t_eval: Option<&[f64]>) -> Result<RunOutcome, CoreError> {
         let t0 = self.state.t;
         let lay = self.model.layout();
+        let probes = self.model.probes.len();
         let mut traj = Trajectory::default();
         if let Some(te) = t_eval {
-            traj.try_reserve(te.len(), lay.dim(), self.model.probes.len())?;
+            traj.try_reserve(te.len(), lay.dim(), probes)?;
         }
         // Without t_eval every accepted step is stored: at most MAX_BYTES of samples.
-        let max_stored = (crate::limits::MAX_BYTES / Trajectory::bytes_per_sample(lay.dim(), self.model.probes.len())) as usize;
+        let max_stored = (crate::limits::MAX_BYTES / Trajectory::bytes_per_sample(lay.dim(), probes)) as usize;
         // The integrator carries R_O − origin (Drive::origin).
         let origin = Vector3::from_column_slice(&self.state.y[lay.position()]);
         self.scratch.copy_from_slice(&self.state.y);
@@ -644,81 +569,50 @@ impl Simulator {
         let prescribed = self.prescribed.as_deref();
         let mut sys = System::new(&self.model, &mut self.ws, Drive { controls: &self.state.controls, prescribed, origin }, self.interrupt.as_ref());
         sys.span = Some((t0, t_end));
-        let mut error = None;
-        match t_eval {
-            Some(te) => {
-                let mut sample_err = None;
-                let result = rk.integrate(&mut sys, t_end, te, |_, t, y| match push_sample(&mut traj, lay, &origin, prescribed, t, y) {
-                    Ok(()) => ControlFlow::Continue(()),
+        // A failure of the output (a prescribed ω that cannot be evaluated, the output
+        // limit, memory) ends the run as the callback's Break.
+        let mut sample_err = None;
+        let result = match t_eval {
+            Some(te) => rk.integrate(&mut sys, t_end, te, |_, t, y| match push_sample(&mut traj, lay, &origin, prescribed, t, y) {
+                Ok(()) => ControlFlow::Continue(()),
+                Err(e) => {
+                    sample_err = Some(e);
+                    ControlFlow::Break(())
+                }
+            }),
+            None => rk.integrate_every_step(&mut sys, t_end, |_, t, y| {
+                let stored = if traj.t.len() == traj.t.capacity() {
+                    let more = traj.t.len().max(64).min(max_stored.saturating_sub(traj.t.len())).max(1);
+                    traj.try_reserve(more, lay.dim(), probes)
+                } else {
+                    Ok(())
+                };
+                match stored.and_then(|()| push_sample(&mut traj, lay, &origin, prescribed, t, y)) {
                     Err(e) => {
                         sample_err = Some(e);
                         ControlFlow::Break(())
                     }
-                });
-                let failure = sys.failure.take();
-                let stats = match result {
-                    Ok(out) => out.stats,
-                    Err(e) => {
-                        error = Some(map_ode_error(e.source, failure));
-                        e.stats
-                    }
-                };
-                (traj.nfev, traj.nsteps, traj.nrejected) = (stats.nfev, stats.nsteps, stats.nrejected);
-                if error.is_none() {
-                    error = sample_err;
-                }
-            }
-            None => {
-                if let Err(e) = push_sample(&mut traj, lay, &origin, prescribed, t0, rk.y()) {
-                    error = Some(e);
-                }
-                let mut t = t0;
-                let mut steps = 0usize;
-                while t < t_end && error.is_none() {
-                    if steps >= options.max_steps {
-                        error = Some(CoreError::Integration { t, reason: format!("too many steps: {steps} taken") });
-                        break;
-                    }
-                    if traj.t.len() >= max_stored {
-                        error = Some(CoreError::Integration {
+                    Ok(()) if traj.t.len() >= max_stored && t < t_end => {
+                        sample_err = Some(CoreError::Integration {
                             t,
                             reason: format!(
                                 "output limit reached: {} samples stored ({}) without t_eval; give t_eval to store fewer samples",
                                 traj.t.len(),
-                                crate::limits::human_bytes(crate::limits::MAX_BYTES)
+                                crate::error::human_bytes(crate::limits::MAX_BYTES)
                             ),
                         });
-                        break;
+                        ControlFlow::Break(())
                     }
-                    if traj.t.len() == traj.t.capacity() {
-                        let more = traj.t.len().max(64).min(max_stored - traj.t.len()).max(1);
-                        if let Err(e) = traj.try_reserve(more, lay.dim(), self.model.probes.len()) {
-                            error = Some(e);
-                            break;
-                        }
-                    }
-                    match rk.step_to(&mut sys, t_end) {
-                        Ok((t_new, stop_reached)) => {
-                            t = t_new;
-                            steps += 1;
-                            if let Err(e) = push_sample(&mut traj, lay, &origin, prescribed, t, rk.y()) {
-                                error = Some(e);
-                                break;
-                            }
-                            if stop_reached {
-                                break;
-                            }
-                        }
-                        Err(e) => {
-                            error = Some(map_ode_error(e, sys.failure.take()));
-                            break;
-                        }
-                    }
+                    Ok(()) => ControlFlow::Continue(()),
                 }
-                let st = rk.stats();
-                (traj.nfev, traj.nsteps, traj.nrejected) = (st.nfev, st.nsteps, st.nrejected);
-            }
-        }
+            }),
+        };
+        let failure = sys.failure.take();
+        let (stats, mut error) = match result {
+            Ok(out) => (out.stats, sample_err),
+            Err(e) => (e.stats, Some(map_ode_error(e.source, failure))),
+        };
+        (traj.nfev, traj.nsteps, traj.nrejected) = (stats.nfev, stats.nsteps, stats.nrejected);
         fill_outputs(&self.model, &mut self.ws, &mut traj);
         self.state.t = rk.t();
         self.state.y.copy_from_slice(rk.y());

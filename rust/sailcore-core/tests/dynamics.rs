@@ -63,7 +63,7 @@ fn momentum_balance_with_a_follower_force_and_pressure() {
             invariants(&model, &mut ws, 0.0, y, &Drive::free(&Controls::default()), None).unwrap()
         };
         let lay = model.layout();
-        let a = sailcore_core::dynamics::attitude_matrix(&y[lay.quaternion()]);
+        let a = sailcore_core::scalar::attitude_matrix(&y[lay.quaternion()]);
         let n = model.n_modes();
         let q = &y[lay.q()];
         let terms = model.integrals().node_terms(&body, tip);
@@ -145,7 +145,7 @@ fn conventional_accelerations_satisfy_nodal_dalembert() {
     let mut ws = Workspace::new(&model);
     let mut dy = vec![0.0; y.len()];
     rhs(&model, &mut ws, 0.0, &y, &Drive::free(&Controls::default()), &mut dy).unwrap();
-    let a = sailcore_core::dynamics::attitude_matrix(&y[lay.quaternion()]);
+    let a = sailcore_core::scalar::attitude_matrix(&y[lay.quaternion()]);
     let acc_b = a.transpose() * Vector3::from_column_slice(&dy[lay.velocity()]);
     let w = Vector3::from_column_slice(&y[lay.omega()]);
     let wd = Vector3::from_column_slice(&dy[lay.omega()]);
@@ -365,7 +365,7 @@ fn a_prescribed_motion_drives_the_frame_and_only_q_responds() {
     let mut dy = vec![0.0; lay.dim()];
     rhs(&model, &mut ws, t, &y, &drive, &mut dy).unwrap();
     assert_eq!(dy[lay.omega()], [0.0, 0.01, 0.0]);
-    let a = sailcore_core::dynamics::attitude_matrix(&y[lay.quaternion()]);
+    let a = sailcore_core::scalar::attitude_matrix(&y[lay.quaternion()]);
     let acc = Vector3::from_column_slice(&dy[lay.velocity()]);
     assert!((acc - Vector3::new(1e-3, -2e-3, 0.0)).norm() < 1e-18, "{acc:?}");
     // The ω block of y does not matter; with it set to the prescribed ω, the free rhs's

@@ -1,5 +1,5 @@
 //! The crate's one error enum, [`OdeError`], the failure type of a right-hand side,
-//! [`RhsError`], and the error of the [`integrate`](crate::ExplicitRk::integrate) driver,
+//! [`RhsError`], and the error of the [`integrate`](crate::Stepper::integrate) driver,
 //! [`IntegrateError`], which keeps the time reached and the counters.
 //!
 //! Normal termination (the end time reached, a callback asking to stop) is a status
@@ -122,7 +122,7 @@ impl OdeError {
     }
 }
 
-/// Failure of the [`integrate`](crate::ExplicitRk::integrate) driver: the error, the time
+/// Failure of the [`integrate`](crate::Stepper::integrate) driver: the error, the time
 /// reached and what had been done. Every output at a `t_eval` point `<= t` was delivered to
 /// the callback before the failure (`n_output` of them), so the caller keeps a valid partial
 /// result; the integrator still holds the state at `t`.

@@ -28,14 +28,12 @@
 //! (scipy's), applied to the error `e^{hL} h Σ E_j K_j` of y.  Six evaluations of f per
 //! accepted step (FSAL), and thirteen applications of the flow.
 
-use std::ops::ControlFlow;
-
 use crate::controller::{accept_factor, min_step, reject_factor, rms_ratio};
-use crate::driver::{IntegrateOutcome, IntegrateStatus};
-use crate::error::{IntegrateError, OdeError};
+use crate::error::OdeError;
 use crate::options::Options;
 use crate::solver::check_initial;
 use crate::stats::Stats;
+use crate::stepper::{StepReport, Stepper};
 use crate::system::OdeSystem;
 use crate::tableau::{combine, DormandPrince54, RkMethod};
 
@@ -53,10 +51,11 @@ pub trait LinearFlow {
 
 const STAGES: usize = 7;
 
-/// The Lawson Dormand-Prince 5(4) integrator (see the module docs): owns its state and
-/// scratch, sized once.
+/// The Lawson Dormand-Prince 5(4) integrator (see the module docs) of a system whose linear
+/// part is `L`: owns the flow, its state and scratch, sized once.
 #[derive(Debug, Clone)]
-pub struct Lawson45 {
+pub struct Lawson45<L: LinearFlow> {
+    flow: L,
     n: usize,
     rtol: f64,
     atol: Vec<f64>,
@@ -79,20 +78,23 @@ pub struct Lawson45 {
     tmp: Vec<f64>,
     y_new: Vec<f64>,
     scale: Vec<f64>,
+    /// The dense output handed out by [`Stepper::dense_output`].
+    dense: Vec<f64>,
     stats: Stats,
     initialised: bool,
 }
 
-impl Lawson45 {
-    /// An integrator of a system of dimension `n` with `options` (validated as for
-    /// [`ExplicitRk::new`](crate::ExplicitRk::new)).
-    pub fn new(n: usize, options: Options) -> Result<Self, OdeError> {
+impl<L: LinearFlow> Lawson45<L> {
+    /// An integrator of a system of dimension `n` whose linear part has the exact flow
+    /// `flow`, with `options` (validated as for [`ExplicitRk::new`](crate::ExplicitRk::new)).
+    pub fn new(n: usize, options: Options, flow: L) -> Result<Self, OdeError> {
         if n == 0 {
             return Err(OdeError::invalid("n", ">= 1", 0));
         }
         let (rtol, atol) = options.validate(n)?;
         let v = || vec![0.0; n];
         Ok(Lawson45 {
+            flow,
             n,
             rtol,
             atol,
@@ -113,6 +115,7 @@ impl Lawson45 {
             tmp: v(),
             y_new: v(),
             scale: v(),
+            dense: v(),
             stats: Stats::default(),
             initialised: false,
         })
@@ -143,6 +146,10 @@ impl Lawson45 {
     pub fn stats(&self) -> Stats {
         self.stats
     }
+    /// The flow of the linear part.
+    pub fn flow(&self) -> &L {
+        &self.flow
+    }
 
     fn eval<S: OdeSystem>(&mut self, sys: &mut S, t_eval: f64, which: Which) -> Result<(), OdeError> {
         self.stats.nfev += 1;
@@ -166,8 +173,8 @@ impl Lawson45 {
     }
 
     /// One trial step of size h from (t, y): fills `y_new`, `k`, `fs` (= f(y_new)) and
-    /// returns the scaled error norm.
-    fn trial<S: OdeSystem, L: LinearFlow>(&mut self, sys: &mut S, flow: &mut L, h: f64) -> Result<f64, OdeError> {
+    /// returns the scaled error norm (0 without `estimate`).
+    fn trial<S: OdeSystem>(&mut self, sys: &mut S, h: f64, estimate: bool) -> Result<f64, OdeError> {
         let n = self.n;
         let t = self.t;
         let a_rows = DormandPrince54::A;
@@ -177,7 +184,7 @@ impl Lawson45 {
             combine(&self.k, n, weights, &mut self.z);
             self.z.iter_mut().for_each(|v| *v *= h);
             // Y_s = y_n + c h φ1(c h L) f_n + e^{c h L} z.
-            flow.flow(c * h, &self.z, Some(&self.f), &mut self.stage);
+            self.flow.flow(c * h, &self.z, Some(&self.f), &mut self.stage);
             for (st, y) in self.stage.iter_mut().zip(&self.y) {
                 *st += y;
             }
@@ -189,29 +196,35 @@ impl Lawson45 {
             for (d, y) in self.stage.iter_mut().zip(&self.y) {
                 *d -= y;
             }
-            flow.apply(&self.stage, &mut self.tmp);
+            self.flow.apply(&self.stage, &mut self.tmp);
             for ((d, fs), (f, l)) in self.stage.iter_mut().zip(&self.fs).zip(self.f.iter().zip(&self.tmp)) {
                 *d = fs - f - l;
             }
-            flow.flow(-c * h, &self.stage, None, &mut self.k[s * n..(s + 1) * n]);
+            self.flow.flow(-c * h, &self.stage, None, &mut self.k[s * n..(s + 1) * n]);
+        }
+        if !estimate {
+            return Ok(0.0);
         }
         // Error e^{hL} h Σ E_j K_j, scaled as scipy.
         combine(&self.k, n, &DormandPrince54::E, &mut self.z);
         self.z.iter_mut().for_each(|v| *v *= h);
-        flow.flow(h, &self.z, None, &mut self.tmp);
+        self.flow.flow(h, &self.z, None, &mut self.tmp);
         for (((s, a), y), yn) in self.scale.iter_mut().zip(&self.atol).zip(&self.y).zip(&self.y_new) {
             *s = a + y.abs().max(yn.abs()) * self.rtol;
         }
         Ok(rms_ratio(self.tmp.iter().copied(), &self.scale))
     }
 
-    /// One accepted step towards `t_stop` (landing on it exactly when reached); returns
-    /// whether it was reached.
-    pub fn step<S: OdeSystem, L: LinearFlow>(&mut self, sys: &mut S, flow: &mut L, t_stop: f64) -> Result<bool, OdeError> {
+    /// One accepted step towards `t_stop` (landing on it exactly when reached).
+    fn step_toward<S: OdeSystem>(&mut self, sys: &mut S, t_stop: f64) -> Result<StepReport, OdeError> {
         if !self.initialised {
             return Err(OdeError::NotInitialised);
         }
         let t = self.t;
+        if !(t_stop > t && t_stop.is_finite()) {
+            return Err(OdeError::invalid("t_stop", format!("a finite time > t = {t}"), t_stop));
+        }
+        let nfev0 = self.stats.nfev;
         if !self.have_f {
             self.eval(sys, t, Which::Y)?;
             if self.f.iter().any(|v| !v.is_finite()) {
@@ -219,7 +232,7 @@ impl Lawson45 {
             }
             self.have_f = true;
         }
-        flow.prepare(t, &self.y);
+        self.flow.prepare(t, &self.y);
         let mut h_abs = match self.h_abs {
             Some(h) => h,
             None => self.first_step(t_stop - t),
@@ -235,7 +248,7 @@ impl Lawson45 {
             let h_unclipped = h_abs;
             let (t_new, stop_reached) = if t + h_abs >= t_stop { (t_stop, true) } else { (t + h_abs, false) };
             let h = t_new - t;
-            let error_norm = self.trial(sys, flow, h)?;
+            let error_norm = self.trial(sys, h, true)?;
             if error_norm < 1.0 {
                 if self.y_new.iter().chain(&self.fs).any(|v| !v.is_finite()) {
                     return Err(OdeError::NonFiniteState { t });
@@ -253,7 +266,7 @@ impl Lawson45 {
                 self.h_old = h;
                 self.h_abs = Some(h_abs);
                 self.stats.nsteps += 1;
-                return Ok(stop_reached);
+                return Ok(StepReport { t_old: t, t_new, h, n_rejected, error_norm, nfev: self.stats.nfev - nfev0, stop_reached });
             }
             h_abs = h * reject_factor(error_norm, error_exponent);
             n_rejected += 1;
@@ -264,13 +277,16 @@ impl Lawson45 {
     /// The dense output at `t` within the last step: `y_old + θh φ1(θhL) f_old +
     /// e^{θhL} z(θ)` with Dormand-Prince's 4th-order continuous extension z(θ).  Uses the
     /// L of the last step: call before the next step.
-    pub fn interpolate_into<L: LinearFlow>(&mut self, flow: &mut L, t: f64, out: &mut [f64]) -> Result<(), OdeError> {
-        if !(t >= self.t_old && t <= self.t) {
-            return Err(OdeError::OutOfRange { t, t_old: self.t_old, t_new: self.t });
+    pub fn interpolate_into(&mut self, t: f64, out: &mut [f64]) -> Result<(), OdeError> {
+        if !self.initialised {
+            return Err(OdeError::NotInitialised);
         }
         if t == self.t {
             out.copy_from_slice(&self.y);
             return Ok(());
+        }
+        if !(self.stats.nsteps > 0 && t >= self.t_old && t <= self.t) {
+            return Err(OdeError::OutOfRange { t, t_old: self.t_old, t_new: self.t });
         }
         let n = self.n;
         let h = self.h_old;
@@ -280,66 +296,82 @@ impl Lawson45 {
             *wj = h * x * (p[0] + x * (p[1] + x * (p[2] + x * p[3])));
         }
         combine(&self.k, n, &w, &mut self.z);
-        flow.flow(x * h, &self.z, Some(&self.f_old), out);
+        self.flow.flow(x * h, &self.z, Some(&self.f_old), out);
         for (o, y) in out.iter_mut().zip(&self.y_old) {
             *o += y;
         }
         Ok(())
     }
 
-    /// Integrate to exactly `t_end`, calling `callback(i, t, y)` at each time of `t_eval`
-    /// (sorted, within [t, t_end]) from the dense output; as
-    /// [`ExplicitRk::integrate`](crate::ExplicitRk::integrate).
-    pub fn integrate<S, L, F>(&mut self, sys: &mut S, flow: &mut L, t_end: f64, t_eval: &[f64], mut callback: F) -> Result<IntegrateOutcome, IntegrateError>
-    where
-        S: OdeSystem,
-        L: LinearFlow,
-        F: FnMut(usize, f64, &[f64]) -> ControlFlow<()>,
-    {
-        let start = self.stats;
-        let fail = |e: OdeError, this: &Self, n_output: usize| IntegrateError { t: e.time_reached().unwrap_or(this.t), source: e, stats: this.stats.since(&start), n_output };
-        if !self.initialised {
-            return Err(fail(OdeError::NotInitialised, self, 0));
+    /// One step of exactly `h` without error control from `(t, y)`: the Lawson method's
+    /// propagated (5th-order) solution, the flow prepared at `(t, y)`.
+    fn fixed_step<S: OdeSystem>(&mut self, sys: &mut S, t: f64, y: &mut [f64], h: f64) -> Result<(), OdeError> {
+        self.t = t;
+        self.y.copy_from_slice(y);
+        self.eval(sys, t, Which::Y)?;
+        self.flow.prepare(t, &self.y);
+        self.trial(sys, h, false)?;
+        if self.y_new.iter().any(|v| !v.is_finite()) {
+            return Err(OdeError::NonFiniteState { t });
         }
-        if !(t_end >= self.t && t_end.is_finite()) {
-            return Err(fail(OdeError::invalid("t_end", format!("a finite time >= t = {}", self.t), t_end), self, 0));
+        y.copy_from_slice(&self.y_new);
+        Ok(())
+    }
+}
+
+impl<L: LinearFlow> Stepper for Lawson45<L> {
+    fn name(&self) -> &'static str {
+        "LAWSON45"
+    }
+    fn dim(&self) -> usize {
+        self.n
+    }
+    fn init(&mut self, t0: f64, y0: &[f64]) -> Result<(), OdeError> {
+        Lawson45::init(self, t0, y0)
+    }
+    fn is_initialised(&self) -> bool {
+        self.initialised
+    }
+    fn t(&self) -> f64 {
+        self.t
+    }
+    fn y(&self) -> &[f64] {
+        &self.y
+    }
+    fn stats(&self) -> Stats {
+        self.stats
+    }
+    fn options(&self) -> &Options {
+        &self.options
+    }
+    fn step_until<S: OdeSystem>(&mut self, sys: &mut S, t_stop: f64) -> Result<StepReport, OdeError> {
+        self.step_toward(sys, t_stop)
+    }
+    fn dense_output(&mut self, t: f64) -> Result<&[f64], OdeError> {
+        let mut out = std::mem::take(&mut self.dense);
+        let result = self.interpolate_into(t, &mut out);
+        self.dense = out;
+        result.map(|()| &self.dense[..])
+    }
+    /// Uses the adaptive state as scratch: call [`init`](Stepper::init) before adaptive
+    /// steps again.  Six evaluations and twelve applications of the flow per substep.
+    fn step_fixed_substeps<S: OdeSystem>(&mut self, sys: &mut S, t: f64, y: &mut [f64], h: f64, n_substeps: usize) -> Result<(), OdeError> {
+        if n_substeps == 0 {
+            return Err(OdeError::invalid("n_substeps", ">= 1", 0));
         }
-        if t_eval.iter().any(|te| !(*te >= self.t && *te <= t_end)) || t_eval.windows(2).any(|w| w[1] < w[0]) {
-            return Err(fail(OdeError::invalid("t_eval", format!("non-decreasing times in [{}, {}]", self.t, t_end), "other times"), self, 0));
+        if sys.dim() != self.n || y.len() != self.n {
+            return Err(OdeError::invalid("y", format!("{} values", self.n), format!("{} values", y.len())));
         }
-        let mut out = vec![0.0; self.n];
-        let mut i = 0;
-        let mut status = IntegrateStatus::Finished;
-        let mut deliver = |this: &mut Self, flow: &mut L, i: &mut usize| -> ControlFlow<()> {
-            while *i < t_eval.len() && t_eval[*i] <= this.t {
-                let te = t_eval[*i];
-                if te == this.t || this.stats.nsteps == 0 {
-                    out.copy_from_slice(&this.y);
-                } else {
-                    this.interpolate_into(flow, te, &mut out).expect("an output time within the last step");
-                }
-                *i += 1;
-                callback(*i - 1, te, &out)?;
-            }
-            ControlFlow::Continue(())
-        };
-        if deliver(self, flow, &mut i).is_break() {
-            status = IntegrateStatus::Stopped;
+        if !h.is_finite() {
+            return Err(OdeError::invalid("h", "a finite step", h));
         }
-        let mut n_steps = 0usize;
-        while status == IntegrateStatus::Finished && self.t < t_end {
-            if n_steps == self.options.max_num_steps {
-                return Err(fail(OdeError::TooManySteps { t: self.t, max_num_steps: n_steps }, self, i));
-            }
-            if let Err(e) = self.step(sys, flow, t_end) {
-                return Err(fail(e, self, i));
-            }
-            n_steps += 1;
-            if deliver(self, flow, &mut i).is_break() {
-                status = IntegrateStatus::Stopped;
-            }
+        self.initialised = false;
+        self.have_f = false;
+        let hs = h / n_substeps as f64;
+        for i in 0..n_substeps {
+            self.fixed_step(sys, t + i as f64 * hs, y, hs)?;
         }
-        Ok(IntegrateOutcome { status, t: self.t, stats: self.stats.since(&start), n_output: i })
+        Ok(())
     }
 }
 
@@ -351,6 +383,8 @@ enum Which {
 
 #[cfg(test)]
 mod tests {
+    use std::ops::ControlFlow;
+
     use super::*;
     use crate::system::FnSystem;
 
@@ -386,11 +420,10 @@ mod tests {
             dy[0] = y[1];
             dy[1] = -w * w * y[0] + force;
         });
-        let mut rk = Lawson45::new(2, Options::with_tol(1e-10, 1e-12)).unwrap();
+        let mut rk = Lawson45::new(2, Options::with_tol(1e-10, 1e-12), Oscillator { w }).unwrap();
         rk.init(0.0, &[0.0, 0.0]).unwrap();
-        let mut flow = Oscillator { w };
         let mut got = Vec::new();
-        let out = rk.integrate(&mut sys, &mut flow, 100.0, &[37.3, 100.0], |_, _, y| {
+        let out = rk.integrate(&mut sys, 100.0, &[37.3, 100.0], |_, _, y| {
             got.push(y[0]);
             ControlFlow::Continue(())
         });
@@ -422,10 +455,10 @@ mod tests {
         let mut errs = Vec::new();
         for h in [0.05, 0.025] {
             let opts = Options { first_step: Some(h), max_step: h, ..Options::with_tol(1.0, 1.0) };
-            let mut rk = Lawson45::new(2, opts).unwrap();
+            let mut rk = Lawson45::new(2, opts, Oscillator { w }).unwrap();
             rk.init(0.0, &y0).unwrap();
             let mut got = Vec::new();
-            rk.integrate(&mut FnSystem::new(2, f), &mut Oscillator { w }, 20.0, &[20.0], |_, _, y| {
+            rk.integrate(&mut FnSystem::new(2, f), 20.0, &[20.0], |_, _, y| {
                 got.push(y[0]);
                 ControlFlow::Continue(())
             })
@@ -438,10 +471,10 @@ mod tests {
         assert!(order > 4.5 && order < 8.0, "errors {errs:?}, order {order}");
         // Adaptive at rtol 1e-9: the global error after 64 periods within 1e-7 of the
         // amplitude (measured 3.3e-8).
-        let mut rk = Lawson45::new(2, Options::with_tol(1e-9, 1e-12)).unwrap();
+        let mut rk = Lawson45::new(2, Options::with_tol(1e-9, 1e-12), Oscillator { w }).unwrap();
         rk.init(0.0, &y0).unwrap();
         let mut got = Vec::new();
-        rk.integrate(&mut FnSystem::new(2, f), &mut Oscillator { w }, 20.0, &[7.0, 20.0], |_, _, y| {
+        rk.integrate(&mut FnSystem::new(2, f), 20.0, &[7.0, 20.0], |_, _, y| {
             got.push(y[0]);
             ControlFlow::Continue(())
         })

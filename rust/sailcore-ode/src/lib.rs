@@ -12,7 +12,9 @@
 //! * Stepping: [`init`](ExplicitRk::init), [`set_stop_time`](ExplicitRk::set_stop_time),
 //!   [`step`](ExplicitRk::step) → [`StepReport`],
 //!   [`interpolate_into`](ExplicitRk::interpolate_into).
-//! * Driver: [`integrate`](ExplicitRk::integrate) to an end time with output at `t_eval`.
+//! * [`Stepper`]: the one stepping interface every method implements (the explicit pairs
+//!   and [`Lawson45`]), with the one driver: [`integrate`](Stepper::integrate) to an end
+//!   time with output at `t_eval`, [`integrate_every_step`](Stepper::integrate_every_step).
 //! * Fixed step: [`step_fixed`](ExplicitRk::step_fixed),
 //!   [`step_fixed_substeps`](ExplicitRk::step_fixed_substeps).
 //!
@@ -25,7 +27,7 @@
 //!
 //! ```
 //! use std::ops::ControlFlow;
-//! use sailcore_ode::{Dopri5, FnSystem, Options};
+//! use sailcore_ode::{Dopri5, FnSystem, Options, Stepper};
 //!
 //! // y' = -y, y(0) = 1
 //! let mut sys = FnSystem::new(1, |_t, y: &[f64], dy: &mut [f64]| dy[0] = -y[0]);
@@ -90,7 +92,6 @@ pub mod controller;
 mod dense;
 pub mod dop853;
 pub mod dop853_coefficients;
-mod driver;
 mod error;
 mod fixed;
 pub mod lawson;
@@ -98,16 +99,17 @@ mod num;
 mod options;
 mod solver;
 mod stats;
+mod stepper;
 mod system;
 pub mod tableau;
 
 pub use dop853::{Dop853, DormandPrince853};
-pub use driver::{IntegrateOutcome, IntegrateStatus};
 pub use lawson::{Lawson45, LinearFlow};
 pub use error::{IntegrateError, OdeError, RhsError};
 pub use num::{compact_numbers, Num};
 pub use options::{Atol, Options};
-pub use solver::{Dopri5, ExplicitRk, StepReport};
+pub use solver::{Dopri5, ExplicitRk};
 pub use stats::Stats;
+pub use stepper::{IntegrateOutcome, IntegrateStatus, StepReport, Stepper};
 pub use system::{FnSystem, OdeSystem};
 pub use tableau::{DormandPrince54, RkMethod};

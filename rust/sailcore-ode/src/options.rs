@@ -44,7 +44,7 @@ pub struct Options {
     /// Largest step size, `> 0` (may be infinite). Default `f64::INFINITY`.
     pub max_step: f64,
     /// Largest number of accepted steps in one call of
-    /// [`integrate`](crate::ExplicitRk::integrate), `>= 1`. Default `usize::MAX` (no limit,
+    /// [`integrate`](crate::Stepper::integrate), `>= 1`. Default `usize::MAX` (no limit,
     /// as scipy). The stepping API leaves the loop, and so the limit, to the caller.
     pub max_num_steps: usize,
     /// Largest automatically selected first step, `> 0` (may be infinite; ignored when

@@ -10,31 +10,12 @@ use crate::controller::{accept_factor, min_step, reject_factor, rms_ratio};
 use crate::error::OdeError;
 use crate::options::Options;
 use crate::stats::Stats;
+use crate::stepper::{StepReport, Stepper};
 use crate::system::OdeSystem;
 use crate::tableau::{combine, DormandPrince54, RkMethod};
 
 /// Adaptive Dormand-Prince 5(4), scipy's `RK45`.
 pub type Dopri5 = ExplicitRk<DormandPrince54>;
-
-/// What one accepted step did.
-#[derive(Debug, Clone, Copy, PartialEq)]
-pub struct StepReport {
-    /// Time at the start of the step.
-    pub t_old: f64,
-    /// Time at the end of the step (the new current time).
-    pub t_new: f64,
-    /// Step size used, `t_new - t_old`.
-    pub h: f64,
-    /// Rejected attempts before this step was accepted.
-    pub n_rejected: usize,
-    /// Scaled error norm of the accepted step (`< 1`).
-    pub error_norm: f64,
-    /// Right-hand side evaluations of this step (initial derivative and first-step
-    /// selection included when they happened).
-    pub nfev: usize,
-    /// Whether the step ended exactly on the stop time (which is then cleared).
-    pub stop_reached: bool,
-}
 
 /// An explicit adaptive Runge-Kutta integrator for a method `M`, with its state and scratch.
 ///
@@ -447,6 +428,59 @@ impl<M: RkMethod> ExplicitRk<M> {
             n_rejected += 1;
             self.stats.nrejected += 1;
         }
+    }
+}
+
+impl<M: RkMethod> Stepper for ExplicitRk<M> {
+    fn name(&self) -> &'static str {
+        M::NAME
+    }
+    fn dim(&self) -> usize {
+        self.n
+    }
+    fn init(&mut self, t0: f64, y0: &[f64]) -> Result<(), OdeError> {
+        ExplicitRk::init(self, t0, y0)
+    }
+    fn is_initialised(&self) -> bool {
+        self.initialised
+    }
+    fn t(&self) -> f64 {
+        self.t
+    }
+    fn y(&self) -> &[f64] {
+        &self.y
+    }
+    fn stats(&self) -> Stats {
+        self.stats
+    }
+    fn options(&self) -> &Options {
+        &self.options
+    }
+    /// Sets `t_stop` as the stop time unless it is the pending one, then
+    /// [`step`](ExplicitRk::step)s.
+    fn step_until<S: OdeSystem>(&mut self, sys: &mut S, t_stop: f64) -> Result<StepReport, OdeError> {
+        if self.stop_time != Some(t_stop) {
+            self.set_stop_time(t_stop)?;
+        }
+        self.step(sys)
+    }
+    fn clear_stop_time(&mut self) {
+        self.stop_time = None;
+    }
+    fn prepare_dense<S: OdeSystem>(&mut self, sys: &mut S) -> Result<(), OdeError> {
+        ExplicitRk::prepare_dense(self, sys)
+    }
+    /// [`interpolate_into`](ExplicitRk::interpolate_into) the stage scratch (free between
+    /// steps).
+    fn dense_output(&mut self, t: f64) -> Result<&[f64], OdeError> {
+        let mut out = std::mem::take(&mut self.y_stage);
+        let result = self.interpolate_into(t, &mut out);
+        self.y_stage = out;
+        result.map(|()| &self.y_stage[..])
+    }
+    /// Leaves the adaptive state (`t()`, `y()`) untouched.
+    fn step_fixed_substeps<S: OdeSystem>(&mut self, sys: &mut S, t: f64, y: &mut [f64], h: f64, n_substeps: usize) -> Result<(), OdeError> {
+        ExplicitRk::step_fixed_substeps(self, sys, t, y, h, n_substeps)
     }
 }
 

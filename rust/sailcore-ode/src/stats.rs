@@ -1,7 +1,7 @@
 //! Counters, with scipy's names.
 
 /// Work counters. From [`stats`](crate::ExplicitRk::stats): since `init`; from
-/// [`integrate`](crate::ExplicitRk::integrate): of that call.
+/// [`integrate`](crate::Stepper::integrate): of that call.
 #[derive(Debug, Clone, Copy, Default, PartialEq, Eq)]
 pub struct Stats {
     /// Number of right-hand side evaluations (scipy's `nfev`).

@@ -14,7 +14,7 @@ use std::ops::ControlFlow;
 
 use common::scipy::{check, Case};
 use common::*;
-use sailcore_ode::{Dop853, DormandPrince853, OdeError, Options};
+use sailcore_ode::{Dop853, DormandPrince853, OdeError, Options, Stepper};
 
 #[test]
 fn decay_matches_scipy_dop853() {

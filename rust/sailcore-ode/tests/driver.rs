@@ -1,11 +1,11 @@
-//! The `integrate` driver (`src/driver.rs`).
+//! The `integrate` driver (`src/stepper.rs`).
 
 mod common;
 
 use std::ops::ControlFlow;
 
 use common::*;
-use sailcore_ode::{Dopri5, IntegrateStatus, OdeError, OdeSystem, Options, RhsError};
+use sailcore_ode::{Dopri5, IntegrateStatus, OdeError, OdeSystem, Options, RhsError, Stepper};
 
 #[test]
 fn outputs_arrive_in_order_at_the_requested_times() {

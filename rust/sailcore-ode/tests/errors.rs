@@ -5,7 +5,7 @@ mod common;
 use std::ops::ControlFlow;
 
 use common::*;
-use sailcore_ode::{Atol, Dopri5, OdeError, OdeSystem, Options, RhsError};
+use sailcore_ode::{Atol, Dopri5, OdeError, OdeSystem, Options, RhsError, Stepper};
 
 /// `y' = -y` whose right-hand side fails (a "singular mass matrix") after `t_fail`.
 struct FailsAfter(f64);

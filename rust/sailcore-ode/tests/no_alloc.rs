@@ -7,7 +7,7 @@ use std::ops::ControlFlow;
 
 use common::*;
 use sailcore_ode::alloc_count::{allocations, Counting};
-use sailcore_ode::{Dop853, Dopri5, Options};
+use sailcore_ode::{Dop853, Dopri5, Options, Stepper};
 
 #[global_allocator]
 static GLOBAL: Counting = Counting;

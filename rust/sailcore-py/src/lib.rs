@@ -24,7 +24,7 @@ fn attitude_matrices<'py>(py: Python<'py>, quaternions: &Bound<'py, PyAny>) -> P
     let (q, shape) = convert::read_array("quaternions", quaternions, &[None, Some(4)])?;
     let mut out = Vec::with_capacity(shape[0] * 9);
     for l in q.chunks_exact(4) {
-        let a = sailcore_core::dynamics::attitude_matrix(l);
+        let a = sailcore_core::scalar::attitude_matrix(l);
         for r in 0..3 {
             for c in 0..3 {
                 out.push(a[(r, c)]);

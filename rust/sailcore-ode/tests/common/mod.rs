@@ -5,7 +5,7 @@ pub mod scipy;
 
 use std::ops::ControlFlow;
 
-use sailcore_ode::{ExplicitRk, OdeSystem, Options, RhsError, RkMethod, Stats};
+use sailcore_ode::{ExplicitRk, OdeSystem, Options, RhsError, RkMethod, Stats, Stepper};
 
 /// `y' = -y`.
 pub struct Decay;
