@@ -37,3 +37,34 @@ def test_an_unknown_method_names_the_choices():
     sim = sailcore.Simulator(examples.boom_cross(n_modes=3), loads=[sailcore.SolarPressure()])
     with pytest.raises(sailcore.InputError, match="LAWSON45"):
         sim.run(1.0, method="LAWSON")
+
+
+def test_lawson45_steps_of_a_control_loop_follow_a_tight_run_where_rk45_steps_drift():
+    """step(dt, method="LAWSON45"): the loop's fixed steps at n = 20 (modes to 1 Hz) agree with a
+    tight adaptive run (the held torque in both) where RK45 steps of 0.1 s are 1e-4 off; the method
+    is held like the inputs, kept by a checkpoint, and a bad name is refused naming the field."""
+    body = examples.boom_cross(n_modes=20, in_plane=True)
+    sim = sailcore.Simulator(body, loads=[sailcore.SolarPressure()])
+    sim.set_state(omega=[1e-3, -2e-3, 5e-3], q=np.r_[0.05, np.zeros(19)])
+    sim.set_controls(torque=[0.0, 2e-5, 0.0])
+    start = sim.checkpoint()
+    ref = sailcore.Simulator.restore(start).run(200.0, rtol=1e-12, atol=1e-14, method="LAWSON45", t_eval=[200.0])
+    errors = {}
+    for method in ("LAWSON45", "RK45"):
+        s = sailcore.Simulator.restore(start)
+        s.step(0.1, method=method)
+        assert s.step_method == method
+        for _ in range(1999):
+            s.step(0.1)  # the method is held
+        scale = np.max(np.abs(ref.q[-1]))
+        errors[method] = np.max(np.abs(s.state["q"] - ref.q[-1])) / scale
+    assert errors["LAWSON45"] < 1e-9 < 1e-6 < errors["RK45"], errors
+    # Simulator(method=...), and a checkpoint keeps the method
+    s = sailcore.Simulator(body, loads=[sailcore.SolarPressure()], method="LAWSON45")
+    assert s.step_method == "LAWSON45"
+    assert sailcore.Simulator.restore(s.checkpoint()).step_method == "LAWSON45"
+    with pytest.raises(sailcore.InputError, match="method.*LAWSON45"):
+        s.step(0.1, method="lawson")
+    assert s.step_method == "LAWSON45" and s.state["t"] == 0.0
+    with pytest.raises(sailcore.InputError, match="method"):
+        sailcore.Simulator(body, method="RK4")

@@ -63,10 +63,15 @@ fn bench_step(c: &mut Criterion) {
     let sail = pressure_model(default_sail(3));
     let mut sim = control_simulator(&sail, 3);
     group.bench_function("dt0.1/default_sail/3", |b| b.iter(|| sim.step(black_box(0.1), 1).unwrap()));
-    for n in [3usize, 10] {
+    for n in [3usize, 10, 20] {
         let model = maneuver_model(n, Formulation::Foreshortening);
-        let mut sim = control_simulator(&model, 3);
-        group.bench_function(format!("dt0.1/fixture_cross/{n}"), |b| b.iter(|| sim.step(black_box(0.1), 1).unwrap()));
+        for method in [Method::Rk45, Method::Lawson45] {
+            let mut sim = control_simulator(&model, 3);
+            sim.set_step_method(method).unwrap();
+            // (RK45 keeps its old name, the baseline of earlier rounds)
+            let name = if method == Method::Rk45 { format!("dt0.1/fixture_cross/{n}") } else { format!("dt0.1/fixture_cross/{n}/{}", method.name()) };
+            group.bench_function(name, |b| b.iter(|| sim.step(black_box(0.1), 1).unwrap()));
+        }
     }
     group.finish();
 }

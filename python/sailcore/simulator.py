@@ -51,8 +51,8 @@ class Checkpoint:
     """Everything a :class:`Simulator` uses to go on, picklable: the frozen ``model`` (body,
     formulation, loads, stiffness table), the time ``t`` (s), the state vector ``state``
     (13 + 2n, exactly, blocks as ``Model.state_layout``), the held inputs ``force``,
-    ``torque`` (3,) and ``modal_force`` (n,), and the prescribed-motion callables (which
-    pickle only if they are module-level functions).  ``Simulator.restore(checkpoint)`` goes
+    ``torque`` (3,) and ``modal_force`` (n,), the prescribed-motion callables (which
+    pickle only if they are module-level functions) and the ``method`` of ``step``.  ``Simulator.restore(checkpoint)`` goes
     on bit for bit."""
 
     model: Model
@@ -62,6 +62,8 @@ class Checkpoint:
     torque: tuple
     modal_force: tuple
     prescribed: dict = field(default_factory=dict)
+    #: The method of ``Simulator.step`` (checkpoints written before it was kept: RK45).
+    method: str = "RK45"
 
     def save(self, path) -> None:
         """Write the checkpoint to ``path`` (by convention ``.ckpt``; a pickle behind a
@@ -171,6 +173,9 @@ class Simulator:
         O stays at rest and only q responds.  ``prescribed_omega_dot`` gives its derivative,
         else the core differentiates it (fourth-order central difference).
         ``prescribed_acceleration`` (t -> (3,), inertial, m/s²) moves O as well.
+    method : the method of :meth:`step`, "RK45" (default), "DOP853" or "LAWSON45" (the
+        elastic oscillators propagated exactly: many modes at a control period that RK45
+        would have to resolve with substeps; docs/formulation.md, "The Lawson integrator").
     """
 
     __slots__ = ("_core", "model", "_prescribed", "_fitted_range", "_warned_steps", "_warned_spin")
@@ -186,6 +191,7 @@ class Simulator:
         prescribed_omega: Callable | None = None,
         prescribed_omega_dot: Callable | None = None,
         prescribed_acceleration: Callable | None = None,
+        method: str = "RK45",
     ):
         if isinstance(body, Model):
             if formulation != "foreshortening" or tuple(loads) or stiffness_table is not None or damping is not None:
@@ -207,6 +213,9 @@ class Simulator:
         self._core = _core.Simulator(model, prescribed_omega=prescribed_omega, prescribed_omega_dot=prescribed_omega_dot,
                                      prescribed_acceleration=prescribed_acceleration)
         self._warned_steps = self._warned_spin = False
+        if not isinstance(method, str):
+            raise TypeError(f"invalid method: expected a str, got {type(method).__name__}")
+        self._core.step_method = method
 
     # -- what it is -------------------------------------------------------------------
     @property
@@ -369,14 +378,27 @@ class Simulator:
             f"{w / (2 * np.pi):.4g} Hz, period {2 * np.pi / w:.3g} s) and may be far off; use method='LAWSON45' "
             f"or tighter tolerances (atol well below max |q|)", RuntimeWarning, stacklevel=3)
 
-    def step(self, dt: float, *, force=None, torque=None, modal_force=None, substeps: int = 1) -> None:
-        """Advance exactly ``dt`` with ``substeps`` fixed Dormand-Prince 5 steps (the control
-        path); the given inputs are held from now on."""
+    def step(self, dt: float, *, force=None, torque=None, modal_force=None, substeps: int = 1,
+             method: str | None = None) -> None:
+        """Advance exactly ``dt`` with ``substeps`` fixed steps of ``method`` (the control
+        path, no error control); the given inputs are held from now on, and so is a given
+        ``method``.  ``method``: "RK45" (Dormand-Prince 5, six evaluations a substep),
+        "DOP853" (order 8, twelve) or "LAWSON45" (Dormand-Prince 5 on the exact flow of the
+        free-free elastic oscillators: the highest mode sets no limit on the step, which
+        pays at many modes); ``None``: the simulator's (``Simulator(..., method=...)``,
+        RK45 by default)."""
         _not_bool("substeps", substeps)
+        if method is not None and not isinstance(method, str):
+            raise TypeError(f"invalid method: expected a str, got {type(method).__name__}")
         try:
-            self._core.step(dt, substeps, force, torque, modal_force)
+            self._core.step(dt, substeps, force, torque, modal_force, method)
         except TypeError as e:
             raise _named(e) from None
+
+    @property
+    def step_method(self) -> str:
+        """The method of :meth:`step`: "RK45", "DOP853" or "LAWSON45"."""
+        return self._core.step_method
 
     def invariants(self) -> dict:
         """Energy (J) and linear / angular momentum (inertial) of the current state."""
@@ -455,7 +477,8 @@ class Simulator:
         """A picklable snapshot of everything this simulator would use to go on (time, state,
         held inputs, model, prescribed motion); :meth:`restore` continues bit for bit."""
         t, y, force, torque, modal_force = self._core._snapshot()
-        return Checkpoint(self.model, t, tuple(y), tuple(force), tuple(torque), tuple(modal_force), dict(self._prescribed))
+        return Checkpoint(self.model, t, tuple(y), tuple(force), tuple(torque), tuple(modal_force), dict(self._prescribed),
+                          self.step_method)
 
     @_instance_or_class
     def restore(cls, self, checkpoint: Checkpoint) -> "Simulator":
@@ -466,13 +489,14 @@ class Simulator:
         if not isinstance(checkpoint, Checkpoint):
             raise TypeError(f"invalid checkpoint: expected a sailcore.Checkpoint, got {type(checkpoint).__name__}")
         if self is None:
-            self = cls(checkpoint.model, **checkpoint.prescribed)
+            self = cls(checkpoint.model, **checkpoint.prescribed, method=checkpoint.method)
         elif self.model is not checkpoint.model and (self.model.formulation, self.model.n_modes) != (
                 checkpoint.model.formulation, checkpoint.model.n_modes):
             raise InputError(f"invalid checkpoint: expected one of a {self.model.formulation} model with {self.model.n_modes} modes, "
                              f"got one of a {checkpoint.model.formulation} model with {checkpoint.model.n_modes}")
         self._core._restore(checkpoint.t, list(checkpoint.state), list(checkpoint.force), list(checkpoint.torque),
                             list(checkpoint.modal_force))
+        self._core.step_method = checkpoint.method
         return self
 
     def __repr__(self) -> str:

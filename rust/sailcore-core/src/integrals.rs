@@ -57,18 +57,10 @@ pub struct ModalIntegrals {
     pub(crate) mass: f64,
     /// S_0 = Σ m_i r_i (Eq. 31, undeformed part), kg m.
     pub(crate) s0: Vector3<f64>,
-    /// C_a = Σ m_i H_i^a (Eqs. 38-39), (3 × n × n) as `[a][k * n + l]`, kg m.  This and
-    /// J1, J2 are the unpacked forms of `modes`/`pairs`, kept for the unit tests.
-    #[cfg_attr(not(test), allow(dead_code))]
-    pub(crate) c: [Vec<f64>; 3],
-    /// J_0 = Σ m_i (r_i·r_i I − r_i r_iᵀ) (Eq. 34, undeformed part), kg m².
+    /// J_0 = Σ m_i (r_i·r_i I − r_i r_iᵀ) (Eq. 34, undeformed part), kg m².  J(q) = J_0 +
+    /// Σ q_k J1[k] + Σ q_k q_l J2[k n + l] with J1[k] = ∂J/∂q_k at q = 0 (kg m, in `modes`)
+    /// and J2 (kg, in `pairs`); C_a = Σ m_i H_i^a (Eqs. 38-39, kg m) is in `pairs` too.
     pub(crate) j0: Matrix3<f64>,
-    /// J1[k] = ∂J/∂q_k at q = 0 (n), kg m.
-    #[cfg_attr(not(test), allow(dead_code))]
-    pub(crate) j1: Vec<Matrix3<f64>>,
-    /// J2[k * n + l]: J(q) = J_0 + Σ q_k J1[k] + Σ q_k q_l J2[k n + l] (n × n), kg.
-    #[cfg_attr(not(test), allow(dead_code))]
-    pub(crate) j2: Vec<Matrix3<f64>>,
     /// Pressure constants (Eqs. 19-21 with uniform pressure on fixed nodal normals):
     /// a0 = Σ A_i n_i (m²), ar = Σ A_i r_i × n_i (m³); the modal ones, aphi[k] =
     /// Σ A_i φ_ik × n_i, bq[k] = Σ A_i φ_ik · n_i, the quadratic torque coefficient aquad[kl]
@@ -367,7 +359,7 @@ impl ModalIntegrals {
             Formulation::Nonlinear => body.nonlinear().map(RestoringForce::new),
             _ => None,
         };
-        ModalIntegrals { n, formulation, mass, s0, c, j0, j1, j2, a0, ar, modes, pairs, restoring }
+        ModalIntegrals { n, formulation, mass, s0, j0, a0, ar, modes, pairs, restoring }
     }
 
     /// Number of modes n.
@@ -576,10 +568,10 @@ mod tests {
             let tip = ints.node_terms(&body, nodes - 1);
             let hx = tip.h[0][0] / (scale * scale);
             assert!((hx / tip_exact - 1.0).abs() < tol, "tip H_x {hx} vs {tip_exact} at {nodes} nodes");
-            let cx = ints.c[0][0] / (scale * scale);
+            let cx = ints.pairs.get(crate::pair_sums::component::C, 0, 0) / (scale * scale);
             assert!((cx / cx_exact - 1.0).abs() < 2.0 * tol, "C_x {cx} vs {cx_exact}");
-            assert_eq!(ints.c[1][0], 0.0);
-            assert_eq!(ints.c[2][0], 0.0);
+            assert_eq!(ints.pairs.get(1, 0, 0), 0.0);
+            assert_eq!(ints.pairs.get(2, 0, 0), 0.0);
         }
     }
 
@@ -592,7 +584,7 @@ mod tests {
         assert!((ints.s0 - p.total_mass * p.center_of_mass).norm() < 1e-12);
         assert!((ints.j0 - p.inertia).norm() < 1e-9);
         // Conventional: no foreshortening at all.
-        assert!(ints.c.iter().all(|c| c.iter().all(|&v| v == 0.0)));
+        assert!((0..3).all(|a| ints.pairs.get(a, 0, 0) == 0.0));
         // A z-mode on an x-beam: U_x = Σ m x φ enters C_r0 as −U_x in y (Eq. 33).
         let ux: f64 = (0..body.n_nodes()).map(|i| body.mass()[i] * body.node(i).x * body.mode(i, 0).z).sum();
         assert!((ints.modes[0].cr0[1] + ux).abs() < 1e-12 * ux.abs());
@@ -611,7 +603,10 @@ mod tests {
             let rho = body.node(i) + body.mode(i, 0) * q;
             exact += body.mass()[i] * (rho.norm_squared() * Matrix3::identity() - rho * rho.transpose());
         }
-        let model = ints.j0 + ints.j1[0] * q + ints.j2[0] * q * q;
+        // (J1 and J2 as the right-hand side reads them: packed symmetric, in `modes`, `pairs`)
+        let sym = |s: [f64; 6]| Matrix3::new(s[0], s[3], s[4], s[3], s[1], s[5], s[4], s[5], s[2]);
+        let j2 = sym(std::array::from_fn(|e| ints.pairs.get(crate::pair_sums::component::J2 + e, 0, 0)));
+        let model = ints.j0 + sym(ints.modes[0].j1) * q + j2 * q * q;
         assert!((model - exact).norm() < 1e-10 * exact.norm());
     }
 }

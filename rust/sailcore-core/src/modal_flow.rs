@@ -61,13 +61,40 @@ pub struct ModalFlow {
     g0: [[f64; 3]; 4],
     /// Scratch (n each): η, ζ, a, b, u1, u2.
     scratch: Vec<f64>,
+    /// The oscillator coefficients of the last [`CACHED_TAUS`] step fractions τ (a step of
+    /// LAWSON45 asks for twelve, a fixed step the same twelve every time): τ's bits, and
+    /// `oscillator(μ_j, τ)` per mode (n), filled round-robin.
+    taus: [u64; CACHED_TAUS],
+    coefficients: Vec<[f64; 5]>,
+    next_slot: usize,
 }
 
-/// `out = M x` for a row-major (rows × x.len()) matrix.
+/// The number of step fractions τ whose oscillator coefficients [`ModalFlow`] keeps.
+const CACHED_TAUS: usize = 16;
+
+/// `out = M x` for a row-major (rows × x.len()) matrix.  Four rows at a time, each summed
+/// in its own order from the left (the same sums as one row at a time, bit for bit), so
+/// that four independent chains of adds hide the latency of one.
 #[inline]
 fn matvec(m: &[f64], x: &[f64], out: &mut [f64]) {
     let cols = x.len();
-    for (o, row) in out.iter_mut().zip(m.chunks_exact(cols)) {
+    let mut rows = m.chunks_exact(4 * cols);
+    let mut outs = out.chunks_exact_mut(4);
+    for (o, four) in (&mut outs).zip(&mut rows) {
+        let (r0, rest) = four.split_at(cols);
+        let (r1, rest) = rest.split_at(cols);
+        let (r2, r3) = rest.split_at(cols);
+        let mut acc = [-0.0f64; 4];
+        for j in 0..cols {
+            let xj = x[j];
+            acc[0] += r0[j] * xj;
+            acc[1] += r1[j] * xj;
+            acc[2] += r2[j] * xj;
+            acc[3] += r3[j] * xj;
+        }
+        o.copy_from_slice(&acc);
+    }
+    for (o, row) in outs.into_remainder().iter_mut().zip(rows.remainder().chunks_exact(cols)) {
         *o = row.iter().zip(x).map(|(a, b)| a * b).sum();
     }
 }
@@ -147,7 +174,30 @@ impl ModalFlow {
             a0: Matrix3::identity(),
             g0: [[0.0, 0.0, 0.0], [0.5, 0.0, 0.0], [0.0, 0.5, 0.0], [0.0, 0.0, 0.5]],
             scratch: vec![0.0; 6 * n],
+            // NaN's bits: no τ matches until filled
+            taus: [f64::NAN.to_bits(); CACHED_TAUS],
+            coefficients: vec![[0.0; 5]; CACHED_TAUS * n],
+            next_slot: 0,
         })
+    }
+
+    /// The cache slot holding `oscillator(μ_j, τ)` of every mode (n): found, or computed
+    /// into the oldest slot (the same values either way).
+    fn cached_slot(&mut self, tau: f64) -> usize {
+        let n = self.mu.len();
+        let slot = match self.taus.iter().position(|&b| b == tau.to_bits()) {
+            Some(slot) => slot,
+            None => {
+                let slot = self.next_slot;
+                self.next_slot = (slot + 1) % CACHED_TAUS;
+                self.taus[slot] = tau.to_bits();
+                for (c, &mu) in self.coefficients[slot * n..(slot + 1) * n].iter_mut().zip(&self.mu) {
+                    *c = oscillator(mu, tau);
+                }
+                slot
+            }
+        };
+        slot
     }
 
     /// The free-free frequencies √μ_j (rad/s) of the linear part, ascending.
@@ -188,6 +238,8 @@ impl LinearFlow for ModalFlow {
     fn flow(&mut self, tau: f64, x: &[f64], f: Option<&[f64]>, out: &mut [f64]) {
         let lay = self.lay;
         let n = lay.n_modes();
+        let slot = self.cached_slot(tau);
+        let coefficients = &self.coefficients[slot * n..(slot + 1) * n];
         let (eta, rest) = self.scratch.split_at_mut(n);
         let (zeta, rest) = rest.split_at_mut(n);
         let (fa, rest) = rest.split_at_mut(n);
@@ -204,7 +256,7 @@ impl LinearFlow for ModalFlow {
         }
         for j in 0..n {
             let mu = self.mu[j];
-            let [c0, s1, c2, s3, c4] = oscillator(mu, tau);
+            let [c0, s1, c2, s3, c4] = coefficients[j];
             let (e, z, a, b) = (eta[j], zeta[j], fa[j], fb[j]);
             u1[j] = s1 * e + c2 * z + c2 * a + s3 * b;
             u2[j] = c2 * e + s3 * z + s3 * a + c4 * b;

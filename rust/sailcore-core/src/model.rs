@@ -17,7 +17,7 @@ use crate::loads::{LoadSpec, LoadTerm, NodeRef, PressureLaw, SolarScale, Stiffne
 #[derive(Debug, Clone)]
 pub struct Model {
     pub(crate) body: Arc<ModalBody>,
-    pub(crate) ints: ModalIntegrals,
+    pub(crate) ints: Arc<ModalIntegrals>,
     /// The loads as given.
     pub(crate) specs: Vec<LoadSpec>,
     /// The loads resolved against the body, one per spec.
@@ -189,7 +189,7 @@ impl Model {
                 ));
             }
         }
-        let ints = ModalIntegrals::new(&body, formulation);
+        let ints = Arc::new(ModalIntegrals::new(&body, formulation));
         let nodes: Vec<usize> = body.probes().values().copied().collect();
         let probes: Vec<(String, NodeTerms)> = body.probes().keys().cloned().zip(ints.nodes_terms(&body, &nodes)).collect();
         let (terms, stiffness) = resolve_loads(&body, &ints, &probes, loads, stiffness_table)?;

@@ -210,6 +210,16 @@ impl OdeSystem for System<'_> {
     }
 }
 
+/// The integrators of [`Simulator::step`]: RK45's always, the others built when first
+/// chosen ([`Simulator::set_step_method`]; LAWSON45's flow costs O((6 + n)³) once).
+#[derive(Clone, Debug)]
+struct FixedSteppers {
+    method: Method,
+    rk45: Dopri5,
+    dop853: Option<Dop853>,
+    lawson45: Option<Lawson45<ModalFlow>>,
+}
+
 /// A simulator of one model: the shared immutable model, an optional prescribed reference
 /// motion, the state and private scratch sized once.  Cheap to clone; clones share the
 /// model and the prescribed motion.
@@ -224,7 +234,8 @@ pub struct Simulator {
     scratch: Vec<f64>,
     /// Scratch modal forces (n): the held ones a failing `step_with` restores.
     saved_modal: Vec<f64>,
-    fixed: Dopri5,
+    /// The fixed steps of [`step`](Self::step), by [`step_method`](Self::step_method).
+    fixed: FixedSteppers,
     /// Cancellation hook of `run` and `step`.
     interrupt: Option<InterruptHandle>,
     /// The samples of a stepping run, while recording ([`start_recording`](Self::start_recording)).
@@ -338,7 +349,8 @@ impl Simulator {
         let mut y = vec![0.0; lay.dim()];
         y[lay.quaternion().start] = 1.0;
         let ws = Workspace::new(&model);
-        let fixed = Dopri5::new(lay.dim(), Options::default()).expect("default options are valid");
+        let rk45 = Dopri5::new(lay.dim(), Options::default()).expect("default options are valid");
+        let fixed = FixedSteppers { method: Method::Rk45, rk45, dop853: None, lawson45: None };
         Simulator {
             state: State { t: 0.0, y, controls: Controls { modal_force: vec![0.0; lay.n_modes()], ..Default::default() } },
             model,
@@ -633,8 +645,36 @@ impl Simulator {
         Ok(RunOutcome { trajectory: traj, error })
     }
 
-    /// Advance exactly `dt` (s, finite, > 0) with `substeps` (≥ 1) fixed Dormand-Prince 5
-    /// steps (no error control), the controls held.  Allocates nothing.  On failure the
+    /// The method of [`step`](Self::step) from now on: RK45 (the default; Dormand-Prince 5,
+    /// six evaluations a substep), DOP853 (order 8, twelve) or LAWSON45 (Lawson's
+    /// Dormand-Prince 5 on the exact flow of the free-free elastic oscillators, six
+    /// evaluations and twelve flows a substep: no stability limit from the highest mode,
+    /// docs/formulation.md, "The Lawson integrator").  Builds that method's integrator the
+    /// first time (LAWSON45: the flow of the model's linear part, O((6 + n)³) once); the
+    /// state is untouched.
+    pub fn set_step_method(&mut self, method: Method) -> Result<(), CoreError> {
+        let dim = self.model.state_dim();
+        let f = &mut self.fixed;
+        match method {
+            Method::Rk45 => {}
+            Method::Dop853 if f.dop853.is_none() => f.dop853 = Some(Dop853::new(dim, Options::default()).map_err(|e| map_ode_error(e, None))?),
+            Method::Lawson45 if f.lawson45.is_none() => {
+                let flow = ModalFlow::new(&self.model, &mut self.ws, self.prescribed.is_some())?;
+                f.lawson45 = Some(Lawson45::new(dim, Options::default(), flow).map_err(|e| map_ode_error(e, None))?);
+            }
+            _ => {}
+        }
+        f.method = method;
+        Ok(())
+    }
+
+    /// The method of [`step`](Self::step) ([`set_step_method`](Self::set_step_method)).
+    pub fn step_method(&self) -> Method {
+        self.fixed.method
+    }
+
+    /// Advance exactly `dt` (s, finite, > 0) with `substeps` (≥ 1) fixed steps of the
+    /// [`step_method`](Self::step_method) (no error control), the controls held.  Allocates nothing.  On failure the
     /// state is left unchanged and the error's `t` is the state's time.  Polls the
     /// [`set_interrupt`](Self::set_interrupt) hook (at the first evaluation and every
     /// [`POLL_EVALUATIONS`] evaluations): an interrupted step is a failed step
@@ -671,6 +711,10 @@ impl Simulator {
     fn blame_the_step(&self, e: CoreError, dt: f64, substeps: usize) -> CoreError {
         let h = dt / substeps as f64;
         let w = self.model.body().omega().iter().fold(0.0f64, |a, &w| a.max(w));
+        if self.fixed.method == Method::Lawson45 {
+            // The elastic oscillators are propagated exactly: no stability limit of theirs.
+            return e;
+        }
         match e {
             CoreError::SingularMass { t } | CoreError::Integration { t, .. } if h * w > 3.0 => CoreError::Integration {
                 t,
@@ -692,7 +736,12 @@ impl Simulator {
         let drive = Drive { controls: &self.state.controls, prescribed: self.prescribed.as_deref(), origin: Vector3::zeros() };
         let mut sys = System::new(&self.model, &mut self.ws, drive, self.interrupt.as_ref());
         let t = self.state.t;
-        let res = self.fixed.step_fixed_substeps(&mut sys, t, &mut self.scratch, dt, substeps);
+        let f = &mut self.fixed;
+        let res = match f.method {
+            Method::Rk45 => f.rk45.step_fixed_substeps(&mut sys, t, &mut self.scratch, dt, substeps),
+            Method::Dop853 => f.dop853.as_mut().expect("built by set_step_method").step_fixed_substeps(&mut sys, t, &mut self.scratch, dt, substeps),
+            Method::Lawson45 => f.lawson45.as_mut().expect("built by set_step_method").step_fixed_substeps(&mut sys, t, &mut self.scratch, dt, substeps),
+        };
         if let Err(e) = res {
             return Err(map_ode_error(e, sys.failure.take()));
         }

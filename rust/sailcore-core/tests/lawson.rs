@@ -94,3 +94,47 @@ fn lawson45_follows_a_prescribed_motion_as_rk45_at_rtol_1e_12() {
     assert!(eq <= 1e-6 && el <= 1e-6, "q {eq:e}, quaternion {el:e}");
     assert!(nfev_l < nfev_rk, "{nfev_l} >= {nfev_rk}");
 }
+
+/// Fixed LAWSON45 steps of a control loop (`set_step_method`, issue 24 item 1): 10⁵ steps
+/// of 0.1 s at n = 20 (modes to 1 Hz) agree with a tight adaptive run to 1e-8 of the range of
+/// q and of the attitude (free vibration under the pressure, spinning, a small torque held);
+/// RK45 steps of the same loop
+/// are far less accurate (they resolve the highest mode at h Ω = 0.6 with 6 evaluations).
+#[test]
+fn fixed_lawson45_steps_of_a_control_loop_agree_with_a_tight_run() {
+    let model = cross_model(20, false);
+    let w_max = model.body().omega().iter().fold(0.0f64, |a, &w| a.max(w));
+    let (dt, n_steps) = (0.1, 100_000);
+    let mut start = Simulator::new(model.clone());
+    let lay = model.layout();
+    let mut st = start.state().clone();
+    st.y[lay.omega()].copy_from_slice(&[1e-3, -2e-3, 5e-3]);
+    st.y[lay.q().start] = 0.05;
+    st.y[lay.q().start + 7] = -0.02;
+    start.set_state(st).unwrap();
+    start.update_controls(None, Some(&[0.0, 2e-5, 0.0]), None).unwrap();
+    let mut reference = start.clone();
+    let t_end = dt * n_steps as f64;
+    let grid: Vec<f64> = (0..=n_steps / 1000).map(|k| k as f64 * 1000.0 * dt).collect();
+    let out = reference.run(t_end, &RunOptions { rtol: 1e-12, atol: 1e-14, method: Method::Lawson45, ..RunOptions::default() }, Some(&grid)).unwrap();
+    assert!(out.error.is_none(), "{:?}", out.error);
+    // (the first `steps` of the loop, against the reference's samples up to there)
+    let stepped = |method, steps: usize| {
+        let mut sim = start.clone();
+        sim.set_step_method(method).unwrap();
+        assert_eq!(sim.step_method(), method);
+        let mut y = sim.state().y.clone();
+        for k in 1..=steps {
+            sim.step(dt, 1).unwrap();
+            if k % 1000 == 0 {
+                y.extend_from_slice(&sim.state().y);
+            }
+        }
+        errors(&model, &y, &out.trajectory.y)
+    };
+    let (dq, dl) = stepped(Method::Lawson45, n_steps);
+    let (dq5, dl5) = stepped(Method::Rk45, n_steps / 10);
+    eprintln!("{n_steps} steps of {dt} s, n = 20, h Ω_max = {:.2}: LAWSON45 q {dq:e} of its range, quaternion {dl:e}; RK45 (a tenth of the steps) q {dq5:e}, quaternion {dl5:e}", dt * w_max);
+    assert!(dq < 1e-8 && dl < 1e-8, "q {dq:e}, quaternion {dl:e}");
+    assert!(dq5 > 10.0 * dq, "RK45 {dq5:e} against LAWSON45 {dq:e}");
+}

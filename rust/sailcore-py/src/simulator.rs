@@ -354,7 +354,7 @@ pub(crate) fn run_options(
             return Err(invalid(field, "a finite tolerance > 0", v));
         }
     }
-    let method = Method::from_name(method).ok_or_else(|| invalid("method", "\"RK45\", \"DOP853\" or \"LAWSON45\"", format!("{method:?}")))?;
+    let method = parse_method(method)?;
     let defaults = RunOptions::default();
     Ok(RunOptions {
         rtol,
@@ -364,6 +364,11 @@ pub(crate) fn run_options(
         max_steps: max_steps.unwrap_or(defaults.max_steps),
         method,
     })
+}
+
+/// An integrator's name ("RK45", "DOP853", "LAWSON45").
+pub(crate) fn parse_method(method: &str) -> PyResult<Method> {
+    Method::from_name(method).ok_or_else(|| invalid("method", "\"RK45\", \"DOP853\" or \"LAWSON45\"", format!("{method:?}")))
 }
 
 /// The Python exception of a run's numerical failure (`.t` set by the error map), with a
@@ -801,7 +806,9 @@ impl PySimulator {
     /// Advance exactly `dt` with `substeps` fixed Dormand-Prince 5 steps, the controls held;
     /// any of `force`, `torque` (3,) and `modal_force` (n,) given are held from now on (the
     /// control loop's path: float64 arrays are read in place, nothing is allocated).
-    #[pyo3(signature = (dt, substeps=Whole(1), force=None, torque=None, modal_force=None))]
+    /// `method`: "RK45", "DOP853" or "LAWSON45", the method of this step and of the next
+    /// ones (`None`: the one in use, RK45 at first).
+    #[pyo3(signature = (dt, substeps=Whole(1), force=None, torque=None, modal_force=None, method=None))]
     fn step(
         &self,
         dt: f64,
@@ -809,10 +816,15 @@ impl PySimulator {
         force: Option<&Bound<'_, PyAny>>,
         torque: Option<&Bound<'_, PyAny>>,
         modal_force: Option<&Bound<'_, PyAny>>,
+        method: Option<&str>,
     ) -> PyResult<()> {
         let substeps = count("substeps", substeps, 1)?;
+        let method = method.map(parse_method).transpose()?;
         let mut guard = self.lock()?;
         let sim = &mut *guard;
+        if let Some(m) = method.filter(|m| *m != sim.step_method()) {
+            guarded("step", || Ok(sim.set_step_method(m)))?.map_err(|e| self.callback_or(e))?;
+        }
         if force.is_none() && torque.is_none() && modal_force.is_none() {
             return guarded("step", || Ok(sim.step(dt, substeps)))?.map_err(|e| self.callback_or(e));
         }
@@ -860,6 +872,20 @@ impl PySimulator {
     fn _restore(&self, t: f64, y: Vec<f64>, force: [f64; 3], torque: [f64; 3], modal_force: Vec<f64>) -> PyResult<()> {
         let controls = sailcore_core::Controls { force: force.into(), torque: torque.into(), modal_force };
         self.lock()?.restore(sailcore_core::State { t, y, controls }).map_err(|e| self.callback_or(e))
+    }
+
+    /// The method of `step` ("RK45" until set or a step asks for another).
+    #[getter]
+    fn get_step_method(&self) -> PyResult<&'static str> {
+        Ok(self.lock()?.step_method().name())
+    }
+
+    /// Set the method of the next steps (the state is untouched).
+    #[setter]
+    fn set_step_method(&self, method: &str) -> PyResult<()> {
+        let method = parse_method(method)?;
+        let mut sim = self.lock()?;
+        guarded("step_method", || Ok(sim.set_step_method(method)))?.map_err(|e| self.callback_or(e))
     }
 
     fn __repr__(&self) -> String {
