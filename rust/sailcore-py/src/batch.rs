@@ -13,9 +13,10 @@ use sailcore_core::{Controls, CoreError, Model, Simulator, State};
 use crate::convert::{count, read_array, read_vec3, Whole};
 use crate::errors::{guarded, invalid, to_py};
 use crate::signals::{progress_callback, watched, CancelToken};
-use crate::simulator::{failure, load_spec, run_options, warn_large_deformation, PyModel, PySimulator, PyTrajectory};
-
-const STATE_FIELDS: [&str; 7] = ["t", "position", "velocity", "quaternion", "omega", "q", "qdot"];
+use crate::model::{load_spec, PyModel};
+use crate::simulator::{failure, run_options, PySimulator};
+use crate::state::overwrite_from_dict;
+use crate::trajectory::{warn_large_deformation, PyTrajectory};
 
 /// Run B simulations of `simulator`'s model, each from `initial_states[i]` to `t_end[i]`.
 ///
@@ -155,20 +156,7 @@ fn run_batch(
             let d = item.cast::<PyDict>().map_err(|_| with_index(i, invalid(&format!("initial_states[{i}]"), "a dict of state fields", item.get_type().name().map(|n| n.to_string()).unwrap_or_default())))?;
             let mut st = start(i);
             let layout = run_models.get(i).and_then(Option::as_ref).unwrap_or(&model).layout();
-            for (k, v) in d.iter() {
-                let key: String = k.extract()?;
-                if !STATE_FIELDS.contains(&key.as_str()) {
-                    return Err(with_index(i, invalid(&format!("initial_states[{i}]"), &format!("fields among {STATE_FIELDS:?}"), format!("{key:?}"))));
-                }
-                let field = format!("initial_states[{i}].{key}");
-                if key == "t" {
-                    st.t = v.extract::<f64>().map_err(|_| with_index(i, invalid(&field, "a time in s", v.repr().map(|r| r.to_string()).unwrap_or_default())))?;
-                    continue;
-                }
-                let r = layout.range(&key).expect("a layout field");
-                let (vals, _) = read_array(&field, &v, &[Some(r.len())]).map_err(|e| with_index(i, e))?;
-                st.y[r].copy_from_slice(&vals);
-            }
+            overwrite_from_dict(&mut st, layout, &format!("initial_states[{i}]"), d).map_err(|e| with_index(i, e))?;
             states.push(st);
         }
     }

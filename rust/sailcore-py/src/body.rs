@@ -9,7 +9,7 @@ use pyo3::types::{PyDict, PyType};
 use sailcore_core::{BodyData, Connectivity, MassProperties, ModalBody};
 
 use crate::convert::{frozen_array, read_array};
-use crate::errors::{invalid, to_py};
+use crate::errors::{guarded, invalid, to_py};
 
 /// Lumped-mass modal data of one flexible body (Li, Ma & Wang 2011, Sec. II), validated and
 /// frozen: the model every simulator of the body shares.
@@ -311,7 +311,7 @@ impl PyModalBody {
             orthonormalize,
             nonlinear,
         };
-        let body = ModalBody::new(data).map_err(to_py)?;
+        let body = guarded("ModalBody", || Ok(ModalBody::new(data)))?.map_err(to_py)?;
         if let Some(o) = body.orthonormalization() {
             let (k, worst) = o.frequency_shift.iter().enumerate().fold((0, 0.0f64), |a, (k, s)| if s.abs() > a.1.abs() { (k, *s) } else { a });
             if worst.abs() > sailcore_core::body::FREQUENCY_SHIFT_WARNING {

@@ -16,7 +16,8 @@ use crate::convert::{array, count, frozen_array, read_array, read_vec3, Whole};
 use crate::errors::{guarded, invalid, to_py};
 use crate::loads::{node_ref, PyStiffnessTable};
 use crate::signals::SignalCheck;
-use crate::simulator::{load_spec, PyTrajectory};
+use crate::model::load_spec;
+use crate::trajectory::PyTrajectory;
 use sailcore_core::{Interrupt, LoadSpec, PressureLaw};
 
 fn param_to_py<'py>(py: Python<'py>, v: ParamValue) -> PyResult<Bound<'py, PyAny>> {

@@ -5,7 +5,7 @@ use pyo3::prelude::*;
 use pyo3::types::PyBytes;
 
 use crate::errors::{guarded, to_py};
-use crate::simulator::PyModel;
+use crate::model::PyModel;
 
 /// The FMU binary (the `sailcore-fmu` cdylib for this platform).
 static BINARY: &[u8] = include_bytes!(concat!(env!("OUT_DIR"), "/sailcore_fmu_binary"));

@@ -14,8 +14,11 @@ mod fe;
 mod fmu;
 mod linear;
 mod loads;
+mod model;
 mod signals;
 mod simulator;
+mod state;
+mod trajectory;
 
 /// Body → inertial rotation matrices A (T, 3, 3) of unit Euler parameters (T, 4)
 /// (λ0, λ1, λ2, λ3) — the core's own attitude matrix, for plots and post-processing.
@@ -45,9 +48,9 @@ fn _core(m: &Bound<'_, PyModule>) -> PyResult<()> {
     m.add_class::<loads::PySolarPressure>()?;
     m.add_class::<loads::PyPointForce>()?;
     m.add_class::<loads::PyStiffnessTable>()?;
-    m.add_class::<simulator::PyModel>()?;
+    m.add_class::<model::PyModel>()?;
     m.add_class::<simulator::PySimulator>()?;
-    m.add_class::<simulator::PyTrajectory>()?;
+    m.add_class::<trajectory::PyTrajectory>()?;
     m.add_class::<linear::PyLinearModel>()?;
     m.add_class::<signals::CancelToken>()?;
     m.add_function(wrap_pyfunction!(attitude_matrices, m)?)?;

@@ -2,7 +2,7 @@
 //! arrays with the names of every row and column, and its conversion to python-control.
 
 use nalgebra::DMatrix;
-use numpy::{PyArray2, PyArrayMethods};
+use numpy::PyArray2;
 use pyo3::prelude::*;
 use pyo3::types::PyDict;
 use sailcore_core::{Discretization, LinearModel};

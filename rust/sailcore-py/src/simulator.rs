@@ -1,6 +1,6 @@
-//! `Model` (the frozen reduced model, shareable), `Simulator` (its mutable state, held
-//! controls and prescribed motion) and `Trajectory` (the samples of a run).  The state's
-//! layout comes from the core's `Layout`; the physics lives in sailcore-core.
+//! `Simulator`: the mutable side of a simulation (its state, held controls and prescribed
+//! motion) over a shared `Model`.  The state's layout comes from the core's `Layout`; the
+//! physics lives in sailcore-core.
 
 use std::sync::atomic::{AtomicBool, Ordering};
 use std::sync::{Arc, Mutex, MutexGuard, TryLockError};
@@ -8,168 +8,16 @@ use std::sync::{Arc, Mutex, MutexGuard, TryLockError};
 use nalgebra::Vector3;
 use numpy::{PyArray1, PyArrayMethods};
 use pyo3::prelude::*;
-use pyo3::types::{PyDict, PyTuple};
-use sailcore_core::{
-    CoreError, Formulation, Input, Interrupt, Layout, LoadSpec, Method, Model, Output, PrescribedMotion, RunOptions, Simulator, State, Trajectory,
-};
+use pyo3::types::PyDict;
+use sailcore_core::{CoreError, Input, Interrupt, Method, Output, PrescribedMotion, RunOptions, Simulator};
 
-use crate::body::PyModalBody;
-use crate::convert::{array, count, frozen_array, read_array, read_vec3, Whole};
+use crate::convert::{count, read_array, read_vec3, Whole};
 use crate::errors::{guarded, invalid, to_py, SailcoreError};
 use crate::linear::PyLinearModel;
-use crate::loads::{PyPointForce, PySolarPressure, PyStiffnessTable};
+use crate::model::PyModel;
 use crate::signals::{progress_callback, SignalCheck};
-
-/// The frozen reduced model of one body: integral constants of a formulation, loads resolved
-/// against the body, the load-dependent stiffness.  Shared by any number of simulators.
-#[pyclass(name = "Model", module = "sailcore._core", frozen)]
-pub struct PyModel {
-    pub inner: Arc<Model>,
-    body: Py<PyModalBody>,
-    loads: Py<PyTuple>,
-    stiffness_table: Option<Py<PyStiffnessTable>>,
-}
-
-/// The core description of a load handle.
-pub(crate) fn load_spec(i: usize, load: &Bound<'_, PyAny>) -> PyResult<LoadSpec> {
-    if let Ok(p) = load.cast::<PySolarPressure>() {
-        return Ok(p.get().spec());
-    }
-    if let Ok(f) = load.cast::<PyPointForce>() {
-        return Ok(f.get().spec());
-    }
-    let got = load.get_type().name().map(|n| n.to_string()).unwrap_or_default();
-    Err(pyo3::exceptions::PyTypeError::new_err(format!("invalid loads[{i}]: expected SolarPressure or PointForce, got {got}")))
-}
-
-#[pymethods]
-impl PyModel {
-    /// `formulation`: "foreshortening" (Eqs. 4-12, geometric stiffening) or
-    /// "conventional"; `loads`: SolarPressure and PointForce handles; `stiffness_table`:
-    /// a StiffnessTable or None (constant Ω).
-    #[new]
-    #[pyo3(signature = (body, *, formulation="foreshortening", loads=None, stiffness_table=None, damping=None))]
-    fn new(
-        py: Python<'_>,
-        body: Bound<'_, PyModalBody>,
-        formulation: &str,
-        loads: Option<&Bound<'_, PyAny>>,
-        stiffness_table: Option<Bound<'_, PyStiffnessTable>>,
-        damping: Option<&Bound<'_, PyAny>>,
-    ) -> PyResult<Self> {
-        let formulation = Formulation::from_name(formulation)
-            .ok_or_else(|| invalid("formulation", "\"foreshortening\", \"conventional\" or \"nonlinear\"", format!("{formulation:?}")))?;
-        let handles: Vec<Bound<'_, PyAny>> = match loads {
-            None => Vec::new(),
-            Some(l) => l.try_iter()?.collect::<PyResult<_>>()?,
-        };
-        let specs = handles.iter().enumerate().map(|(i, l)| load_spec(i, l)).collect::<PyResult<Vec<_>>>()?;
-        let table = stiffness_table.as_ref().map(|t| t.get().inner.clone());
-        let mut inner = Model::new(body.get().inner.clone(), formulation, &specs, table).map_err(to_py)?;
-        if let Some(d) = damping {
-            let ratios = match d.extract::<f64>() {
-                Ok(z) if !d.is_instance_of::<pyo3::types::PyBool>() => vec![z],
-                _ => read_array("damping", d, &[None])?.0,
-            };
-            inner = inner.with_damping(&ratios).map_err(to_py)?;
-        }
-        Ok(PyModel {
-            inner: Arc::new(inner),
-            body: body.unbind(),
-            loads: PyTuple::new(py, handles)?.unbind(),
-            stiffness_table: stiffness_table.map(Bound::unbind),
-        })
-    }
-    /// The body (the very handle given).
-    #[getter]
-    fn body(&self, py: Python<'_>) -> Py<PyModalBody> {
-        self.body.clone_ref(py)
-    }
-    /// "foreshortening" or "conventional".
-    #[getter]
-    fn formulation(&self) -> &'static str {
-        self.inner.integrals().formulation().name()
-    }
-    /// The load handles, as given.
-    #[getter]
-    fn loads(&self, py: Python<'_>) -> Py<PyTuple> {
-        self.loads.clone_ref(py)
-    }
-    /// The stiffness table as given, or None.
-    #[getter]
-    fn stiffness_table(&self, py: Python<'_>) -> Option<Py<PyStiffnessTable>> {
-        self.stiffness_table.as_ref().map(|t| t.clone_ref(py))
-    }
-    /// Pa that the stiffness table's load factor 1 stands for, as the model resolved it
-    /// (the table's own, else the first SolarPressure's level); None without a table.
-    #[getter]
-    fn stiffness_reference_pressure(&self) -> Option<f64> {
-        self.inner.stiffness_table().and_then(|t| t.reference_pressure)
-    }
-    /// Number of modes n.
-    #[getter]
-    fn n_modes(&self) -> usize {
-        self.inner.n_modes()
-    }
-    /// Modal damping ratios ζ (n,), or None when undamped.
-    #[getter]
-    fn damping<'py>(&self, py: Python<'py>) -> PyResult<Option<Bound<'py, PyAny>>> {
-        self.inner.damping().map(|z| array(py, z.to_vec(), &[z.len()])).transpose()
-    }
-    /// Probe names in output order.
-    #[getter]
-    fn probe_names(&self) -> Vec<String> {
-        self.inner.probe_names().map(str::to_string).collect()
-    }
-    /// The state vector's blocks {name: (start, stop)} (Eq. 52), from the core's Layout.
-    #[getter]
-    fn state_layout<'py>(&self, py: Python<'py>) -> PyResult<Bound<'py, PyDict>> {
-        let d = PyDict::new(py);
-        for (name, r) in self.inner.layout().blocks() {
-            d.set_item(name, (r.start, r.end))?;
-        }
-        Ok(d)
-    }
-    /// Elastic displacements u_f (Eq. 10, with this model's formulation) of every node,
-    /// body frame, m: (N, 3) for modal coordinates `q` (n,), (T, N, 3) for (T, n).  The
-    /// field the probes sample, for all nodes (viewers draw the deformed body with it).
-    fn nodal_displacements<'py>(&self, py: Python<'py>, q: &Bound<'py, PyAny>) -> PyResult<Bound<'py, PyAny>> {
-        let n = self.inner.n_modes();
-        let ndim: usize = py.import("numpy")?.call_method1("ndim", (q,))?.extract()?;
-        let expected: &[Option<usize>] = if ndim == 1 { &[Some(n)] } else { &[None, Some(n)] };
-        let (values, shape) = read_array("q", q, expected)?;
-        if let Some(i) = values.iter().position(|v| !v.is_finite()) {
-            return Err(invalid("q", "finite modal coordinates", format!("{} at {i}", values[i])));
-        }
-        let body = self.inner.body();
-        let states = if ndim == 1 { 1 } else { shape[0] } as u64;
-        sailcore_core::limits::check_bytes(
-            "q",
-            format!("{} states of {} nodes", sailcore_core::limits::count(states), body.n_nodes()),
-            sailcore_core::limits::f64_bytes(states.saturating_mul(body.n_nodes() as u64), 3),
-        )
-        .map_err(to_py)?;
-        let u = py.detach(|| self.inner.integrals().nodal_displacements(body, &values));
-        let n_nodes = body.n_nodes();
-        if ndim == 1 {
-            array(py, u, &[n_nodes, 3])
-        } else {
-            array(py, u, &[shape[0], n_nodes, 3])
-        }
-    }
-    /// Pickle as body, formulation, loads and stiffness table (`sailcore._pickle.model`).
-    #[allow(clippy::type_complexity)]
-    fn __reduce__<'py>(
-        slf: &Bound<'py, Self>,
-    ) -> PyResult<(Bound<'py, PyAny>, (Py<PyModalBody>, &'static str, Py<PyTuple>, Option<Py<PyStiffnessTable>>, Option<Py<PyAny>>))> {
-        let py = slf.py();
-        let m = slf.get();
-        Ok((py.import("sailcore._pickle")?.getattr("model")?, (m.body(py), m.formulation(), m.loads(py), m.stiffness_table(py), m.damping(py)?.map(Bound::unbind))))
-    }
-    fn __repr__(&self) -> String {
-        format!("Model({}, n_modes={}, {} loads)", self.formulation(), self.inner.n_modes(), Python::attach(|py| self.loads.bind(py).len()))
-    }
-}
+use crate::state::{overwrite, overwrite_from_dict};
+use crate::trajectory::{warn_large_deformation, PyTrajectory};
 
 /// A prescribed reference motion given by Python callables t -> (3,).
 #[derive(Debug)]
@@ -210,133 +58,6 @@ impl PrescribedMotion for PyPrescribed {
             Some(f) => self.call(f, t, "prescribed_acceleration"),
             None => Ok(Vector3::zeros()),
         }
-    }
-}
-
-/// The samples of one run (shapes with T samples, n modes, P probes).  `error` is None
-/// when the run reached its end time, else the exception that stopped it.
-#[pyclass(name = "Trajectory", module = "sailcore._core", frozen)]
-pub struct PyTrajectory {
-    inner: Trajectory,
-    layout: Layout,
-    probe_names: Vec<String>,
-    error: Option<Py<PyAny>>,
-}
-
-impl PyTrajectory {
-    pub fn new(inner: Trajectory, model: &Model, error: Option<Py<PyAny>>) -> Self {
-        PyTrajectory { inner, layout: model.layout(), probe_names: model.probe_names().map(str::to_string).collect(), error }
-    }
-    /// A trajectory of another model on the same terms (the full FE transient: its layout
-    /// and probe names).
-    pub fn from_parts(inner: Trajectory, layout: Layout, probe_names: Vec<String>) -> Self {
-        PyTrajectory { inner, layout, probe_names, error: None }
-    }
-    /// Columns `range` of the (T, dim) state samples.
-    fn block<'py>(&self, py: Python<'py>, field: &str) -> PyResult<Bound<'py, PyAny>> {
-        let r = self.layout.range(field).expect("a field of the layout");
-        let dim = self.layout.dim();
-        let t_len = self.inner.t.len();
-        let mut out = Vec::with_capacity(t_len * r.len());
-        for row in self.inner.y.chunks_exact(dim) {
-            out.extend_from_slice(&row[r.clone()]);
-        }
-        array(py, out, &[t_len, r.len()])
-    }
-}
-
-#[pymethods]
-impl PyTrajectory {
-    /// Times (T,), s.
-    #[getter]
-    fn t<'py>(&self, py: Python<'py>) -> PyResult<Bound<'py, PyAny>> {
-        array(py, self.inner.t.clone(), &[self.inner.t.len()])
-    }
-    /// Position of O (T, 3), inertial, m.
-    #[getter]
-    fn position<'py>(&self, py: Python<'py>) -> PyResult<Bound<'py, PyAny>> {
-        self.block(py, "position")
-    }
-    /// Velocity of O (T, 3), inertial, m/s.
-    #[getter]
-    fn velocity<'py>(&self, py: Python<'py>) -> PyResult<Bound<'py, PyAny>> {
-        self.block(py, "velocity")
-    }
-    /// Attitude (T, 4), Euler parameters (λ0, λ1, λ2, λ3), body → inertial.
-    #[getter]
-    fn quaternion<'py>(&self, py: Python<'py>) -> PyResult<Bound<'py, PyAny>> {
-        self.block(py, "quaternion")
-    }
-    /// Angular velocity (T, 3), body frame, rad/s.
-    #[getter]
-    fn omega<'py>(&self, py: Python<'py>) -> PyResult<Bound<'py, PyAny>> {
-        self.block(py, "omega")
-    }
-    /// Modal coordinates (T, n).
-    #[getter]
-    fn q<'py>(&self, py: Python<'py>) -> PyResult<Bound<'py, PyAny>> {
-        self.block(py, "q")
-    }
-    /// Modal velocities (T, n), 1/s.
-    #[getter]
-    fn qdot<'py>(&self, py: Python<'py>) -> PyResult<Bound<'py, PyAny>> {
-        self.block(py, "qdot")
-    }
-    /// Energy (T,), J.
-    #[getter]
-    fn energy<'py>(&self, py: Python<'py>) -> PyResult<Bound<'py, PyAny>> {
-        array(py, self.inner.energy.clone(), &[self.inner.t.len()])
-    }
-    /// Linear momentum (T, 3), inertial, N s.
-    #[getter]
-    fn linear_momentum<'py>(&self, py: Python<'py>) -> PyResult<Bound<'py, PyAny>> {
-        array(py, self.inner.linear_momentum.clone(), &[self.inner.t.len(), 3])
-    }
-    /// Angular momentum about the inertial origin (T, 3), inertial, N m s.
-    #[getter]
-    fn angular_momentum<'py>(&self, py: Python<'py>) -> PyResult<Bound<'py, PyAny>> {
-        array(py, self.inner.angular_momentum.clone(), &[self.inner.t.len(), 3])
-    }
-    /// Elastic displacements u_f of every probe (T, P, 3), body frame, m.
-    #[getter]
-    fn probes<'py>(&self, py: Python<'py>) -> PyResult<Bound<'py, PyAny>> {
-        array(py, self.inner.probes.clone(), &[self.inner.t.len(), self.probe_names.len(), 3])
-    }
-    /// Probe names (P), the order of `probes`.
-    #[getter]
-    fn probe_names(&self) -> Vec<String> {
-        self.probe_names.clone()
-    }
-    /// Held inputs of a recording (T, 6 + n): force (3, N), torque (3, N m) at O in the
-    /// body frame and the modal forces (n); None for a run (its inputs are held throughout).
-    #[getter]
-    fn controls<'py>(&self, py: Python<'py>) -> PyResult<Option<Bound<'py, PyAny>>> {
-        let c = &self.inner.controls;
-        if c.is_empty() {
-            return Ok(None);
-        }
-        let width = 6 + self.layout.n_modes();
-        Ok(Some(frozen_array(py, c, &[c.len() / width, width])?))
-    }
-    #[getter]
-    fn nfev(&self) -> usize {
-        self.inner.nfev
-    }
-    #[getter]
-    fn nsteps(&self) -> usize {
-        self.inner.nsteps
-    }
-    #[getter]
-    fn nrejected(&self) -> usize {
-        self.inner.nrejected
-    }
-    /// None when the run reached its end time, else the exception that stopped it.
-    #[getter]
-    fn error(&self, py: Python<'_>) -> Option<Py<PyAny>> {
-        self.error.as_ref().map(|e| e.clone_ref(py))
-    }
-    fn __len__(&self) -> usize {
-        self.inner.t.len()
     }
 }
 
@@ -409,46 +130,9 @@ pub struct PySimulator {
     warned: AtomicBool,
 }
 
-/// Warn (`RuntimeWarning`) that a trajectory left the small-deformation range of the modes.
-pub(crate) fn warn_large_deformation(py: Python<'_>, tr: &Trajectory, model: &Model) -> PyResult<()> {
-    let size = model.body().size();
-    if !tr.is_large_deformation(size) {
-        return Ok(());
-    }
-    let formulation = model.integrals().formulation().name();
-    let hint = if formulation == "conventional" { "; the conventional formulation has no geometric stiffening: try formulation='foreshortening'" } else { "" };
-    let message = sailcore_core::compact_numbers(&format!(
-        "a probe moved {:.4} m, {:.0} % of the body's size ({:.4} m), far outside the small-deformation range of the modes ({formulation} formulation){hint}",
-        tr.max_probe_displacement,
-        100.0 * tr.max_probe_displacement / size,
-        size
-    ));
-    let category = py.get_type::<pyo3::exceptions::PyRuntimeWarning>();
-    let message = std::ffi::CString::new(message).unwrap_or_default();
-    PyErr::warn(py, &category, &message, 2)
-}
-
 /// The (3,) or (n,) block `r` of `y` as a new array.
 fn block<'py>(py: Python<'py>, y: &[f64], r: std::ops::Range<usize>) -> Bound<'py, PyAny> {
     PyArray1::from_slice(py, &y[r]).into_any()
-}
-
-/// Replace the blocks of `st` named in `values` (checked: shape and finite), and its time.
-fn overwrite(st: &mut State, layout: Layout, t: Option<f64>, values: &[(&str, Option<&Bound<'_, PyAny>>)]) -> PyResult<()> {
-    for (name, value) in values {
-        if let Some(v) = value {
-            let r = layout.range(name).expect("a field of the layout");
-            let (vals, _) = read_array(name, v, &[Some(r.len())])?;
-            if let Some(i) = vals.iter().position(|x| !x.is_finite()) {
-                return Err(invalid(name, "finite values", format!("{:e} at index {i}", vals[i])));
-            }
-            st.y[r].copy_from_slice(&vals);
-        }
-    }
-    if let Some(t) = t {
-        st.t = t;
-    }
-    Ok(())
 }
 
 impl PySimulator {
@@ -614,8 +298,9 @@ impl PySimulator {
     ) -> PyResult<()> {
         let mut sim = self.lock()?;
         let mut st = sim.state().clone();
-        let values = [("position", position), ("velocity", velocity), ("quaternion", quaternion), ("omega", omega), ("q", q), ("qdot", qdot)];
-        overwrite(&mut st, sim.model().layout(), t, &values)?;
+        let given = [("position", position), ("velocity", velocity), ("quaternion", quaternion), ("omega", omega), ("q", q), ("qdot", qdot)];
+        let values: Vec<(&str, &Bound<'_, PyAny>)> = given.iter().filter_map(|(k, v)| v.map(|v| (*k, v))).collect();
+        overwrite(&mut st, sim.model().layout(), "", t, &values)?;
         sim.set_state(st).map_err(|e| self.callback_or(e))
     }
 
@@ -641,21 +326,7 @@ impl PySimulator {
             None => guarded("linearize", || Ok(sim.linearize(None, &ins, &outs)))?,
             Some(d) => {
                 let mut st = sim.state().clone();
-                let mut t = None;
-                let mut values: Vec<(&str, Option<&Bound<'_, PyAny>>)> = Vec::new();
-                let mut items = Vec::new();
-                for (k, v) in d.iter() {
-                    let key: String = k.extract().map_err(|_| invalid("state", "a dict with str keys", k.repr().map(|r| r.to_string()).unwrap_or_default()))?;
-                    items.push((key, v));
-                }
-                for (key, v) in &items {
-                    match key.as_str() {
-                        "t" => t = Some(v.extract::<f64>().map_err(|_| invalid("state.t", "a time in s", v.repr().map(|r| r.to_string()).unwrap_or_default()))?),
-                        name if Layout::FIELDS.contains(&name) => values.push((Layout::FIELDS.iter().find(|f| **f == name).expect("a field"), Some(v))),
-                        other => return Err(invalid("state", "keys among t, position, quaternion, q, velocity, omega, qdot", format!("{other:?}"))),
-                    }
-                }
-                overwrite(&mut st, sim.model().layout(), t, &values)?;
+                overwrite_from_dict(&mut st, sim.model().layout(), "state", d)?;
                 let lay = sim.model().layout();
                 let norm = st.y[lay.quaternion()].iter().map(|v| v * v).sum::<f64>().sqrt();
                 if !(norm > 0.0) {
