@@ -1,5 +1,5 @@
 """The cost of a sweep over 64 pressures against run_batch with per-run loads, per-run models, one
-model and a Python loop of Simulator.run (docs/performance.md, "Per-run loads and sweeps")."""
+model and a Python loop of Simulator.run (docs/performance.md, "Batch runs and sweeps")."""
 import time, numpy as np, sailcore
 from sailcore.sweeps import Case, SailStructure, grid
 import warnings; warnings.simplefilter("ignore")

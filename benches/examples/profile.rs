@@ -22,7 +22,7 @@ fn main() {
     #[cfg(target_arch = "x86_64")]
     if std::env::var_os("SAILCORE_FTZ").is_some() {
         // Flush denormals to zero (FTZ | DAZ), as some Python extension modules leave the
-        // MXCSR: an experiment on denormal costs (docs/performance.md).
+        // MXCSR: an experiment on denormal costs (docs/performance-history.md).
         #[allow(deprecated)]
         unsafe {
             std::arch::x86_64::_mm_setcsr(std::arch::x86_64::_mm_getcsr() | 0x8040)
