@@ -1,5 +1,6 @@
-"""Property-based tests of the Python API (hypothesis): random valid bodies build or are
-refused with a ValueError/TypeError, never another exception and never a crash; random bad
+"""Property-based tests of the Python API (hypothesis): random bodies classified by the
+documented rules, valid ones built and the others refused with a ValueError/TypeError naming
+a field they break, never another exception and never a crash; random bad
 arguments raise ValueError/TypeError naming the argument; state round trips; step accepts
 every array-like.  Bounded (max_examples, small bodies) to run in well under a minute."""
 
@@ -10,7 +11,7 @@ import numpy as np
 import pytest
 
 hypothesis = pytest.importorskip("hypothesis")
-from hypothesis import HealthCheck, assume, given, settings  # noqa: E402
+from hypothesis import HealthCheck, assume, event, example, given, settings  # noqa: E402
 from hypothesis import strategies as st  # noqa: E402
 from hypothesis.extra import numpy as hnp  # noqa: E402
 
@@ -74,65 +75,196 @@ def bad_vector(size):
 
 
 # -- bodies ----------------------------------------------------------------------------------
+# Each draw is classified by the builders' documented rules, independently of the builders: a
+# draw that breaks no rule must build, one that breaks a rule must be refused with a
+# ValueError/TypeError naming one of the fields it breaks.  Draws the rules allow but that lie
+# far outside any physical body (a boom of 1e300 m) may build or be refused, naming a field.
+
+def boom_cross_violations(boom_length, n_elements, n_modes, tip_mass, hub_mass, in_plane, EI):
+    """The fields a ``boom_cross`` call breaks (examples.rs ``boom_cross`` and
+    ``cantilever_fe``): counts from 0, at least 1 element, length and EI finite and > 0,
+    masses finite and >= 0, n_modes <= 4 n_elements (8 n_elements with in-plane bending)."""
+    bad = set()
+    if n_elements < 1:
+        bad.add("n_elements")
+    if n_modes < 0 or n_modes > (8 if in_plane else 4) * max(n_elements, 0):
+        bad.add("n_modes")
+    if not (math.isfinite(boom_length) and boom_length > 0):
+        bad.add("boom_length")
+    if EI is not None and not (math.isfinite(EI) and EI > 0):
+        bad.add("ei")
+    for name, m in (("tip_mass", tip_mass), ("hub_mass", hub_mass)):
+        if not (math.isfinite(m) and m >= 0):
+            bad.add(name)
+    return bad
+
+
 @FEW
 @given(boom_length=st.one_of(st.floats(1.0, 200.0), any_float), n_elements=st.integers(-2, 12),
        n_modes=st.integers(-1, 8), tip_mass=st.one_of(st.floats(0.0, 5.0), any_float),
        hub_mass=st.floats(-1.0, 100.0), in_plane=st.booleans(),
        EI=st.one_of(st.none(), st.floats(-1.0, 1e6), non_finite))
+@example(boom_length=106.0, n_elements=6, n_modes=8, tip_mass=0.58, hub_mass=54.84, in_plane=True, EI=None)
+@example(boom_length=10.0, n_elements=1, n_modes=4, tip_mass=0.0, hub_mass=0.0, in_plane=False, EI=1.0)
 def test_boom_cross_builds_or_refuses(boom_length, n_elements, n_modes, tip_mass, hub_mass, in_plane, EI):
+    args = dict(boom_length=boom_length, n_elements=n_elements, n_modes=n_modes, tip_mass=tip_mass,
+                hub_mass=hub_mass, in_plane=in_plane, EI=EI)
+    bad = boom_cross_violations(**args)
+    event("refused" if bad else "valid")
+    if bad:
+        raises_naming(tuple(bad), examples.boom_cross, **args)
+        return
+    physical = 1e-3 <= boom_length <= 1e4 and tip_mass <= 1e6 and (EI is None or EI >= 1e-3)
     try:
-        body = examples.boom_cross(boom_length=boom_length, n_elements=n_elements, n_modes=n_modes, tip_mass=tip_mass,
-                                   hub_mass=hub_mass, in_plane=in_plane, EI=EI)
+        body = examples.boom_cross(**args)
     except ACCEPTED:
+        assert not physical, f"a valid boom cross was refused: {args}"
         return
     assert body.n_modes == n_modes and np.all(np.isfinite(body.modes)) and body.total_mass > 0
+    assert body.n_nodes == 4 * n_elements + 2
 
 
 @FEW
 @given(n_modes=st.integers(-1, 8), per_boom=st.integers(-1, 12), length=st.one_of(st.floats(0.1, 100.0), any_float))
 def test_skewed_cross_builds_or_refuses(n_modes, per_boom, length):
-    try:
-        body = examples.skewed_cross(n_modes, per_boom, length)
-    except ACCEPTED:
+    # examples.rs try_skewed_cross: counts from 0, per_boom >= 1, length finite and > 0, and
+    # n_modes up to about 4 per_boom + 4 (beyond, a refusal naming n_modes is allowed).
+    bad = {name for name, broken in (("n_modes", n_modes < 0), ("per_boom", per_boom < 1),
+                                      ("length", not (math.isfinite(length) and length > 0))) if broken}
+    event("refused" if bad else "valid")
+    if bad:
+        raises_naming(tuple(bad), examples.skewed_cross, n_modes, per_boom, length)
         return
-    assert body.n_modes == n_modes
+    if n_modes > 4 * per_boom:
+        try:
+            body = examples.skewed_cross(n_modes, per_boom, length)
+        except ACCEPTED as exc:
+            assert "n_modes" in str(exc)
+            return
+    elif 1e-3 <= length <= 1e4:
+        body = examples.skewed_cross(n_modes, per_boom, length)  # a valid draw must build
+    else:
+        try:
+            body = examples.skewed_cross(n_modes, per_boom, length)
+        except ACCEPTED:
+            return
+    assert body.n_modes == n_modes and body.n_nodes == 4 * per_boom + 2
+    assert np.allclose(np.einsum("i,iak,ial->kl", body.mass, body.modes, body.modes), np.eye(n_modes), atol=1e-9)
+
+
+def _mass_orthonormal(raw, mass):
+    """``raw`` (N, 3, n) made orthonormal on the lumped masses (Cholesky of the modal mass), or
+    None where the shapes are too close to dependent for that to be clean."""
+    n = raw.shape[2]
+    if n == 0:
+        return raw
+    phi = raw.reshape(-1, n)
+    m = np.repeat(mass, 3)
+    g = phi.T @ (m[:, None] * phi)
+    if not np.all(np.isfinite(g)) or np.linalg.cond(g) > 1e6:
+        return None
+    return (phi @ np.linalg.inv(np.linalg.cholesky(g)).T).reshape(raw.shape)
 
 
 @st.composite
 def body_arrays(draw):
-    """Random ModalBody arrays, mostly well formed, sometimes with wrong values."""
+    """ModalBody arrays: about half of them a valid body (positive masses, modes orthonormal on
+    them, positive frequencies, a parent forest), the others with one or more values out of
+    the rules (negative or non-finite entries, random modes, wrong probes or parents)."""
     n_nodes = draw(st.integers(1, 6))
     n = draw(st.integers(0, 3))
+    valid = draw(st.booleans())
     elems = st.floats(-10.0, 10.0, allow_nan=False)
     nodes = draw(hnp.arrays(np.float64, (n_nodes, 3), elements=elems))
-    mass = draw(hnp.arrays(np.float64, (n_nodes,), elements=st.floats(-1.0, 10.0)))
+    mass = draw(hnp.arrays(np.float64, (n_nodes,), elements=st.floats(0.1, 10.0) if valid else st.floats(-1.0, 10.0)))
     modes = draw(hnp.arrays(np.float64, (n_nodes, 3, n), elements=st.floats(-1.0, 1.0)))
-    omega = draw(hnp.arrays(np.float64, (n,), elements=st.floats(-1.0, 10.0)))
-    kw = {}
+    omega = draw(hnp.arrays(np.float64, (n,), elements=st.floats(0.01, 10.0) if valid else st.floats(-1.0, 10.0)))
+    if valid:
+        ortho = _mass_orthonormal(modes, mass)
+        if ortho is not None:
+            modes = ortho * (draw(st.floats(0.5, 2.0)) if draw(st.booleans()) else 1.0)
+    kw = {"normalize": draw(st.booleans())}
     if draw(st.booleans()):
-        kw["area"] = draw(hnp.arrays(np.float64, (n_nodes,), elements=st.floats(-1.0, 10.0)))
+        kw["area"] = draw(hnp.arrays(np.float64, (n_nodes,), elements=st.floats(0.0 if valid else -1.0, 10.0)))
     if draw(st.booleans()):
         kw["normals"] = draw(hnp.arrays(np.float64, (n_nodes, 3), elements=st.floats(-1.0, 1.0)))
     if draw(st.booleans()):
-        kw["parents"] = draw(hnp.arrays(np.int64, (n_nodes,), elements=st.integers(-2, n_nodes)))
+        if valid:  # a forest: each node's parent comes before it, or it is a root
+            kw["parents"] = np.array([draw(st.integers(-1, i - 1)) for i in range(n_nodes)], dtype=np.int64)
+        else:
+            kw["parents"] = draw(hnp.arrays(np.int64, (n_nodes,), elements=st.integers(-2, n_nodes)))
     if draw(st.booleans()):
-        kw["probes"] = draw(st.dictionaries(st.text(min_size=1, max_size=4), st.integers(-1, n_nodes), max_size=3))
+        index = st.integers(0, n_nodes - 1) if valid else st.integers(-1, n_nodes)
+        kw["probes"] = draw(st.dictionaries(st.text(min_size=1, max_size=4), index, max_size=3))
     if draw(st.booleans()):
         kw["rotations"] = draw(hnp.arrays(np.float64, (n_nodes, 3, n), elements=st.floats(-1.0, 1.0)))
-    kw["normalize"] = draw(st.booleans())
     return (nodes, mass, modes, omega), kw
+
+
+def body_violations(args, kw):
+    """The fields a ``ModalBody(*args, **kw)`` call breaks (body.rs ``ModalBody::new``):
+    masses finite >= 0 with a positive total, frequencies finite > 0, modes with a positive
+    modal mass and orthonormal on the lumped masses within 1e-6 (after scaling each to unit
+    modal mass with ``normalize``), areas finite >= 0, normals non-zero, probes and parents
+    naming nodes (-1 for a root), no parent cycles.  None when the modes are so near the
+    tolerance that a verdict would test round-off."""
+    nodes, mass, modes, omega = args
+    n_nodes, n = len(nodes), len(omega)
+    bad = set()
+    if not (np.all(np.isfinite(mass)) and np.all(mass >= 0) and mass.sum() > 0):
+        bad.add("mass")
+    if not (np.all(np.isfinite(omega)) and np.all(omega > 0)):
+        bad.add("omega")
+    if n:
+        phi = modes.reshape(-1, n)
+        g = phi.T @ (np.repeat(np.where(np.isfinite(mass), mass, 0.0), 3)[:, None] * phi)
+        if not np.all(np.diag(g) > 0):
+            bad.add("modes")
+        else:
+            if kw["normalize"]:
+                s = 1.0 / np.sqrt(np.diag(g))
+                g = g * np.outer(s, s)
+            dev = np.abs(g - np.eye(n)).max()
+            if 1e-7 < dev < 1e-5 and not bad:
+                return None
+            if dev > 1e-6:
+                bad.add("modes")
+    if "area" in kw and not np.all(kw["area"] >= 0):
+        bad.add("area")
+    if "normals" in kw and not np.all(np.linalg.norm(kw["normals"], axis=1) > 0):
+        bad.add("normals")
+    if "probes" in kw and any(not 0 <= i < n_nodes for i in kw["probes"].values()):
+        bad.add("probes")
+    if "parents" in kw:
+        p = kw["parents"]
+        if any(v < -1 or v >= n_nodes or v == i for i, v in enumerate(p)):
+            bad.add("parents")
+        else:
+            for start in range(n_nodes):  # a walk up longer than the nodes is a cycle
+                i, steps = start, 0
+                while p[i] != -1 and steps <= n_nodes:
+                    i, steps = p[i], steps + 1
+                if steps > n_nodes:
+                    bad.add("parents")
+                    break
+    return bad
 
 
 @FAST
 @given(body_arrays())
 def test_random_modal_body_arrays_build_or_refuse(arrays):
     args, kw = arrays
-    try:
-        body = ModalBody(*args, **kw)
-    except ACCEPTED:
+    bad = body_violations(args, kw)
+    assume(bad is not None)
+    event("refused" if bad else "valid")
+    if bad:
+        raises_naming(tuple(bad), ModalBody, *args, **kw)
         return
-    assert body.n_nodes == len(args[0]) and body.n_modes == len(args[3])
-    assert np.all(body.mass >= 0) and body.total_mass > 0
+    body = ModalBody(*args, **kw)  # a valid draw must build
+    n = len(args[3])
+    assert body.n_nodes == len(args[0]) and body.n_modes == n
+    assert np.array_equal(body.mass, args[1]) and body.total_mass > 0
+    assert np.allclose(body.modal_mass, np.eye(n), atol=1e-6)
 
 
 ARRAYS = {k: getattr(BODY, k) for k in ("nodes", "mass", "modes", "omega", "area", "normals", "parents")}
