@@ -69,13 +69,29 @@ pub fn calculix_deck(params: &SailParams, opts: &DeckOptions) -> Result<String> 
 
 fn write_deck(model: &Model, p: &SailParams, opts: &DeckOptions) -> String {
     let mut s = String::new();
-    let w = &mut s;
+    write_heading(&mut s, model, opts);
+    let (beam_nodes, film_nodes) = write_nodes(&mut s, model);
+    let mass_sets = write_elements(&mut s, model, p, &beam_nodes, film_nodes);
+    write_materials_and_sections(&mut s, p, &mass_sets);
+    write_sets_and_boundary(&mut s, model);
+    write_steps(&mut s, model, opts);
+    s
+}
+
+/// The comment lines (the node numbering, the probes) and `*HEADING`.
+fn write_heading(w: &mut String, model: &Model, opts: &DeckOptions) {
     let _ = writeln!(w, "** sailcore: the five-point connected square sail (Li, Ma & Wang 2011, Sec. III), SI units");
     let _ = writeln!(w, "** written by sailcore_fe::calculix; node i + 1 is sailcore node i; probes:");
     for (name, n) in &model.probes {
         let _ = writeln!(w, "**   probe {name} = node {}", n + 1);
     }
     let _ = writeln!(w, "*HEADING\nsailcore square sail: pretension, pressure {} Pa, {} prestressed modes", num(opts.pressure), opts.n_modes);
+}
+
+/// `*NODE`: the model's nodes, then a midside node per beam and one per film edge; returns
+/// the (0-based) nodes of each quadratic beam (end, middle, end) and of each quadratic film
+/// triangle (corners, then the midside nodes of edges ab, bc, ca).
+fn write_nodes(w: &mut String, model: &Model) -> (Vec<Vec<usize>>, Vec<Vec<usize>>) {
     let _ = writeln!(w, "*NODE, NSET=NALL");
     for (i, x) in model.nodes.iter().enumerate() {
         let _ = writeln!(w, "{}, {}, {}, {}", i + 1, num(x[0]), num(x[1]), num(x[2]));
@@ -108,6 +124,12 @@ fn write_deck(model: &Model, p: &SailParams, opts: &DeckOptions) -> String {
         }
         film_nodes.push(conn);
     }
+    (beam_nodes, film_nodes)
+}
+
+/// `*ELEMENT` blocks, numbered from 1 in this order: booms, mast, hub cables, tip cables,
+/// film, point masses; returns the point masses' element sets with their mass, kg.
+fn write_elements(w: &mut String, model: &Model, p: &SailParams, beam_nodes: &[Vec<usize>], film_nodes: Vec<Vec<usize>>) -> Vec<(String, f64)> {
     let mut next = 1usize;
     let mut element_block = |w: &mut String, kind: &str, set: &str, conn: &mut dyn Iterator<Item = Vec<usize>>| {
         let mut first = true;
@@ -144,7 +166,12 @@ fn write_deck(model: &Model, p: &SailParams, opts: &DeckOptions) -> String {
             }
         }
     }
+    mass_sets
+}
 
+/// `*MATERIAL` (the cables' prestress as a thermal expansion), `*BEAM SECTION`,
+/// `*SHELL SECTION` and `*MASS`.
+fn write_materials_and_sections(w: &mut String, p: &SailParams, mass_sets: &[(String, f64)]) {
     let material = |w: &mut String, name: &str, m: &crate::params::Material, expansion: Option<f64>| {
         let _ = writeln!(w, "*MATERIAL, NAME={name}\n*ELASTIC\n{}, {}\n*DENSITY\n{}", num(m.young), num(m.poisson), num(m.density));
         if let Some(a) = expansion {
@@ -166,14 +193,21 @@ fn write_deck(model: &Model, p: &SailParams, opts: &DeckOptions) -> String {
         let _ = writeln!(w, "*BEAM SECTION, ELSET={set}, MATERIAL={mat}, SECTION=RECT\n{}, {}\n0., 0., 1.", num(side), num(side));
     }
     let _ = writeln!(w, "*SHELL SECTION, ELSET=FILM, MATERIAL=FILM\n{}", num(p.film_thickness));
-    for (set, m) in &mass_sets {
+    for (set, m) in mass_sets {
         let _ = writeln!(w, "*MASS, ELSET={set}\n{}", num(*m));
     }
+}
+
+/// The probes' node set, the hub held on all six dofs, the initial temperature.
+fn write_sets_and_boundary(w: &mut String, model: &Model) {
     let probes: Vec<String> = model.probes.iter().map(|(_, n)| (n + 1).to_string()).collect();
     let _ = writeln!(w, "*NSET, NSET=PROBES\n{}", probes.join(", "));
     let _ = writeln!(w, "*BOUNDARY\n{}, 1, 6", model.hub + 1);
     let _ = writeln!(w, "*INITIAL CONDITIONS, TYPE=TEMPERATURE\nNALL, 0.");
+}
 
+/// The three steps: the cable pretension, the pressure as dead nodal loads, the modes.
+fn write_steps(w: &mut String, model: &Model, opts: &DeckOptions) {
     let _ = writeln!(w, "** step 1: the cable pretension (sailcore's \"pretension\" step)");
     let _ = writeln!(w, "*STEP, NLGEOM, INC=1000\n*STATIC\n0.1, 1.\n*TEMPERATURE\nNALL, -1.\n*NODE FILE, FREQUENCY=0\nU\n*NODE PRINT, NSET=PROBES\nU\n*END STEP");
     let _ = writeln!(w, "** step 2: the pressure as sailcore's dead nodal loads p A0/3 along +z (\"pressure\" step)");
@@ -195,7 +229,6 @@ fn write_deck(model: &Model, p: &SailParams, opts: &DeckOptions) -> String {
     let _ = writeln!(w, "*NODE FILE, FREQUENCY=0\nU\n*NODE PRINT, NSET=PROBES\nU\n*END STEP");
     let _ = writeln!(w, "** step 3: the modes of the loaded, prestressed state");
     let _ = writeln!(w, "*STEP, PERTURBATION\n*FREQUENCY\n{}\n*NODE FILE\nU\n*END STEP", opts.n_modes);
-    s
 }
 
 #[cfg(test)]
