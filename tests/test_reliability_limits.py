@@ -329,6 +329,62 @@ def test_a_sound_deck_lumps_its_mass(tmp_path):
     assert mass[1] == mass[2] > 0
 
 
+_MIXED_DECK = """*NODE
+1, 0.0, 0.0, 0.0
+2, 2.0, 0.0, 0.0
+3, 2.0, 3.0, 0.0
+4, 0.0, 3.0, 0.0
+5, 1.0, 0.0, 0.0
+6, 4.0, 0.0, 0.0
+*ELEMENT, TYPE=B32, ELSET=BOOM
+1, 1, 5, 2
+*ELEMENT, TYPE=S4, ELSET=FILM
+2, 1, 2, 3, 4
+*ELEMENT, TYPE=S3, ELSET=FILM
+3, 2, 6, 3
+*ELEMENT, TYPE=MASS, ELSET=PM
+4, 6
+*MATERIAL, NAME=M
+*DENSITY
+1000.0
+*MATERIAL, NAME=F
+*DENSITY
+1500.0
+*BEAM SECTION, ELSET=BOOM, MATERIAL=M, SECTION=RECT
+0.1, 0.2
+*SHELL SECTION, ELSET=FILM, MATERIAL=F
+0.01
+*MASS, ELSET=PM
+7.5
+"""
+
+
+def test_a_deck_lumps_as_the_fe_model_does(tmp_path):
+    """Lines ρAL/2 on their end nodes (not the midside node), shells ρtA/n and A/n on their
+    corners, point masses on their node: the FE model's own rule (sailcore_fe::lump_masses)."""
+    path = tmp_path / "mixed.inp"
+    path.write_text(_MIXED_DECK)
+    mass, area = interop.lumped_mass(interop.read_inp(path))
+    line = 1000.0 * (0.1 * 0.2) * 2.0 / 2
+    quad, tri = 2.0 * 3.0, 0.5 * 2.0 * 3.0
+    expected = {1: line + 1500.0 * 0.01 * quad / 4, 2: line + 1500.0 * 0.01 * quad / 4 + 1500.0 * 0.01 * tri / 3,
+                3: 1500.0 * 0.01 * quad / 4 + 1500.0 * 0.01 * tri / 3, 4: 1500.0 * 0.01 * quad / 4,
+                6: 1500.0 * 0.01 * tri / 3 + 7.5}
+    assert list(mass) == [1, 2, 3, 4, 6] and 5 not in mass
+    assert mass == pytest.approx(expected, rel=1e-15)
+    assert area == pytest.approx({1: quad / 4, 2: quad / 4 + tri / 3, 3: quad / 4 + tri / 3, 4: quad / 4, 6: tri / 3}, rel=1e-15)
+    assert sum(mass.values()) == pytest.approx(1000.0 * 0.02 * 2.0 + 1500.0 * 0.01 * (quad + tri) + 7.5, rel=1e-14)
+
+
+def test_lumped_masses_refuses_a_malformed_element_by_position():
+    from sailcore import _core
+
+    with pytest.raises(ValueError, match=r"invalid elements\[1\]"):
+        _core.lumped_masses(3, [("point", [0], [1.0]), ("line", [0, 1, 2], [1.0, 1.0, 1.0])])
+    with pytest.raises(ValueError, match=r"invalid elements\[0\]: expected node indices < n_nodes = 2, got 5"):
+        _core.lumped_masses(2, [("line", [0, 5], [1.0, 1.0, 1.0])])
+
+
 @pytest.mark.parametrize("kw, message", [
     (dict(node2="nan, 0.0, 0.0"), r"line 3: .*node coordinates must be finite"),
     (dict(rho="-1000.0"), r"line 8: .*density must be finite and >= 0"),

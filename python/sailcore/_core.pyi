@@ -9,7 +9,7 @@ __all__ = [
     "SailcoreError", "InputError", "IntegrationError", "SingularMassError", "StructuralError",
     "PAPER_PRESSURE", "SOLAR_LUMINOSITY", "SPEED_OF_LIGHT",
     "ModalBody", "MassProperties", "SolarPressure", "PointForce", "StiffnessTable", "Model", "Simulator", "LinearModel", "CancelToken",
-    "Trajectory", "SquareSail", "StructuralResult", "FilmStress", "attitude_matrices", "run_batch", "batch_thread_count",
+    "Trajectory", "SquareSail", "StructuralResult", "FilmStress", "attitude_matrices", "lumped_masses", "run_batch", "batch_thread_count",
     "example_boom_cross", "example_cantilever_beam", "example_skewed_cross",
     "fmu_archive",
 ]
@@ -452,6 +452,7 @@ class SquareSail:
     ) -> Any: ...
 
 def attitude_matrices(quaternions: npt.ArrayLike) -> np.ndarray: ...
+def lumped_masses(n_nodes: int, elements: Sequence[tuple[str, Sequence[int], Sequence[float]]]) -> tuple[np.ndarray, np.ndarray]: ...
 def run_batch(
     simulator: Simulator,
     initial_states: Any,

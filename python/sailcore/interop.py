@@ -202,17 +202,22 @@ def _section_size(kind: str, dims: list) -> float:
 
 
 def lumped_mass(deck: Deck, path="deck") -> tuple[dict, dict]:
-    """Translational lumped masses and pressure areas by node id, as sailcore lumps them
-    (``rust/sailcore-fe/src/model.rs``): line elements ``ρ A L / 2`` on their end nodes,
-    shells ``ρ t A / n`` on their n corners (midside nodes carry none), point masses on
-    their node."""
-    mass: dict = {}
-    area: dict = {}
+    """Translational lumped masses and pressure areas by node id, lumped by sailcore-fe's own
+    rule (``sailcore_fe::lump_masses``, through ``_core.lumped_masses``): line elements
+    ``ρ A L / 2`` on their end nodes, shells ``ρ t A / n`` on their n corners (midside nodes
+    carry none), point masses on their node.  The keys are the nodes the elements name
+    (areas: the shells' corners), in the order the deck first names them."""
+    from ._core import lumped_masses
+
+    index: dict = {}
+    elements = []
+    area_nodes: dict = {}
     for eid, etype, elset, conn in deck.elements:
         if etype == "MASS":
             if elset not in deck.point_masses:
                 raise _input_error(path, f"element {eid}: MASS element without a *MASS value for ELSET={elset}")
-            mass[conn[0]] = mass.get(conn[0], 0.0) + deck.point_masses[elset]
+            elements.append(("point", [conn[0]], [float(deck.point_masses[elset])]))
+            index.setdefault(conn[0], len(index))
             continue
         sec = deck.sections.get(elset)
         if sec is None:
@@ -231,23 +236,23 @@ def lumped_mass(deck: Deck, path="deck") -> tuple[dict, dict]:
                                      f"data line, got {len(dims)}")
         x = [deck.nodes[n] for n in conn]
         if etype in _LINE:
-            ends = (conn[0], conn[-1])
-            m = rho * _section_area(kind, dims) * float(np.linalg.norm(x[-1] - x[0])) / 2
-            for n in ends:
-                mass[n] = mass.get(n, 0.0) + m
+            length = float(np.linalg.norm(x[-1] - x[0]))
+            elements.append(("line", [conn[0], conn[-1]], [float(rho), float(_section_area(kind, dims)), length]))
         elif etype in _SHELL:
             corners = conn[:3] if etype in _TRI else conn[:4]
             p = [deck.nodes[n] for n in corners]
             a = 0.5 * np.linalg.norm(np.cross(p[1] - p[0], p[2] - p[0]))
             if len(p) == 4:
                 a += 0.5 * np.linalg.norm(np.cross(p[2] - p[0], p[3] - p[0]))
-            for n in corners:
-                mass[n] = mass.get(n, 0.0) + rho * dims[0] * a / len(corners)
-                area[n] = area.get(n, 0.0) + a / len(corners)
+            elements.append(("shell", list(corners), [float(rho), float(dims[0]), float(a)]))
+            area_nodes.update(dict.fromkeys(corners))
         else:
             raise _input_error(path, f"element {eid}: type {etype} is not read (line: {', '.join(_LINE)}; "
                                      f"shell: {', '.join(_SHELL)}; MASS)")
-    return mass, area
+        for n in elements[-1][1]:
+            index.setdefault(n, len(index))
+    mass, area = lumped_masses(len(index), [(k, [index[n] for n in nodes], v) for k, nodes, v in elements])
+    return {n: float(mass[i]) for n, i in index.items()}, {n: float(area[index[n]]) for n in area_nodes}
 
 
 # -- CalculiX results --------------------------------------------------------------------------

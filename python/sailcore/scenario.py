@@ -50,6 +50,7 @@ import numpy as np
 
 from . import io
 from ._core import ModalBody, PointForce, SolarPressure, StiffnessTable
+from ._messages import show as _show
 from .loads import PAPER_PRESSURE
 from . import progress as _progress
 from .progress import Scaled
@@ -85,20 +86,6 @@ class ScenarioError(ValueError):
 
 
 # -- field readers ----------------------------------------------------------------------------
-def _show(value: Any) -> str:
-    """``value`` for a message, compactly: floats by repr, huge integers by their size, long
-    reprs cut."""
-    if isinstance(value, (float, np.floating)) and not isinstance(value, bool):
-        return repr(float(value))
-    if isinstance(value, (int, np.integer)) and not isinstance(value, bool) and abs(int(value)).bit_length() > 64:
-        return f"an integer of about {int(abs(int(value)).bit_length() * 0.30103) + 1} digits"
-    try:
-        text = repr(value)
-    except ValueError:  # e.g. an integer too large to print
-        return f"a {type(value).__name__}"
-    return text if len(text) <= 80 else f"{text[:70]}... (a {type(value).__name__})"
-
-
 def _fail(where: str, expected: str, got: Any) -> None:
     raise ScenarioError(f"{where or 'scenario'}: expected {expected}, got {_show(got)}")
 

@@ -15,22 +15,13 @@ import functools
 import operator
 
 from ._core import PAPER_PRESSURE, FilmStress, MassProperties, SquareSail, StructuralResult
+from ._messages import show as _show
 
 __all__ = ["SquareSail", "StructuralResult", "MassProperties", "FilmStress", "default_sail", "PAPER_PRESSURE"]
 
 
 #: More modes than any use of the built-in sail needs (the FE model refuses more than it has).
 _MAX_MODES = 10_000
-
-
-def _show(value) -> str:
-    if isinstance(value, int) and abs(value).bit_length() > 64:
-        return f"an integer of about {int(abs(value).bit_length() * 0.30103) + 1} digits"
-    try:
-        text = repr(value)
-    except ValueError:
-        return type(value).__name__
-    return text if len(text) <= 80 else text[:70] + "..."
 
 
 @functools.lru_cache(maxsize=8)

@@ -30,7 +30,7 @@ pub use analysis::{analyze, analyze_interruptible, frequency_table, frequency_ta
 pub use calculix::{calculix_deck, DeckOptions};
 pub use error::{FeError, Result};
 pub use limits::{check_size, estimate_size, SizeEstimate, MAX_BYTES, MAX_MODES, MAX_NODES};
-pub use model::Model;
+pub use model::{lump_masses, Lumped, Model};
 pub use reduction::{condensed_restoring_force, nonlinear_body, NonlinearFit, NonlinearOptions};
 pub use transient::{transient, FreeSail, NodeSet, Stepper, TransientOptions, TransientReport, TransientRun};
 pub use params::{CornerPlacement, FilmLaw, FilmTiling, Material, ParamValue, SailParams, WrinkleTangent};

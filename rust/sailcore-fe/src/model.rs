@@ -99,9 +99,62 @@ pub struct Parts {
     pub probes: Vec<(String, usize)>,
 }
 
+/// What one element lumps onto its nodes: its whole mass, shared equally by them.
+#[derive(Clone, Copy, Debug)]
+pub enum Lumped {
+    /// A cable or beam: ρ A L on its end nodes, ρ A L / 2 each.
+    Line {
+        /// ρ, kg/m³.
+        density: f64,
+        /// A, m².
+        section_area: f64,
+        /// L, m.
+        length: f64,
+    },
+    /// A film (shell) element: ρ t A on its n corners, ρ t A / n each; each corner also
+    /// carries A / n of pressure area.
+    Shell {
+        /// ρ, kg/m³.
+        density: f64,
+        /// t, m.
+        thickness: f64,
+        /// A, m².
+        area: f64,
+    },
+    /// A point mass on its one node.
+    Point {
+        /// kg.
+        mass: f64,
+    },
+}
+
+/// The lumped translational masses (n_nodes, kg) and pressure areas (n_nodes, m²) of
+/// `elements` (the nodes each is shared by, what it lumps), accumulated in the order given:
+/// the one lumping rule of the FE model ([`Model::new`]) and of decks read from other
+/// programs (`sailcore.interop.lumped_mass`).  Node indices must be < `n_nodes`.
+pub fn lump_masses<'a>(n_nodes: usize, elements: impl IntoIterator<Item = (&'a [usize], Lumped)>) -> (Vec<f64>, Vec<f64>) {
+    let mut mass = vec![0.0; n_nodes];
+    let mut area = vec![0.0; n_nodes];
+    for (nodes, part) in elements {
+        let share = nodes.len() as f64;
+        let (m, a) = match part {
+            Lumped::Line { density, section_area, length } => (density * section_area * length, None),
+            Lumped::Shell { density, thickness, area } => (density * thickness * area, Some(area)),
+            Lumped::Point { mass } => (mass, None),
+        };
+        for &n in nodes {
+            mass[n] += m / share;
+            if let Some(a) = a {
+                area[n] += a / share;
+            }
+        }
+    }
+    (mass, area)
+}
+
 impl Model {
-    /// Number the dofs and lump the masses (film `ρtA/3`, cables and beams `ρAL/2` per node,
-    /// translations only, plus the point masses).
+    /// Number the dofs and lump the masses ([`lump_masses`]: film `ρtA/3`, cables and beams
+    /// `ρAL/2` per node, translations only, plus the point masses).
     pub fn new(p: Parts) -> Self {
         let n_nodes = p.nodes.len();
         let mut dof_start = Vec::with_capacity(n_nodes);
@@ -110,27 +163,15 @@ impl Model {
             dof_start.push(n_dof);
             n_dof += if r { 6 } else { 3 };
         }
-        let mut mass = vec![0.0; n_nodes];
-        let mut film_area = vec![0.0; n_nodes];
-        for (m, _) in &p.membranes {
-            for &n in &m.nodes {
-                mass[n] += p.film.density * p.film.thickness * m.area / 3.0;
-                film_area[n] += m.area / 3.0;
-            }
-        }
-        for (c, _, rho) in &p.cables {
-            for &n in &c.nodes {
-                mass[n] += rho * c.area * c.length / 2.0;
-            }
-        }
-        for (e, _) in &p.beams {
-            for &n in &e.nodes {
-                mass[n] += e.section.density * e.section.area * e.length / 2.0;
-            }
-        }
-        for &(n, m) in &p.point_masses {
-            mass[n] += m;
-        }
+        let film = p.membranes.iter().map(|(m, _)| {
+            (&m.nodes[..], Lumped::Shell { density: p.film.density, thickness: p.film.thickness, area: m.area })
+        });
+        let cables = p.cables.iter().map(|(c, _, rho)| (&c.nodes[..], Lumped::Line { density: *rho, section_area: c.area, length: c.length }));
+        let beams = p.beams.iter().map(|(e, _)| {
+            (&e.nodes[..], Lumped::Line { density: e.section.density, section_area: e.section.area, length: e.length })
+        });
+        let points = p.point_masses.iter().map(|(n, m)| (std::slice::from_ref(n), Lumped::Point { mass: *m }));
+        let (mass, film_area) = lump_masses(n_nodes, film.chain(cables).chain(beams).chain(points));
         let mut fixed_dofs = Vec::new();
         for &n in &p.fixed_nodes {
             let k = if p.has_rotation[n] { 6 } else { 3 };

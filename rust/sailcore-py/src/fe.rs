@@ -647,7 +647,39 @@ impl PyStructuralResult {
     }
 }
 
+/// The FE model's lumped masses and pressure areas, `(mass (n_nodes,) kg, area (n_nodes,)
+/// m²)`, of `elements`: `(kind, node indices, values)` with kind "line" (values density,
+/// section area, length: ρ A L on its end nodes), "shell" (density, thickness, area: ρ t A
+/// and A on its corners) or "point" (mass, on one node), summed in the order given
+/// (`sailcore_fe::lump_masses`, the rule of the FE's own model).
+#[pyfunction]
+fn lumped_masses<'py>(py: Python<'py>, n_nodes: usize, elements: Vec<(String, Vec<usize>, Vec<f64>)>) -> PyResult<(Bound<'py, PyAny>, Bound<'py, PyAny>)> {
+    use sailcore_fe::Lumped;
+    let mut parts = Vec::with_capacity(elements.len());
+    for (i, (kind, nodes, v)) in elements.iter().enumerate() {
+        let part = match (kind.as_str(), v.as_slice(), nodes.len()) {
+            ("line", &[density, section_area, length], 2) => Lumped::Line { density, section_area, length },
+            ("shell", &[density, thickness, area], 3 | 4) => Lumped::Shell { density, thickness, area },
+            ("point", &[mass], 1) => Lumped::Point { mass },
+            _ => {
+                return Err(invalid(
+                    &format!("elements[{i}]"),
+                    "(\"line\", 2 nodes, [density, section_area, length]), (\"shell\", 3 or 4 nodes, [density, thickness, area]) or (\"point\", 1 node, [mass])",
+                    format!("({kind:?}, {} nodes, {} values)", nodes.len(), v.len()),
+                ))
+            }
+        };
+        if let Some(&n) = nodes.iter().find(|&&n| n >= n_nodes) {
+            return Err(invalid(&format!("elements[{i}]"), &format!("node indices < n_nodes = {n_nodes}"), n));
+        }
+        parts.push((nodes.as_slice(), part));
+    }
+    let (mass, area) = sailcore_fe::lump_masses(n_nodes, parts);
+    Ok((array(py, mass, &[n_nodes])?, array(py, area, &[n_nodes])?))
+}
+
 pub fn register(m: &Bound<'_, PyModule>) -> PyResult<()> {
+    m.add_function(wrap_pyfunction!(lumped_masses, m)?)?;
     m.add_class::<PySquareSail>()?;
     m.add_class::<PyStructuralResult>()?;
     m.add_class::<PyFilmStress>()?;

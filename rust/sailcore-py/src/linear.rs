@@ -7,6 +7,7 @@ use pyo3::prelude::*;
 use pyo3::types::PyDict;
 use sailcore_core::{Discretization, LinearModel};
 
+use crate::convert::frozen_array;
 use crate::errors::{guarded, invalid, to_py};
 
 /// δẋ = A δx + B δu, δy = C δx + D δu about a state of the reduced model, with exact
@@ -27,24 +28,18 @@ pub struct PyLinearModel {
 }
 
 /// A read-only (rows × cols) float64 array of a column-major nalgebra matrix.
-fn frozen_array(py: Python<'_>, m: &DMatrix<f64>) -> PyResult<Py<PyArray2<f64>>> {
-    let rows: Vec<Vec<f64>> = (0..m.nrows()).map(|r| m.row(r).iter().copied().collect()).collect();
-    let arr = if m.nrows() == 0 || m.ncols() == 0 {
-        PyArray2::<f64>::zeros(py, [m.nrows(), m.ncols()], false)
-    } else {
-        PyArray2::from_vec2(py, &rows)?
-    };
-    arr.call_method1("setflags", (false,))?;
-    Ok(arr.unbind())
+fn frozen_matrix(py: Python<'_>, m: &DMatrix<f64>) -> PyResult<Py<PyArray2<f64>>> {
+    let row_major = m.transpose();
+    Ok(frozen_array(py, row_major.as_slice(), &[m.nrows(), m.ncols()])?.cast_into::<PyArray2<f64>>()?.unbind())
 }
 
 impl PyLinearModel {
     pub fn new(py: Python<'_>, lin: LinearModel) -> PyResult<Self> {
         Ok(PyLinearModel {
-            a: frozen_array(py, &lin.a)?,
-            b: frozen_array(py, &lin.b)?,
-            c: frozen_array(py, &lin.c)?,
-            d: frozen_array(py, &lin.d)?,
+            a: frozen_matrix(py, &lin.a)?,
+            b: frozen_matrix(py, &lin.b)?,
+            c: frozen_matrix(py, &lin.c)?,
+            d: frozen_matrix(py, &lin.d)?,
             state_names: lin.state_names.clone(),
             input_names: lin.input_names.clone(),
             output_names: lin.output_names.clone(),
