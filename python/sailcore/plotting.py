@@ -16,9 +16,15 @@ is made, and figures are written atomically.
 
 from __future__ import annotations
 
+import functools
 from typing import Mapping
 
 import numpy as np
+
+from .io import atomic_write
+from .kinematics import attitude_matrix, hub_displacement, hub_rotation_vector, hub_velocity
+from .loads import rigid_acceleration
+from .viewers import mode_display_scale
 
 __all__ = ["require_matplotlib", "attitude_matrix", "hub_displacement", "hub_velocity", "hub_rotation_vector",
            "hub_angle", "hub_angular_velocity", "hub_deviation", "rigid_acceleration", "maneuver_figure",
@@ -37,46 +43,6 @@ def require_matplotlib():
     import matplotlib.pyplot as plt
 
     return plt
-
-
-def attitude_matrix(lam: np.ndarray) -> np.ndarray:
-    """Rotation matrices A (..., 3, 3), body -> inertial, of Euler parameters (..., 4)
-    (λ0, λ1, λ2, λ3), normalised first: the core's own attitude matrix (Eq. 50;
-    docs/formulation.md §1)."""
-    from ._core import attitude_matrices
-
-    lam = np.asarray(lam, dtype=float)
-    return attitude_matrices(lam.reshape(-1, 4)).reshape(lam.shape[:-1] + (3, 3))
-
-
-def hub_displacement(result) -> np.ndarray:
-    """Displacement of the hub O (T,), m, along the initial body z axis (the sail normal)."""
-    n0 = attitude_matrix(result.quaternion[0])[:, 2]
-    return (result.position - result.position[0]) @ n0
-
-
-def hub_velocity(result) -> np.ndarray:
-    """Velocity of the hub O (T,), m/s, along the initial body z axis."""
-    n0 = attitude_matrix(result.quaternion[0])[:, 2]
-    return result.velocity @ n0
-
-
-def hub_rotation_vector(result) -> np.ndarray:
-    """Rotation of the body frame from its initial attitude (T, 3), rad: the rotation
-    vector 2 atan2(|λ_vec|, λ0) λ_vec/|λ_vec| of the relative Euler parameters λ(0)* ⊗ λ(t),
-    in the initial body axes (the shorter way round: angles in [-π, π])."""
-    lam = result.quaternion / np.linalg.norm(result.quaternion, axis=1, keepdims=True)
-    c = lam[0] * np.array([1.0, -1.0, -1.0, -1.0])  # conjugate of the initial attitude
-    rel = np.column_stack([  # c ⊗ λ (Hamilton product, scalar first)
-        c[0] * lam[:, 0] - lam[:, 1:] @ c[1:],
-        c[0] * lam[:, 1:] + lam[:, :1] * c[1:] + np.cross(c[1:], lam[:, 1:]),
-    ])
-    rel *= np.where(rel[:, :1] < 0, -1.0, 1.0)
-    s = np.linalg.norm(rel[:, 1:], axis=1)
-    angle = 2 * np.arctan2(s, rel[:, 0])
-    with np.errstate(invalid="ignore", divide="ignore"):
-        unit = np.where(s[:, None] > 0, rel[:, 1:] / s[:, None], 0.0)
-    return angle[:, None] * unit
 
 
 def hub_angle(result, axis: str = "y") -> np.ndarray:
@@ -106,8 +72,6 @@ def mode_shape_figure(body, k: int, *, mode_scale: float | None = None, path=Non
     unit modal coordinate (by |Φ_k| when the mode moves mostly in plane), beams in black,
     cables in grey; a body without connectivity is drawn as coloured points.  Saved to
     ``path`` (PNG, ``dpi``) when given; returns the matplotlib Figure."""
-    from .viewers import mode_display_scale
-
     plt = require_matplotlib()
     from mpl_toolkits.mplot3d.art3d import Line3DCollection, Poly3DCollection
 
@@ -219,8 +183,6 @@ def _save(fig, path, dpi: int) -> None:
     """Write ``fig`` to ``path`` atomically (its format from the suffix) and close it."""
     from pathlib import Path
 
-    from .io import atomic_write
-
     plt = require_matplotlib()
     fmt = Path(path).suffix.lstrip(".").lower() or None
     with atomic_write(path) as fh:
@@ -235,23 +197,6 @@ def hub_deviation(result, acceleration: float) -> np.ndarray:
     centre of mass follows the parabola; the hub trails by the sail's deflection)."""
     t = result.t - result.t[0]
     return hub_displacement(result) - 0.5 * float(acceleration) * t ** 2
-
-
-def rigid_acceleration(body, loads) -> float:
-    """F/m (m/s²) along the body z axis (the initial sail normal) of constant loads on the
-    undeformed ``body``: a ``SolarPressure`` p gives p Σ aᵢ (nᵢ · z), a ``PointForce`` its
-    z component; m is the total mass."""
-    from ._core import PointForce, SolarPressure
-
-    force = 0.0
-    for load in loads:
-        if isinstance(load, SolarPressure):
-            force += load.pressure * float(np.sum(np.asarray(body.area) * np.asarray(body.normals)[:, 2]))
-        elif isinstance(load, PointForce):
-            force += float(np.asarray(load.force)[2])
-        else:
-            raise TypeError(f"invalid load: expected SolarPressure or PointForce, got {type(load).__name__}")
-    return force / body.total_mass
 
 
 _STYLES = ["-", "--", "-.", ":"]
@@ -277,59 +222,16 @@ def maneuver_figure(results: Mapping[str, object], *, kind: str = "translational
 
     Saved to ``path`` (PNG, PDF or SVG; ``dpi`` for PNG) when given; returns the matplotlib
     Figure."""
-    if kind not in ("translational", "rotational"):
-        raise ValueError(f"invalid kind: expected 'translational' or 'rotational', got {kind!r}")
-    probes = [probe] if isinstance(probe, str) else list(probe)
-    if not probes:
-        raise ValueError("invalid probe: expected a probe name or a non-empty list of them")
-    if difference is not None:
-        difference = tuple(difference)
-        missing = [d for d in difference if d not in results]
-        if len(difference) != 2 or missing:
-            raise ValueError(f"invalid difference: expected two of {list(results)}, got {difference!r}")
-        ta, tb = results[difference[0]].t, results[difference[1]].t
-        if ta.shape != tb.shape or not np.allclose(ta, tb, rtol=0, atol=1e-9 * max(1.0, float(np.max(np.abs(ta))))):
-            raise ValueError(f"invalid difference: {difference[0]!r} and {difference[1]!r} are not sampled "
-                             "at the same times")
-    if rigid_acceleration is not None and kind != "translational":
-        raise ValueError("invalid rigid_acceleration: only for the translational figure")
+    probes, difference = _check_figure_arguments(results, kind, probe, difference, rigid_acceleration)
     plt = require_matplotlib()
     _axis(angle_axis)
-
-    def hub(res):
-        if kind == "translational":
-            return hub_displacement(res), hub_velocity(res)
-        return np.degrees(hub_angle(res, angle_axis)), np.degrees(hub_angular_velocity(res, angle_axis))
-
-    extras = []  # (y label, [(t, y, run index, probe index or None)])
-    if rigid_acceleration is not None:
-        extras.append((f"hub displacement − F t²/2m (mm)\n(F/m = {rigid_acceleration:.4g} m/s²)",
-                       [(r.t, 1e3 * hub_deviation(r, rigid_acceleration), i, None)
-                        for i, r in enumerate(results.values())]))
-    if difference is not None:
-        a, b = (results[d] for d in difference)
-        short = f"{_short_label(difference[1])} − {_short_label(difference[0])}"
-        if kind == "rotational":
-            extras.append(_difference_panel(f"hub angle difference (deg)\n{short}", a.t, [(hub(b)[0], hub(a)[0], None)]))
-        extras.append(_difference_panel(f"deflection difference u_z (m)\n{short}", a.t,
-                                        [(b.probe(p)[:, 2], a.probe(p)[:, 2], j) for j, p in enumerate(probes)]))
+    extras = _extra_panels(results, kind, angle_axis, probes, difference, rigid_acceleration)
     rows = 2 + (len(extras) + 1) // 2
     fig, axes = plt.subplots(rows, 2, figsize=(9.0, 3.2 * rows), sharex=True, constrained_layout=True)
     many = len(probes) > 1
-    colors = plt.rcParams["axes.prop_cycle"].by_key()["color"]
-
-    def style(run, j):
-        """One probe: line style and colour by run, the difference curves (run None) solid
-        black.  Several probes: colour by run (black for differences), line style by probe,
-        so that probes moving alike (tip2 and tip4) stay visible as interleaved dashes."""
-        color = "k" if run is None else colors[run % len(colors)]
-        if many:
-            return {"linestyle": "-" if j is None else _PROBE_STYLES[j % len(_PROBE_STYLES)], "linewidth": 1.3,
-                    "color": color}
-        return {"linestyle": "-" if run is None else _STYLES[run % len(_STYLES)], "linewidth": 1.3, "color": color}
-
+    style = functools.partial(_line_style, many=many, colors=plt.rcParams["axes.prop_cycle"].by_key()["color"])
     for i, res in enumerate(results.values()):
-        a, b = hub(res)
+        a, b = _hub_series(res, kind, angle_axis)
         axes[0, 0].plot(res.t, a, **style(i, None))
         axes[0, 1].plot(res.t, b, **style(i, None))
         for j, p in enumerate(probes):
@@ -347,33 +249,105 @@ def maneuver_figure(results: Mapping[str, object], *, kind: str = "translational
         for t, y, run, j in lines:
             ax.plot(t, y, **style(run, j))
         ylabels.append(ylabel)
-    for n, (ax, ylabel) in enumerate(zip(axes.flat, ylabels)):
-        ax.set_ylabel(ylabel)
-        ax.set_title(f"{'abcdefgh'[n]})", loc="left", fontsize="medium")
-        ax.grid(True, alpha=0.3)
-    for ax in list(axes.flat)[4 + len(extras):]:
-        ax.set_visible(False)
-    for ax in axes[-1]:
-        ax.set_xlabel("time (s)")
-    if len(extras) % 2:
-        axes[-2, 1].xaxis.set_tick_params(labelbottom=True)
-        axes[-2, 1].set_xlabel("time (s)")
-    from matplotlib.lines import Line2D
-
-    handles = []
-    if len(results) > 1 or many:
-        handles += [Line2D([], [], **dict(style(i, None), linestyle="-" if many else style(i, None)["linestyle"]),
-                           label=label) for i, label in enumerate(results)]
-    if many:
-        handles += [Line2D([], [], color="0.4", linewidth=1.3, linestyle=_PROBE_STYLES[j % len(_PROBE_STYLES)], label=p)
-                    for j, p in enumerate(probes)]
-    if handles:
-        axes[0, 0].legend(handles=handles, fontsize="small")
+    _label_panels(axes, ylabels, len(extras))
+    _legend(axes[0, 0], list(results), probes, style)
     if title:
         fig.suptitle(title, fontsize="medium")
     if path is not None:  # atomically, like the results: a failed write leaves an old figure as it was
         _save(fig, path, dpi)
     return fig
+
+
+def _check_figure_arguments(results, kind, probe, difference, rigid_acceleration) -> tuple[list, tuple | None]:
+    """The probes (a list) and the ``difference`` pair of :func:`maneuver_figure`, checked;
+    ``ValueError`` naming the argument otherwise."""
+    if kind not in ("translational", "rotational"):
+        raise ValueError(f"invalid kind: expected 'translational' or 'rotational', got {kind!r}")
+    probes = [probe] if isinstance(probe, str) else list(probe)
+    if not probes:
+        raise ValueError("invalid probe: expected a probe name or a non-empty list of them")
+    if difference is not None:
+        difference = tuple(difference)
+        missing = [d for d in difference if d not in results]
+        if len(difference) != 2 or missing:
+            raise ValueError(f"invalid difference: expected two of {list(results)}, got {difference!r}")
+        ta, tb = results[difference[0]].t, results[difference[1]].t
+        if ta.shape != tb.shape or not np.allclose(ta, tb, rtol=0, atol=1e-9 * max(1.0, float(np.max(np.abs(ta))))):
+            raise ValueError(f"invalid difference: {difference[0]!r} and {difference[1]!r} are not sampled "
+                             "at the same times")
+    if rigid_acceleration is not None and kind != "translational":
+        raise ValueError("invalid rigid_acceleration: only for the translational figure")
+    return probes, difference
+
+
+def _hub_series(res, kind: str, angle_axis: str) -> tuple[np.ndarray, np.ndarray]:
+    """The hub quantities of panels a) and b): displacement and velocity (translational), or
+    angle and angular velocity about ``angle_axis`` in degrees (rotational)."""
+    if kind == "translational":
+        return hub_displacement(res), hub_velocity(res)
+    return np.degrees(hub_angle(res, angle_axis)), np.degrees(hub_angular_velocity(res, angle_axis))
+
+
+def _extra_panels(results, kind, angle_axis, probes, difference, rigid_acceleration) -> list:
+    """The panels below the four of the paper: ``(y label, [(t, y, run index or None, probe
+    index or None)])`` for the rigid deviation and the differences asked for."""
+    extras = []
+    if rigid_acceleration is not None:
+        extras.append((f"hub displacement − F t²/2m (mm)\n(F/m = {rigid_acceleration:.4g} m/s²)",
+                       [(r.t, 1e3 * hub_deviation(r, rigid_acceleration), i, None)
+                        for i, r in enumerate(results.values())]))
+    if difference is not None:
+        a, b = (results[d] for d in difference)
+        short = f"{_short_label(difference[1])} − {_short_label(difference[0])}"
+        if kind == "rotational":
+            extras.append(_difference_panel(f"hub angle difference (deg)\n{short}", a.t,
+                                            [(_hub_series(b, kind, angle_axis)[0], _hub_series(a, kind, angle_axis)[0], None)]))
+        extras.append(_difference_panel(f"deflection difference u_z (m)\n{short}", a.t,
+                                        [(b.probe(p)[:, 2], a.probe(p)[:, 2], j) for j, p in enumerate(probes)]))
+    return extras
+
+
+def _line_style(run, j, *, many: bool, colors: list) -> dict:
+    """One probe: line style and colour by run, the difference curves (run None) solid
+    black.  Several probes: colour by run (black for differences), line style by probe,
+    so that probes moving alike (tip2 and tip4) stay visible as interleaved dashes."""
+    color = "k" if run is None else colors[run % len(colors)]
+    if many:
+        return {"linestyle": "-" if j is None else _PROBE_STYLES[j % len(_PROBE_STYLES)], "linewidth": 1.3,
+                "color": color}
+    return {"linestyle": "-" if run is None else _STYLES[run % len(_STYLES)], "linewidth": 1.3, "color": color}
+
+
+def _label_panels(axes, ylabels: list, n_extras: int) -> None:
+    """Y labels, the panel letters a), b), ... and grids; the unused last panel hidden and
+    the time axis labelled under the lowest panel of each column."""
+    for n, (ax, ylabel) in enumerate(zip(axes.flat, ylabels)):
+        ax.set_ylabel(ylabel)
+        ax.set_title(f"{'abcdefgh'[n]})", loc="left", fontsize="medium")
+        ax.grid(True, alpha=0.3)
+    for ax in list(axes.flat)[4 + n_extras:]:
+        ax.set_visible(False)
+    for ax in axes[-1]:
+        ax.set_xlabel("time (s)")
+    if n_extras % 2:
+        axes[-2, 1].xaxis.set_tick_params(labelbottom=True)
+        axes[-2, 1].set_xlabel("time (s)")
+
+
+def _legend(ax, labels: list, probes: list, style) -> None:
+    """The runs' legend (several runs or probes) and the probes' line styles (several probes)."""
+    from matplotlib.lines import Line2D
+
+    many = len(probes) > 1
+    handles = []
+    if len(labels) > 1 or many:
+        handles += [Line2D([], [], **dict(style(i, None), linestyle="-" if many else style(i, None)["linestyle"]),
+                           label=label) for i, label in enumerate(labels)]
+    if many:
+        handles += [Line2D([], [], color="0.4", linewidth=1.3, linestyle=_PROBE_STYLES[j % len(_PROBE_STYLES)], label=p)
+                    for j, p in enumerate(probes)]
+    if handles:
+        ax.legend(handles=handles, fontsize="small")
 
 
 def _short_label(label: str) -> str:
