@@ -343,6 +343,7 @@ def test_a_notebook_counts_as_watching(monkeypatch):
     fake = types.ModuleType("IPython")
     fake.get_ipython = lambda: ZMQInteractiveShell()
     monkeypatch.setitem(sys.modules, "IPython", fake)
+    monkeypatch.setattr(progress, "_DEFAULT", None)  # an in-process CLI call of another test sets it
     assert progress.interactive()
     b = progress.bar(None, total=5.0, desc="notebook")
     assert isinstance(b, progress.Bar)

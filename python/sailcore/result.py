@@ -2,6 +2,8 @@
 
 from __future__ import annotations
 
+import os
+from pathlib import Path
 from typing import Sequence
 
 import numpy as np
@@ -154,11 +156,113 @@ class Result:
         the set holds more than one).  Only ``.npz`` can be read back: a ``.csv`` has no
         probe names or counts to rebuild a Result from.  ``InputError`` (naming the file)
         for anything else; :func:`sailcore.load` reads every file sailcore writes."""
-        from .files import load_result
-
         return load_result(path, formulation)
 
     def __repr__(self) -> str:
         span = f"t = {self.t[0]:g} .. {self.t[-1]:g} s" if len(self.t) else "empty"
         end = "" if self.status == 0 else f", status={self.status}"
         return f"Result({len(self.t)} samples, {span}, {self.formulation}, nfev={self.nfev}{end})"
+
+
+# -- reading results back (sailcore.files.load dispatches here) ------------------------------
+def _str(a) -> str:
+    return str(a.item() if isinstance(a, np.ndarray) else a)
+
+
+def _result(path, f: dict):
+    """A Result from the arrays ``f`` of one result (prefix taken off), checked as
+    :func:`sailcore.io.read_result_npz` checks a file."""
+    arrays, probes, meta = io.read_result_npz(path, f)
+    extra: dict = {}
+    status = f.get("status")
+    if status is not None:
+        if status.shape != () or status.dtype.kind not in "iu" or int(status) not in (-1, 0, 1):
+            raise io._input_error(path, f"not a Result file: 'status' is {io._short(status)}, expected -1, 0 or 1")
+        extra["status"] = int(status)
+    message = f.get("message")
+    if message is not None:
+        if message.shape != () or message.dtype.kind not in "US":
+            raise io._input_error(path, f"not a Result file: 'message' is {io._short(message)}, expected a string")
+        extra["message"] = _str(message)
+    n_t = len(arrays["t"])
+    n = arrays["q"].shape[1]
+    for k, width in (("force", 3), ("torque", 3), ("modal_force", n)):
+        a = f.get(k)
+        if a is not None:
+            if a.shape != (n_t, width) or a.dtype.kind not in "iuf":
+                raise io._input_error(path, f"not a Result file: array {k!r} has shape {io._shape(a)}, expected "
+                                            f"({n_t}, {width}) real numbers")
+            extra[k] = a
+    mesh = {k[len("mesh_"):]: v for k, v in f.items() if k.startswith("mesh_")}
+    nodal = f.get("nodal_displacements")
+    if nodal is not None or mesh:
+        nodes = mesh.get("nodes")
+        if nodal is None or nodes is None:
+            raise io._input_error(path, "not a Result file: 'nodal_displacements' and 'mesh_nodes' come together")
+        if nodes.ndim != 2 or nodes.shape[1] != 3 or nodes.dtype.kind != "f":
+            raise io._input_error(path, f"not a Result file: 'mesh_nodes' has shape {io._shape(nodes)}, expected (N, 3)")
+        if nodal.shape != (n_t, len(nodes), 3) or nodal.dtype.kind != "f":
+            raise io._input_error(path, f"not a Result file: 'nodal_displacements' has shape {io._shape(nodal)}, "
+                                        f"expected ({n_t}, {len(nodes)}, 3)")
+        for kind, width in (("film", 3), ("beams", 2), ("cables", 2)):
+            cells = mesh.get(kind)
+            if cells is not None and (cells.ndim != 2 or cells.shape[1] != width or cells.dtype.kind not in "iu"
+                                      or (cells.size and (cells.min() < 0 or cells.max() >= len(nodes)))):
+                raise io._input_error(path, f"not a Result file: 'mesh_{kind}' is not a (k, {width}) array of node "
+                                            f"indices below {len(nodes)}")
+        extra["nodal_displacements"], extra["mesh"] = nodal, mesh
+    return Result(**arrays, probes=probes, **meta, **extra)
+
+
+def _pick(path, names: list, labels: list, formulation: str | None) -> int:
+    """The index of the run ``formulation`` names (a key, a label or a formulation)."""
+    if formulation is None:
+        if len(names) == 1:
+            return 0
+        raise io._input_error(path, f"a run set of {len(names)} runs ({', '.join(names)}): name one "
+                                    "(Result.load(path, formulation=...), or sailcore.load(path) for all)")
+    for i, (k, label) in enumerate(zip(names, labels)):
+        if formulation in (k, label):
+            return i
+    matches = [i for i, k in enumerate(names) if k.split("_")[0] == formulation]
+    if len(matches) == 1:
+        return matches[0]
+    import difflib
+
+    close = difflib.get_close_matches(formulation, names, n=1)
+    hint = f"; did you mean {close[0]!r}?" if close else ""
+    raise ValueError(f"invalid formulation: expected one of {names} (the runs of {os.fspath(path)}), "
+                     f"got {formulation!r}{hint}")
+
+
+def _runset_parts(path, f: dict) -> tuple[list, list, str]:
+    names, labels = f["variants"], f.get("labels", f["variants"])
+    for key, a in (("variants", names), ("labels", labels)):
+        if a.ndim != 1 or a.dtype.kind not in "US":
+            raise io._input_error(path, f"not a run set file: {key!r} is {io._short(a)}, expected a 1-D array of strings")
+    names, labels = [str(s) for s in names.tolist()], [str(s) for s in labels.tolist()]
+    if len(labels) != len(names) or len(set(names)) != len(names) or not names:
+        raise io._input_error(path, f"not a run set file: variants {names} and labels {labels} do not match")
+    scenario = f.get("scenario")
+    return names, labels, "" if scenario is None else _str(scenario)
+
+
+def _variant(f: dict, key: str) -> dict:
+    prefix = f"{key}/"
+    return {k[len(prefix):]: v for k, v in f.items() if k.startswith(prefix)}
+
+
+def load_result(path, formulation: str | None = None):
+    """A Result from a ``Result.save`` file, or the run ``formulation`` names in a run set
+    (``sailcore run --out``; a set of one run needs no name)."""
+    path = Path(os.fspath(path))
+    if path.suffix != ".npz":
+        raise ValueError(f"invalid path: only .npz results can be read back, got {str(path)!r}")
+    f = io._read_npz(path, "Result")
+    if "variants" in f:
+        names, labels, _ = _runset_parts(path, f)
+        i = _pick(path, names, labels, formulation)
+        return _result(path, _variant(f, names[i]))
+    if formulation is not None and "formulation" in f and formulation != _str(f["formulation"]):
+        raise ValueError(f"invalid formulation: {path} holds one {_str(f['formulation'])!r} run, got {formulation!r}")
+    return _result(path, f)

@@ -40,6 +40,7 @@ from __future__ import annotations
 import inspect
 import itertools
 import math
+import os
 import sys
 import time
 from dataclasses import dataclass, field
@@ -54,7 +55,7 @@ from ._messages import show as _show
 from .loads import PAPER_PRESSURE
 from . import progress as _progress
 from .progress import Scaled
-from .result import Result
+from .result import Result, _result, _runset_parts, _variant
 from .simulator import Simulator
 from .structure import SquareSail, default_sail
 
@@ -436,8 +437,6 @@ class RunSet:
     @classmethod
     def load(cls, path) -> "RunSet":
         """Read a run set written by :meth:`save` (``sailcore run --out FILE.npz``)."""
-        from .files import load_runset
-
         return load_runset(path)
 
     def _keys(self) -> dict:
@@ -718,3 +717,29 @@ def _parse_output(d) -> dict:
             "probes": list(probes),
             "kind": _string(d.get("kind", "auto"), "output.kind", _KINDS),
             "angle_axis": _string(d.get("angle_axis", "y"), "output.angle_axis", ("x", "y", "z"))}
+
+
+# -- reading run sets back -------------------------------------------------------------------
+def load_runset(path):
+    """The :class:`~sailcore.scenario.RunSet` of a ``RunSet.save`` / ``sailcore run --out``
+    ``.npz`` (its ``scenario`` and ``body`` are None: the file holds the runs)."""
+    path = Path(os.fspath(path))
+    if path.suffix != ".npz":
+        raise ValueError(f"invalid path: only .npz run sets can be read back, got {str(path)!r}")
+    f = io._read_npz(path, "run set")
+    if "variants" not in f:
+        hint = " (a single Result: read it with Result.load or sailcore.load)" if "t" in f else ""
+        raise io._input_error(path, f"not a run set file: missing array 'variants'{hint}")
+    return _runset(path, f)
+
+
+def _runset(path, f: dict):
+    names, labels, scenario = _runset_parts(path, f)
+    results, cpu = {}, {}
+    for key, label in zip(names, labels):
+        part = _variant(f, key)
+        results[label] = _result(path, part)
+        c = part.get("cpu_seconds")
+        cpu[label] = float(c) if c is not None and c.shape == () and c.dtype.kind == "f" else float("nan")
+    t_end = max((float(r.t[-1]) for r in results.values() if len(r.t)), default=0.0)
+    return RunSet(None, None, results, cpu, t_end, name=scenario, keys=dict(zip(labels, names)))

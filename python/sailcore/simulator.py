@@ -11,13 +11,14 @@ from __future__ import annotations
 import functools
 import inspect
 import operator
+import pickle
 import warnings
 from dataclasses import dataclass, field
 from typing import Callable, Iterable
 
 import numpy as np
 
-from . import _core
+from . import _core, io
 from ._core import InputError, IntegrationError, Model, StiffnessTable
 from .result import Result
 
@@ -67,15 +68,11 @@ class Checkpoint:
         """Write the checkpoint to ``path`` (by convention ``.ckpt``; a pickle behind a
         sailcore header, so its prescribed-motion callables must be module-level functions);
         :meth:`load` or :func:`sailcore.load` reads it back (load only files you trust)."""
-        from .files import save_checkpoint
-
         save_checkpoint(self, path)
 
     @classmethod
     def load(cls, path) -> "Checkpoint":
         """Read a checkpoint written by :meth:`save` (a pickle: only files you trust)."""
-        from .files import load_checkpoint
-
         return load_checkpoint(path)
 
 
@@ -481,3 +478,36 @@ class Simulator:
         except _core.SailcoreError:  # another thread's run holds the state
             t = "running in another thread"
         return f"Simulator({self.formulation}, n_modes={self.n_modes}, {t})"
+
+
+# -- checkpoint files ------------------------------------------------------------------------
+#: The first line of a checkpoint file (then a pickle of the Checkpoint).
+CHECKPOINT_MAGIC = b"sailcore checkpoint 1\n"
+
+
+def save_checkpoint(checkpoint, path) -> None:
+    """Write a :class:`~sailcore.Checkpoint` to ``path`` (a pickle behind
+    :data:`CHECKPOINT_MAGIC`), atomically; its prescribed-motion callables must pickle."""
+    try:
+        data = pickle.dumps(checkpoint, protocol=pickle.HIGHEST_PROTOCOL)
+    except (pickle.PicklingError, TypeError, AttributeError) as exc:
+        raise ValueError(f"invalid checkpoint: it does not pickle ({exc}); a prescribed motion must be "
+                         "module-level functions") from exc
+    with io.atomic_write(path) as fh:
+        fh.write(CHECKPOINT_MAGIC + data)
+
+
+def load_checkpoint(path):
+    """The :class:`~sailcore.Checkpoint` of a :func:`save_checkpoint` file (a pickle: load only
+    files you trust)."""
+    with open(path, "rb") as fh:
+        head = fh.read(len(CHECKPOINT_MAGIC))
+        if head != CHECKPOINT_MAGIC:
+            raise io._input_error(path, "not a sailcore checkpoint file (no checkpoint header)")
+        try:
+            value = pickle.load(fh)
+        except Exception as exc:
+            raise io._input_error(path, f"damaged checkpoint file: {type(exc).__name__}: {exc}") from exc
+    if not isinstance(value, Checkpoint):
+        raise io._input_error(path, f"not a sailcore checkpoint file: it holds a {type(value).__name__}")
+    return value
