@@ -11,7 +11,7 @@ import sailcore
 
 MODULES_WITH_EXAMPLES = ["sailcore.files", "sailcore.result", "sailcore.scenario"]
 PUBLIC_MODULES = ["sailcore", "sailcore.io", "sailcore.viewers", "sailcore.plotting", "sailcore.comparison",
-                  "sailcore.sweeps", "sailcore.scenario", "sailcore.batch", "sailcore.interop", "sailcore.attitude",
+                  "sailcore.sweeps", "sailcore.scenario", "sailcore.batch", "sailcore.interop", "sailcore.attitude", "sailcore.kinematics",
                   "sailcore.examples", "sailcore.files", "sailcore.progress", "sailcore.result", "sailcore.simulator",
                   "sailcore.structure"]
 
