@@ -73,6 +73,9 @@ class ImportedModes:
     #: "cables": (C, 2)} when the source has them (the neutral .npz keeps both).
     parents: Optional[np.ndarray] = None
     connectivity: Optional[dict] = None
+    #: "mesh" or "geometry" when ``parents`` were guessed by the body that wrote them
+    #: (``ModalBody.parents_guessed``), None when given.
+    parents_guessed: Optional[str] = None
 
     def body(self, *, orthonormalize: bool = True, normalize: bool = False):
         """The ``ModalBody`` of these modes (``orthonormalize`` re-solves them on the lumped
@@ -80,10 +83,13 @@ class ImportedModes:
         arbitrary normalisation)."""
         from ._core import ModalBody
 
-        return ModalBody(self.nodes, self.mass, self.modes, self.omega, rotations=self.rotations,
+        body = ModalBody(self.nodes, self.mass, self.modes, self.omega, rotations=self.rotations,
                          area=self.area, normals=self.normals, probes=self.probes or None,
                          parents=self.parents, connectivity=self.connectivity,
                          normalize=normalize, orthonormalize=orthonormalize)
+        if self.parents is not None and self.parents_guessed is not None:
+            body = body._with_parents_guessed(self.parents_guessed)
+        return body
 
 
 # -- CalculiX deck -----------------------------------------------------------------------------
@@ -308,6 +314,17 @@ def read_frd(path) -> tuple[dict, dict, list]:
                     block = None
             except (ValueError, IndexError, KeyError) as exc:
                 raise _input_error(path, f"line {number}: cannot read {line.strip()[:60]!r}: {exc}") from None
+    # A block still open at the end: the file was cut (a last mode would be dropped silently).
+    open_block = {"nodes": "the node block (2C)", "elements": "the element block (3C)",
+                  "disp": f"the DISP block of mode {meta.get('MODE', '?')}"}.get(block)
+    if open_block is not None:
+        raise _input_error(path, f"the file ends inside {open_block}: truncated (no ' -3' closes it)")
+    for eid, conn in elements.items():
+        if not conn:
+            raise _input_error(path, f"element {eid} has no nodes: a truncated element block (3C)")
+        absent = next((c for c in conn if c not in coords), None)
+        if absent is not None:
+            raise _input_error(path, f"element {eid}: node {absent} has no coordinates in the node block (2C)")
     return coords, elements, modes
 
 
@@ -485,6 +502,9 @@ def write_modes_npz(path, modes) -> Path:
     parents = getattr(modes, "parents", None)
     if parents is not None:  # the path tree: without it a reader would have to guess one
         arrays["parents"] = np.asarray(parents, dtype=np.int64)
+        guessed = getattr(modes, "parents_guessed", None)
+        if guessed is not None:  # ... and whether it was itself a guess
+            arrays["parents_guessed"] = np.array(guessed)
     for k, v in (getattr(modes, "connectivity", None) or {}).items():
         arrays[f"connectivity_{k}"] = np.asarray(v, dtype=np.int64)
     probes = dict(modes.probes or {})
@@ -540,10 +560,19 @@ def read_modes_npz(path) -> ImportedModes:
     if parents is not None and (parents.dtype.kind not in "iu" or parents.shape != (n_nodes,)):
         raise _input_error(path, f"array 'parents' has shape {parents.shape} and dtype {parents.dtype}, "
                                  f"expected ({n_nodes},) integer node indices (-1 at the root)")
+    guessed = None
+    if "parents_guessed" in f:
+        from .io import parents_guessed
+
+        guessed = parents_guessed(path, f)
+        if guessed not in ("mesh", "geometry") or parents is None:
+            raise _input_error(path, f"array 'parents_guessed' is {guessed!r}"
+                                     f"{'' if parents is not None else ' without parents'}: expected \"mesh\" or "
+                                     "\"geometry\", beside 'parents'")
     return ImportedModes(nodes=nodes, mass=f["mass"], modes=modes, omega=omega,
                          rotations=f.get("rotations"), area=f.get("area"), normals=f.get("normals"),
                          probes=probes, source=f"neutral .npz {Path(path).name}", parents=parents,
-                         connectivity=connectivity)
+                         connectivity=connectivity, parents_guessed=guessed)
 
 
 # -- NASTRAN ---------------------------------------------------------------------------------------
