@@ -38,6 +38,11 @@ pub struct RunOptions {
     pub max_steps: usize,
     /// The adaptive integrator.
     pub method: Method,
+    /// Largest memory of the samples a run without `t_eval` stores (one per accepted step),
+    /// bytes; default [`MAX_BYTES`](crate::limits::MAX_BYTES) (2 GiB).  A run that reaches
+    /// it stops with an integration error ("output limit reached ... give t_eval") and keeps
+    /// every sample stored and the state reached, as the other limits do.
+    pub max_stored_bytes: u64,
 }
 
 /// The adaptive integrator of a run (scipy's names).
@@ -76,7 +81,7 @@ impl Method {
 
 impl Default for RunOptions {
     fn default() -> Self {
-        RunOptions { rtol: 1e-6, atol: 1e-9, first_step: None, max_step: f64::INFINITY, max_steps: 10_000_000, method: Method::Rk45 }
+        RunOptions { rtol: 1e-6, atol: 1e-9, first_step: None, max_step: f64::INFINITY, max_steps: 10_000_000, method: Method::Rk45, max_stored_bytes: crate::limits::MAX_BYTES }
     }
 }
 
@@ -634,8 +639,10 @@ impl Simulator {
         if let Some(te) = t_eval {
             traj.try_reserve(te.len(), lay.dim(), self.model.probes.len())?;
         }
-        // Without t_eval every accepted step is stored: at most MAX_BYTES of samples.
-        let max_stored = (crate::limits::MAX_BYTES / Trajectory::bytes_per_sample(lay.dim(), self.model.probes.len())) as usize;
+        // Without t_eval every accepted step is stored: at most `max_stored_bytes` of samples
+        // (at least the first sample, so that the state reached is always recorded).
+        let per_sample = Trajectory::bytes_per_sample(lay.dim(), self.model.probes.len());
+        let max_stored = ((options.max_stored_bytes / per_sample) as usize).max(1);
         // The integrator carries R_O − origin (Drive::origin).
         let origin = Vector3::from_column_slice(&self.state.y[lay.position()]);
         self.scratch.copy_from_slice(&self.state.y);
@@ -683,9 +690,11 @@ impl Simulator {
                         error = Some(CoreError::Integration {
                             t,
                             reason: format!(
-                                "output limit reached: {} samples stored ({}) without t_eval; give t_eval to store fewer samples",
+                                "output limit reached: {} samples stored without t_eval, about {} at {} bytes each (the limit is {}); give t_eval to store fewer samples",
                                 traj.t.len(),
-                                crate::limits::human_bytes(crate::limits::MAX_BYTES)
+                                crate::limits::human_bytes((traj.t.len() as u64).saturating_mul(per_sample)),
+                                per_sample,
+                                crate::limits::human_bytes(options.max_stored_bytes)
                             ),
                         });
                         break;

@@ -245,3 +245,38 @@ fn large_deformation_is_flagged_from_the_probe_displacements() {
     let large = run(1e-3 * 2.0 * sailcore_core::simulator::LARGE_DEFORMATION_RATIO * size / small.max_probe_displacement);
     assert!(large.is_large_deformation(size), "{} vs {}", large.max_probe_displacement, size);
 }
+
+#[test]
+fn a_run_without_t_eval_stops_at_its_stored_bytes_cap_and_keeps_what_it_stored() {
+    // The 2 GiB default takes millions of steps to reach; the same code path with a cap of
+    // 50 samples' worth.  Every accepted step is stored: the run stops at the 50th sample.
+    let model = model();
+    let per_sample = sailcore_core::Trajectory::bytes_per_sample(model.state_dim(), model.probe_terms().len());
+    let options = RunOptions { max_step: 0.05, max_stored_bytes: 50 * per_sample, ..Default::default() };
+    assert_eq!(RunOptions::default().max_stored_bytes, sailcore_core::limits::MAX_BYTES);
+    let mut sim = Simulator::new(model.clone());
+    sim.set_controls(sailcore_core::Controls { torque: Vector3::new(0.0, 0.0, 1e-3), ..Default::default() }).unwrap();
+    let out = sim.run(10.0, &options, None).unwrap();
+    let err = out.error.expect("the cap ends the run before t_end = 10 s (200 steps of 0.05 s)");
+    let msg = err.to_string();
+    assert!(matches!(&err, CoreError::Integration { .. }), "{err:?}");
+    assert!(msg.contains("output limit reached") && msg.contains("50 samples") && msg.contains("give t_eval"), "{msg}");
+    // The estimate and the limit, in bytes of the samples stored.
+    let estimate = sailcore_core::limits::human_bytes(50 * per_sample);
+    assert!(msg.contains(&format!("about {estimate} at {per_sample} bytes each")) && msg.contains(&format!("the limit is {estimate}")), "{msg}");
+    // Nothing computed is lost: the 50 samples, the outputs of each, and the state reached.
+    let traj = &out.trajectory;
+    assert_eq!(traj.t.len(), 50);
+    assert_eq!(traj.energy.len(), 50);
+    assert_eq!(traj.y.len(), 50 * model.state_dim());
+    let t_reached = *traj.t.last().unwrap();
+    assert!(t_reached > 0.0 && t_reached < 10.0);
+    assert_eq!(sim.state().t, t_reached);
+    assert_eq!(err.time_reached(), Some(t_reached));
+    assert_eq!(&traj.y[49 * model.state_dim()..], &sim.state().y[..], "the last sample is the state the simulator stands at");
+    // The run goes on from there, as after any other limit, and the same steps with t_eval
+    // are not capped (their samples were estimated up front).
+    let rest = sim.run(10.0, &options, Some(&[10.0])).unwrap();
+    assert!(rest.error.is_none(), "{:?}", rest.error);
+    assert_eq!(sim.state().t, 10.0);
+}

@@ -363,6 +363,7 @@ pub(crate) fn run_options(
         max_step: max_step.unwrap_or(f64::INFINITY),
         max_steps: max_steps.unwrap_or(defaults.max_steps),
         method,
+        ..defaults
     })
 }
 
