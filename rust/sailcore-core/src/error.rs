@@ -56,6 +56,22 @@ impl CoreError {
     }
 }
 
+/// Run `f`, catching a panic: `Err(message)` with the panic's message (empty when its
+/// payload is not text) instead of an unwind.  The one panic guard under every entry into
+/// the core from outside Rust: the binding's `guarded` (a panic becomes Python's
+/// `SailcoreError` "internal error ...") and the FMU's C functions (`fmi3Fatal`), where an
+/// unwind across the boundary would abort the interpreter or the importer.  A panic is a
+/// bug: the caller reports it as such; the state `f` touched is not trusted after it.
+pub fn catch_panic<R>(f: impl FnOnce() -> R) -> Result<R, String> {
+    std::panic::catch_unwind(std::panic::AssertUnwindSafe(f)).map_err(|payload| {
+        payload
+            .downcast_ref::<&str>()
+            .map(|s| s.to_string())
+            .or_else(|| payload.downcast_ref::<String>().cloned())
+            .unwrap_or_default()
+    })
+}
+
 #[cfg(test)]
 mod tests {
     use super::*;
@@ -69,5 +85,24 @@ mod tests {
         assert_eq!(e.to_string(), "invalid t_end: expected a finite time >= t = 1e300, got 1e-300");
         assert_eq!(CoreError::Interrupted { t: 2.5 }.to_string(), "interrupted at t = 2.5 s");
         assert_eq!(CoreError::Callback { t: 0.0, message: "boom".into() }.at_time(3.0).time_reached(), Some(3.0));
+    }
+
+    #[test]
+    fn the_panic_guard_turns_a_panic_into_its_message_and_lets_the_caller_go_on() {
+        assert_eq!(catch_panic(|| 7), Ok(7));
+        assert_eq!(catch_panic(|| -> () { panic!("index out of bounds") }), Err("index out of bounds".to_string()));
+        let k = 3;
+        assert_eq!(catch_panic(|| -> () { panic!("mode {k} has no shape") }), Err("mode 3 has no shape".to_string()));
+        // A payload that is not text: still caught, with no message.
+        assert_eq!(catch_panic(|| -> () { std::panic::panic_any(42u8) }), Err(String::new()));
+        // What the closure returns, an error included, passes through untouched.
+        let r: Result<Result<(), CoreError>, String> = catch_panic(|| Err(CoreError::Interrupted { t: 1.0 }));
+        assert_eq!(r, Ok(Err(CoreError::Interrupted { t: 1.0 })));
+        // A real panic of the core's own arithmetic (a slice index past the end), not one
+        // written for the test: caught the same way.
+        let v = vec![1.0; 3];
+        let i = v.len();
+        let msg = catch_panic(|| v[i]).unwrap_err();
+        assert!(msg.contains("index out of bounds") && msg.contains("len is 3"), "{msg}");
     }
 }

@@ -26,7 +26,7 @@ pub mod simulator;
 
 pub use body::{BodyData, Connectivity, MassProperties, ModalBody, Orthonormalization};
 pub use dynamics::{Controls, Drive, Invariants, Layout, Workspace};
-pub use error::CoreError;
+pub use error::{catch_panic, CoreError};
 pub use interrupt::{Interrupt, InterruptFlag, InterruptHandle, POLL_EVALUATIONS};
 /// Compact number printing of messages (re-exported from `sailcore-ode`).
 pub use sailcore_ode::{compact_numbers, Num};

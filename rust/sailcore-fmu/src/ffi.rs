@@ -7,7 +7,7 @@
 #![allow(non_snake_case, non_camel_case_types, clippy::missing_safety_doc, clippy::too_many_arguments)]
 
 use std::ffi::{c_char, c_void, CStr, CString};
-use std::panic::{catch_unwind, AssertUnwindSafe};
+use sailcore_core::catch_panic;
 use std::path::PathBuf;
 
 use crate::instance::{Instance, Interface, Mode};
@@ -48,14 +48,14 @@ unsafe fn call(instance: *mut c_void, what: &str, f: impl FnOnce(&mut Handle) ->
         return FMI3_ERROR;
     }
     let h = &mut *(instance as *mut Handle);
-    match catch_unwind(AssertUnwindSafe(|| f(h))) {
+    match catch_panic(|| f(h)) {
         Ok(Ok(status)) => status,
         Ok(Err(message)) => {
             h.log(FMI3_ERROR, "logStatusError", &format!("{what}: {message}"));
             FMI3_ERROR
         }
-        Err(_) => {
-            h.log(FMI3_FATAL, "logStatusFatal", &format!("{what}: internal error (the Rust core panicked); please report"));
+        Err(detail) => {
+            h.log(FMI3_FATAL, "logStatusFatal", &format!("{what}: internal error (the Rust core panicked: {detail}); please report"));
             FMI3_FATAL
         }
     }
@@ -95,21 +95,21 @@ unsafe fn instantiate(interface: Interface, name: Str, token: Str, resources: St
             log(env, FMI3_ERROR, c.as_ptr(), m.as_ptr());
         }
     };
-    let result = catch_unwind(AssertUnwindSafe(|| -> Result<Instance, String> {
+    let result = catch_panic(|| -> Result<Instance, String> {
         let _name = text(name);
         let dir = text(resources).ok_or("no resourcePath given: the FMU needs resources/model.json")?;
         let file = resource_dir(&dir).join("model.json");
         let json = std::fs::read_to_string(&file).map_err(|e| format!("cannot read {}: {e}", file.display()))?;
         Instance::new(interface, &json, text(token).as_deref())
-    }));
+    });
     match result {
         Ok(Ok(inst)) => Box::into_raw(Box::new(Handle { inst, env, log, logging, strings: Vec::new() })) as *mut c_void,
         Ok(Err(message)) => {
             report(&format!("fmi3Instantiate: {message}"));
             std::ptr::null_mut()
         }
-        Err(_) => {
-            report("fmi3Instantiate: internal error (the Rust core panicked); please report");
+        Err(detail) => {
+            report(&format!("fmi3Instantiate: internal error (the Rust core panicked: {detail}); please report"));
             std::ptr::null_mut()
         }
     }

@@ -10,7 +10,6 @@
 //! ```
 //! `InputError` is also a `ValueError`, so `except ValueError` keeps working for bad input.
 
-use std::panic::{catch_unwind, AssertUnwindSafe};
 
 use pyo3::create_exception;
 use pyo3::exceptions::{PyException, PyValueError};
@@ -109,19 +108,10 @@ pub fn to_py(err: impl Into<Failure>) -> PyErr {
 }
 
 /// Run `f`, turning a Rust panic into `SailcoreError` ("internal error ... during {what}"):
-/// the one guard of every call that enters the core.
+/// the one guard of every call that enters the core ([`sailcore_core::catch_panic`], tested
+/// there; the binding only names the call).
 pub fn guarded<T>(what: &str, f: impl FnOnce() -> PyResult<T>) -> PyResult<T> {
-    match catch_unwind(AssertUnwindSafe(f)) {
-        Ok(r) => r,
-        Err(payload) => {
-            let detail = payload
-                .downcast_ref::<&str>()
-                .map(|s| s.to_string())
-                .or_else(|| payload.downcast_ref::<String>().cloned())
-                .unwrap_or_default();
-            Err(SailcoreError::new_err(format!("internal error: the Rust core panicked during {what} ({detail}); please report")))
-        }
-    }
+    sailcore_core::catch_panic(f).unwrap_or_else(|detail| Err(SailcoreError::new_err(format!("internal error: the Rust core panicked during {what} ({detail}); please report"))))
 }
 
 pub fn register(m: &Bound<'_, PyModule>) -> PyResult<()> {
