@@ -238,3 +238,67 @@ def test_a_body_without_parents_builds_its_tree_along_the_mesh():
     # shortest paths along the mesh are the FE's own tree here (the nearest-node guess gave a
     # tip-1 stretching of -8.7e-4 m at 100 s against -1.6e-4 m)
     assert np.array_equal(parents, np.asarray(sail.parents))
+
+
+def _rebuilt(body, **kw):
+    """``body``'s arrays in a new ModalBody, without its parents (and connectivity unless given)."""
+    return ModalBody(body.nodes, body.mass, body.modes, body.omega, rotations=body.rotations, area=body.area,
+                     normals=body.normals, probes=body.probes, **kw)
+
+
+def test_a_foreshortening_simulator_on_a_guessed_tree_warns_once_naming_how():
+    sail = sailcore.default_sail(n_modes=3)
+    assert sail.parents_guessed is None  # the FE gives its tree
+    by_mesh, by_geometry = _rebuilt(sail, connectivity=sail.connectivity), _rebuilt(sail)
+    assert by_mesh.parents_guessed == "mesh" and by_geometry.parents_guessed == "geometry"
+    for guessed, how in ((by_mesh, "along the mesh's edges"), (by_geometry, "by geometry alone")):
+        with pytest.warns(sailcore.GuessedPathTreeWarning) as record:
+            sim = Simulator(guessed, loads=[SolarPressure()])
+            sim.run(2.0)
+            sim.step(0.5)
+        mine = [w for w in record if w.category is sailcore.GuessedPathTreeWarning]
+        assert len(mine) == 1, [str(w.message) for w in mine]
+        msg = str(mine[0].message)
+        assert how in msg and repr(guessed) in msg and "parents=" in msg, msg
+        assert issubclass(sailcore.GuessedPathTreeWarning, UserWarning)
+    with warnings.catch_warnings():
+        warnings.simplefilter("error", sailcore.GuessedPathTreeWarning)
+        Simulator(sail)  # given parents
+        Simulator(by_geometry, formulation="conventional")  # no tree used
+        Simulator(_rebuilt(sail, parents=sail.parents))
+        Simulator(sailcore.Model(by_geometry, formulation="conventional"))
+
+
+def test_the_guess_mark_survives_pickle_npz_and_the_neutral_format(tmp_path):
+    import pickle
+
+    body = examples.boom_cross(n_elements=3, n_modes=3)
+    guessed = _rebuilt(body)  # boom_cross has connectivity; without it: by geometry
+    assert guessed.parents_guessed == "geometry"
+    back = pickle.loads(pickle.dumps(guessed))
+    assert back.parents_guessed == "geometry" and np.array_equal(back.parents, guessed.parents)
+    guessed.save(tmp_path / "g.npz")
+    assert ModalBody.load(tmp_path / "g.npz").parents_guessed == "geometry"
+    imported = interop.read_modes_npz(interop.write_modes_npz(tmp_path / "n.npz", guessed))
+    assert imported.parents_guessed == "geometry"
+    again = imported.body(orthonormalize=False)
+    assert again.parents_guessed == "geometry" and np.array_equal(again.parents, guessed.parents)
+    with pytest.warns(sailcore.GuessedPathTreeWarning):
+        Simulator(again)
+    # a given tree stays given through the same round trips
+    assert pickle.loads(pickle.dumps(body)).parents_guessed is None
+    body.save(tmp_path / "b.npz")
+    assert ModalBody.load(tmp_path / "b.npz").parents_guessed is None
+    assert interop.read_modes_npz(interop.write_modes_npz(tmp_path / "m.npz", body)).parents_guessed is None
+    # a damaged mark is refused naming the file
+    f = dict(np.load(tmp_path / "g.npz"))
+    f["parents_guessed"] = np.array("nearest")
+    np.savez(tmp_path / "bad.npz", **f)
+    with pytest.raises(InputError, match="bad.npz.*parents_guessed"):
+        ModalBody.load(tmp_path / "bad.npz")
+    f = dict(np.load(tmp_path / "n.npz"))
+    f["parents_guessed"] = np.array([1.0])
+    np.savez(tmp_path / "bad2.npz", **f)
+    with pytest.raises(InputError, match="bad2.npz.*parents_guessed"):
+        interop.read_modes_npz(tmp_path / "bad2.npz")
+

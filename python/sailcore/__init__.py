@@ -25,7 +25,7 @@ from ._core import (
 from .batch import run_batch
 from .loads import PAPER_PRESSURE
 from .result import Result
-from .simulator import Checkpoint, FittedRangeWarning, Simulator
+from .simulator import Checkpoint, FittedRangeWarning, GuessedPathTreeWarning, Simulator
 from .structure import default_sail
 from .sweeps import sweep
 from . import fmu  # sailcore.fmu.build
@@ -36,6 +36,7 @@ __all__ = [
     "ModalBody", "MassProperties", "Model", "Simulator", "Result", "StiffnessTable", "SolarPressure", "PointForce",
     "SquareSail", "StructuralResult", "default_sail", "run_batch", "sweep", "PAPER_PRESSURE", "Checkpoint", "LinearModel",
     "SailcoreError", "InputError", "IntegrationError", "SingularMassError", "StructuralError", "FittedRangeWarning",
+    "GuessedPathTreeWarning",
     "load", "RunSet",
 ]
 __version__ = "0.1.0"

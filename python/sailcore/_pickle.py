@@ -11,8 +11,10 @@ def body(arrays: dict):
     ``omega`` and the optional ones)."""
     a = dict(arrays)
     given = a.pop("given_omega", None)  # the report of a Ritz solve (frequency_shift)
+    guessed = a.pop("parents_guessed", None)  # "mesh"/"geometry": the tree was guessed, not given
     b = _core.ModalBody(a.pop("nodes"), a.pop("mass"), a.pop("modes"), a.pop("omega"), **a)
-    return b if given is None else b._with_given_omega(given)
+    b = b if given is None else b._with_given_omega(given)
+    return b if guessed is None else b._with_parents_guessed(guessed)
 
 
 def model(body, formulation: str, loads: tuple, stiffness_table, damping=None):

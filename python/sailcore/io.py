@@ -49,7 +49,7 @@ _COUNTS = ("nfev", "nsteps", "nrejected")
 _CONNECTIVITY = ("film", "beams", "cables")
 #: What the readers read: the format's arrays, optional ones, and the names they only look
 #: for to give a hint ("t", "variants", "nodes"); connectivity_* and probe_* by prefix.
-_BODY_READ = frozenset(_BODY_ARRAYS + _NONLINEAR_ARRAYS + ("rotations", "given_omega", "t", "variants"))
+_BODY_READ = frozenset(_BODY_ARRAYS + _NONLINEAR_ARRAYS + ("rotations", "given_omega", "parents_guessed", "t", "variants"))
 _RESULT_READ = frozenset(_RESULT_ARRAYS + _COUNTS + ("formulation", "variants", "nodes", "status", "message", "force",
                                                      "torque", "modal_force", "nodal_displacements"))
 
@@ -236,6 +236,8 @@ def save_body(body, path) -> None:
         extra.update({k: getattr(body, k) for k in _NONLINEAR_ARRAYS})
     if body.given_omega is not None:  # a Ritz solve's report: frequency_shift survives the file
         extra["given_omega"] = body.given_omega
+    if body.parents_guessed is not None:  # "mesh"/"geometry": the parents saved were a guess
+        extra["parents_guessed"] = np.array(body.parents_guessed)
     probes = body.probes
     arrays = dict(
         nodes=body.nodes, mass=body.mass, modes=body.modes, omega=body.omega,
@@ -382,6 +384,18 @@ def _numeric(path, f: dict, names, what: str) -> None:
             raise _input_error(path, f"not a {what} file: array {k!r} has dtype {f[k].dtype}, expected real numbers")
 
 
+def parents_guessed(path, f: dict) -> str:
+    """The text of the 0-d ``parents_guessed`` array of a body or neutral ``.npz`` ("mesh"
+    or "geometry": how the ``parents`` stored were guessed); ``InputError`` naming the file
+    when it is not text (its value is checked by ``ModalBody._with_parents_guessed``)."""
+    a = f["parents_guessed"]
+    if a.shape != () or a.dtype.kind not in "US":
+        raise _input_error(path, f"array 'parents_guessed' has shape {_shape(a)} and dtype {a.dtype}, "
+                                 "expected one string (\"mesh\" or \"geometry\")")
+    v = a.item()
+    return v.decode(errors="replace") if isinstance(v, bytes) else str(v)
+
+
 def load_body(path):
     """Read a ``ModalBody`` written by :func:`save_body` (validated again by the core).
     ``InputError`` (naming the file) for a damaged file or a file that is not a body."""
@@ -424,7 +438,8 @@ def load_body(path):
             parents=f["parents"], connectivity=connectivity,
             **{k: f[k] for k in _NONLINEAR_ARRAYS if k in f},
         )
-        return body if "given_omega" not in f else body._with_given_omega(f["given_omega"])
+        body = body if "given_omega" not in f else body._with_given_omega(f["given_omega"])
+        return body if "parents_guessed" not in f else body._with_parents_guessed(parents_guessed(path, f))
     except (InputError, ValueError, TypeError, OverflowError) as exc:
         raise _input_error(path, f"not a valid ModalBody: {' '.join(str(exc).split())}") from exc
 

@@ -21,13 +21,38 @@ from . import _core
 from ._core import InputError, IntegrationError, Model, StiffnessTable
 from .result import Result
 
-__all__ = ["Simulator", "Result", "StiffnessTable", "Model", "Checkpoint", "FittedRangeWarning"]
+__all__ = ["Simulator", "Result", "StiffnessTable", "Model", "Checkpoint", "FittedRangeWarning", "GuessedPathTreeWarning"]
 
 
 class FittedRangeWarning(RuntimeWarning):
     """A run of the "nonlinear" formulation went beyond the modal amplitudes its body's fit
     sampled (``ModalBody.fitted_range``): the polynomial restoring force and expansion are
     extrapolated there."""
+
+
+class GuessedPathTreeWarning(UserWarning):
+    """A "foreshortening" simulator on a body whose path tree was guessed, not given
+    (``ModalBody.parents_guessed``): the foreshortening (Eqs. 6, 10-12) integrates along that
+    tree, and a wrong guess changes the stretching it predicts (issue 21: a nearest-node tree
+    made tip 1's stretching -0.614 m instead of -0.0101 m).  Give ``parents`` to silence it: a
+    tree guessed along the mesh's edges warns too (shortest paths need not be load paths)."""
+
+
+_GUESSES = {
+    "mesh": "along the mesh's edges (shortest paths from the hub), since the body was built without parents",
+    "geometry": "by geometry alone (each node's nearest node towards the hub), since the body was built without "
+                "parents and without connectivity that reaches every node",
+}
+
+
+def _warn_if_tree_guessed(model) -> None:
+    """``GuessedPathTreeWarning`` for a foreshortening ``model`` whose body's tree was guessed."""
+    how = model.body.parents_guessed
+    if model.formulation == "foreshortening" and how is not None:
+        warnings.warn(f"the foreshortening formulation integrates along the path tree of {model.body!r}, which was "
+                      f"guessed {_GUESSES.get(how, how)} (parents_guessed={how!r}); pass ModalBody(..., parents=) "
+                      f"from the structural model (or sailcore import a file that keeps them) if the guess is not "
+                      f"the structure's load paths", GuessedPathTreeWarning, stacklevel=3)
 
 
 def _check_fitted_range(q, fitted_range) -> None:
@@ -202,6 +227,7 @@ class Simulator:
             warnings.warn(f"the body carries the nonlinear terms of a fit, which the {model.formulation!r} formulation "
                           f"ignores (it uses the body's modes and frequencies only): pass formulation='nonlinear' to "
                           f"use them", UserWarning, stacklevel=2)
+        _warn_if_tree_guessed(model)
         self._prescribed = {k: v for k, v in (("prescribed_omega", prescribed_omega), ("prescribed_omega_dot", prescribed_omega_dot),
                                               ("prescribed_acceleration", prescribed_acceleration)) if v is not None}
         self._core = _core.Simulator(model, prescribed_omega=prescribed_omega, prescribed_omega_dot=prescribed_omega_dot,

@@ -112,6 +112,35 @@ impl Connectivity {
     }
 }
 
+/// How the foreshortening path tree of a body built without `parents` was guessed
+/// ([`ModalBody::parents_guess`]): along the mesh's edges (shortest paths from the hub,
+/// [`mesh_parents`]) or, with no connectivity reaching every node, by geometry alone
+/// (the nearest-node tree of [`default_parents`]).  The foreshortening (Eq. 6, 10-12)
+/// integrates along that tree, so a wrong guess changes the stretching it predicts.
+#[derive(Clone, Copy, Debug, PartialEq, Eq, Hash)]
+pub enum PathTreeGuess {
+    Mesh,
+    Geometry,
+}
+
+impl PathTreeGuess {
+    /// "mesh" | "geometry": the name in the APIs and files.
+    pub fn name(self) -> &'static str {
+        match self {
+            Self::Mesh => "mesh",
+            Self::Geometry => "geometry",
+        }
+    }
+    /// Parse [`name`](Self::name).
+    pub fn from_name(name: &str) -> Option<Self> {
+        match name {
+            "mesh" => Some(Self::Mesh),
+            "geometry" => Some(Self::Geometry),
+            _ => None,
+        }
+    }
+}
+
 /// A validated lumped-mass modal body (see [`BodyData`] for the meaning of each array).
 #[derive(Clone, Debug)]
 pub struct ModalBody {
@@ -126,6 +155,8 @@ pub struct ModalBody {
     normals: Vec<Vector3<f64>>,
     probes: BTreeMap<String, usize>,
     parents: Vec<Option<usize>>,
+    /// `Some` when `parents` were not given but guessed (how).
+    parents_guess: Option<PathTreeGuess>,
     connectivity: Option<Connectivity>,
     orthonormalization: Option<Orthonormalization>,
     nonlinear: Option<NonlinearTerms>,
@@ -279,6 +310,7 @@ impl ModalBody {
             normals,
             probes,
             parents: Vec::new(),
+            parents_guess: None,
             connectivity: data.connectivity,
             orthonormalization: None,
             nonlinear,
@@ -295,11 +327,15 @@ impl ModalBody {
             }
             // Along the mesh when it connects every node (shortest paths from the hub), never
             // by geometry alone then; else the nearest-node tree.
-            None => body
-                .connectivity
-                .as_ref()
-                .and_then(|c| mesh_parents(&body.nodes, c, body.probes.get("hub").copied()))
-                .unwrap_or_else(|| default_parents(&body.nodes, body.probes.get("hub").copied())),
+            None => {
+                let hub = body.probes.get("hub").copied();
+                let (guess, parents) = match body.connectivity.as_ref().and_then(|c| mesh_parents(&body.nodes, c, hub)) {
+                    Some(p) => (PathTreeGuess::Mesh, p),
+                    None => (PathTreeGuess::Geometry, default_parents(&body.nodes, hub)),
+                };
+                body.parents_guess = Some(guess);
+                parents
+            }
         };
         Ok(body)
     }
@@ -352,6 +388,18 @@ impl ModalBody {
     /// Foreshortening path tree (n_nodes): parent of each node, `None` at a root.
     pub fn parents(&self) -> &[Option<usize>] {
         &self.parents
+    }
+    /// How the path tree was guessed when the body was built without `parents` (`None`:
+    /// they were given).  Carried by files and pickles through [`with_parents_guess`](Self::with_parents_guess).
+    pub fn parents_guess(&self) -> Option<PathTreeGuess> {
+        self.parents_guess
+    }
+    /// This body with the path tree marked as guessed (`Some`) or given (`None`): what a
+    /// body saved with its guessed `parents` restores from a file or a pickle, so that a
+    /// foreshortening run on it still warns.
+    pub fn with_parents_guess(mut self, guess: Option<PathTreeGuess>) -> Self {
+        self.parents_guess = guess;
+        self
     }
     /// Element connectivity of the mesh, if given (viewers only).
     pub fn connectivity(&self) -> Option<&Connectivity> {
@@ -1188,6 +1236,26 @@ mod tests {
             }
         }
         assert!(default_parents(&[], None).is_empty());
+    }
+
+    #[test]
+    fn a_body_without_parents_says_how_its_tree_was_guessed() {
+        let nodes = vec![[0.0, 0.0, 0.0], [1.0, 0.0, 0.0], [2.0, 0.0, 0.0]];
+        let modes = vec![0.0, 0.0, 0.0, 0.0, 0.0, 1.0, 0.0, 0.0, 0.0];
+        let data = BodyData { nodes, mass: vec![1.0, 1.0, 1.0], modes, omega: vec![1.0], probes: vec![("hub".into(), 0)], ..Default::default() };
+        let by_geometry = ModalBody::new(data.clone()).unwrap();
+        assert_eq!(by_geometry.parents_guess(), Some(PathTreeGuess::Geometry));
+        let mesh = Connectivity { beams: vec![[0, 1], [1, 2]], ..Default::default() };
+        let by_mesh = ModalBody::new(BodyData { connectivity: Some(mesh), ..data.clone() }).unwrap();
+        assert_eq!(by_mesh.parents_guess(), Some(PathTreeGuess::Mesh));
+        let given = ModalBody::new(BodyData { parents: Some(vec![None, Some(0), Some(1)]), ..data }).unwrap();
+        assert_eq!(given.parents_guess(), None);
+        // A file or a pickle gives the guessed tree back as `parents`, and the mark with it.
+        assert_eq!(given.with_parents_guess(Some(PathTreeGuess::Mesh)).parents_guess(), Some(PathTreeGuess::Mesh));
+        for g in [PathTreeGuess::Mesh, PathTreeGuess::Geometry] {
+            assert_eq!(PathTreeGuess::from_name(g.name()), Some(g));
+        }
+        assert_eq!(PathTreeGuess::from_name("nearest"), None);
     }
 
     #[test]

@@ -24,7 +24,7 @@ pub mod pair_sums;
 pub mod prescribed;
 pub mod simulator;
 
-pub use body::{BodyData, Connectivity, MassProperties, ModalBody, Orthonormalization};
+pub use body::{BodyData, Connectivity, MassProperties, ModalBody, Orthonormalization, PathTreeGuess};
 pub use dynamics::{Controls, Drive, Invariants, Layout, Workspace};
 pub use error::{catch_panic, CoreError};
 pub use interrupt::{Interrupt, InterruptFlag, InterruptHandle, POLL_EVALUATIONS};

@@ -6,7 +6,7 @@ use std::sync::Arc;
 
 use pyo3::prelude::*;
 use pyo3::types::{PyDict, PyType};
-use sailcore_core::{BodyData, Connectivity, MassProperties, ModalBody};
+use sailcore_core::{BodyData, Connectivity, MassProperties, ModalBody, PathTreeGuess};
 
 use crate::convert::{frozen_array, read_array};
 use crate::errors::{invalid, to_py};
@@ -412,6 +412,15 @@ impl PyModalBody {
         a.call_method("setflags", (), Some(&kwargs))?;
         Ok(a)
     }
+    /// How the path tree was guessed when the body was built without `parents`: "mesh"
+    /// (shortest paths from the hub along the connectivity's edges) or "geometry" (the
+    /// nearest-node tree, with no connectivity reaching every node); None when `parents`
+    /// were given.  A foreshortening `Simulator` on a guessed tree warns
+    /// (`sailcore.GuessedPathTreeWarning`).  Files and pickles keep it.
+    #[getter]
+    fn parents_guessed(&self) -> Option<&'static str> {
+        self.inner.parents_guess().map(PathTreeGuess::name)
+    }
     /// The mesh for viewers, {"film": (k, 3), "beams": (k, 2), "cables": (k, 2)} int64
     /// node indices (read-only), or None when the body was built without it.
     #[getter]
@@ -517,6 +526,9 @@ impl PyModalBody {
         if let Some(g) = b.given_omega(py)? {
             d.set_item("given_omega", g)?; // frequency_shift survives (issue 21)
         }
+        if let Some(how) = b.parents_guessed() {
+            d.set_item("parents_guessed", how)?; // the tree is given back, still a guess
+        }
         Ok((py.import("sailcore._pickle")?.getattr("body")?, (d,)))
     }
     /// This body with the report of an earlier Ritz solve (`given_omega`, rad/s, ascending):
@@ -525,6 +537,13 @@ impl PyModalBody {
         let (g, _) = read_array("given_omega", given_omega, &[Some(self.inner.n_modes())])?;
         let body = (*self.inner).clone().with_given_omega(g).map_err(to_py)?;
         Ok(PyModalBody::new_handle(Arc::new(body)))
+    }
+    /// This body with its path tree marked as guessed ("mesh" or "geometry") or, with
+    /// None, as given: how a pickle or a file restores `parents_guessed`.
+    #[pyo3(signature = (how))]
+    fn _with_parents_guessed(&self, how: Option<&str>) -> PyResult<PyModalBody> {
+        let guess = how.map(|h| PathTreeGuess::from_name(h).ok_or_else(|| invalid("parents_guessed", "\"mesh\", \"geometry\" or None", format!("{h:?}")))).transpose()?;
+        Ok(PyModalBody::new_handle(Arc::new((*self.inner).clone().with_parents_guess(guess))))
     }
     fn __repr__(&self) -> String {
         format!(
