@@ -230,6 +230,7 @@ pub fn control_simulator(model: &Arc<Model>, seed: u64) -> Simulator {
         force: nalgebra::Vector3::new(1e-3, -2e-3, 5e-4),
         torque: nalgebra::Vector3::new(1e-2, 0.0, -1e-2),
         modal_force: vec![0.0; n],
+        ..Controls::default()
     };
     sim.set_state(State { t: 0.0, y, controls }).expect("valid state");
     sim

@@ -91,3 +91,38 @@ def test_bad_arguments_are_refused():
         SailcoreDynamics(sailcore.Simulator(body), torque_limit=-1.0)
     with pytest.raises(ValueError, match="substeps"):
         SailcoreDynamics(sailcore.Simulator(body), substeps=0)
+
+
+def test_a_vane_force_message_is_a_point_force_at_its_probe():
+    """A ``CmdForceBodyMsg`` linked to ``vaneForceInMsgs["tip1"]`` (a tip vane's force, body
+    frame) steps the sail as ``PointForce("tip1", F)`` in the model does, task step for task
+    step; a probe whose message is not linked gets no force."""
+    from Basilisk.architecture import messaging
+    from Basilisk.utilities import SimulationBaseClass, macros
+
+    body = examples.skewed_cross(n_modes=3, per_boom=6, length=20.0)
+    force = np.array([1e-3, -2e-3, 0.01])
+    dt, steps = 0.5, 40
+    scenario = SimulationBaseClass.SimBaseClass()
+    process = scenario.CreateNewProcess("sail")
+    process.addTask(scenario.CreateNewTask("dynamics", macros.sec2nano(dt)))
+    dynamics = SailcoreDynamics(sailcore.Simulator(body))
+    assert set(dynamics.vaneForceInMsgs) == set(body.probes)
+    vane = messaging.CmdForceBodyMsg().write(messaging.CmdForceBodyMsgPayload(forceRequestBody=force.tolist()))
+    dynamics.vaneForceInMsgs["tip1"].subscribeTo(vane)
+    scenario.AddModelToTask("dynamics", dynamics)
+    scenario.InitializeSimulation()
+    scenario.ConfigureStopTime(macros.sec2nano(dt * steps))
+    scenario.ExecuteSimulation()
+    sim = dynamics.simulator
+    assert set(sim.probe_forces) == set(body.probes) and np.array_equal(sim.probe_forces["tip1"], force)
+    assert not np.any(sim.probe_forces["tip2"])
+
+    reference = sailcore.Simulator(body, loads=[sailcore.PointForce("tip1", force)])
+    for _ in range(steps):
+        reference.step(dt)
+    assert sim.t == reference.t
+    for name in ("quaternion", "omega", "q", "qdot", "velocity"):
+        want = np.asarray(getattr(reference, name))
+        np.testing.assert_allclose(getattr(sim, name), want, rtol=0, atol=1e-13 * np.abs(want).max(), err_msg=name)
+    assert np.abs(reference.q).max() > 1e-4 and np.abs(reference.omega).max() > 1e-6  # it does act

@@ -58,8 +58,8 @@ def test_the_model_description_validates_and_names_the_simulators_reads(fmu, man
         assert v[f"der({name})"].derivative is v[name]
     for probe in maneuver2.probe_names:
         assert v[f"probe_{probe}"].causality == "output" and v[f"probe_{probe}"].shape == (3,)
-    for name, size in [("torque", 3), ("force", 3), ("modal_force", n)]:
-        assert v[name].causality == "input" and v[name].shape == (size,)
+    for name, size in [("torque", 3), ("force", 3), ("modal_force", n)] + [(f"force_{p}", 3) for p in maneuver2.probe_names]:
+        assert v[name].causality == "input" and v[name].shape == (size,), name
     assert float(v["pressure"].start) == 9.12e-6
     assert v["formulation"].start == "foreshortening" and v["formulation"].type == "String"
     assert md.numberOfContinuousStates == 13 + 2 * n
@@ -93,6 +93,26 @@ def test_cosimulation_of_maneuver_2_is_simulator_step_and_simulator_run(fmu, man
         assert range_error(r[name], getattr(run, name)) <= 1e-9, name
     assert range_error(r["probe_tip1"], run.probe("tip1")) <= 1e-9
     assert np.ptp(run.omega[:, 1]) > 1e-4  # it does turn
+
+
+def test_a_tip_vane_input_in_cosimulation_is_simulator_run_with_the_point_force(tmp_path, maneuver2):
+    """The FMU of maneuver 1 (pressure only) with its tip-vane input ``force_tip3`` held at the
+    0.01 N of maneuver 2 (along body z, not following the nodal rotation) against
+    Simulator.run of the model with ``PointForce("tip3", (0, 0, 0.01))``: 1e-9 of range."""
+    h, t_end, vane = 0.1, 60.0, (0.0, 2e-3, 0.01)
+    bare = sailcore.Model(maneuver2.body, loads=[SolarPressure(9.12e-6)])
+    path = str(sailcore.fmu.build(bare, tmp_path / "vane.fmu"))
+    r = simulate_fmu(path, fmi_type="CoSimulation", stop_time=t_end, output_interval=h, start_values={"force_tip3": list(vane)},
+                     output=list(OUTPUTS) + ["probe_tip1"])
+    run = Simulator(maneuver2.body, loads=[SolarPressure(9.12e-6), PointForce("tip3", vane)]).run(
+        t_end, rtol=1e-12, atol=1e-14, t_eval=r["time"])
+    for name in OUTPUTS:
+        assert range_error(r[name], getattr(run, name)) <= 1e-9, name
+    assert range_error(r["probe_tip1"], run.probe("tip1")) <= 1e-9
+    assert np.ptp(run.omega[:, 1]) > 1e-4  # the vane turns the sail
+    # Without the input the FMU is maneuver 1 (no rotation): the input did act.
+    still = simulate_fmu(path, fmi_type="CoSimulation", stop_time=5.0, output_interval=h, output=["omega"])
+    assert np.abs(np.asarray(still["omega"].tolist())).max() < 1e-12
 
 
 def test_model_exchange_with_fmpys_cvode_matches_simulator_run(fmu, maneuver2):
@@ -169,7 +189,7 @@ def test_directional_derivatives_are_linearizes_a_and_b(tmp_path):
     lam /= np.linalg.norm(lam)
     state = dict(position=np.array([1.2e10, -3.0e9, 1.45e11]), quaternion=lam, q=np.array([0.3, -0.4, 0.5]),
                  velocity=np.array([0.01, 0.02, -0.015]), omega=np.array([0.02, -0.01, 0.03]), qdot=np.array([0.04, 0.045, -0.01]))
-    lin = Simulator(model).linearize(inputs=("torque", "force", "modal_force"), outputs=("probe:tip1",), state=state)
+    lin = Simulator(model).linearize(inputs=("torque", "force", "modal_force", "force:tip1", "force:tip4"), outputs=("probe:tip1",), state=state)
 
     path = sailcore.fmu.build(model, tmp_path / "generic.fmu")
     md = read_model_description(str(path))
@@ -184,8 +204,8 @@ def test_directional_derivatives_are_linearizes_a_and_b(tmp_path):
         me.exitInitializationMode()
         states = [vr[b] for b in OUTPUTS]
         ders = [vr[f"der({b})"] for b in OUTPUTS]
-        inputs = [vr["torque"], vr["force"], vr["modal_force"]]
-        dim, nu = 13 + 2 * n, 6 + n
+        inputs = [vr["torque"], vr["force"], vr["modal_force"], vr["force_tip1"], vr["force_tip4"]]  # tip vanes: force:PROBE
+        dim, nu = 13 + 2 * n, 12 + n
         J = np.column_stack([me.getDirectionalDerivative(ders, states, np.eye(dim)[j], nSensitivity=dim) for j in range(dim)])
         Ju = np.column_stack([me.getDirectionalDerivative(ders, inputs, np.eye(nu)[j], nSensitivity=dim) for j in range(nu)])
         Jp = np.column_stack([me.getDirectionalDerivative([vr["probe_tip1"]], states, np.eye(dim)[j], nSensitivity=3) for j in range(dim)])

@@ -302,3 +302,34 @@ def test_the_guess_mark_survives_pickle_npz_and_the_neutral_format(tmp_path):
     with pytest.raises(InputError, match="bad2.npz.*parents_guessed"):
         interop.read_modes_npz(tmp_path / "bad2.npz")
 
+
+def test_held_probe_forces_are_point_forces_and_a_checkpoint_keeps_them():
+    body = examples.skewed_cross(n_modes=3, per_boom=6, length=20.0)
+    vane = np.array([1e-3, 0.0, 0.02])
+    a, b = Simulator(body), Simulator(body, loads=[PointForce("tip2", vane)])
+    a.set_probe_forces({"tip2": vane})
+    assert set(a.probe_forces) == set(body.probes) and np.array_equal(a.probe_forces["tip2"], vane)
+    for _ in range(10):
+        a.step(0.5)
+        b.step(0.5)
+    np.testing.assert_allclose(a.q, b.q, rtol=0, atol=1e-13 * np.abs(b.q).max())
+    c = Simulator.restore(pickle_round(a.checkpoint()))
+    assert np.array_equal(c.probe_forces["tip2"], vane)
+    for sim in (a, c):
+        sim.step(0.5)
+    assert np.array_equal(a.q, c.q)
+    with pytest.raises(InputError, match="probe_forces.*'tip9'"):
+        a.set_probe_forces({"tip9": vane})
+    with pytest.raises(InputError, match=r"probe_forces\['tip1'\]"):
+        a.set_probe_forces({"tip1": (1.0, 2.0)})
+    with pytest.raises(InputError, match="probe_forces"):
+        a.set_probe_forces({"tip1": (1.0, float("nan"), 0.0)})
+    assert np.array_equal(a.probe_forces["tip2"], vane)  # refused: unchanged
+    a.set_probe_forces(None)
+    assert a.probe_forces == {}
+
+
+def pickle_round(x):
+    import pickle
+
+    return pickle.loads(pickle.dumps(x))

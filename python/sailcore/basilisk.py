@@ -7,7 +7,10 @@ Messages (Basilisk's own types, so its flight software connects unchanged):
 - ``cmdTorqueInMsg`` (``CmdTorqueBodyMsg``, read): the torque at O, body frame, N m, held over
   the step to the next task time (zero-order hold, as ``Simulator.step``), clipped to
   ``torque_limit`` per axis when one is given; ``cmdForceInMsg`` (``CmdForceBodyMsg``, read
-  when linked): a force at O, body frame, N.
+  when linked): a force at O, body frame, N; ``vaneForceInMsgs[name]`` (``CmdForceBodyMsg``,
+  one per probe, read when linked): the force of a tip vane at that probe's node, body frame,
+  N (``Simulator.set_probe_forces``: a point force that does not follow the nodal rotation),
+  held over the step like the torque.
 - ``attNavOutMsg`` (``NavAttMsg``): ``sigma_BN`` (MRP of the body frame, |σ| ≤ 1) and
   ``omega_BN_B`` at the task time.
 - ``scStateOutMsg`` (``SCStatesMsg``): ``r_BN_N``/``v_BN_N`` of O, ``sigma_BN``,
@@ -62,6 +65,7 @@ class SailcoreDynamics(sysModel.SysModel):
         self.substeps = int(substeps)
         self.cmdTorqueInMsg = messaging.CmdTorqueBodyMsgReader()
         self.cmdForceInMsg = messaging.CmdForceBodyMsgReader()
+        self.vaneForceInMsgs = {name: messaging.CmdForceBodyMsgReader() for name in simulator.model.probe_names}
         self.attNavOutMsg = messaging.NavAttMsg()
         self.scStateOutMsg = messaging.SCStatesMsg()
         self.probeOutMsgs = {name: messaging.PrescribedTranslationMsg() for name in simulator.body.probes}
@@ -91,6 +95,9 @@ class SailcoreDynamics(sysModel.SysModel):
             force = None
             if self.cmdForceInMsg.isLinked():
                 force = np.asarray(self.cmdForceInMsg().forceRequestBody, dtype=float)
+            vanes = {name: msg().forceRequestBody for name, msg in self.vaneForceInMsgs.items() if msg.isLinked()}
+            if vanes or sim.probe_forces:
+                sim.set_probe_forces(vanes)
             self._omega_before = sim.omega
             sim.step(dt, torque=torque, force=force, substeps=self.substeps)
             self.applied_torque = torque

@@ -87,6 +87,9 @@ class Checkpoint:
     torque: tuple
     modal_force: tuple
     prescribed: dict = field(default_factory=dict)
+    #: Held forces at the probe nodes (``Simulator.set_probe_forces``): (P,) tuples of 3,
+    #: in the model's probe order, or () for none.
+    probe_forces: tuple = ()
 
     def save(self, path) -> None:
         """Write the checkpoint to ``path`` (by convention ``.ckpt``; a pickle behind a
@@ -404,6 +407,36 @@ class Simulator:
         except TypeError as e:
             raise _named(e) from None
 
+    @property
+    def probe_forces(self) -> dict:
+        """The held forces at the probe nodes {probe: (3,)} (body frame, N); empty when none
+        are held (:meth:`set_probe_forces`)."""
+        held = self._core._probe_forces()
+        return {name: f for name, f in zip(self.model.probe_names, held)} if len(held) else {}
+
+    def set_probe_forces(self, forces: dict | None) -> None:
+        """Hold forces at probe nodes from now on: ``forces`` {probe name: (3,) force, body
+        frame, N}; the probes not named get none, ``None`` or ``{}`` removes them all.  Each
+        acts as ``PointForce(probe, force, follower=False)`` (an actuator such as a tip vane,
+        ``linearize``'s input ``"force:PROBE"``) but is an input, changed between steps like
+        ``force`` and ``torque``; a checkpoint keeps them."""
+        names = list(self.model.probe_names)
+        if not forces:
+            self._core._set_probe_forces(np.zeros((0, 3)))
+            return
+        if not isinstance(forces, dict):
+            raise TypeError(f"invalid probe_forces: expected a dict {{probe name: (3,) force}}, got {type(forces).__name__}")
+        unknown = [k for k in forces if k not in names]
+        if unknown:
+            raise InputError(f"invalid probe_forces: expected probe names of the body ({', '.join(names)}), got {unknown[0]!r}")
+        held = np.zeros((len(names), 3))
+        for k, f in forces.items():
+            v = np.asarray(f, dtype=float)
+            if v.shape != (3,):
+                raise InputError(f"invalid probe_forces[{k!r}]: expected 3 values (N, body frame), got shape {v.shape}")
+            held[names.index(k)] = v
+        self._core._set_probe_forces(held)
+
     def invariants(self) -> dict:
         """Energy (J) and linear / angular momentum (inertial) of the current state."""
         return self._core.invariants()
@@ -481,7 +514,9 @@ class Simulator:
         """A picklable snapshot of everything this simulator would use to go on (time, state,
         held inputs, model, prescribed motion); :meth:`restore` continues bit for bit."""
         t, y, force, torque, modal_force = self._core._snapshot()
-        return Checkpoint(self.model, t, tuple(y), tuple(force), tuple(torque), tuple(modal_force), dict(self._prescribed))
+        probe_forces = tuple(tuple(f) for f in self._core._probe_forces().tolist())
+        return Checkpoint(self.model, t, tuple(y), tuple(force), tuple(torque), tuple(modal_force), dict(self._prescribed),
+                          probe_forces)
 
     @_instance_or_class
     def restore(cls, self, checkpoint: Checkpoint) -> "Simulator":
@@ -499,6 +534,7 @@ class Simulator:
                              f"got one of a {checkpoint.model.formulation} model with {checkpoint.model.n_modes}")
         self._core._restore(checkpoint.t, list(checkpoint.state), list(checkpoint.force), list(checkpoint.torque),
                             list(checkpoint.modal_force))
+        self._core._set_probe_forces(np.asarray(checkpoint.probe_forces, dtype=float).reshape(-1, 3))
         return self
 
     def __repr__(self) -> str:

@@ -151,19 +151,24 @@ fn vec3_at<T: Real>(y: &[T], r: Range<usize>) -> Vector3<T> {
     Vector3::new(v[0], v[1], v[2])
 }
 
-/// Inputs held between control updates: a force and a torque at O (body frame, N and N m)
-/// and generalised modal forces (n).
+/// Inputs held between control updates: a force and a torque at O (body frame, N and N m),
+/// generalised modal forces (n) and forces at the probe nodes (actuators such as tip vanes).
 #[derive(Clone, Debug, PartialEq)]
 pub struct Controls<T: Real = f64> {
     pub force: Vector3<T>,
     pub torque: Vector3<T>,
     /// (n) or empty for none.
     pub modal_force: Vec<T>,
+    /// Forces at the probe nodes (P, in [`Model::probe_terms`] order), body frame, N, not
+    /// following the nodal rotation; or empty for none.  Each acts as a
+    /// `PointForce { follower: false }` at its node (Eqs. 19-22 at the current q), the
+    /// input `force:PROBE` of [`crate::linear`].
+    pub probe_forces: Vec<Vector3<T>>,
 }
 
 impl<T: Real> Default for Controls<T> {
     fn default() -> Self {
-        Controls { force: Vector3::zeros(), torque: Vector3::zeros(), modal_force: Vec::new() }
+        Controls { force: Vector3::zeros(), torque: Vector3::zeros(), modal_force: Vec::new(), probe_forces: Vec::new() }
     }
 }
 
@@ -424,6 +429,10 @@ pub fn rhs_generic<T: Real>(model: &Model, ws: &mut Workspace<T>, t: f64, y: &[T
     };
     for load in &model.loads {
         load.accumulate(ints, &a, &pos, q, &mut gf);
+    }
+    // Held forces at the probe nodes (tip vanes): point forces of the controls.
+    for ((_, node), f) in model.probe_terms().iter().zip(&controls.probe_forces) {
+        node.generalised_force(n, q, *f, false, &mut gf);
     }
     let (force, torque) = (gf.force, gf.torque);
 

@@ -282,6 +282,7 @@ pub fn linearize(model: &Model, t: f64, y0: &[f64], controls: &Controls, inputs:
         force: controls.force.map(|v| dual(v, 0.0)),
         torque: controls.torque.map(|v| dual(v, 0.0)),
         modal_force: (0..n).map(|k| dual(controls.modal_force.get(k).copied().unwrap_or(0.0), 0.0)).collect(),
+        probe_forces: controls.probe_forces.iter().map(|f| f.map(|v| dual(v, 0.0))).collect(),
     };
 
     // One dual evaluation: y0 moved along the minimal direction `dx` (dim) and the inputs

@@ -511,7 +511,36 @@ impl Simulator {
             return Err(CoreError::InvalidInput { field: "modal_force".into(), expected: format!("{n} values"), got: format!("{}", modal.len()) });
         }
         check_finite_controls(Some(controls.force.as_slice()), Some(controls.torque.as_slice()), Some(&modal))?;
-        Ok(Controls { force: controls.force, torque: controls.torque, modal_force: modal })
+        self.check_probe_forces(controls.probe_forces.iter().flat_map(|f| f.iter().copied()), controls.probe_forces.len() * 3)?;
+        Ok(Controls { force: controls.force, torque: controls.torque, modal_force: modal, probe_forces: controls.probe_forces })
+    }
+
+    /// `Ok` for `len` finite values, 3 per probe of the model (or none).
+    fn check_probe_forces(&self, mut values: impl Iterator<Item = f64>, len: usize) -> Result<(), CoreError> {
+        let p = self.model.probe_terms().len();
+        if len != 0 && len != 3 * p {
+            return Err(CoreError::InvalidInput {
+                field: "probe_forces".into(),
+                expected: format!("one force per probe ({p}: {}), or none", self.model.probe_names().collect::<Vec<_>>().join(", ")),
+                got: format!("{}", len / 3),
+            });
+        }
+        match values.position(|v| !v.is_finite()) {
+            Some(i) => Err(CoreError::InvalidInput { field: "probe_forces".into(), expected: "finite forces in N".into(), got: format!("a non-finite value at element {i}") }),
+            None => Ok(()),
+        }
+    }
+
+    /// Hold forces at the probe nodes ([`Controls::probe_forces`]): `forces` (P, the probes
+    /// in [`Model::probe_terms`] order, body frame, N, not following the nodal rotation) or
+    /// empty for none.  Allocates nothing once as many forces have been held (the control
+    /// loop's path, e.g. an FMU's tip-vane inputs); on error nothing changes.
+    pub fn update_probe_forces(&mut self, forces: &[Vector3<f64>]) -> Result<(), CoreError> {
+        self.check_probe_forces(forces.iter().flat_map(|f| f.iter().copied()), forces.len() * 3)?;
+        let held = &mut self.state.controls.probe_forces;
+        held.resize(forces.len(), Vector3::zeros());
+        held.copy_from_slice(forces);
+        Ok(())
     }
 
     /// Set the held inputs (force and torque at O, body frame, N and N m; modal forces (n),

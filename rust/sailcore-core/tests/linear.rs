@@ -84,7 +84,7 @@ fn a_and_b_are_the_central_differences_of_the_right_hand_side_at_a_generic_state
         let model = loaded_model(formulation);
         let n = model.n_modes();
         let y0 = generic_state(&model);
-        let controls = Controls { force: Vector3::new(0.1, 0.0, -0.2), torque: Vector3::new(0.0, 0.3, 0.1), modal_force: vec![0.01, 0.0, -0.02] };
+        let controls = Controls { force: Vector3::new(0.1, 0.0, -0.2), torque: Vector3::new(0.0, 0.3, 0.1), modal_force: vec![0.01, 0.0, -0.02], ..Default::default() };
         let inputs = [Input::Torque, Input::Force, Input::ProbeForce("tip1".into()), Input::ModalForce];
         let lin = linearize(&model, 0.0, &y0, &controls, &inputs, &[Output::Attitude]).unwrap();
         let dim = 12 + 2 * n;

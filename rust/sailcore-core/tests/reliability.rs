@@ -280,3 +280,34 @@ fn a_run_without_t_eval_stops_at_its_stored_bytes_cap_and_keeps_what_it_stored()
     assert!(rest.error.is_none(), "{:?}", rest.error);
     assert_eq!(sim.state().t, 10.0);
 }
+
+#[test]
+fn held_probe_forces_are_point_forces_at_the_probes_and_bad_ones_are_refused() {
+    let body = Arc::new(skewed_cross(3, 6, 20.0));
+    let bare = Arc::new(Model::new(body.clone(), Formulation::Foreshortening, &[], None).unwrap());
+    let f = Vector3::new(0.0, 1e-3, 0.02);
+    let point = sailcore_core::LoadSpec::PointForce { node: sailcore_core::NodeRef::from("tip2"), force: f, follower: false, scale: None };
+    let loaded = Arc::new(Model::new(body, Formulation::Foreshortening, &[point], None).unwrap());
+    let k = bare.probe_names().position(|p| p == "tip2").unwrap();
+    let mut forces = vec![Vector3::zeros(); bare.probe_terms().len()];
+    forces[k] = f;
+    let (mut a, mut b) = (Simulator::new(bare.clone()), Simulator::new(loaded));
+    a.update_probe_forces(&forces).unwrap();
+    let options = RunOptions { rtol: 1e-10, atol: 1e-13, ..Default::default() };
+    a.run(30.0, &options, Some(&[30.0])).unwrap();
+    b.run(30.0, &options, Some(&[30.0])).unwrap();
+    let scale = b.state().y.iter().fold(0.0f64, |m, v| m.max(v.abs()));
+    for (x, y) in a.state().y.iter().zip(&b.state().y) {
+        assert!((x - y).abs() <= 1e-12 * scale, "{x} vs {y}");
+    }
+    // One force per probe, finite; a refusal names the field and changes nothing.
+    let before = a.state().clone();
+    let err = a.update_probe_forces(&forces[..1]).unwrap_err();
+    assert!(matches!(&err, CoreError::InvalidInput { field, .. } if field == "probe_forces") && err.to_string().contains("tip2"), "{err}");
+    let mut bad = forces.clone();
+    bad[0].x = f64::INFINITY;
+    assert!(matches!(a.update_probe_forces(&bad), Err(CoreError::InvalidInput { field, .. }) if field == "probe_forces"));
+    assert_eq!(a.state(), &before);
+    a.update_probe_forces(&[]).unwrap();
+    assert!(a.state().controls.probe_forces.is_empty());
+}

@@ -4,6 +4,7 @@
 
 use std::sync::Arc;
 
+use nalgebra::Vector3;
 use num_dual::Dual64;
 use sailcore_core::dynamics::{rhs, rhs_generic};
 use sailcore_core::{Controls, Drive, Formulation, Layout, Model, Simulator, State, Workspace};
@@ -78,6 +79,7 @@ impl Instance {
         let start = resource.default_parameters().map_err(|e| e.to_string())?;
         let n = resource.n_modes();
         let layout = Layout::new(n);
+        let n_probes = resource.probe_names().len();
         let vars = variables(n, &resource.probe_names(), start.pressure.is_some());
         let mut inst = Instance {
             interface,
@@ -89,7 +91,7 @@ impl Instance {
             start,
             t: 0.0,
             y: vec![0.0; layout.dim()],
-            controls: Controls { modal_force: vec![0.0; n], ..Controls::default() },
+            controls: Controls { modal_force: vec![0.0; n], probe_forces: vec![Vector3::zeros(); n_probes], ..Controls::default() },
             built: None,
             dydt: vec![0.0; layout.dim()],
             yd: vec![Dual64::from(0.0); layout.dim()],
@@ -110,6 +112,7 @@ impl Instance {
         self.controls.force.fill(0.0);
         self.controls.torque.fill(0.0);
         self.controls.modal_force.fill(0.0);
+        self.controls.probe_forces.fill(Vector3::zeros());
         self.built = None;
         self.dydt_fresh = false;
     }
@@ -219,6 +222,7 @@ impl Instance {
                 Kind::Input(Input::Torque) => out.copy_from_slice(self.controls.torque.as_slice()),
                 Kind::Input(Input::Force) => out.copy_from_slice(self.controls.force.as_slice()),
                 Kind::Input(Input::ModalForce) => out.copy_from_slice(&self.controls.modal_force),
+                Kind::Input(Input::ProbeForce(k)) => out.copy_from_slice(self.controls.probe_forces[k].as_slice()),
                 Kind::Pressure => out[0] = self.params.pressure.unwrap_or(0.0),
                 Kind::Damping => out.copy_from_slice(&self.params.damping),
                 Kind::Probe(k) => {
@@ -257,6 +261,7 @@ impl Instance {
                 Kind::Input(Input::Torque) => self.controls.torque.copy_from_slice(val),
                 Kind::Input(Input::Force) => self.controls.force.copy_from_slice(val),
                 Kind::Input(Input::ModalForce) => self.controls.modal_force.copy_from_slice(val),
+                Kind::Input(Input::ProbeForce(k)) => self.controls.probe_forces[k].copy_from_slice(val),
                 Kind::Pressure => {
                     self.params.pressure = Some(val[0]);
                     self.built = None;
@@ -359,6 +364,7 @@ impl Instance {
         let c = &self.controls;
         let sim = self.built.as_mut().and_then(|b| b.sim.as_mut()).ok_or("called before fmi3ExitInitializationMode")?;
         let modal = if c.modal_force.is_empty() { None } else { Some(c.modal_force.as_slice()) };
+        sim.update_probe_forces(&c.probe_forces).map_err(|e| e.to_string())?;
         sim.step_with(h, substeps, Some(&c.force.into()), Some(&c.torque.into()), modal).map_err(|e| e.to_string())?;
         let st = sim.state();
         self.t = st.t;
@@ -384,6 +390,7 @@ impl Instance {
             force: self.controls.force.map(Dual64::from),
             torque: self.controls.torque.map(Dual64::from),
             modal_force: self.controls.modal_force.iter().map(|&v| Dual64::from(v)).collect(),
+            probe_forces: self.controls.probe_forces.iter().map(|f| f.map(Dual64::from)).collect(),
         };
         let mut at = 0;
         for &vr in knowns {
@@ -395,6 +402,7 @@ impl Instance {
                 Kind::Input(Input::Torque) => controls.torque.as_mut_slice(),
                 Kind::Input(Input::Force) => controls.force.as_mut_slice(),
                 Kind::Input(Input::ModalForce) => &mut controls.modal_force,
+                Kind::Input(Input::ProbeForce(k)) => controls.probe_forces[k].as_mut_slice(),
                 _ => return Err(format!("known {} is not a state or an input", v.name)),
             };
             for (d, s) in target.iter_mut().zip(s) {

@@ -31,6 +31,9 @@ pub const VR_FORMULATION: u32 = 33;
 pub const VR_SUBSTEPS: u32 = 34;
 /// Probe outputs: `VR_PROBE + k`, k in the model's probe order.
 pub const VR_PROBE: u32 = 100;
+/// Forces at the probe nodes (tip vanes) inputs: `VR_PROBE_FORCE + k`, k in the model's
+/// probe order.
+pub const VR_PROBE_FORCE: u32 = 100_000;
 
 /// An input channel.
 #[derive(Clone, Copy, Debug, PartialEq, Eq)]
@@ -38,6 +41,8 @@ pub enum Input {
     Torque,
     Force,
     ModalForce,
+    /// The force at probe k's node (3, body frame, N; [`sailcore_core::Controls::probe_forces`]).
+    ProbeForce(usize),
 }
 
 /// What a variable is.
@@ -107,6 +112,16 @@ pub fn variables(n: usize, probes: &[String], pressure: bool) -> Vec<Variable> {
     out.push(Variable { vr: VR_FORCE, name: "force".into(), kind: Kind::Input(Input::Force), size: 3, array: true, description: "force at O, body frame, N" });
     if n > 0 {
         out.push(Variable { vr: VR_MODAL_FORCE, name: "modal_force".into(), kind: Kind::Input(Input::ModalForce), size: n, array: true, description: "generalised modal forces" });
+    }
+    for (k, p) in probes.iter().enumerate() {
+        out.push(Variable {
+            vr: VR_PROBE_FORCE + k as u32,
+            name: format!("force_{p}"),
+            kind: Kind::Input(Input::ProbeForce(k)),
+            size: 3,
+            array: true,
+            description: "force at the probe node (a tip vane), body frame, N; it does not follow the nodal rotation",
+        });
     }
     if pressure {
         out.push(Variable { vr: VR_PRESSURE, name: "pressure".into(), kind: Kind::Pressure, size: 1, array: false, description: "constant solar pressure on the nodal areas along the body normals, Pa" });

@@ -7,8 +7,8 @@ use std::sync::Arc;
 use nalgebra::Vector3;
 use sailcore_core::dynamics::rhs;
 use sailcore_core::examples::skewed_cross;
-use sailcore_core::{Controls, Drive, Formulation, LoadSpec, Model, NodeRef, PressureLaw, Simulator, Workspace};
-use sailcore_fmu::variables::{VR_DERIVATIVE, VR_STATE, VR_TORQUE};
+use sailcore_core::{Controls, Drive, Formulation, Layout, LoadSpec, Model, NodeRef, PressureLaw, Simulator, Workspace};
+use sailcore_fmu::variables::{VR_DERIVATIVE, VR_PROBE_FORCE, VR_STATE, VR_TORQUE};
 use sailcore_fmu::{archive, Instance, Interface, Resource};
 
 fn model() -> Model {
@@ -121,4 +121,80 @@ fn a_wrong_token_or_identifier_is_refused() {
     assert!(archive(&m, "1sail", "x").is_err());
     assert!(archive(&m, "sa-il", "x").is_err());
     assert!(a.binary_path.starts_with("binaries/") && a.binary_path.contains("/sail"));
+}
+
+/// The probe index of `name` in the model's probe order.
+fn probe_index(m: &Model, name: &str) -> usize {
+    m.probe_names().position(|p| p == name).unwrap()
+}
+
+#[test]
+fn a_tip_vane_input_is_a_point_force_at_its_probe() {
+    // The FMU of the model without the tip force, its input force_tip1 held at F, steps as
+    // the simulator of the model with PointForce("tip1", F, follower = false).
+    let body = Arc::new(skewed_cross(3, 6, 20.0));
+    let pressure = LoadSpec::SolarPressure { law: PressureLaw::Constant(9.12e-6), reference_pressure: 9.12e-6 };
+    let bare = Model::new(body.clone(), Formulation::Foreshortening, std::slice::from_ref(&pressure), None).unwrap();
+    let f = Vector3::new(2e-3, -1e-3, 0.01);
+    let loaded = Model::new(body, Formulation::Foreshortening, &[pressure, LoadSpec::PointForce { node: NodeRef::from("tip1"), force: f, follower: false, scale: None }], None).unwrap();
+    let mut inst = instance(Interface::CoSimulation, &bare);
+    inst.enter_initialization(0.0).unwrap();
+    inst.exit_initialization().unwrap();
+    let vr = VR_PROBE_FORCE + probe_index(&bare, "tip1") as u32;
+    inst.set_f64(&[vr], f.as_slice()).unwrap();
+    let mut got = [0.0; 3];
+    inst.get_f64(&[vr], &mut got).unwrap();
+    assert_eq!(got, [f.x, f.y, f.z]);
+    let mut sim = Simulator::new(Arc::new(loaded));
+    for _ in 0..40 {
+        inst.do_step(0.5).unwrap();
+        sim.step(0.5, 1).unwrap();
+    }
+    let want = &sim.state().y;
+    let scale = want.iter().fold(0.0f64, |a, v| a.max(v.abs()));
+    for (i, (a, b)) in inst.continuous_states().iter().zip(want).enumerate() {
+        assert!((a - b).abs() <= 1e-13 * scale, "element {i}: {a} vs {b}");
+    }
+    assert!(want[Layout::new(3).q()].iter().any(|q| q.abs() > 1e-4), "the vane force deforms the body");
+    // Not finite: refused and named.
+    assert!(inst.set_f64(&[vr], &[0.0, f64::NAN, 0.0]).unwrap_err().contains("force_tip1"));
+}
+
+#[test]
+fn tip_vane_columns_of_the_directional_derivatives_are_linearizes_b() {
+    let m = model();
+    let n = m.n_modes();
+    let mut inst = instance(Interface::ModelExchange, &m);
+    inst.enter_initialization(0.0).unwrap();
+    inst.exit_initialization().unwrap();
+    let mut y: Vec<f64> = inst.continuous_states().to_vec();
+    let lay = Layout::new(n);
+    for (i, v) in y[lay.q()].iter_mut().enumerate() {
+        *v = 0.2 * (i as f64 + 1.0).sin();
+    }
+    y[lay.omega()].copy_from_slice(&[0.01, -0.02, 0.015]);
+    inst.set_continuous_states(&y).unwrap();
+    let k = probe_index(&m, "tip2");
+    let held = [1e-3, 2e-3, -5e-3];
+    inst.set_f64(&[VR_PROBE_FORCE + k as u32], &held).unwrap();
+    // linearize's B of force:tip2: the derivative of the minimal-coordinate rates, whose
+    // velocity, ω and q̇ rows are the FMU's der(velocity), der(omega), der(qdot).
+    let mut controls = Controls { modal_force: vec![0.0; n], probe_forces: vec![Vector3::zeros(); m.probe_terms().len()], ..Controls::default() };
+    controls.probe_forces[k] = Vector3::from(held);
+    let lin = sailcore_core::linear::linearize(&m, 0.0, &y, &controls, &[sailcore_core::Input::ProbeForce("tip2".into())], &[sailcore_core::Output::Omega]).unwrap();
+    let ders = [VR_DERIVATIVE + 3, VR_DERIVATIVE + 4, VR_DERIVATIVE + 5];
+    for e in 0..3 {
+        let mut seed = [0.0; 3];
+        seed[e] = 1.0;
+        let mut got = vec![0.0; 6 + n];
+        inst.directional_derivative(&ders, &[VR_PROBE_FORCE + k as u32], &seed, &mut got).unwrap();
+        // Minimal layout [δR, δθ, q, δv, δω, q̇]: rows 6+n.. are δv, δω, q̇.
+        let col = lin.b.column(e);
+        let want: Vec<f64> = (6 + n..12 + 2 * n).map(|r| col[r]).collect();
+        let scale = want.iter().fold(0.0f64, |a, v| a.max(v.abs()));
+        assert!(scale > 0.0);
+        for (i, (a, b)) in got.iter().zip(&want).enumerate() {
+            assert!((a - b).abs() <= 1e-12 * scale, "axis {e}, row {i}: {a} vs {b}");
+        }
+    }
 }

@@ -741,6 +741,21 @@ impl PySimulator {
         Self::hold(&mut *self.lock()?, force, torque, modal_force)
     }
 
+    /// Hold forces at the probe nodes (P, 3) in the model's probe order (body frame, N, not
+    /// following the nodal rotation; `Simulator.set_probe_forces`), or (0, 3) for none.
+    fn _set_probe_forces(&self, forces: &Bound<'_, PyAny>) -> PyResult<()> {
+        let (v, _) = read_array("probe_forces", forces, &[None, Some(3)])?;
+        let f: Vec<Vector3<f64>> = v.chunks_exact(3).map(|c| Vector3::new(c[0], c[1], c[2])).collect();
+        self.lock()?.update_probe_forces(&f).map_err(to_py)
+    }
+
+    /// The held forces at the probe nodes (P, 3), or (0, 3) when none are held.
+    fn _probe_forces<'py>(&self, py: Python<'py>) -> PyResult<Bound<'py, PyAny>> {
+        let sim = self.lock()?;
+        let f = &sim.state().controls.probe_forces;
+        array(py, f.iter().flat_map(|v| [v.x, v.y, v.z]).collect(), &[f.len(), 3])
+    }
+
     /// Integrate adaptively from the current state to exactly `t_end`; returns the
     /// Trajectory.  A numerical failure raises IntegrationError with `.t` (time reached)
     /// and `.trajectory` (the samples up to it); the simulator stays there.  `progress`: a
@@ -859,7 +874,7 @@ impl PySimulator {
 
     /// Put back a `_snapshot` exactly (no normalisation: the run goes on bit for bit).
     fn _restore(&self, t: f64, y: Vec<f64>, force: [f64; 3], torque: [f64; 3], modal_force: Vec<f64>) -> PyResult<()> {
-        let controls = sailcore_core::Controls { force: force.into(), torque: torque.into(), modal_force };
+        let controls = sailcore_core::Controls { force: force.into(), torque: torque.into(), modal_force, ..Default::default() };
         self.lock()?.restore(sailcore_core::State { t, y, controls }).map_err(|e| self.callback_or(e))
     }
 
