@@ -563,7 +563,9 @@ pub fn boom_cross(p: &BoomCross) -> Result<ModalBody, CoreError> {
 ///   slopes of the candidates carried through the same Gram-Schmidt.  Ω_k = 0.05 (k + 1)
 ///   rad/s.
 /// * Areas 1 m² per boom node (0 at hub and payload), normals +z (default), parents the
-///   default tree.  Probes: "hub", "tip1".."tip4".
+///   nearest-node tree of [`default_parents`](crate::body::default_parents), given
+///   explicitly: the tree is part of this synthetic body's definition, not a guess
+///   ([`ModalBody::parents_guess`] is `None`).  Probes: "hub", "tip1".."tip4".
 pub fn skewed_cross(n_modes: usize, per_boom: usize, length: f64) -> ModalBody {
     try_skewed_cross(n_modes, per_boom, length).expect("the fixture body is valid")
 }
@@ -661,6 +663,7 @@ pub fn try_skewed_cross(n_modes: usize, per_boom: usize, length: f64) -> Result<
     }
     let omega = (0..n_modes).map(|k| 0.05 * (1.0 + k as f64)).collect();
     let area = (0..n_nodes).map(|i| if i < 2 { 0.0 } else { 1.0 }).collect();
+    let tree = crate::body::default_parents(&nodes.iter().map(|p| nalgebra::Vector3::from(*p)).collect::<Vec<_>>(), Some(0));
     ModalBody::new(BodyData {
         nodes,
         mass,
@@ -669,6 +672,7 @@ pub fn try_skewed_cross(n_modes: usize, per_boom: usize, length: f64) -> Result<
         rotations: Some(rots),
         area: Some(area),
         probes,
+        parents: Some(tree),
         ..Default::default()
     })
     .map_err(|e| rename(e, "modes", "n_modes"))
@@ -1231,5 +1235,12 @@ mod tests {
         let j = r.mass_properties().inertia;
         assert!((j[(0, 0)] - 30.0).abs() < 1e-12 && (j[(1, 1)] - 30.0).abs() < 1e-12 && (j[(2, 2)] - 40.0).abs() < 1e-12);
         assert_eq!(r.mass_properties().total_mass, 100.0);
+    }
+
+    #[test]
+    fn skewed_cross_gives_its_nearest_node_tree_rather_than_guessing_it() {
+        let body = skewed_cross(3, 5, 20.0);
+        assert_eq!(body.parents_guess(), None);
+        assert_eq!(body.parents(), &crate::body::default_parents(body.nodes(), Some(0))[..]);
     }
 }
