@@ -1,10 +1,17 @@
 //! The cost of one co-simulation `fmi3DoStep` measured as an importer sees it: the FMU's
 //! binary loaded with `dlopen`, instantiated on its own resources, stepped in a loop (no
-//! Python anywhere).  docs/performance.md records the figure.
+//! Python anywhere); beside it, in the same process and interleaved round by round, the
+//! baseline `Simulator::step_with` of the core on the model of the same resources (what
+//! `Simulator.step` runs under Python), so that the ratio holds on a noisy machine.
+//! docs/_incoming/fmu-dostep.md records the figures.
 //!
 //!     python -c "import sailcore, sailcore.fmu; sailcore.fmu.build(sailcore.default_sail(3), 'sail.fmu')"
 //!     mkdir sail && cd sail && unzip ../sail.fmu && cd ..
-//!     cargo run --release -p sailcore-fmu --example dostep_cost -- sail [STEP_S] [STEPS]
+//!     cargo run --release -p sailcore-fmu --example dostep_cost -- sail [STEP_S] [STEPS] [both|fmu|step]
+//!
+//! `fmu` or `step` runs one loop only (one round), for instruction counts with
+//! `valgrind --tool=callgrind`: the difference of two runs with different STEPS, divided by
+//! the difference of STEPS, is the cost of one step without the set-up.
 
 #[cfg(unix)]
 fn main() {
@@ -22,6 +29,9 @@ fn main() {
     let dir = std::path::PathBuf::from(args.get(1).expect("usage: dostep_cost UNZIPPED_FMU_DIR [STEP_S] [STEPS]"));
     let h: f64 = args.get(2).map_or(0.1, |s| s.parse().expect("STEP_S: a number"));
     let steps: usize = args.get(3).map_or(200_000, |s| s.parse().expect("STEPS: an integer"));
+    let which = args.get(4).map_or("both", |s| s.as_str());
+    assert!(matches!(which, "both" | "fmu" | "step"), "the fourth argument: both, fmu or step");
+    let rounds = if which == "both" { 5 } else { 1 };
     let md = std::fs::read_to_string(dir.join("modelDescription.xml")).expect("modelDescription.xml");
     let attr = |name: &str| md.split(&format!("{name}=\"")).nth(1).and_then(|s| s.split('"').next()).unwrap_or_else(|| panic!("{name} in modelDescription.xml")).to_string();
     let (ident, token) = (attr("modelIdentifier"), attr("instantiationToken"));
@@ -52,18 +62,41 @@ fn main() {
         let torque_vr = 21u32;
         let (mut a, mut b, mut c, mut last) = (false, false, false, 0.0);
         let mut t = 0.0;
-        let mut best = f64::INFINITY;
-        for _round in 0..5 {
-            let start = Instant::now();
-            for k in 0..steps {
-                let tau = [0.0, 1e-3 * ((k % 7) as f64 - 3.0), 0.0];
-                set_f64(inst, &torque_vr, 1, tau.as_ptr(), 3);
-                assert_eq!(do_step(inst, t, h, true, &mut a, &mut b, &mut c, &mut last), 0);
-                t += h;
+        // The baseline: the core's Simulator on the model of the FMU's own resources.
+        let json = std::fs::read_to_string(dir.join("resources").join("model.json")).expect("resources/model.json");
+        let resource = sailcore_fmu::Resource::from_json(&json).expect("the resource");
+        let model = std::sync::Arc::new(resource.model(&resource.default_parameters().unwrap()).expect("the model"));
+        let mut sim = sailcore_core::Simulator::new(model);
+        let (mut best_fmu, mut best_step) = (f64::INFINITY, f64::INFINITY);
+        for _round in 0..rounds {
+            if which != "step" {
+                let start = Instant::now();
+                for k in 0..steps {
+                    let tau = [0.0, 1e-3 * ((k % 7) as f64 - 3.0), 0.0];
+                    set_f64(inst, &torque_vr, 1, tau.as_ptr(), 3);
+                    assert_eq!(do_step(inst, t, h, true, &mut a, &mut b, &mut c, &mut last), 0);
+                    t += h;
+                }
+                best_fmu = best_fmu.min(start.elapsed().as_secs_f64() / steps as f64);
             }
-            best = best.min(start.elapsed().as_secs_f64() / steps as f64);
+            if which != "fmu" {
+                let start = Instant::now();
+                for k in 0..steps {
+                    let tau = [0.0, 1e-3 * ((k % 7) as f64 - 3.0), 0.0];
+                    sim.step_with(h, 1, None, Some(&tau), None).expect("a step");
+                }
+                best_step = best_step.min(start.elapsed().as_secs_f64() / steps as f64);
+            }
         }
-        println!("{ident}: fmi3SetFloat64(torque) + fmi3DoStep({h} s), best of 5 x {steps}: {:.3} us per step", best * 1e6);
+        if which != "step" {
+            println!("{ident}: fmi3SetFloat64(torque) + fmi3DoStep({h} s), best of {rounds} x {steps}: {:.3} us per step", best_fmu * 1e6);
+        }
+        if which != "fmu" {
+            println!("{ident}: Simulator::step_with({h} s, torque) in Rust, best of {rounds} x {steps}: {:.3} us per step", best_step * 1e6);
+        }
+        if which == "both" {
+            println!("ratio FMU doStep / Simulator::step_with: {:.3}", best_fmu / best_step);
+        }
         free(inst);
     }
 }

@@ -364,7 +364,10 @@ impl Instance {
         let c = &self.controls;
         let sim = self.built.as_mut().and_then(|b| b.sim.as_mut()).ok_or("called before fmi3ExitInitializationMode")?;
         let modal = if c.modal_force.is_empty() { None } else { Some(c.modal_force.as_slice()) };
-        sim.update_probe_forces(&c.probe_forces).map_err(|e| e.to_string())?;
+        // Vane inputs all zero are no forces at all: the right-hand side then skips the
+        // probe-force terms (5 nodes x 6 evaluations of a step would double its cost).
+        let vanes: &[Vector3<f64>] = if c.probe_forces.iter().any(|f| *f != Vector3::zeros()) { &c.probe_forces } else { &[] };
+        sim.update_probe_forces(vanes).map_err(|e| e.to_string())?;
         sim.step_with(h, substeps, Some(&c.force.into()), Some(&c.torque.into()), modal).map_err(|e| e.to_string())?;
         let st = sim.state();
         self.t = st.t;
