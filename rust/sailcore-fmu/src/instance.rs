@@ -346,7 +346,15 @@ impl Instance {
         if !self.dydt_fresh {
             self.built()?;
             let b = self.built.as_mut().expect("built just now");
-            rhs(&b.model, &mut b.ws, self.t, &self.y, &Drive::free(&self.controls), &mut self.dydt).map_err(|e| e.to_string())?;
+            // Zero vane inputs are no forces (as in do_step): set aside for the evaluation,
+            // which then skips the probe-force terms; nothing is allocated.
+            let idle = self.controls.probe_forces.iter().all(|f| *f == Vector3::zeros());
+            let vanes = if idle { std::mem::take(&mut self.controls.probe_forces) } else { Vec::new() };
+            let result = rhs(&b.model, &mut b.ws, self.t, &self.y, &Drive::free(&self.controls), &mut self.dydt);
+            if idle {
+                self.controls.probe_forces = vanes;
+            }
+            result.map_err(|e| e.to_string())?;
             self.dydt_fresh = true;
         }
         Ok(&self.dydt)
