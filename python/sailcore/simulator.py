@@ -22,13 +22,38 @@ from . import _core, io
 from ._core import InputError, IntegrationError, Model, StiffnessTable
 from .result import Result
 
-__all__ = ["Simulator", "Result", "StiffnessTable", "Model", "Checkpoint", "FittedRangeWarning"]
+__all__ = ["Simulator", "Result", "StiffnessTable", "Model", "Checkpoint", "FittedRangeWarning", "GuessedPathTreeWarning"]
 
 
 class FittedRangeWarning(RuntimeWarning):
     """A run of the "nonlinear" formulation went beyond the modal amplitudes its body's fit
     sampled (``ModalBody.fitted_range``): the polynomial restoring force and expansion are
     extrapolated there."""
+
+
+class GuessedPathTreeWarning(UserWarning):
+    """A "foreshortening" simulator on a body whose path tree was guessed, not given
+    (``ModalBody.parents_guessed``): the foreshortening (Eqs. 6, 10-12) integrates along that
+    tree, and a wrong guess changes the stretching it predicts (issue 21: a nearest-node tree
+    made tip 1's stretching -0.614 m instead of -0.0101 m).  Give ``parents`` to silence it: a
+    tree guessed along the mesh's edges warns too (shortest paths need not be load paths)."""
+
+
+_GUESSES = {
+    "mesh": "along the mesh's edges (shortest paths from the hub), since the body was built without parents",
+    "geometry": "by geometry alone (each node's nearest node towards the hub), since the body was built without "
+                "parents and without connectivity that reaches every node",
+}
+
+
+def _warn_if_tree_guessed(model) -> None:
+    """``GuessedPathTreeWarning`` for a foreshortening ``model`` whose body's tree was guessed."""
+    how = model.body.parents_guessed
+    if model.formulation == "foreshortening" and how is not None:
+        warnings.warn(f"the foreshortening formulation integrates along the path tree of {model.body!r}, which was "
+                      f"guessed {_GUESSES.get(how, how)} (parents_guessed={how!r}); pass ModalBody(..., parents=) "
+                      f"from the structural model (or sailcore import a file that keeps them) if the guess is not "
+                      f"the structure's load paths", GuessedPathTreeWarning, stacklevel=3)
 
 
 def _check_fitted_range(q, fitted_range) -> None:
@@ -65,6 +90,9 @@ class Checkpoint:
     prescribed: dict = field(default_factory=dict)
     #: The method of ``Simulator.step`` (checkpoints written before it was kept: RK45).
     method: str = "RK45"
+    #: Held forces at the probe nodes (``Simulator.set_probe_forces``): (P,) tuples of 3,
+    #: in the model's probe order, or () for none.
+    probe_forces: tuple = ()
 
     def save(self, path) -> None:
         """Write the checkpoint to ``path`` (by convention ``.ckpt``; a pickle behind a
@@ -205,6 +233,7 @@ class Simulator:
             warnings.warn(f"the body carries the nonlinear terms of a fit, which the {model.formulation!r} formulation "
                           f"ignores (it uses the body's modes and frequencies only): pass formulation='nonlinear' to "
                           f"use them", UserWarning, stacklevel=2)
+        _warn_if_tree_guessed(model)
         self._prescribed = {k: v for k, v in (("prescribed_omega", prescribed_omega), ("prescribed_omega_dot", prescribed_omega_dot),
                                               ("prescribed_acceleration", prescribed_acceleration)) if v is not None}
         self._core = _core.Simulator(model, prescribed_omega=prescribed_omega, prescribed_omega_dot=prescribed_omega_dot,
@@ -397,6 +426,36 @@ class Simulator:
         """The method of :meth:`step`: "RK45", "DOP853" or "LAWSON45"."""
         return self._core.step_method
 
+    @property
+    def probe_forces(self) -> dict:
+        """The held forces at the probe nodes {probe: (3,)} (body frame, N); empty when none
+        are held (:meth:`set_probe_forces`)."""
+        held = self._core._probe_forces()
+        return {name: f for name, f in zip(self.model.probe_names, held)} if len(held) else {}
+
+    def set_probe_forces(self, forces: dict | None) -> None:
+        """Hold forces at probe nodes from now on: ``forces`` {probe name: (3,) force, body
+        frame, N}; the probes not named get none, ``None`` or ``{}`` removes them all.  Each
+        acts as ``PointForce(probe, force, follower=False)`` (an actuator such as a tip vane,
+        ``linearize``'s input ``"force:PROBE"``) but is an input, changed between steps like
+        ``force`` and ``torque``; a checkpoint keeps them."""
+        names = list(self.model.probe_names)
+        if not forces:
+            self._core._set_probe_forces(np.zeros((0, 3)))
+            return
+        if not isinstance(forces, dict):
+            raise TypeError(f"invalid probe_forces: expected a dict {{probe name: (3,) force}}, got {type(forces).__name__}")
+        unknown = [k for k in forces if k not in names]
+        if unknown:
+            raise InputError(f"invalid probe_forces: expected probe names of the body ({', '.join(names)}), got {unknown[0]!r}")
+        held = np.zeros((len(names), 3))
+        for k, f in forces.items():
+            v = np.asarray(f, dtype=float)
+            if v.shape != (3,):
+                raise InputError(f"invalid probe_forces[{k!r}]: expected 3 values (N, body frame), got shape {v.shape}")
+            held[names.index(k)] = v
+        self._core._set_probe_forces(held)
+
     def invariants(self) -> dict:
         """Energy (J) and linear / angular momentum (inertial) of the current state."""
         return self._core.invariants()
@@ -474,8 +533,9 @@ class Simulator:
         """A picklable snapshot of everything this simulator would use to go on (time, state,
         held inputs, model, prescribed motion); :meth:`restore` continues bit for bit."""
         t, y, force, torque, modal_force = self._core._snapshot()
+        probe_forces = tuple(tuple(f) for f in self._core._probe_forces().tolist())
         return Checkpoint(self.model, t, tuple(y), tuple(force), tuple(torque), tuple(modal_force), dict(self._prescribed),
-                          self.step_method)
+                          self.step_method, probe_forces)
 
     @_instance_or_class
     def restore(cls, self, checkpoint: Checkpoint) -> "Simulator":
@@ -494,6 +554,7 @@ class Simulator:
         self._core._restore(checkpoint.t, list(checkpoint.state), list(checkpoint.force), list(checkpoint.torque),
                             list(checkpoint.modal_force))
         self._core.step_method = checkpoint.method
+        self._core._set_probe_forces(np.asarray(checkpoint.probe_forces, dtype=float).reshape(-1, 3))
         return self
 
     def __repr__(self) -> str:

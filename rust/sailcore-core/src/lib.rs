@@ -26,10 +26,10 @@ pub mod prescribed;
 pub mod scalar;
 pub mod simulator;
 
-pub use body::{BodyData, Connectivity, MassProperties, ModalBody, Orthonormalization};
+pub use body::{BodyData, Connectivity, MassProperties, ModalBody, Orthonormalization, PathTreeGuess};
 pub use dynamics::{Controls, Drive, Invariants, Workspace};
 pub use layout::Layout;
-pub use error::CoreError;
+pub use error::{catch_panic, CoreError};
 pub use interrupt::{Interrupt, InterruptFlag, InterruptHandle, POLL_EVALUATIONS};
 /// Compact number printing of messages (re-exported from `sailcore-ode`).
 pub use sailcore_ode::{compact_numbers, Num};

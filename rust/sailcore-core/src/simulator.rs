@@ -39,6 +39,11 @@ pub struct RunOptions {
     pub max_steps: usize,
     /// The adaptive integrator.
     pub method: Method,
+    /// Largest memory of the samples a run without `t_eval` stores (one per accepted step),
+    /// bytes; default [`MAX_BYTES`](crate::limits::MAX_BYTES) (2 GiB).  A run that reaches
+    /// it stops with an integration error ("output limit reached ... give t_eval") and keeps
+    /// every sample stored and the state reached, as the other limits do.
+    pub max_stored_bytes: u64,
 }
 
 /// The adaptive integrator of a run (scipy's names).
@@ -77,7 +82,7 @@ impl Method {
 
 impl Default for RunOptions {
     fn default() -> Self {
-        RunOptions { rtol: 1e-6, atol: 1e-9, first_step: None, max_step: f64::INFINITY, max_steps: 10_000_000, method: Method::Rk45 }
+        RunOptions { rtol: 1e-6, atol: 1e-9, first_step: None, max_step: f64::INFINITY, max_steps: 10_000_000, method: Method::Rk45, max_stored_bytes: crate::limits::MAX_BYTES }
     }
 }
 
@@ -454,7 +459,36 @@ impl Simulator {
             return Err(CoreError::InvalidInput { field: "modal_force".into(), expected: format!("{n} values"), got: format!("{}", modal.len()) });
         }
         check_finite_controls(Some(controls.force.as_slice()), Some(controls.torque.as_slice()), Some(&modal))?;
-        Ok(Controls { force: controls.force, torque: controls.torque, modal_force: modal })
+        self.check_probe_forces(controls.probe_forces.iter().flat_map(|f| f.iter().copied()), controls.probe_forces.len() * 3)?;
+        Ok(Controls { force: controls.force, torque: controls.torque, modal_force: modal, probe_forces: controls.probe_forces })
+    }
+
+    /// `Ok` for `len` finite values, 3 per probe of the model (or none).
+    fn check_probe_forces(&self, mut values: impl Iterator<Item = f64>, len: usize) -> Result<(), CoreError> {
+        let p = self.model.probe_terms().len();
+        if len != 0 && len != 3 * p {
+            return Err(CoreError::InvalidInput {
+                field: "probe_forces".into(),
+                expected: format!("one force per probe ({p}: {}), or none", self.model.probe_names().collect::<Vec<_>>().join(", ")),
+                got: format!("{}", len / 3),
+            });
+        }
+        match values.position(|v| !v.is_finite()) {
+            Some(i) => Err(CoreError::InvalidInput { field: "probe_forces".into(), expected: "finite forces in N".into(), got: format!("a non-finite value at element {i}") }),
+            None => Ok(()),
+        }
+    }
+
+    /// Hold forces at the probe nodes ([`Controls::probe_forces`]): `forces` (P, the probes
+    /// in [`Model::probe_terms`] order, body frame, N, not following the nodal rotation) or
+    /// empty for none.  Allocates nothing once as many forces have been held (the control
+    /// loop's path, e.g. an FMU's tip-vane inputs); on error nothing changes.
+    pub fn update_probe_forces(&mut self, forces: &[Vector3<f64>]) -> Result<(), CoreError> {
+        self.check_probe_forces(forces.iter().flat_map(|f| f.iter().copied()), forces.len() * 3)?;
+        let held = &mut self.state.controls.probe_forces;
+        held.resize(forces.len(), Vector3::zeros());
+        held.copy_from_slice(forces);
+        Ok(())
     }
 
     /// Set the held inputs (force and torque at O, body frame, N and N m; modal forces (n),
@@ -539,11 +573,11 @@ impl Simulator {
             first_step_limit: self.first_step_limit(),
         };
         match options.method {
-            Method::Rk45 => self.run_method(Dopri5::new(dim, opts).map_err(|e| map_ode_error(e, None))?, t_end, t_eval),
-            Method::Dop853 => self.run_method(Dop853::new(dim, opts).map_err(|e| map_ode_error(e, None))?, t_end, t_eval),
+            Method::Rk45 => self.run_method(Dopri5::new(dim, opts).map_err(|e| map_ode_error(e, None))?, t_end, t_eval, options.max_stored_bytes),
+            Method::Dop853 => self.run_method(Dop853::new(dim, opts).map_err(|e| map_ode_error(e, None))?, t_end, t_eval, options.max_stored_bytes),
             Method::Lawson45 => {
                 let flow = ModalFlow::new(&self.model, &mut self.ws, self.prescribed.is_some())?;
-                self.run_method(Lawson45::new(dim, opts, flow).map_err(|e| map_ode_error(e, None))?, t_end, t_eval)
+                self.run_method(Lawson45::new(dim, opts, flow).map_err(|e| map_ode_error(e, None))?, t_end, t_eval, options.max_stored_bytes)
             }
         }
     }
@@ -563,7 +597,7 @@ impl Simulator {
     /// workspace and the drive; the output callback only appends samples.  Output arrays
     /// are reserved for `t_eval` up front and filled in place; with every-step output they
     /// grow with the steps.
-    fn run_method<I: Stepper>(&mut self, mut rk: I, t_end: f64, t_eval: Option<&[f64]>) -> Result<RunOutcome, CoreError> {
+    fn run_method<I: Stepper>(&mut self, mut rk: I, t_end: f64, t_eval: Option<&[f64]>, max_stored_bytes: u64) -> Result<RunOutcome, CoreError> {
         let t0 = self.state.t;
         let lay = self.model.layout();
         let probes = self.model.probes.len();
@@ -571,8 +605,10 @@ impl Simulator {
         if let Some(te) = t_eval {
             traj.try_reserve(te.len(), lay.dim(), probes)?;
         }
-        // Without t_eval every accepted step is stored: at most MAX_BYTES of samples.
-        let max_stored = (crate::limits::MAX_BYTES / Trajectory::bytes_per_sample(lay.dim(), probes)) as usize;
+        // Without t_eval every accepted step is stored: at most `max_stored_bytes` of samples
+        // (at least the first sample, so that the state reached is always recorded).
+        let per_sample = Trajectory::bytes_per_sample(lay.dim(), probes);
+        let max_stored = ((max_stored_bytes / per_sample) as usize).max(1);
         // The integrator carries R_O − origin (Drive::origin).
         let origin = Vector3::from_column_slice(&self.state.y[lay.position()]);
         self.scratch.copy_from_slice(&self.state.y);
@@ -608,9 +644,11 @@ impl Simulator {
                         sample_err = Some(CoreError::Integration {
                             t,
                             reason: format!(
-                                "output limit reached: {} samples stored ({}) without t_eval; give t_eval to store fewer samples",
+                                "output limit reached: {} samples stored without t_eval, about {} at {} bytes each (the limit is {}); give t_eval to store fewer samples",
                                 traj.t.len(),
-                                crate::error::human_bytes(crate::limits::MAX_BYTES)
+                                crate::error::human_bytes((traj.t.len() as u64).saturating_mul(per_sample)),
+                                per_sample,
+                                crate::error::human_bytes(max_stored_bytes)
                             ),
                         });
                         ControlFlow::Break(())

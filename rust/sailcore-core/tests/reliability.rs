@@ -245,3 +245,69 @@ fn large_deformation_is_flagged_from_the_probe_displacements() {
     let large = run(1e-3 * 2.0 * sailcore_core::simulator::LARGE_DEFORMATION_RATIO * size / small.max_probe_displacement);
     assert!(large.is_large_deformation(size), "{} vs {}", large.max_probe_displacement, size);
 }
+
+#[test]
+fn a_run_without_t_eval_stops_at_its_stored_bytes_cap_and_keeps_what_it_stored() {
+    // The 2 GiB default takes millions of steps to reach; the same code path with a cap of
+    // 50 samples' worth.  Every accepted step is stored: the run stops at the 50th sample.
+    let model = model();
+    let per_sample = sailcore_core::Trajectory::bytes_per_sample(model.state_dim(), model.probe_terms().len());
+    let options = RunOptions { max_step: 0.05, max_stored_bytes: 50 * per_sample, ..Default::default() };
+    assert_eq!(RunOptions::default().max_stored_bytes, sailcore_core::limits::MAX_BYTES);
+    let mut sim = Simulator::new(model.clone());
+    sim.set_controls(sailcore_core::Controls { torque: Vector3::new(0.0, 0.0, 1e-3), ..Default::default() }).unwrap();
+    let out = sim.run(10.0, &options, None).unwrap();
+    let err = out.error.expect("the cap ends the run before t_end = 10 s (200 steps of 0.05 s)");
+    let msg = err.to_string();
+    assert!(matches!(&err, CoreError::Integration { .. }), "{err:?}");
+    assert!(msg.contains("output limit reached") && msg.contains("50 samples") && msg.contains("give t_eval"), "{msg}");
+    // The estimate and the limit, in bytes of the samples stored.
+    let estimate = sailcore_core::limits::human_bytes(50 * per_sample);
+    assert!(msg.contains(&format!("about {estimate} at {per_sample} bytes each")) && msg.contains(&format!("the limit is {estimate}")), "{msg}");
+    // Nothing computed is lost: the 50 samples, the outputs of each, and the state reached.
+    let traj = &out.trajectory;
+    assert_eq!(traj.t.len(), 50);
+    assert_eq!(traj.energy.len(), 50);
+    assert_eq!(traj.y.len(), 50 * model.state_dim());
+    let t_reached = *traj.t.last().unwrap();
+    assert!(t_reached > 0.0 && t_reached < 10.0);
+    assert_eq!(sim.state().t, t_reached);
+    assert_eq!(err.time_reached(), Some(t_reached));
+    assert_eq!(&traj.y[49 * model.state_dim()..], &sim.state().y[..], "the last sample is the state the simulator stands at");
+    // The run goes on from there, as after any other limit, and the same steps with t_eval
+    // are not capped (their samples were estimated up front).
+    let rest = sim.run(10.0, &options, Some(&[10.0])).unwrap();
+    assert!(rest.error.is_none(), "{:?}", rest.error);
+    assert_eq!(sim.state().t, 10.0);
+}
+
+#[test]
+fn held_probe_forces_are_point_forces_at_the_probes_and_bad_ones_are_refused() {
+    let body = Arc::new(skewed_cross(3, 6, 20.0));
+    let bare = Arc::new(Model::new(body.clone(), Formulation::Foreshortening, &[], None).unwrap());
+    let f = Vector3::new(0.0, 1e-3, 0.02);
+    let point = sailcore_core::LoadSpec::PointForce { node: sailcore_core::NodeRef::from("tip2"), force: f, follower: false, scale: None };
+    let loaded = Arc::new(Model::new(body, Formulation::Foreshortening, &[point], None).unwrap());
+    let k = bare.probe_names().position(|p| p == "tip2").unwrap();
+    let mut forces = vec![Vector3::zeros(); bare.probe_terms().len()];
+    forces[k] = f;
+    let (mut a, mut b) = (Simulator::new(bare.clone()), Simulator::new(loaded));
+    a.update_probe_forces(&forces).unwrap();
+    let options = RunOptions { rtol: 1e-10, atol: 1e-13, ..Default::default() };
+    a.run(30.0, &options, Some(&[30.0])).unwrap();
+    b.run(30.0, &options, Some(&[30.0])).unwrap();
+    let scale = b.state().y.iter().fold(0.0f64, |m, v| m.max(v.abs()));
+    for (x, y) in a.state().y.iter().zip(&b.state().y) {
+        assert!((x - y).abs() <= 1e-12 * scale, "{x} vs {y}");
+    }
+    // One force per probe, finite; a refusal names the field and changes nothing.
+    let before = a.state().clone();
+    let err = a.update_probe_forces(&forces[..1]).unwrap_err();
+    assert!(matches!(&err, CoreError::InvalidInput { field, .. } if field == "probe_forces") && err.to_string().contains("tip2"), "{err}");
+    let mut bad = forces.clone();
+    bad[0].x = f64::INFINITY;
+    assert!(matches!(a.update_probe_forces(&bad), Err(CoreError::InvalidInput { field, .. }) if field == "probe_forces"));
+    assert_eq!(a.state(), &before);
+    a.update_probe_forces(&[]).unwrap();
+    assert!(a.state().controls.probe_forces.is_empty());
+}
