@@ -14,6 +14,7 @@ pub mod calculix;
 pub mod elements;
 pub mod error;
 pub mod export;
+pub mod force_pass;
 pub mod limits;
 pub mod loads;
 pub mod mesh;

@@ -33,6 +33,7 @@ use sailcore_core::{Interrupt, InterruptHandle, Layout, LoadSpec, NodeRef, Press
 
 use crate::assembly::Assembly;
 use crate::error::{invalid, FeError, Result};
+use crate::force_pass::ForcePass;
 use crate::model::{Model, NodeKind};
 use crate::params::SailParams;
 use crate::sail;
@@ -240,67 +241,26 @@ struct State {
     w: Vec<V3>,
 }
 
-/// Scratch forces.
+/// Scratch forces at the current state: internal forces `f` and moments `m` (the energy
+/// gradient: `M a = f_ext − f`), external forces `ext` (n_nodes each), and the pass that
+/// computes them and keeps the strain energy.
 struct Forces {
     f: Vec<V3>,
     m: Vec<V3>,
     ext: Vec<V3>,
-    energy: f64,
+    pass: ForcePass,
 }
 
 impl Forces {
-    fn new(n: usize) -> Self {
-        Forces { f: vec![V3::zeros(); n], m: vec![V3::zeros(); n], ext: vec![V3::zeros(); n], energy: 0.0 }
+    fn new(model: &Model) -> Self {
+        let n = model.n_nodes();
+        Forces { f: vec![V3::zeros(); n], m: vec![V3::zeros(); n], ext: vec![V3::zeros(); n], pass: ForcePass::new(model) }
     }
-}
 
-/// Internal forces `f`, moments `m` (both the energy gradient: the equation of motion is
-/// `M a = f_ext − f`) and the strain energy at positions `x`, rotations `r`; with `pressure`
-/// (Pa) ≠ 0 and `ext` given, adds the pressure on the current film normals to `ext` in the
-/// same pass over the membranes.
-fn internal(model: &Model, x: &[V3], r: &[M3], f: &mut [V3], m: &mut [V3], pressure: f64, mut ext: Option<&mut [V3]>) -> f64 {
-    f.iter_mut().for_each(|v| *v = V3::zeros());
-    m.iter_mut().for_each(|v| *v = V3::zeros());
-    let mut energy = 0.0;
-    let disp = |n: usize| -> [f64; 3] {
-        let p = &model.nodes[n];
-        [x[n].x - p[0], x[n].y - p[1], x[n].z - p[2]]
-    };
-    let c = pressure / 6.0;
-    for el in &model.membranes {
-        let [i, j, k] = el.nodes;
-        let u = [disp(i), disp(j), disp(k)];
-        let (fe, w) = el.force_energy(&model.film, &u);
-        f[i] += V3::new(fe[0], fe[1], fe[2]);
-        f[j] += V3::new(fe[3], fe[4], fe[5]);
-        f[k] += V3::new(fe[6], fe[7], fe[8]);
-        energy += w;
-        if let Some(ext) = ext.as_deref_mut() {
-            if c != 0.0 {
-                let n2a = (x[j] - x[i]).cross(&(x[k] - x[i])) * c;
-                ext[i] += n2a;
-                ext[j] += n2a;
-                ext[k] += n2a;
-            }
-        }
+    /// Strain energy at the current state, J (absolute).
+    fn energy(&self) -> f64 {
+        self.pass.energy()
     }
-    for el in &model.cables {
-        let [a, b] = el.nodes;
-        let out = el.evaluate(disp(a), disp(b));
-        f[a] += V3::new(out.force[0], out.force[1], out.force[2]);
-        f[b] += V3::new(out.force[3], out.force[4], out.force[5]);
-        energy += out.energy(el);
-    }
-    for el in &model.beams {
-        let [a, b] = el.nodes;
-        let out = el.corotational([x[a], x[b]], [&r[a], &r[b]]);
-        f[a] += out.force[0];
-        f[b] += out.force[1];
-        m[a] += out.moment[0];
-        m[b] += out.moment[1];
-        energy += out.energy;
-    }
-    energy
 }
 
 fn skew_exp(v: V3) -> M3 {
@@ -390,11 +350,11 @@ impl FreeSail {
         // with the moderate-rotation beam to first order about this state).
         let (k, _) = solver.tangent(&u, 0.0);
         let llt = solver.factor(&k).map_err(|message| FeError::Factorization { context: "the tangent of the pretensioned state (transient start)".into(), message })?;
-        let mut f = vec![V3::zeros(); n];
-        let mut m = vec![V3::zeros(); n];
+        let mut fo = Forces::new(&model);
         let mut residual = f64::INFINITY;
         for _ in 0..60 {
-            internal(&model, &x, &r, &mut f, &mut m, 0.0, None);
+            fo.pass.evaluate(&model, &x, &r, 0.0, &mut fo.f, &mut fo.m, None);
+            let (f, m) = (&fo.f, &fo.m);
             let mut rhs = faer::Mat::<f64>::zeros(asm.n_free(), 1);
             for (i, &d) in asm.free_dofs.iter().enumerate() {
                 let (node, comp) = node_of_dof(&model, d);
@@ -426,7 +386,8 @@ impl FreeSail {
         if let Some(p) = progress {
             p(&format!("transient start: pretensioned equilibrium with corotational beams, residual {residual:.2e} N"));
         }
-        let energy0 = internal(&model, &x, &r, &mut f, &mut m, 0.0, None);
+        fo.pass.evaluate(&model, &x, &r, 0.0, &mut fo.f, &mut fo.m, None);
+        let energy0 = fo.energy();
 
         // masses, stable step on the free sail's tangent at the start
         let mut free_model = model.clone();
@@ -532,14 +493,13 @@ impl FreeSail {
 
     /// Internal forces and energy (into `fo`) and external forces (into `fo.ext`) at state
     /// `s`; `origin` is the hub's initial inertial position.  The pressure is applied in the
-    /// membrane pass of [`internal`], the point forces here.
+    /// membrane pass of [`ForcePass::evaluate`], the point forces here.
     fn forces(&self, loads: &[Load], s: &State, origin: &V3, fo: &mut Forces) {
         let hub = self.model.hub;
         let a = &s.r[hub];
         let position = origin + s.x[hub];
         let pressure: f64 = loads.iter().map(|l| if let Load::Pressure(law) = l { law.pressure(a, &position) } else { 0.0 }).sum();
-        fo.ext.iter_mut().for_each(|v| *v = V3::zeros());
-        fo.energy = internal(&self.model, &s.x, &s.r, &mut fo.f, &mut fo.m, pressure, Some(&mut fo.ext));
+        fo.pass.evaluate(&self.model, &s.x, &s.r, pressure, &mut fo.f, &mut fo.m, Some(&mut fo.ext));
         for load in loads {
             if let Load::Point { node, force, follower, scale } = load {
                 let level = match scale {
@@ -660,7 +620,7 @@ impl FreeSail {
                     ang += s.w[i] * self.inertia[i];
                 }
             }
-            let strain = fo.energy - self.energy0;
+            let strain = fo.energy() - self.energy0;
             tr.energy.push(kinetic + strain);
             tr.linear_momentum.extend_from_slice(lin.as_slice());
             tr.angular_momentum.extend_from_slice(ang.as_slice());
@@ -720,7 +680,7 @@ impl FreeSail {
         let v = self.x0.iter().map(|x| v0 + spin.cross(&(x - self.x0[hub]))).collect();
         let w = (0..n).map(|i| if model.has_rotation[i] { spin } else { V3::zeros() }).collect();
         let s = State { x: self.x0.clone(), v, r: self.r0.clone(), w };
-        let mut fo = Forces::new(n);
+        let mut fo = Forces::new(model);
         self.forces(&loads, &s, &origin, &mut fo);
         let fixed = opts.hub_fixed.then_some(hub);
         let damping = opts.damping;
@@ -845,12 +805,24 @@ impl Stepper<'_> {
 
     /// Whether the state and energy are finite (a step above the stable one blows up).
     pub fn is_finite(&self) -> bool {
-        self.fo.energy.is_finite() && self.s.x.iter().all(|x| x.iter().all(|v| v.is_finite()))
+        self.fo.energy().is_finite() && self.s.x.iter().all(|x| x.iter().all(|v| v.is_finite()))
+    }
+
+    /// Node positions at the current state (n_nodes), m, relative to the hub's initial
+    /// position.
+    pub fn positions(&self) -> &[V3] {
+        &self.s.x
+    }
+
+    /// Nodal rotation matrices at the current state (n_nodes; identity for nodes without
+    /// rotations), reference → current.
+    pub fn rotations(&self) -> &[M3] {
+        &self.s.r
     }
 
     /// Strain energy at the current state, J (relative to the pretensioned start).
     pub fn strain_energy(&self) -> f64 {
-        self.fo.energy - self.sail.energy0
+        self.fo.energy() - self.sail.energy0
     }
 }
 

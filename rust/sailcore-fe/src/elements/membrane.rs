@@ -170,25 +170,7 @@ impl Membrane {
         ];
         // taut (both principal trial stresses > 0) is the common state: skip the law's tangent
         let taut = trial[0] + trial[1] > 0.0 && trial[0] * trial[1] - trial[2] * trial[2] > 0.0;
-        let s = if mat.law == FilmLaw::Linear || taut {
-            trial
-        } else {
-            // the law's wrinkled/slack stress (wrinkling::evaluate) without trigonometry:
-            // n1 at angle θ, tan 2θ = 2E12/(E11 − E22)
-            let (a, b) = (e[0] - e[1], e[2]);
-            let r = (a * a + b * b).sqrt();
-            let e1 = 0.5 * (e[0] + e[1]) + 0.5 * r;
-            let scale = e[0].abs() + e[1].abs() + e[2].abs();
-            if scale < 1e-13 {
-                trial
-            } else if e1 <= 0.0 {
-                [0.0; 3]
-            } else {
-                let (c2, s2) = if r > 0.0 { (a / r, b / r) } else { (1.0, 0.0) };
-                let k = mat.young * e1;
-                [k * 0.5 * (1.0 + c2), k * 0.5 * (1.0 - c2), k * 0.5 * s2]
-            }
-        };
+        let s = if mat.law == FilmLaw::Linear || taut { trial } else { tension_field_stress(mat.young, e, trial) };
         let ta = mat.thickness * self.area;
         let mut force = [0.0; 9];
         for a in 0..3 {
@@ -214,6 +196,27 @@ impl Membrane {
         let tr = 0.5 * (m00 + m11);
         let disc = (0.25 * (m00 - m11) * (m00 - m11) + m01 * m10).max(0.0).sqrt();
         ((tr + disc) / j, (tr - disc) / j)
+    }
+}
+
+/// The tension-field law's stress at strain `e` (Voigt, engineering shear) in a state that is
+/// not taut, given the elastic trial stress `D e` (returned as it is at the stress-free flat
+/// state): slack `0`, or wrinkled `E ε1 n1⊗n1` (the law's [`wrinkling::evaluate`]) without
+/// trigonometry, with n1 at angle θ, tan 2θ = 2E12/(E11 − E22), from cos 2θ and sin 2θ.
+#[inline(never)]
+pub(crate) fn tension_field_stress(young: f64, e: [f64; 3], trial: [f64; 3]) -> [f64; 3] {
+    let (a, b) = (e[0] - e[1], e[2]);
+    let r = (a * a + b * b).sqrt();
+    let e1 = 0.5 * (e[0] + e[1]) + 0.5 * r;
+    let scale = e[0].abs() + e[1].abs() + e[2].abs();
+    if scale < 1e-13 {
+        trial
+    } else if e1 <= 0.0 {
+        [0.0; 3]
+    } else {
+        let (c2, s2) = if r > 0.0 { (a / r, b / r) } else { (1.0, 0.0) };
+        let k = young * e1;
+        [k * 0.5 * (1.0 + c2), k * 0.5 * (1.0 - c2), k * 0.5 * s2]
     }
 }
 

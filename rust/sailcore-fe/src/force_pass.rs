@@ -1,0 +1,357 @@
+//! The internal-force pass of the explicit transient ([`crate::transient`]): the element
+//! forces `f`, moments `m` (the energy gradient; the equation of motion is
+//! `M a = f_ext − f`), the strain energy and the film pressure `p/6 (x_b − x_a) × (x_c − x_a)`
+//! per node, at positions `x` and nodal rotations `R` (docs/formulation.md §12).
+//!
+//! Same arithmetic as the element kernels, organised for speed:
+//! - membranes in blocks of four (structure of arrays), every lane doing the operations of
+//!   [`Membrane::force_energy`](crate::elements::Membrane::force_energy) in the same order
+//!   (no re-association, no fused multiply-add), compiled for AVX2 where the CPU has it; the
+//!   law's wrinkled/slack stress is a scalar fix-up of the lanes that are not taut;
+//! - element results go to per-element slots, and each node then sums its elements' slots in
+//!   ascending element order, the order of a serial scatter loop: the nodal sums are those of
+//!   the serial loop bit for bit, and no result depends on the thread count or the split;
+//! - element blocks and nodes are processed in parallel (rayon) in tasks of a fixed size;
+//!   cables (12) and beams (97 on the default mesh) are few and run serially after the sums;
+//! - the strain energy is kept per element and summed (serially, in element order) only when
+//!   asked for ([`ForcePass::energy`]): runs need it at their samples only.
+
+use nalgebra::{Matrix3, Vector3};
+use rayon::prelude::*;
+
+use crate::elements::membrane::tension_field_stress;
+use crate::elements::MembraneMaterial;
+use crate::model::Model;
+use crate::params::FilmLaw;
+
+type V3 = Vector3<f64>;
+type M3 = Matrix3<f64>;
+
+/// Membranes per block (the SIMD width in f64 lanes of AVX2).
+const LANES: usize = 4;
+/// Membrane blocks per parallel task: fixed, so that the split never depends on the threads.
+const BLOCKS_PER_TASK: usize = 32;
+/// Nodes per parallel task of the nodal sums.
+const NODES_PER_TASK: usize = 256;
+
+/// Reference data of four membranes, lane `l` = element `4 b + l` (padding lanes: zero area).
+#[derive(Clone, Copy, Debug, Default)]
+struct Block {
+    /// Node indices, `[corner][lane]`.
+    nodes: [[usize; LANES]; 3],
+    /// Reference basis `g_k`, `[k][component][lane]`.
+    basis: [[[f64; LANES]; 3]; 2],
+    /// Shape-function gradients `∇N_a,k`, `[a][k][lane]`, 1/m.
+    grad: [[[f64; LANES]; 2]; 3],
+    /// Thickness × reference area `t A0`, m³.
+    ta: [f64; LANES],
+}
+
+/// Outputs of one block: forces `[3a + i][lane]` (N), energies (J), pressure force per
+/// corner `[i][lane]` (N, the same on the three corners).
+#[derive(Clone, Copy, Debug, Default)]
+struct BlockOut {
+    force: [[f64; LANES]; 9],
+    energy: [f64; LANES],
+    pressure: [[f64; LANES]; 3],
+}
+
+/// The immutable plan (blocks, node-to-element lists) and the buffers of the pass over one
+/// model.  Build once per run; [`ForcePass::evaluate`] allocates nothing.
+#[derive(Clone, Debug)]
+pub struct ForcePass {
+    blocks: Vec<Block>,
+    out: Vec<BlockOut>,
+    /// For node `n`, `entries[ptr[n]..ptr[n + 1]]` are its membrane slots in ascending element
+    /// order: `(block, 3a)` with the lane in the low bits, `36 b + 4·3a + l` (see `slot`).
+    ptr: Vec<usize>,
+    entries: Vec<(u32, u8, u8)>,
+    /// Nodal displacements `x − X` of the current pass (n_nodes), m.
+    u: Vec<[f64; 3]>,
+    /// Energies of the cables and the beams of the current pass, J.
+    cable_energy: Vec<f64>,
+    beam_energy: Vec<f64>,
+    avx2: bool,
+}
+
+impl ForcePass {
+    /// The pass over `model`'s membranes, cables and beams.
+    pub fn new(model: &Model) -> Self {
+        let n_el = model.membranes.len();
+        let n_blocks = n_el.div_ceil(LANES);
+        let mut blocks = vec![Block::default(); n_blocks];
+        for (e, el) in model.membranes.iter().enumerate() {
+            let (b, l) = (&mut blocks[e / LANES], e % LANES);
+            for a in 0..3 {
+                b.nodes[a][l] = el.nodes[a];
+                b.grad[a][0][l] = el.grad[a][0];
+                b.grad[a][1][l] = el.grad[a][1];
+            }
+            for k in 0..2 {
+                for c in 0..3 {
+                    b.basis[k][c][l] = el.basis[k][c];
+                }
+            }
+            b.ta[l] = model.film.thickness * el.area;
+        }
+        let n = model.n_nodes();
+        let mut count = vec![0usize; n + 1];
+        for el in &model.membranes {
+            for &k in &el.nodes {
+                count[k + 1] += 1;
+            }
+        }
+        for k in 0..n {
+            count[k + 1] += count[k];
+        }
+        let ptr = count.clone();
+        let mut fill = count;
+        let mut entries = vec![(0u32, 0u8, 0u8); 3 * n_el];
+        // ascending e for every node: the serial scatter's order
+        for (e, el) in model.membranes.iter().enumerate() {
+            for (a, &k) in el.nodes.iter().enumerate() {
+                entries[fill[k]] = ((e / LANES) as u32, a as u8, (e % LANES) as u8);
+                fill[k] += 1;
+            }
+        }
+        ForcePass {
+            blocks,
+            out: vec![BlockOut::default(); n_blocks],
+            ptr,
+            entries,
+            u: vec![[0.0; 3]; n],
+            cable_energy: vec![0.0; model.cables.len()],
+            beam_energy: vec![0.0; model.beams.len()],
+            avx2: avx2_available(),
+        }
+    }
+
+    /// Internal forces `f` and moments `m` at positions `x` and rotations `r` (all n_nodes),
+    /// overwritten; with `pressure` (Pa) ≠ 0 and `ext` given, the pressure on the current film
+    /// normals is written into `ext` (zeros with no pressure).
+    /// Parallel in the current rayon pool; the results do not depend on its size.
+    pub fn evaluate(&mut self, model: &Model, x: &[V3], r: &[M3], pressure: f64, f: &mut [V3], m: &mut [V3], ext: Option<&mut [V3]>) {
+        let parallel = rayon::current_num_threads() > 1;
+        let reference = &model.nodes;
+        let disp = |(k, u): (usize, &mut [f64; 3])| {
+            let p = &reference[k];
+            *u = [x[k].x - p[0], x[k].y - p[1], x[k].z - p[2]];
+        };
+        if parallel {
+            self.u.par_iter_mut().enumerate().for_each(disp);
+        } else {
+            self.u.iter_mut().enumerate().for_each(disp);
+        }
+        let c = pressure / 6.0;
+        let with_pressure = ext.is_some() && c != 0.0;
+        let (blocks, u, mat, avx2) = (&self.blocks, &self.u, &model.film, self.avx2);
+        let task = |(t, out): (usize, &mut [BlockOut])| {
+            let blocks = &blocks[t * BLOCKS_PER_TASK..t * BLOCKS_PER_TASK + out.len()];
+            membranes(blocks, out, mat, u, x, with_pressure.then_some(c), avx2);
+        };
+        if parallel {
+            self.out.par_chunks_mut(BLOCKS_PER_TASK).enumerate().for_each(task);
+        } else {
+            self.out.chunks_mut(BLOCKS_PER_TASK).enumerate().for_each(task);
+        }
+        let (out, ptr, entries) = (&self.out, &self.ptr, &self.entries);
+        let gather = |(t, (fs, es)): (usize, (&mut [V3], Option<&mut [V3]>))| {
+            let first = t * NODES_PER_TASK;
+            let mut es = es;
+            for (j, fk) in fs.iter_mut().enumerate() {
+                let k = first + j;
+                let mut acc = [0.0; 3];
+                let mut pre = [0.0; 3];
+                for &(b, a, l) in &entries[ptr[k]..ptr[k + 1]] {
+                    let o = &out[b as usize];
+                    let (a, l) = (3 * a as usize, l as usize);
+                    for i in 0..3 {
+                        acc[i] += o.force[a + i][l];
+                    }
+                    if es.is_some() {
+                        for i in 0..3 {
+                            pre[i] += o.pressure[i][l];
+                        }
+                    }
+                }
+                *fk = V3::from(acc);
+                if let Some(es) = es.as_deref_mut() {
+                    es[j] = V3::from(pre);
+                }
+            }
+        };
+        let mut ext = ext;
+        if !with_pressure {
+            if let Some(es) = ext.as_deref_mut() {
+                es.fill(V3::zeros());
+            }
+            ext = None;
+        }
+        match (parallel, ext.as_deref_mut()) {
+            (true, Some(es)) => f.par_chunks_mut(NODES_PER_TASK).zip(es.par_chunks_mut(NODES_PER_TASK)).enumerate().for_each(|(t, (a, b))| gather((t, (a, Some(b))))),
+            (true, None) => f.par_chunks_mut(NODES_PER_TASK).enumerate().for_each(|(t, a)| gather((t, (a, None)))),
+            (false, Some(es)) => f.chunks_mut(NODES_PER_TASK).zip(es.chunks_mut(NODES_PER_TASK)).enumerate().for_each(|(t, (a, b))| gather((t, (a, Some(b))))),
+            (false, None) => f.chunks_mut(NODES_PER_TASK).enumerate().for_each(|(t, a)| gather((t, (a, None)))),
+        }
+        m.iter_mut().for_each(|v| *v = V3::zeros());
+        for (el, w) in model.cables.iter().zip(self.cable_energy.iter_mut()) {
+            let [a, b] = el.nodes;
+            let out = el.evaluate(self.u[a], self.u[b]);
+            f[a] += V3::new(out.force[0], out.force[1], out.force[2]);
+            f[b] += V3::new(out.force[3], out.force[4], out.force[5]);
+            *w = out.energy(el);
+        }
+        for (el, w) in model.beams.iter().zip(self.beam_energy.iter_mut()) {
+            let [a, b] = el.nodes;
+            let out = el.corotational([x[a], x[b]], [&r[a], &r[b]]);
+            f[a] += out.force[0];
+            f[b] += out.force[1];
+            m[a] += out.moment[0];
+            m[b] += out.moment[1];
+            *w = out.energy;
+        }
+    }
+
+    /// Strain energy of the last [`ForcePass::evaluate`], J: the sum over the membranes, then
+    /// the cables, then the beams, in element order.
+    pub fn energy(&self) -> f64 {
+        let n_el = self.entries.len() / 3;
+        let mut energy = 0.0;
+        for e in 0..n_el {
+            energy += self.out[e / LANES].energy[e % LANES];
+        }
+        for w in self.cable_energy.iter().chain(&self.beam_energy) {
+            energy += w;
+        }
+        energy
+    }
+}
+
+fn avx2_available() -> bool {
+    #[cfg(target_arch = "x86_64")]
+    {
+        std::is_x86_feature_detected!("avx2")
+    }
+    #[cfg(not(target_arch = "x86_64"))]
+    {
+        false
+    }
+}
+
+/// The membrane kernel over `blocks` into `out`, with AVX2 code where `avx2`.
+fn membranes(blocks: &[Block], out: &mut [BlockOut], mat: &MembraneMaterial, u: &[[f64; 3]], x: &[V3], pressure6: Option<f64>, avx2: bool) {
+    #[cfg(target_arch = "x86_64")]
+    if avx2 {
+        // SAFETY: the CPU has AVX2 (checked at run time in `ForcePass::new`).
+        unsafe { membranes_avx2(blocks, out, mat, u, x, pressure6) };
+        return;
+    }
+    let _ = avx2;
+    membranes_portable(blocks, out, mat, u, x, pressure6);
+}
+
+#[cfg(target_arch = "x86_64")]
+#[target_feature(enable = "avx2")]
+unsafe fn membranes_avx2(blocks: &[Block], out: &mut [BlockOut], mat: &MembraneMaterial, u: &[[f64; 3]], x: &[V3], pressure6: Option<f64>) {
+    for (b, o) in blocks.iter().zip(out.iter_mut()) {
+        block(b, o, mat, u, x, pressure6);
+    }
+}
+
+fn membranes_portable(blocks: &[Block], out: &mut [BlockOut], mat: &MembraneMaterial, u: &[[f64; 3]], x: &[V3], pressure6: Option<f64>) {
+    for (b, o) in blocks.iter().zip(out.iter_mut()) {
+        block(b, o, mat, u, x, pressure6);
+    }
+}
+
+type Lanes = [f64; LANES];
+
+/// `[expr for l in lanes]` written out as a loop (no closure: it must inline into the
+/// AVX2 function, which a closure compiled on its own would not be).
+macro_rules! lanes {
+    ($l:ident => $e:expr) => {{
+        let mut r: Lanes = [0.0; LANES];
+        for $l in 0..LANES {
+            r[$l] = $e;
+        }
+        r
+    }};
+}
+
+/// Four membranes: the operations of `Membrane::force_energy` lane by lane, in its order.
+#[inline(always)]
+fn block(bl: &Block, o: &mut BlockOut, mat: &MembraneMaterial, u: &[[f64; 3]], x: &[V3], pressure6: Option<f64>) {
+    let (grad, g, nodes) = (&bl.grad, &bl.basis, &bl.nodes);
+    // corner displacements, [a][i][lane]
+    let mut ue = [[[0.0; LANES]; 3]; 3];
+    for a in 0..3 {
+        for l in 0..LANES {
+            let v = &u[nodes[a][l]];
+            for i in 0..3 {
+                ue[a][i][l] = v[i];
+            }
+        }
+    }
+    // displacement gradient h_k = Σ_a u_a ∇N_a,k (from zero, a = 0, 1, 2) and F = g + h
+    let mut h = [[[0.0; LANES]; 3]; 2];
+    let mut f = [[[0.0; LANES]; 3]; 2];
+    for k in 0..2 {
+        for i in 0..3 {
+            h[k][i] = lanes!(l => ((0.0 + ue[0][i][l] * grad[0][k][l]) + ue[1][i][l] * grad[1][k][l]) + ue[2][i][l] * grad[2][k][l]);
+            f[k][i] = lanes!(l => g[k][i][l] + h[k][i][l]);
+        }
+    }
+    macro_rules! dot {
+        ($p:expr, $q:expr, $l:ident) => {
+            $p[0][$l] * $q[0][$l] + $p[1][$l] * $q[1][$l] + $p[2][$l] * $q[2][$l]
+        };
+    }
+    // Green–Lagrange strain (cancellation-free), as `force_energy`
+    let e: [Lanes; 3] = [
+        lanes!(l => dot!(h[0], g[0], l) + 0.5 * (0.0 + dot!(h[0], h[0], l))),
+        lanes!(l => dot!(h[1], g[1], l) + 0.5 * (0.0 + dot!(h[1], h[1], l))),
+        lanes!(l => dot!(h[0], g[1], l) + dot!(h[1], g[0], l) + dot!(h[0], h[1], l)),
+    ];
+    let d = &mat.d;
+    let mut s = [[0.0; LANES]; 3];
+    for r in 0..3 {
+        s[r] = lanes!(l => d[r][0] * e[0][l] + d[r][1] * e[1][l] + d[r][2] * e[2][l]);
+    }
+    if mat.law != FilmLaw::Linear {
+        for l in 0..LANES {
+            let trial = [s[0][l], s[1][l], s[2][l]];
+            // taut (both principal trial stresses > 0) is the common state
+            let taut = trial[0] + trial[1] > 0.0 && trial[0] * trial[1] - trial[2] * trial[2] > 0.0;
+            if !taut {
+                let st = tension_field_stress(mat.young, [e[0][l], e[1][l], e[2][l]], trial);
+                for r in 0..3 {
+                    s[r][l] = st[r];
+                }
+            }
+        }
+    }
+    for a in 0..3 {
+        for i in 0..3 {
+            o.force[3 * a + i] = lanes!(l => bl.ta[l]
+                * (grad[a][0][l] * f[0][i][l] * s[0][l] + grad[a][1][l] * f[1][i][l] * s[1][l] + (grad[a][1][l] * f[0][i][l] + grad[a][0][l] * f[1][i][l]) * s[2][l]));
+        }
+    }
+    o.energy = lanes!(l => 0.5 * bl.ta[l] * (s[0][l] * e[0][l] + s[1][l] * e[1][l] + s[2][l] * e[2][l]));
+    if let Some(c) = pressure6 {
+        // p/6 (x_b − x_a) × (x_c − x_a), the same on the three corners
+        let mut p = [[0.0; LANES]; 3];
+        let mut q = [[0.0; LANES]; 3];
+        for l in 0..LANES {
+            let (xa, xb, xc) = (&x[nodes[0][l]], &x[nodes[1][l]], &x[nodes[2][l]]);
+            for i in 0..3 {
+                p[i][l] = xb[i] - xa[i];
+                q[i][l] = xc[i] - xa[i];
+            }
+        }
+        o.pressure = [
+            lanes!(l => (p[1][l] * q[2][l] - p[2][l] * q[1][l]) * c),
+            lanes!(l => (p[2][l] * q[0][l] - p[0][l] * q[2][l]) * c),
+            lanes!(l => (p[0][l] * q[1][l] - p[1][l] * q[0][l]) * c),
+        ];
+    }
+}
