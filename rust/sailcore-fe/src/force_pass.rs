@@ -7,7 +7,8 @@
 //! - membranes in blocks of four (structure of arrays), every lane doing the operations of
 //!   [`Membrane::force_energy`](crate::elements::Membrane::force_energy) in the same order
 //!   (no re-association, no fused multiply-add), compiled for AVX2 where the CPU has it; the
-//!   law's wrinkled/slack stress is a scalar fix-up of the lanes that are not taut;
+//!   law's wrinkled/slack stress is computed on all four lanes where one is not taut and kept
+//!   on those;
 //! - element results go to per-element slots, and each node then sums its elements' slots in
 //!   ascending element order, the order of a serial scatter loop: the nodal sums are those of
 //!   the serial loop bit for bit, and no result depends on the thread count or the split;
@@ -19,7 +20,6 @@
 use nalgebra::{Matrix3, Vector3};
 use rayon::prelude::*;
 
-use crate::elements::membrane::tension_field_stress;
 use crate::elements::MembraneMaterial;
 use crate::model::Model;
 use crate::params::FilmLaw;
@@ -129,7 +129,8 @@ impl ForcePass {
     /// Internal forces `f` and moments `m` at positions `x` and rotations `r` (all n_nodes),
     /// overwritten; with `pressure` (Pa) ≠ 0 and `ext` given, the pressure on the current film
     /// normals is written into `ext` (zeros with no pressure).
-    /// Parallel in the current rayon pool; the results do not depend on its size.
+    /// Parallel in the current rayon pool (call it from inside the pool, `ThreadPool::install`);
+    /// the results do not depend on its size.
     pub fn evaluate(&mut self, model: &Model, x: &[V3], r: &[M3], pressure: f64, f: &mut [V3], m: &mut [V3], ext: Option<&mut [V3]>) {
         let parallel = rayon::current_num_threads() > 1;
         let reference = &model.nodes;
@@ -227,6 +228,24 @@ impl ForcePass {
     }
 }
 
+/// `(a(), b())`, the two side by side when the current rayon pool has more than one thread
+/// (call from inside the pool: from outside, every call would hand the work to it).
+pub(crate) fn join<A: FnOnce() + Send, B: FnOnce() + Send>(a: A, b: B) {
+    if rayon::current_num_threads() > 1 {
+        rayon::join(a, b);
+    } else {
+        a();
+        b();
+    }
+}
+
+/// A rayon pool of `threads` threads (`None`: as many as the global pool, which follows
+/// `RAYON_NUM_THREADS` and is otherwise one per core).
+pub fn thread_pool(threads: Option<usize>) -> rayon::ThreadPool {
+    let n = threads.unwrap_or_else(rayon::current_num_threads);
+    rayon::ThreadPoolBuilder::new().num_threads(n).build().expect("a rayon thread pool")
+}
+
 fn avx2_available() -> bool {
     #[cfg(target_arch = "x86_64")]
     {
@@ -318,14 +337,29 @@ fn block(bl: &Block, o: &mut BlockOut, mat: &MembraneMaterial, u: &[[f64; 3]], x
         s[r] = lanes!(l => d[r][0] * e[0][l] + d[r][1] * e[1][l] + d[r][2] * e[2][l]);
     }
     if mat.law != FilmLaw::Linear {
+        // taut (both principal trial stresses > 0) is the common state; the others take the
+        // tension-field stress (`tension_field_stress`, the same operations on every lane,
+        // kept where a lane is not taut)
+        let mut taut = [true; LANES];
         for l in 0..LANES {
-            let trial = [s[0][l], s[1][l], s[2][l]];
-            // taut (both principal trial stresses > 0) is the common state
-            let taut = trial[0] + trial[1] > 0.0 && trial[0] * trial[1] - trial[2] * trial[2] > 0.0;
-            if !taut {
-                let st = tension_field_stress(mat.young, [e[0][l], e[1][l], e[2][l]], trial);
-                for r in 0..3 {
-                    s[r][l] = st[r];
+            taut[l] = s[0][l] + s[1][l] > 0.0 && s[0][l] * s[1][l] - s[2][l] * s[2][l] > 0.0;
+        }
+        if taut.contains(&false) {
+            let a = lanes!(l => e[0][l] - e[1][l]);
+            let b = e[2];
+            let r = lanes!(l => (a[l] * a[l] + b[l] * b[l]).sqrt());
+            let e1 = lanes!(l => 0.5 * (e[0][l] + e[1][l]) + 0.5 * r[l]);
+            let scale = lanes!(l => e[0][l].abs() + e[1][l].abs() + e[2][l].abs());
+            let c2 = lanes!(l => if r[l] > 0.0 { a[l] / r[l] } else { 1.0 });
+            let s2 = lanes!(l => if r[l] > 0.0 { b[l] / r[l] } else { 0.0 });
+            let k = lanes!(l => mat.young * e1[l]);
+            let wrinkled = [lanes!(l => k[l] * 0.5 * (1.0 + c2[l])), lanes!(l => k[l] * 0.5 * (1.0 - c2[l])), lanes!(l => k[l] * 0.5 * s2[l])];
+            for l in 0..LANES {
+                // the stress-free flat state keeps its trial stress
+                if !taut[l] && !(scale[l] < 1e-13) {
+                    for c in 0..3 {
+                        s[c][l] = if e1[l] <= 0.0 { 0.0 } else { wrinkled[c][l] };
+                    }
                 }
             }
         }

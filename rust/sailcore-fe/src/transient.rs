@@ -29,11 +29,12 @@ use std::sync::Arc;
 use std::time::Instant;
 
 use nalgebra::{Matrix3, Rotation3, UnitQuaternion, Vector3};
+use rayon::prelude::*;
 use sailcore_core::{Interrupt, InterruptHandle, Layout, LoadSpec, NodeRef, PressureLaw, SolarScale, Trajectory};
 
 use crate::assembly::Assembly;
 use crate::error::{invalid, FeError, Result};
-use crate::force_pass::ForcePass;
+use crate::force_pass::{join, thread_pool, ForcePass};
 use crate::model::{Model, NodeKind};
 use crate::params::SailParams;
 use crate::sail;
@@ -71,6 +72,9 @@ pub struct TransientOptions {
     pub damping: f64,
     /// Nodes whose displacements the run records besides the probes.
     pub nodes: NodeSet,
+    /// Threads of the time stepping (`None`: one per core, or `RAYON_NUM_THREADS`); the
+    /// results are the same bits for any count.
+    pub threads: Option<usize>,
 }
 
 impl Default for TransientOptions {
@@ -87,6 +91,7 @@ impl Default for TransientOptions {
             hub_fixed: false,
             damping: 0.0,
             nodes: NodeSet::None,
+            threads: None,
         }
     }
 }
@@ -513,7 +518,8 @@ impl FreeSail {
     }
 
     /// Integrate from the pretensioned equilibrium at rest to `t_end` (s), sampling at
-    /// `t_eval` (ascending, within [0, t_end]; `None`: 1001 equally spaced samples).
+    /// `t_eval` (ascending, within [0, t_end]; `None`: 1001 equally spaced samples), on
+    /// `opts.threads` threads.
     pub fn run(
         &self,
         loads: &[LoadSpec],
@@ -524,132 +530,32 @@ impl FreeSail {
         interrupt: Option<Arc<dyn Interrupt>>,
     ) -> Result<TransientRun> {
         check_options(opts)?;
-        if !(t_end.is_finite() && t_end > 0.0) {
-            return Err(invalid("t_end", "a finite time > 0 s", t_end));
-        }
-        let times: Vec<f64> = match t_eval {
-            Some(t) => {
-                if t.is_empty() || t.iter().any(|v| !(v.is_finite() && *v >= 0.0 && *v <= t_end)) || t.windows(2).any(|w| w[1] < w[0]) {
-                    return Err(invalid("t_eval", format!("ascending times within [0, t_end = {t_end}] s"), format!("{t:?}")));
-                }
-                t.to_vec()
-            }
-            None => (0..=1000).map(|k| t_end * k as f64 / 1000.0).collect(),
-        };
+        let times = sample_times(t_end, t_eval)?;
         let loads = self.resolve(loads)?;
         let dt = self.step_size(opts);
         let steps_needed = (t_end / dt).ceil();
         if steps_needed > opts.max_steps as f64 {
             return Err(FeError::Transient { t: 0.0, message: format!("{steps_needed} steps of {dt} s needed, more than max_steps = {}", opts.max_steps) });
         }
-        let model = &self.model;
-        let n = model.n_nodes();
-        let hub = model.hub;
-        let origin = V3::from(opts.position);
-        let mut st = self.stepper_resolved(loads, opts);
-        let layout = Layout::new(0);
-        let probe_nodes: Vec<usize> = model.probes.iter().map(|p| p.1).collect();
-        let out_nodes = opts.nodes.resolve(model)?;
-        let film_nodes: Vec<usize> = (0..n).filter(|&k| model.node_kind[k] == NodeKind::Film).collect();
-        let mut tr = Trajectory::default();
-        let mut report = TransientReport {
-            stable_step: self.stable_step,
-            added_mass: self.added_mass,
-            total_mass: self.mass.iter().sum(),
-            equilibrium_residual: self.equilibrium_residual,
-            nodes: out_nodes.clone(),
-            ..Default::default()
-        };
-        let mut t = 0.0;
-        let mut last_q = [1.0, 0.0, 0.0, 0.0];
+        let mut rec = Recorder::new(self, opts)?;
         let handle = interrupt.map(InterruptHandle);
         let started = Instant::now();
-        let mut h_max: f64 = 0.0;
-        for &target in &times {
-            let span = target - t;
-            if span > 0.0 {
-                let k = (span / dt).ceil().max(1.0) as usize;
-                let h = span / k as f64;
-                h_max = h_max.max(h);
-                for _ in 0..k {
-                    st.step(h);
-                    if st.steps % 1024 == 0 {
-                        if !st.is_finite() {
-                            return Err(FeError::Transient { t: st.t, message: format!("the state became non-finite with a step of {h} s; use a smaller dt or safety") });
-                        }
-                        st.renormalize();
-                        if let Some(hk) = &handle {
-                            hk.progress(st.t / t_end);
-                            if hk.interrupted() {
-                                return Err(FeError::Interrupted { step: format!("transient (at t = {} s)", st.t) });
-                            }
-                        }
-                    }
+        // the whole stepping inside the pool: its parallel loops then start without a hand-over
+        let (steps, h_max) = thread_pool(opts.threads).install(|| -> Result<(usize, f64)> {
+            let mut st = self.stepper_resolved(loads, opts);
+            let mut t = 0.0;
+            let mut h_max: f64 = 0.0;
+            for &target in &times {
+                if target > t {
+                    h_max = h_max.max(st.advance(t, target, dt, t_end, handle.as_ref())?);
+                    t = target;
                 }
-                t = target;
-                if !st.is_finite() {
-                    return Err(FeError::Transient { t, message: format!("the state became non-finite with a step of {h} s; use a smaller dt or safety") });
-                }
+                rec.record(&st, t);
             }
-            let (s, fo) = (&st.s, &st.fo);
-            // sample
-            let a = s.r[hub];
-            let qc = UnitQuaternion::from_rotation_matrix(&Rotation3::from_matrix_unchecked(a)).into_inner().coords; // (i, j, k, w)
-            let mut lam = [qc[3], qc[0], qc[1], qc[2]];
-            // the sign of the samples stays continuous
-            if lam.iter().zip(&last_q).map(|(a, b)| a * b).sum::<f64>() < 0.0 {
-                lam = lam.map(|v| -v);
-            }
-            last_q = lam;
-            let omega = a.transpose() * s.w[hub];
-            tr.t.push(t);
-            tr.y.extend_from_slice(&[origin.x + s.x[hub].x, origin.y + s.x[hub].y, origin.z + s.x[hub].z]);
-            tr.y.extend_from_slice(&lam);
-            tr.y.extend_from_slice(&[s.v[hub].x, s.v[hub].y, s.v[hub].z, omega.x, omega.y, omega.z]);
-            debug_assert_eq!(tr.y.len() % layout.dim(), 0);
-            let mut kinetic = 0.0;
-            let mut lin = V3::zeros();
-            let mut ang = V3::zeros();
-            for i in 0..n {
-                let p = s.v[i] * self.mass[i];
-                kinetic += 0.5 * self.mass[i] * s.v[i].norm_squared();
-                lin += p;
-                ang += (origin + s.x[i]).cross(&p);
-                if model.has_rotation[i] {
-                    kinetic += 0.5 * self.inertia[i] * s.w[i].norm_squared();
-                    ang += s.w[i] * self.inertia[i];
-                }
-            }
-            let strain = fo.energy() - self.energy0;
-            tr.energy.push(kinetic + strain);
-            tr.linear_momentum.extend_from_slice(lin.as_slice());
-            tr.angular_momentum.extend_from_slice(ang.as_slice());
-            // elastic displacement in the body frame, u = Aᵀ (x_i − x_hub) − r_i
-            let elastic = |p: usize| a.transpose() * (s.x[p] - s.x[hub]) - (self.x0[p] - self.x0[hub]);
-            for &p in &probe_nodes {
-                let u = elastic(p);
-                tr.max_probe_displacement = tr.max_probe_displacement.max(u.norm());
-                tr.probes.extend_from_slice(u.as_slice());
-            }
-            for &p in &out_nodes {
-                report.nodal_displacements.extend_from_slice(elastic(p).as_slice());
-            }
-            let normal = a.column(2);
-            let deflection = film_nodes
-                .iter()
-                .map(|&p| normal.dot(&(s.x[p] - s.x[hub])) - (self.x0[p].z - self.x0[hub].z))
-                .fold(0.0f64, |m, w| if w.abs() > m.abs() { w } else { m });
-            report.max_film_deflection.push(deflection);
-            let (force, moment) = if opts.hub_fixed { (fo.f[hub] - fo.ext[hub], fo.m[hub]) } else { (V3::zeros(), V3::zeros()) };
-            report.hub_reaction_force.extend_from_slice(force.as_slice());
-            report.hub_reaction_moment.extend_from_slice(moment.as_slice());
-            report.work.push(st.work);
-            report.impulse.extend_from_slice(st.impulse.as_slice());
-            report.strain_energy.push(strain);
-            report.dissipated.push(st.dissipated);
-        }
+            Ok((st.steps, h_max))
+        })?;
+        let (mut tr, mut report) = (rec.tr, rec.report);
         report.seconds = started.elapsed().as_secs_f64();
-        let steps = st.steps;
         report.steps = steps;
         report.dt = h_max;
         tr.nfev = steps + 1;
@@ -657,7 +563,144 @@ impl FreeSail {
         if let Some(p) = progress {
             p(&format!("transient: {steps} steps of <= {h_max:.3e} s in {:.2} s", report.seconds));
         }
-        Ok(TransientRun { trajectory: tr, probe_names: model.probes.iter().map(|p| p.0.clone()).collect(), report })
+        Ok(TransientRun { trajectory: tr, probe_names: self.model.probes.iter().map(|p| p.0.clone()).collect(), report })
+    }
+}
+
+/// The sample times of a run to `t_end` (s): `t_eval` checked (field `t_eval`), or 1001
+/// equally spaced.
+fn sample_times(t_end: f64, t_eval: Option<&[f64]>) -> Result<Vec<f64>> {
+    if !(t_end.is_finite() && t_end > 0.0) {
+        return Err(invalid("t_end", "a finite time > 0 s", t_end));
+    }
+    Ok(match t_eval {
+        Some(t) => {
+            if t.is_empty() || t.iter().any(|v| !(v.is_finite() && *v >= 0.0 && *v <= t_end)) || t.windows(2).any(|w| w[1] < w[0]) {
+                return Err(invalid("t_eval", format!("ascending times within [0, t_end = {t_end}] s"), format!("{t:?}")));
+            }
+            t.to_vec()
+        }
+        None => (0..=1000).map(|k| t_end * k as f64 / 1000.0).collect(),
+    })
+}
+
+/// The samples of one run on the reduced model's terms and the per-sample report.
+struct Recorder<'a> {
+    sail: &'a FreeSail,
+    /// The hub's initial inertial position, m.
+    origin: V3,
+    hub_fixed: bool,
+    probe_nodes: Vec<usize>,
+    film_nodes: Vec<usize>,
+    /// The attitude quaternion of the last sample (its sign is kept continuous).
+    last_q: [f64; 4],
+    tr: Trajectory,
+    report: TransientReport,
+}
+
+impl<'a> Recorder<'a> {
+    fn new(sail: &'a FreeSail, opts: &TransientOptions) -> Result<Self> {
+        let model = &sail.model;
+        let report = TransientReport {
+            stable_step: sail.stable_step,
+            added_mass: sail.added_mass,
+            total_mass: sail.mass.iter().sum(),
+            equilibrium_residual: sail.equilibrium_residual,
+            nodes: opts.nodes.resolve(model)?,
+            ..Default::default()
+        };
+        Ok(Recorder {
+            sail,
+            origin: V3::from(opts.position),
+            hub_fixed: opts.hub_fixed,
+            probe_nodes: model.probes.iter().map(|p| p.1).collect(),
+            film_nodes: (0..model.n_nodes()).filter(|&k| model.node_kind[k] == NodeKind::Film).collect(),
+            last_q: [1.0, 0.0, 0.0, 0.0],
+            tr: Trajectory::default(),
+            report,
+        })
+    }
+
+    /// One sample at time `t` of the stepper's current state.
+    fn record(&mut self, st: &Stepper<'_>, t: f64) {
+        let (s, fo) = (&st.s, &st.fo);
+        let hub = self.sail.model.hub;
+        let a = s.r[hub];
+        self.record_hub(s, &a, t);
+        self.record_energy_momenta(s, fo.energy() - self.sail.energy0);
+        self.record_displacements(s, &a);
+        let report = &mut self.report;
+        let (force, moment) = if self.hub_fixed { (fo.f[hub] - fo.ext[hub], fo.m[hub]) } else { (V3::zeros(), V3::zeros()) };
+        report.hub_reaction_force.extend_from_slice(force.as_slice());
+        report.hub_reaction_moment.extend_from_slice(moment.as_slice());
+        report.work.push(st.work);
+        report.impulse.extend_from_slice(st.impulse.as_slice());
+        report.dissipated.push(st.dissipated);
+    }
+
+    /// Time, hub position, attitude of the hub triad `a`, hub velocity and body-frame rate.
+    fn record_hub(&mut self, s: &State, a: &M3, t: f64) {
+        let hub = self.sail.model.hub;
+        let qc = UnitQuaternion::from_rotation_matrix(&Rotation3::from_matrix_unchecked(*a)).into_inner().coords; // (i, j, k, w)
+        let mut lam = [qc[3], qc[0], qc[1], qc[2]];
+        // the sign of the samples stays continuous
+        if lam.iter().zip(&self.last_q).map(|(a, b)| a * b).sum::<f64>() < 0.0 {
+            lam = lam.map(|v| -v);
+        }
+        self.last_q = lam;
+        let omega = a.transpose() * s.w[hub];
+        let (tr, origin) = (&mut self.tr, self.origin);
+        tr.t.push(t);
+        tr.y.extend_from_slice(&[origin.x + s.x[hub].x, origin.y + s.x[hub].y, origin.z + s.x[hub].z]);
+        tr.y.extend_from_slice(&lam);
+        tr.y.extend_from_slice(&[s.v[hub].x, s.v[hub].y, s.v[hub].z, omega.x, omega.y, omega.z]);
+        debug_assert_eq!(tr.y.len() % Layout::new(0).dim(), 0);
+    }
+
+    /// Energy `T + U − U0` (`strain` = U − U0) and the momenta about the inertial origin.
+    fn record_energy_momenta(&mut self, s: &State, strain: f64) {
+        let sail = self.sail;
+        let mut kinetic = 0.0;
+        let mut lin = V3::zeros();
+        let mut ang = V3::zeros();
+        for i in 0..sail.model.n_nodes() {
+            let p = s.v[i] * sail.mass[i];
+            kinetic += 0.5 * sail.mass[i] * s.v[i].norm_squared();
+            lin += p;
+            ang += (self.origin + s.x[i]).cross(&p);
+            if sail.model.has_rotation[i] {
+                kinetic += 0.5 * sail.inertia[i] * s.w[i].norm_squared();
+                ang += s.w[i] * sail.inertia[i];
+            }
+        }
+        self.tr.energy.push(kinetic + strain);
+        self.tr.linear_momentum.extend_from_slice(lin.as_slice());
+        self.tr.angular_momentum.extend_from_slice(ang.as_slice());
+        self.report.strain_energy.push(strain);
+    }
+
+    /// Probe and recorded-node displacements in the body frame (hub triad `a`) and the film's
+    /// largest deflection.
+    fn record_displacements(&mut self, s: &State, a: &M3) {
+        let (sail, hub) = (self.sail, self.sail.model.hub);
+        // elastic displacement in the body frame, u = Aᵀ (x_i − x_hub) − r_i
+        let elastic = |p: usize| a.transpose() * (s.x[p] - s.x[hub]) - (sail.x0[p] - sail.x0[hub]);
+        for &p in &self.probe_nodes {
+            let u = elastic(p);
+            self.tr.max_probe_displacement = self.tr.max_probe_displacement.max(u.norm());
+            self.tr.probes.extend_from_slice(u.as_slice());
+        }
+        let report = &mut self.report;
+        for &p in &report.nodes {
+            report.nodal_displacements.extend_from_slice(elastic(p).as_slice());
+        }
+        let normal = a.column(2);
+        let deflection = self
+            .film_nodes
+            .iter()
+            .map(|&p| normal.dot(&(s.x[p] - s.x[hub])) - (sail.x0[p].z - sail.x0[hub].z))
+            .fold(0.0f64, |m, w| if w.abs() > m.abs() { w } else { m });
+        report.max_film_deflection.push(deflection);
     }
 }
 
@@ -694,6 +737,7 @@ impl FreeSail {
             x_old: vec![V3::zeros(); n],
             ext_old: vec![V3::zeros(); n],
             fixed,
+            rotating: (0..n).filter(|&i| model.has_rotation[i]).collect(),
             damping,
             twice_kinetic,
             work: 0.0,
@@ -722,6 +766,8 @@ pub struct Stepper<'a> {
     ext_old: Vec<V3>,
     /// The node held fixed (the hub with `hub_fixed`).
     fixed: Option<usize>,
+    /// The nodes with rotations (beam nodes), ascending.
+    rotating: Vec<usize>,
     /// Mass-proportional damping α, 1/s.
     damping: f64,
     /// `Σ m v² + J ω²` at the current state (kept only with damping), J.
@@ -746,40 +792,72 @@ impl Stepper<'_> {
     /// the damping at the half-step velocity, second order, stable up to the same
     /// `h ≤ 2/ω_max` for any α ≥ 0 (α = 0: the undamped scheme exactly, factors 1).  A fixed
     /// node (the hub with `hub_fixed`) keeps its position, rotation and zero velocities.
+    /// Parallel in the current rayon pool: call it inside `ThreadPool::install` (as
+    /// [`FreeSail::run`] does), since from outside every parallel loop is handed to the pool.
     pub fn step(&mut self, h: f64) {
         let sail = self.sail;
-        let model = &sail.model;
-        let n = model.n_nodes();
         let (s, fo) = (&mut self.s, &mut self.fo);
         let keep = 1.0 - 0.5 * self.damping * h;
         let shrink = 1.0 / (1.0 + 0.5 * self.damping * h);
-        for i in 0..n {
-            self.x_old[i] = s.x[i];
-            if self.fixed == Some(i) {
-                continue;
-            }
-            s.v[i] = s.v[i] * keep + (fo.ext[i] - fo.f[i]) * (0.5 * h / sail.mass[i]);
-            s.x[i] += s.v[i] * h;
-            if model.has_rotation[i] {
-                s.w[i] = s.w[i] * keep - fo.m[i] * (0.5 * h / sail.inertia[i]);
-                s.r[i] = skew_exp(s.w[i] * h) * s.r[i];
-            }
+        let held = self.fixed.map(|i| (i, s.x[i], s.v[i], s.w[i], s.r[i]));
+        // half kick and drift: translations of every node beside the spins of the beam nodes
+        join(
+            || {
+                for_node_chunks(&mut s.x, &mut s.v, &mut self.x_old, |first, x, v, x_old| {
+                    for j in 0..x.len() {
+                        let i = first + j;
+                        x_old[j] = x[j];
+                        v[j] = v[j] * keep + (fo.ext[i] - fo.f[i]) * (0.5 * h / sail.mass[i]);
+                        x[j] += v[j] * h;
+                    }
+                })
+            },
+            || {
+                for &i in &self.rotating {
+                    s.w[i] = s.w[i] * keep - fo.m[i] * (0.5 * h / sail.inertia[i]);
+                    s.r[i] = skew_exp(s.w[i] * h) * s.r[i];
+                }
+            },
+        );
+        if let Some((i, x, v, w, r)) = held {
+            (s.x[i], s.v[i], s.w[i], s.r[i]) = (x, v, w, r);
         }
         self.t += h;
-        self.ext_old.copy_from_slice(&fo.ext);
+        std::mem::swap(&mut self.ext_old, &mut fo.ext);
         sail.forces(&self.loads, s, &self.origin, fo);
-        // half kick; work and impulse of the loads over the step by the trapezoid rule
-        for i in 0..n {
-            let mean = (self.ext_old[i] + fo.ext[i]) * 0.5;
-            self.impulse += mean * h;
-            self.work += mean.dot(&(s.x[i] - self.x_old[i]));
-            if self.fixed == Some(i) {
-                continue;
-            }
-            s.v[i] = (s.v[i] + (fo.ext[i] - fo.f[i]) * (0.5 * h / sail.mass[i])) * shrink;
-            if model.has_rotation[i] {
-                s.w[i] = (s.w[i] - fo.m[i] * (0.5 * h / sail.inertia[i])) * shrink;
-            }
+        let (ext_old, x_old) = (&self.ext_old, &self.x_old);
+        let (work, impulse) = (&mut self.work, &mut self.impulse);
+        join(
+            || {
+                // work and impulse of the loads over the step by the trapezoid rule, in node order
+                for i in 0..ext_old.len() {
+                    let mean = (ext_old[i] + fo.ext[i]) * 0.5;
+                    *impulse += mean * h;
+                    *work += mean.dot(&(s.x[i] - x_old[i]));
+                }
+            },
+            || {
+                // half kick
+                let v = &mut s.v;
+                let chunks = v.len().div_ceil(NODES_PER_TASK);
+                let kick = |(t, v): (usize, &mut [V3])| {
+                    for (j, v) in v.iter_mut().enumerate() {
+                        let i = t * NODES_PER_TASK + j;
+                        *v = (*v + (fo.ext[i] - fo.f[i]) * (0.5 * h / sail.mass[i])) * shrink;
+                    }
+                };
+                if chunks > 1 && rayon::current_num_threads() > 1 {
+                    v.par_chunks_mut(NODES_PER_TASK).enumerate().for_each(kick);
+                } else {
+                    v.chunks_mut(NODES_PER_TASK).enumerate().for_each(kick);
+                }
+                for &i in &self.rotating {
+                    s.w[i] = (s.w[i] - fo.m[i] * (0.5 * h / sail.inertia[i])) * shrink;
+                }
+            },
+        );
+        if let Some((i, _, v, w, _)) = held {
+            (s.v[i], s.w[i]) = (v, w);
         }
         if self.damping != 0.0 {
             // the damping's power α Σ (m v² + J ω²), trapezoid rule over the step
@@ -788,6 +866,35 @@ impl Stepper<'_> {
             self.twice_kinetic = twice_kinetic;
         }
         self.steps += 1;
+    }
+
+    /// From time `t` to `target` (s) in equal steps no longer than `dt`, checking every 1024
+    /// steps that the state is finite (error at the time reached), re-orthonormalising the
+    /// rotations and polling `handle` (progress as a fraction of `t_end`); returns the step.
+    fn advance(&mut self, t: f64, target: f64, dt: f64, t_end: f64, handle: Option<&InterruptHandle>) -> Result<f64> {
+        let span = target - t;
+        let k = (span / dt).ceil().max(1.0) as usize;
+        let h = span / k as f64;
+        let unstable = |t: f64| FeError::Transient { t, message: format!("the state became non-finite with a step of {h} s; use a smaller dt or safety") };
+        for _ in 0..k {
+            self.step(h);
+            if self.steps % 1024 == 0 {
+                if !self.is_finite() {
+                    return Err(unstable(self.t));
+                }
+                self.renormalize();
+                if let Some(hk) = handle {
+                    hk.progress(self.t / t_end);
+                    if hk.interrupted() {
+                        return Err(FeError::Interrupted { step: format!("transient (at t = {} s)", self.t) });
+                    }
+                }
+            }
+        }
+        if !self.is_finite() {
+            return Err(unstable(target));
+        }
+        Ok(h)
     }
 
     /// Re-orthonormalise the nodal rotation matrices (rounding drift, every 1024 steps in
@@ -826,6 +933,26 @@ impl Stepper<'_> {
     }
 }
 
+/// Nodes per parallel task of the node updates (fixed: no result depends on the threads).
+const NODES_PER_TASK: usize = 256;
+
+/// `body(first, x, v, x_old)` over fixed chunks of the three node arrays (n_nodes each), in
+/// parallel when the current rayon pool has more than one thread.
+fn for_node_chunks(x: &mut [V3], v: &mut [V3], x_old: &mut [V3], body: impl Fn(usize, &mut [V3], &mut [V3], &mut [V3]) + Sync) {
+    if x.len() > NODES_PER_TASK && rayon::current_num_threads() > 1 {
+        x.par_chunks_mut(NODES_PER_TASK)
+            .zip(v.par_chunks_mut(NODES_PER_TASK))
+            .zip(x_old.par_chunks_mut(NODES_PER_TASK))
+            .enumerate()
+            .for_each(|(t, ((x, v), o))| body(t * NODES_PER_TASK, x, v, o));
+    } else {
+        let chunks = x.chunks_mut(NODES_PER_TASK).zip(v.chunks_mut(NODES_PER_TASK)).zip(x_old.chunks_mut(NODES_PER_TASK));
+        for (t, ((x, v), o)) in chunks.enumerate() {
+            body(t * NODES_PER_TASK, x, v, o);
+        }
+    }
+}
+
 fn node_of_dof(model: &Model, d: usize) -> (usize, usize) {
     // dof_start is ascending
     let node = match model.dof_start.binary_search(&d) {
@@ -859,6 +986,9 @@ fn check_options(opts: &TransientOptions) -> Result<()> {
         if opts.hub_fixed && field != "position" && v != [0.0; 3] {
             return Err(invalid(field, "zero with hub_fixed (the hub is held at rest)", format!("{v:?}")));
         }
+    }
+    if opts.threads == Some(0) {
+        return Err(invalid("threads", "at least 1 thread", 0));
     }
     if !(opts.damping.is_finite() && opts.damping >= 0.0) {
         return Err(invalid("damping", "a finite mass-proportional damping >= 0 1/s", opts.damping));

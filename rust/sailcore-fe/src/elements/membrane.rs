@@ -203,8 +203,7 @@ impl Membrane {
 /// not taut, given the elastic trial stress `D e` (returned as it is at the stress-free flat
 /// state): slack `0`, or wrinkled `E ε1 n1⊗n1` (the law's [`wrinkling::evaluate`]) without
 /// trigonometry, with n1 at angle θ, tan 2θ = 2E12/(E11 − E22), from cos 2θ and sin 2θ.
-#[inline(never)]
-pub(crate) fn tension_field_stress(young: f64, e: [f64; 3], trial: [f64; 3]) -> [f64; 3] {
+fn tension_field_stress(young: f64, e: [f64; 3], trial: [f64; 3]) -> [f64; 3] {
     let (a, b) = (e[0] - e[1], e[2]);
     let r = (a * a + b * b).sqrt();
     let e1 = 0.5 * (e[0] + e[1]) + 0.5 * r;
