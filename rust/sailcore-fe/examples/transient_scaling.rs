@@ -6,6 +6,7 @@
 //! ```text
 //! cargo run --release -p sailcore-fe --example transient_scaling -- tiny:100 coarse:100 default:100 fine:10
 //! RAYON_NUM_THREADS=1 target/release/examples/transient_scaling default:100
+//! target/release/examples/transient_scaling 12/6:1 12/48:1   # film_divisions/boom_elements
 //! target/release/examples/transient_scaling --dump /tmp/new default:100
 //! ```
 //!
@@ -36,7 +37,11 @@ fn mesh(name: &str) -> SailParams {
         "coarse" => (6, 12),
         "default" => (12, 24),
         "fine" => (14, 28),
-        other => panic!("unknown mesh {other:?}: tiny | coarse | default | fine"),
+        other => {
+            // "film_divisions/boom_elements", e.g. 12/6: which part sets the stable step
+            let (f, b) = other.split_once('/').unwrap_or_else(|| panic!("unknown mesh {other:?}: tiny | coarse | default | fine | F/B"));
+            (f.parse().expect("film_divisions"), b.parse().expect("boom_elements"))
+        }
     };
     SailParams { film_divisions, boom_elements, ..SailParams::default() }
 }
@@ -57,7 +62,7 @@ fn main() {
     ];
     let opts = TransientOptions::default();
     for arg in &args {
-        let (name, t_end) = arg.split_once(':').unwrap_or((arg, "100"));
+        let (name, t_end) = arg.rsplit_once(':').unwrap_or((arg, "100"));
         let t_end: f64 = t_end.parse().expect("simulated time, s");
         let sail = FreeSail::new(&mesh(name), &opts, None, None).expect("set-up");
         let samples = 201;
@@ -74,9 +79,10 @@ fn main() {
         let tip1: Vec<f64> = (0..tr.t.len()).flat_map(|k| tr.probes[3 * (k * n_probes + tip)..3 * (k * n_probes + tip) + 3].to_vec()).collect();
         let tip_peak = tip1.chunks(3).fold(0.0f64, |m, u| m.max((u[0] * u[0] + u[1] * u[1] + u[2] * u[2]).sqrt()));
         println!(
-            "mesh={name} nodes={} dofs={} t_end={t_end} dt={:.6e} steps={} cpu_per_100s={:.3} wall_per_100s={:.3} us_per_step={:.2} energy_balance={:.3e} tip1_peak={:.6e}",
+            "mesh={name} nodes={} dofs={} t_end={t_end} stable_step={:.4e} dt={:.6e} steps={} cpu_per_100s={:.3} wall_per_100s={:.3} us_per_step={:.2} energy_balance={:.3e} tip1_peak={:.6e}",
             sail.model.n_nodes(),
             sail.model.n_dof,
+            r.stable_step,
             r.dt,
             r.steps,
             cpu * scale,
