@@ -332,6 +332,113 @@ fn largest_eigenvalue(asm: &Assembly, vals: &[f64], mass: &[f64]) -> f64 {
     lambda
 }
 
+/// Quasi-Newton from the statics' pretensioned displacements `u` to the equilibrium of the
+/// transient's own element forces (corotational beams), with the structural tangent at `u`
+/// (hub fixed; the corotational beam agrees with the moderate-rotation beam to first order
+/// about this state): positions, rotations and the residual, N.
+fn reequilibrate(model: &Model, asm: &Assembly, solver: &mut Solver<'_>, u: &[f64]) -> Result<(Vec<V3>, Vec<M3>, f64)> {
+    let n = model.n_nodes();
+    let mut x: Vec<V3> = (0..n).map(|k| V3::from_fn(|i, _| model.nodes[k][i] + u[model.dof(k, i)])).collect();
+    let mut r: Vec<M3> =
+        (0..n).map(|k| if model.has_rotation[k] { skew_exp(V3::from_fn(|i, _| u[model.dof(k, 3 + i)])) } else { M3::identity() }).collect();
+    let (k, _) = solver.tangent(u, 0.0);
+    let llt = solver.factor(&k).map_err(|message| FeError::Factorization { context: "the tangent of the pretensioned state (transient start)".into(), message })?;
+    let mut fo = Forces::new(model);
+    let mut residual = f64::INFINITY;
+    for _ in 0..60 {
+        fo.pass.evaluate(model, &x, &r, 0.0, &mut fo.f, &mut fo.m, None);
+        let (f, m) = (&fo.f, &fo.m);
+        let mut rhs = faer::Mat::<f64>::zeros(asm.n_free(), 1);
+        for (i, &d) in asm.free_dofs.iter().enumerate() {
+            let (node, comp) = node_of_dof(model, d);
+            rhs[(i, 0)] = -if comp < 3 { f[node][comp] } else { m[node][comp - 3] };
+        }
+        residual = (0..asm.n_free()).map(|i| rhs[(i, 0)] * rhs[(i, 0)]).sum::<f64>().sqrt();
+        if residual < 1e-9 {
+            break;
+        }
+        use faer::linalg::solvers::Solve;
+        llt.solve_in_place(rhs.as_mut());
+        let mut dx = vec![V3::zeros(); n];
+        let mut dth = vec![V3::zeros(); n];
+        for (i, &d) in asm.free_dofs.iter().enumerate() {
+            let (node, comp) = node_of_dof(model, d);
+            if comp < 3 {
+                dx[node][comp] = rhs[(i, 0)];
+            } else {
+                dth[node][comp - 3] = rhs[(i, 0)];
+            }
+        }
+        for k in 0..n {
+            x[k] += dx[k];
+            if model.has_rotation[k] {
+                r[k] = skew_exp(dth[k]) * r[k];
+            }
+        }
+    }
+    Ok((x, r, residual))
+}
+
+/// The free sail's tangent at positions `x`, rotations `r` (the hub's dofs kept): its
+/// assembly and values.
+fn free_tangent(model: &Model, x: &[V3], r: &[M3]) -> (Assembly, Vec<f64>) {
+    let n = model.n_nodes();
+    let mut free_model = model.clone();
+    free_model.fixed_dofs.clear();
+    let asm_free = Assembly::new(&free_model);
+    let mut u_start = vec![0.0; model.n_dof];
+    for k in 0..n {
+        for i in 0..3 {
+            u_start[model.dof(k, i)] = x[k][i] - model.nodes[k][i];
+            if model.has_rotation[k] {
+                let th = Rotation3::from_matrix_unchecked(r[k]).scaled_axis();
+                u_start[model.dof(k, 3 + i)] = th[i];
+            }
+        }
+    }
+    let mut fbuf = vec![0.0; model.n_dof];
+    let mut vals = vec![0.0; asm_free.nnz()];
+    asm_free.evaluate(&free_model, &u_start, &mut fbuf, Some(&mut vals));
+    (asm_free, vals)
+}
+
+/// Translational masses and rotary inertias per node with the mass scaling of `opts`
+/// (Gershgorin on the free tangent `vals`), and the mass added, kg.
+fn lumped_masses(model: &Model, asm_free: &Assembly, vals: &[f64], opts: &TransientOptions) -> (Vec<f64>, Vec<f64>, f64) {
+    let n = model.n_nodes();
+    let mut mass = model.mass.clone();
+    let mut inertia = rotary_inertia(model, opts.rotary_inertia);
+    let mut added_mass = 0.0;
+    if let Some(target) = opts.mass_scaling {
+        // Gershgorin: λ_max(M⁻¹K) ≤ max_i Σ_j |K_ij| / m_i; need ≤ (2/target)²
+        let mut row = vec![0.0; model.n_dof];
+        let cp = asm_free.symbolic.col_ptr();
+        let ri = asm_free.symbolic.row_idx();
+        for j in 0..model.n_dof {
+            for p in cp[j]..cp[j + 1] {
+                let i = ri[p];
+                row[i] += vals[p].abs();
+                if i != j {
+                    row[j] += vals[p].abs();
+                }
+            }
+        }
+        let c = target * target / 4.0;
+        for k in 0..n {
+            let need = (0..3).map(|i| row[model.dof(k, i)]).fold(0.0f64, f64::max) * c;
+            if need > mass[k] {
+                added_mass += need - mass[k];
+                mass[k] = need;
+            }
+            if model.has_rotation[k] {
+                let need = (3..6).map(|i| row[model.dof(k, i)]).fold(0.0f64, f64::max) * c;
+                inertia[k] = inertia[k].max(need);
+            }
+        }
+    }
+    (mass, inertia, added_mass)
+}
+
 impl FreeSail {
     /// Build the model of `params`, solve the pretension (hub fixed, the structural model's
     /// Newton solver), re-equilibrate it with the transient's own element forces
@@ -347,100 +454,16 @@ impl FreeSail {
         let pretension = StaticOptions { increments: 1, initial_regularization: 1.0, ..Default::default() };
         solver.solve_step("pretension", &mut u, &zero, &zero, 0.0, &pretension, progress)?;
 
-        let n = model.n_nodes();
-        let mut x: Vec<V3> = (0..n).map(|k| V3::from_fn(|i, _| model.nodes[k][i] + u[model.dof(k, i)])).collect();
-        let mut r: Vec<M3> =
-            (0..n).map(|k| if model.has_rotation[k] { skew_exp(V3::from_fn(|i, _| u[model.dof(k, 3 + i)])) } else { M3::identity() }).collect();
-        // Quasi-Newton with the structural tangent (hub fixed; the corotational beam agrees
-        // with the moderate-rotation beam to first order about this state).
-        let (k, _) = solver.tangent(&u, 0.0);
-        let llt = solver.factor(&k).map_err(|message| FeError::Factorization { context: "the tangent of the pretensioned state (transient start)".into(), message })?;
-        let mut fo = Forces::new(&model);
-        let mut residual = f64::INFINITY;
-        for _ in 0..60 {
-            fo.pass.evaluate(&model, &x, &r, 0.0, &mut fo.f, &mut fo.m, None);
-            let (f, m) = (&fo.f, &fo.m);
-            let mut rhs = faer::Mat::<f64>::zeros(asm.n_free(), 1);
-            for (i, &d) in asm.free_dofs.iter().enumerate() {
-                let (node, comp) = node_of_dof(&model, d);
-                rhs[(i, 0)] = -if comp < 3 { f[node][comp] } else { m[node][comp - 3] };
-            }
-            residual = (0..asm.n_free()).map(|i| rhs[(i, 0)] * rhs[(i, 0)]).sum::<f64>().sqrt();
-            if residual < 1e-9 {
-                break;
-            }
-            use faer::linalg::solvers::Solve;
-            llt.solve_in_place(rhs.as_mut());
-            let mut dx = vec![V3::zeros(); n];
-            let mut dth = vec![V3::zeros(); n];
-            for (i, &d) in asm.free_dofs.iter().enumerate() {
-                let (node, comp) = node_of_dof(&model, d);
-                if comp < 3 {
-                    dx[node][comp] = rhs[(i, 0)];
-                } else {
-                    dth[node][comp - 3] = rhs[(i, 0)];
-                }
-            }
-            for k in 0..n {
-                x[k] += dx[k];
-                if model.has_rotation[k] {
-                    r[k] = skew_exp(dth[k]) * r[k];
-                }
-            }
-        }
+        let (x, r, residual) = reequilibrate(&model, &asm, &mut solver, &u)?;
         if let Some(p) = progress {
             p(&format!("transient start: pretensioned equilibrium with corotational beams, residual {residual:.2e} N"));
         }
+        let mut fo = Forces::new(&model);
         fo.pass.evaluate(&model, &x, &r, 0.0, &mut fo.f, &mut fo.m, None);
         let energy0 = fo.energy();
-
         // masses, stable step on the free sail's tangent at the start
-        let mut free_model = model.clone();
-        free_model.fixed_dofs.clear();
-        let asm_free = Assembly::new(&free_model);
-        let mut u_start = vec![0.0; model.n_dof];
-        for k in 0..n {
-            for i in 0..3 {
-                u_start[model.dof(k, i)] = x[k][i] - model.nodes[k][i];
-                if model.has_rotation[k] {
-                    let th = Rotation3::from_matrix_unchecked(r[k]).scaled_axis();
-                    u_start[model.dof(k, 3 + i)] = th[i];
-                }
-            }
-        }
-        let mut fbuf = vec![0.0; model.n_dof];
-        let mut vals = vec![0.0; asm_free.nnz()];
-        asm_free.evaluate(&free_model, &u_start, &mut fbuf, Some(&mut vals));
-        let mut mass = model.mass.clone();
-        let mut inertia = rotary_inertia(&model, opts.rotary_inertia);
-        let mut added_mass = 0.0;
-        if let Some(target) = opts.mass_scaling {
-            // Gershgorin: λ_max(M⁻¹K) ≤ max_i Σ_j |K_ij| / m_i; need ≤ (2/target)²
-            let mut row = vec![0.0; model.n_dof];
-            let cp = asm_free.symbolic.col_ptr();
-            let ri = asm_free.symbolic.row_idx();
-            for j in 0..model.n_dof {
-                for p in cp[j]..cp[j + 1] {
-                    let i = ri[p];
-                    row[i] += vals[p].abs();
-                    if i != j {
-                        row[j] += vals[p].abs();
-                    }
-                }
-            }
-            let c = target * target / 4.0;
-            for k in 0..n {
-                let need = (0..3).map(|i| row[model.dof(k, i)]).fold(0.0f64, f64::max) * c;
-                if need > mass[k] {
-                    added_mass += need - mass[k];
-                    mass[k] = need;
-                }
-                if model.has_rotation[k] {
-                    let need = (3..6).map(|i| row[model.dof(k, i)]).fold(0.0f64, f64::max) * c;
-                    inertia[k] = inertia[k].max(need);
-                }
-            }
-        }
+        let (asm_free, vals) = free_tangent(&model, &x, &r);
+        let (mass, inertia, added_mass) = lumped_masses(&model, &asm_free, &vals, opts);
         let dof_mass: Vec<f64> = (0..model.n_dof).map(|d| {
             let (node, comp) = node_of_dof(&model, d);
             if comp < 3 { mass[node] } else { inertia[node] }
