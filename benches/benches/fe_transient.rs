@@ -88,7 +88,7 @@ fn bench_transient(c: &mut Criterion) {
     });
     let mut pass = ForcePass::new(model);
     for threads in [1, 2] {
-        let pool = rayon::ThreadPoolBuilder::new().num_threads(threads).build().expect("thread pool");
+        let pool = sailcore_fe::force_pass::thread_pool(Some(threads)).expect("thread pool");
         // the timing loop runs inside the pool (criterion itself stays on this thread)
         group.bench_function(format!("internal_forces/default_sail/{threads}"), |b| {
             b.iter_custom(|iters| {

@@ -449,6 +449,7 @@ class SquareSail:
         verbose: bool = False,
         nodal_displacements: bool = True,
         progress: Any = None,
+        threads: Optional[int] = None,
     ) -> Any: ...
 
 def attitude_matrices(quaternions: npt.ArrayLike) -> np.ndarray: ...

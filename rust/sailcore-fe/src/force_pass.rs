@@ -241,9 +241,9 @@ pub(crate) fn join<A: FnOnce() + Send, B: FnOnce() + Send>(a: A, b: B) {
 
 /// A rayon pool of `threads` threads (`None`: as many as the global pool, which follows
 /// `RAYON_NUM_THREADS` and is otherwise one per core).
-pub fn thread_pool(threads: Option<usize>) -> rayon::ThreadPool {
+pub fn thread_pool(threads: Option<usize>) -> Result<rayon::ThreadPool, rayon::ThreadPoolBuildError> {
     let n = threads.unwrap_or_else(rayon::current_num_threads);
-    rayon::ThreadPoolBuilder::new().num_threads(n).build().expect("a rayon thread pool")
+    rayon::ThreadPoolBuilder::new().num_threads(n).build()
 }
 
 fn avx2_available() -> bool {

@@ -564,7 +564,8 @@ impl FreeSail {
         let handle = interrupt.map(InterruptHandle);
         let started = Instant::now();
         // the whole stepping inside the pool: its parallel loops then start without a hand-over
-        let (steps, h_max) = thread_pool(opts.threads).install(|| -> Result<(usize, f64)> {
+        let pool = thread_pool(opts.threads).map_err(|e| FeError::Transient { t: 0.0, message: format!("no pool of {:?} threads: {e}", opts.threads) })?;
+        let (steps, h_max) = pool.install(|| -> Result<(usize, f64)> {
             let mut st = self.stepper_resolved(loads, opts);
             let mut t = 0.0;
             let mut h_max: f64 = 0.0;
@@ -985,6 +986,9 @@ fn node_of_dof(model: &Model, d: usize) -> (usize, usize) {
     (node, d - model.dof_start[node])
 }
 
+/// The most threads a run may ask for.
+const MAX_THREADS: usize = 1024;
+
 fn check_options(opts: &TransientOptions) -> Result<()> {
     if let Some(dt) = opts.dt {
         if !(dt.is_finite() && dt > 0.0) {
@@ -1010,8 +1014,10 @@ fn check_options(opts: &TransientOptions) -> Result<()> {
             return Err(invalid(field, "zero with hub_fixed (the hub is held at rest)", format!("{v:?}")));
         }
     }
-    if opts.threads == Some(0) {
-        return Err(invalid("threads", "at least 1 thread", 0));
+    if let Some(n) = opts.threads {
+        if !(1..=MAX_THREADS).contains(&n) {
+            return Err(invalid("threads", format!("a thread count in 1..={MAX_THREADS}"), n));
+        }
     }
     if !(opts.damping.is_finite() && opts.damping >= 0.0) {
         return Err(invalid("damping", "a finite mass-proportional damping >= 0 1/s", opts.damping));

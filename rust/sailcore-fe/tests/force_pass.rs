@@ -76,7 +76,7 @@ fn pass_gives_the_serial_loops_bits_on_any_thread_count() {
     let model = &sail.model;
     let mut st = sail.stepper(&loads(), &opts).unwrap();
     let dt = sail.step_size(&opts);
-    thread_pool(Some(1)).install(|| (0..400).for_each(|_| st.step(dt)));
+    thread_pool(Some(1)).unwrap().install(|| (0..400).for_each(|_| st.step(dt)));
     let shaken: Vec<V3> = st.positions().iter().enumerate().map(|(k, p)| p + V3::new((k as f64 * 0.7).sin(), (k as f64 * 1.3).cos(), (k as f64 * 2.9).sin()) * 2e-3).collect();
     let mut not_taut_seen = 0;
     for x in [st.positions().to_vec(), shaken] {
@@ -87,7 +87,7 @@ fn pass_gives_the_serial_loops_bits_on_any_thread_count() {
             let mut pass = ForcePass::new(model);
             let n = model.n_nodes();
             let (mut f, mut m, mut ext) = (vec![V3::zeros(); n], vec![V3::zeros(); n], vec![V3::zeros(); n]);
-            thread_pool(Some(threads)).install(|| pass.evaluate(model, &x, r, PAPER_PRESSURE, &mut f, &mut m, Some(&mut ext)));
+            thread_pool(Some(threads)).unwrap().install(|| pass.evaluate(model, &x, r, PAPER_PRESSURE, &mut f, &mut m, Some(&mut ext)));
             assert_eq!(bits(&f), bits(&f0), "forces, {threads} threads");
             assert_eq!(bits(&m), bits(&m0), "moments, {threads} threads");
             assert_eq!(bits(&ext), bits(&e0), "pressure, {threads} threads");

@@ -276,8 +276,9 @@ impl PySquareSail {
     /// and per sample the loads' work and impulse, the strain energy, the energy the damping
     /// dissipated, and the support's `hub_reaction_force` and `hub_reaction_moment` (T, 3;
     /// zeros when the hub is free).  `progress`: a bar of the simulated time (None: when
-    /// interactive; True, False, or a callable f(fraction)).
-    #[pyo3(signature = (t_end, *, loads=None, t_eval=None, dt=None, safety=0.8, mass_scaling=None, rotary_inertia=1.0, position=None, velocity=None, omega=None, max_steps=None, hub_fixed=false, damping=0.0, nodes=None, verbose=false, nodal_displacements=true, progress=None))]
+    /// interactive; True, False, or a callable f(fraction)).  `threads`: threads of the time
+    /// stepping (default: one per core, or `RAYON_NUM_THREADS`); the same bits for any count.
+    #[pyo3(signature = (t_end, *, loads=None, t_eval=None, dt=None, safety=0.8, mass_scaling=None, rotary_inertia=1.0, position=None, velocity=None, omega=None, max_steps=None, hub_fixed=false, damping=0.0, nodes=None, verbose=false, nodal_displacements=true, progress=None, threads=None))]
     #[allow(clippy::too_many_arguments)]
     fn transient<'py>(
         &self,
@@ -299,6 +300,7 @@ impl PySquareSail {
         verbose: bool,
         nodal_displacements: bool,
         progress: Option<&Bound<'py, PyAny>>,
+        threads: Option<Whole>,
     ) -> PyResult<Bound<'py, PyAny>> {
         let specs = match loads {
             None => Vec::new(),
@@ -330,6 +332,7 @@ impl PySquareSail {
                 None if nodal_displacements => NodeSet::All,
                 None => NodeSet::None,
             },
+            threads: threads.map(|n| count("threads", n, 1)).transpose()?,
         };
         let varying = specs.iter().any(|l| match l {
             LoadSpec::SolarPressure { law, .. } => matches!(law, PressureLaw::Varying { .. }),
