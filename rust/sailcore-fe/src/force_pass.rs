@@ -194,23 +194,8 @@ impl ForcePass {
             (false, Some(es)) => f.chunks_mut(NODES_PER_TASK).zip(es.chunks_mut(NODES_PER_TASK)).enumerate().for_each(|(t, (a, b))| gather((t, (a, Some(b))))),
             (false, None) => f.chunks_mut(NODES_PER_TASK).enumerate().for_each(|(t, a)| gather((t, (a, None)))),
         }
-        m.iter_mut().for_each(|v| *v = V3::zeros());
-        for (el, w) in model.cables.iter().zip(self.cable_energy.iter_mut()) {
-            let [a, b] = el.nodes;
-            let out = el.evaluate(self.u[a], self.u[b]);
-            f[a] += V3::new(out.force[0], out.force[1], out.force[2]);
-            f[b] += V3::new(out.force[3], out.force[4], out.force[5]);
-            *w = out.energy(el);
-        }
-        for (el, w) in model.beams.iter().zip(self.beam_energy.iter_mut()) {
-            let [a, b] = el.nodes;
-            let out = el.corotational([x[a], x[b]], [&r[a], &r[b]]);
-            f[a] += out.force[0];
-            f[b] += out.force[1];
-            m[a] += out.moment[0];
-            m[b] += out.moment[1];
-            *w = out.energy;
-        }
+        let (u, cable_energy, beam_energy) = (&self.u, &mut self.cable_energy, &mut self.beam_energy);
+        cables_and_beams(model, |k| u[k], x, r, f, m, |c, w| if c < cable_energy.len() { cable_energy[c] = w } else { beam_energy[c - cable_energy.len()] = w });
     }
 
     /// Strain energy of the last [`ForcePass::evaluate`], J: the sum over the membranes, then
@@ -226,6 +211,60 @@ impl ForcePass {
         }
         energy
     }
+}
+
+/// Zero `m`, then add the cables' forces and the beams' forces and moments to `f` and `m`,
+/// serially in element order; `energy(k, w)` is told element k's energy (cables first, then
+/// beams).  `disp(n)`: node n's displacement `x − X`.
+fn cables_and_beams(model: &Model, disp: impl Fn(usize) -> [f64; 3], x: &[V3], r: &[M3], f: &mut [V3], m: &mut [V3], mut energy: impl FnMut(usize, f64)) {
+    m.iter_mut().for_each(|v| *v = V3::zeros());
+    for (c, el) in model.cables.iter().enumerate() {
+        let [a, b] = el.nodes;
+        let out = el.evaluate(disp(a), disp(b));
+        f[a] += V3::new(out.force[0], out.force[1], out.force[2]);
+        f[b] += V3::new(out.force[3], out.force[4], out.force[5]);
+        energy(c, out.energy(el));
+    }
+    for (c, el) in model.beams.iter().enumerate() {
+        let [a, b] = el.nodes;
+        let out = el.corotational([x[a], x[b]], [&r[a], &r[b]]);
+        f[a] += out.force[0];
+        f[b] += out.force[1];
+        m[a] += out.moment[0];
+        m[b] += out.moment[1];
+        energy(model.cables.len() + c, out.energy);
+    }
+}
+
+/// The same pass as one serial loop over the element kernels
+/// ([`Membrane::force_energy`](crate::elements::Membrane::force_energy) per membrane,
+/// scattered into its nodes in element order; the pressure likewise; then the cables and
+/// beams): the code the pass replaced (commit 6114923's `transient::internal`), kept as the
+/// oracle of `tests/force_pass.rs` and the baseline of the benches.  Overwrites `f`, `m`,
+/// `ext`; returns the strain energy, J.
+pub fn serial_reference(model: &Model, x: &[V3], r: &[M3], pressure: f64, f: &mut [V3], m: &mut [V3], ext: &mut [V3]) -> f64 {
+    f.iter_mut().for_each(|v| *v = V3::zeros());
+    ext.iter_mut().for_each(|v| *v = V3::zeros());
+    let disp = |n: usize| -> [f64; 3] {
+        let p = &model.nodes[n];
+        [x[n].x - p[0], x[n].y - p[1], x[n].z - p[2]]
+    };
+    let mut energy = 0.0;
+    let c = pressure / 6.0;
+    for el in &model.membranes {
+        let [i, j, k] = el.nodes;
+        let (fe, w) = el.force_energy(&model.film, &[disp(i), disp(j), disp(k)]);
+        let n2a = (x[j] - x[i]).cross(&(x[k] - x[i])) * c;
+        for (a, &node) in el.nodes.iter().enumerate() {
+            f[node] += V3::new(fe[3 * a], fe[3 * a + 1], fe[3 * a + 2]);
+            if c != 0.0 {
+                ext[node] += n2a;
+            }
+        }
+        energy += w;
+    }
+    cables_and_beams(model, disp, x, r, f, m, |_, w| energy += w);
+    energy
 }
 
 /// `(a(), b())`, the two side by side when the current rayon pool has more than one thread

@@ -5,7 +5,7 @@
 use nalgebra::{Matrix3, Vector3};
 use sailcore_core::{LoadSpec, NodeRef, PressureLaw};
 use sailcore_fe::elements::FilmState;
-use sailcore_fe::force_pass::{thread_pool, ForcePass};
+use sailcore_fe::force_pass::{serial_reference, thread_pool, ForcePass};
 use sailcore_fe::{FeError, FreeSail, Model, SailParams, TransientOptions, PAPER_PRESSURE};
 
 type V3 = Vector3<f64>;
@@ -23,42 +23,14 @@ fn loads() -> [LoadSpec; 2] {
     ]
 }
 
-/// The oracle: one serial loop over the element kernels, scattering into the nodes in element
-/// order (membranes, cables, beams); the pressure `p/6 (x_b − x_a) × (x_c − x_a)` per corner.
-/// Returns (f, m, ext, energy, number of membranes not taut).
+/// The oracle, `force_pass::serial_reference` (one serial loop over the element kernels, the
+/// code before the pass), and the number of membranes that are not taut.
 fn serial(model: &Model, x: &[V3], r: &[Matrix3<f64>], pressure: f64) -> (Vec<V3>, Vec<V3>, Vec<V3>, f64, usize) {
     let n = model.n_nodes();
     let (mut f, mut m, mut ext) = (vec![V3::zeros(); n], vec![V3::zeros(); n], vec![V3::zeros(); n]);
+    let energy = serial_reference(model, x, r, pressure, &mut f, &mut m, &mut ext);
     let disp = |k: usize| [x[k].x - model.nodes[k][0], x[k].y - model.nodes[k][1], x[k].z - model.nodes[k][2]];
-    let mut energy = 0.0;
-    let mut not_taut = 0;
-    for el in &model.membranes {
-        let [i, j, k] = el.nodes;
-        let u = [disp(i), disp(j), disp(k)];
-        let (fe, w) = el.force_energy(&model.film, &u);
-        not_taut += usize::from(el.evaluate(&model.film, &u).state != FilmState::Taut);
-        for (a, &node) in el.nodes.iter().enumerate() {
-            f[node] += V3::new(fe[3 * a], fe[3 * a + 1], fe[3 * a + 2]);
-            ext[node] += (x[j] - x[i]).cross(&(x[k] - x[i])) * (pressure / 6.0);
-        }
-        energy += w;
-    }
-    for el in &model.cables {
-        let [a, b] = el.nodes;
-        let out = el.evaluate(disp(a), disp(b));
-        f[a] += V3::new(out.force[0], out.force[1], out.force[2]);
-        f[b] += V3::new(out.force[3], out.force[4], out.force[5]);
-        energy += out.energy(el);
-    }
-    for el in &model.beams {
-        let [a, b] = el.nodes;
-        let out = el.corotational([x[a], x[b]], [&r[a], &r[b]]);
-        f[a] += out.force[0];
-        f[b] += out.force[1];
-        m[a] += out.moment[0];
-        m[b] += out.moment[1];
-        energy += out.energy;
-    }
+    let not_taut = model.membranes.iter().filter(|el| el.evaluate(&model.film, &el.nodes.map(disp)).state != FilmState::Taut).count();
     (f, m, ext, energy, not_taut)
 }
 
