@@ -3,7 +3,9 @@ nonlinear reduced model against the full model").
 
 For each mesh and case: one full FE run (``SquareSail(**mesh).transient``, cached in
 ``--out`` as ``full_<mesh>_<case>.npz``), the nonlinear reduced body of that mesh
-(``nonlinear_body(n_modes, loads)`` over the paper's loads) and, for contrast, the shipped
+(``nonlinear_body(n_modes, loads)`` over the case's own loads: the pressure for maneuver 1,
+the paper's pressure and tip-3 force for maneuver 2 and the long-term case, the pressure for
+the spinning sail; ``--paper-fit``: the paper's loads for every case) and, for contrast, the shipped
 linear model (``analyze(...).body``, foreshortening, modes of the loaded state); the errors
 of ``sailcore.comparison.errors`` plus the error of the largest tip-1 deflection itself.
 Cases: m1 and m2 (maneuvers 1 and 2, 400 s), long (the long-term case, 700 s, Eq. 54), spin03
@@ -11,7 +13,7 @@ and spin05 (pressure on a sail spinning at 0.03 and 0.05 rad/s about its normal,
 Writes ``summary.json`` and ``summary.md`` into ``--out``.
 
     python benches/nonlinear_vs_full.py [--out DIR] [--meshes coarse,default,fine]
-        [--cases m1,m2,long,spin03,spin05] [--n-modes 3] [--fresh]
+        [--cases m1,m2,long,spin03,spin05] [--n-modes 3] [--fresh] [--fit JSON] [--paper-fit]
 """
 
 from __future__ import annotations
@@ -37,12 +39,16 @@ def cases() -> dict:
     tip = sailcore.PointForce("tip3", [0.0, 0.0, 0.01], follower=True)
     p0 = sailcore.SolarPressure(varying=True).pressure_at([0.0, 0.0, AU], [1.0, 0.0, 0.0, 0.0])
     tip_varying = sailcore.PointForce("tip3", [0.0, 0.0, 0.01], follower=True, solar=sailcore.SolarPressure(p0, varying=True))
-    spin = lambda w: dict(loads=[sailcore.SolarPressure(P)], t_end=300.0, kind="translational", state={"omega": [0.0, 0.0, w]})
+    # "fit": the loads (and spin) the case's reduced body is fitted over: the case's own
+    paper = [sailcore.SolarPressure(P), tip]
+    spin = lambda w: dict(loads=[sailcore.SolarPressure(P)], t_end=300.0, kind="translational", state={"omega": [0.0, 0.0, w]},
+                          fit=("pressure", [sailcore.SolarPressure(P)], {}))
     return {
-        "m1": dict(loads=[sailcore.SolarPressure(P)], t_end=400.0, kind="translational", state={}),
-        "m2": dict(loads=[sailcore.SolarPressure(P), tip], t_end=400.0, kind="rotational", state={}),
+        "m1": dict(loads=[sailcore.SolarPressure(P)], t_end=400.0, kind="translational", state={},
+                   fit=("pressure", [sailcore.SolarPressure(P)], {})),
+        "m2": dict(loads=paper, t_end=400.0, kind="rotational", state={}, fit=("paper", paper, {})),
         "long": dict(loads=[sailcore.SolarPressure(P, varying=True), tip_varying], t_end=700.0, kind="rotational",
-                     state={"position": [0.0, 0.0, AU]}),
+                     state={"position": [0.0, 0.0, AU]}, fit=("paper", paper, {})),
         "spin03": spin(0.03),
         "spin05": spin(0.05),
     }
@@ -77,26 +83,30 @@ def main() -> None:
     ap.add_argument("--n-modes", type=int, default=3)
     ap.add_argument("--dt", type=float, default=0.5, help="sample interval, s")
     ap.add_argument("--fresh", action="store_true")
+    ap.add_argument("--fit", default="{}", help="extra nonlinear_body keywords, JSON (e.g. '{\"combined\": false}')")
+    ap.add_argument("--paper-fit", action="store_true", help="fit every case over the paper's loads (pressure and tip-3 force)")
     args = ap.parse_args()
     out = Path(args.out)
     out.mkdir(parents=True, exist_ok=True)
     summary_path = out / "summary.json"
     summary = json.loads(summary_path.read_text()) if summary_path.exists() else {}
-    tip = sailcore.PointForce("tip3", [0.0, 0.0, 0.01], follower=True)
-    fit_loads = [sailcore.SolarPressure(P), tip]
+    extra = json.loads(args.fit)
     for mesh in args.meshes.split(","):
         sail = sailcore.SquareSail(**MESHES[mesh])
-        cpu = time.process_time()
-        body = sail.nonlinear_body(args.n_modes, fit_loads)
-        fit_cpu = time.process_time() - cpu
         linear = sail.analyze(P, args.n_modes).body
-        f1 = float(body.frequencies_hz[0])
-        print(f"{mesh}: {body}, fit {fit_cpu:.1f} CPU s", flush=True)
+        bodies: dict = {}
         for name in args.cases.split(","):
             case = cases()[name]
+            key, fit_loads, fit_options = ("paper", cases()["m2"]["loads"], {}) if args.paper_fit else case["fit"]
+            if key not in bodies:
+                cpu = time.process_time()
+                bodies[key] = (sail.nonlinear_body(args.n_modes, fit_loads, **{**fit_options, **extra}), time.process_time() - cpu)
+                print(f"{mesh} / fit over {key}: {bodies[key][0]}, fit {bodies[key][1]:.1f} CPU s", flush=True)
+            body, fit_cpu = bodies[key]
+            f1 = float(body.frequencies_hz[0])  # mode 1 of the flat pretensioned sail, the same in every fit
             t = np.arange(0.0, case["t_end"] + 0.5 * args.dt, args.dt)
             full, meta = full_run(out, mesh, name, case, t, args.fresh)
-            entry = {"full": meta, "fit_cpu_seconds": fit_cpu, "coordinates": body.n_modes}
+            entry = {"full": meta, "fit": key, "fit_cpu_seconds": fit_cpu, "coordinates": body.n_modes}
             for label, b, form in (("nonlinear", body, "nonlinear"), ("linear (foreshortening, loaded modes)", linear, "foreshortening")):
                 sim = sailcore.Simulator(b, formulation=form, loads=case["loads"])
                 if case["state"]:

@@ -58,12 +58,15 @@ def rom_static(body, pressure):
 
 
 def test_the_body_has_the_modes_and_the_load_corrections_as_coordinates(body):
-    # 3 modes + pressure, tip3, inertia z, the rotational inertia of the tip-3 force's torque
-    assert body.is_nonlinear and body.n_modes == 7
+    # the two of the 3 lowest modes these loads excite (mode 1, the tilt about y) + pressure,
+    # tip3, inertia z, the rotational inertia of the tip-3 force's torque
+    assert body.is_nonlinear and body.n_modes == 6
     f = body.frequencies_hz
-    assert np.all(np.diff(f[:3]) >= -1e-12) and np.all(f > 0)
+    assert np.all(np.diff(f[:2]) >= -1e-12) and np.all(f > 0)
+    tip2, tip3 = body.probes["tip2"], body.probes["tip3"]
+    assert abs(body.modes[tip2, 2, 1]) < 1e-9 * abs(body.modes[tip3, 2, 1])  # the tilt about y
     # one K- and M-orthonormal basis: the modal mass is the identity
-    np.testing.assert_allclose(body.modal_mass, np.eye(7), atol=1e-8)
+    np.testing.assert_allclose(body.modal_mass, np.eye(6), atol=1e-8)
     # the expansion adds nothing along the basis (Φᵀ M E = 0): q stays the modal projection
     proj = np.einsum("i,iak,iabc->kbc", body.mass, body.modes, body.expansion)
     assert np.max(np.abs(proj)) < 1e-9 * np.max(np.abs(body.expansion))
@@ -111,7 +114,7 @@ def test_the_restoring_force_agrees_with_the_condensed_fe_statics(sail, body):
     path = [rom_static(body, lam * P) for lam in (0.5, 1.0, 2.0)]
     # (off the path in the tip-3 correction coordinate the routes part by 15 %: validation.md)
     e = np.eye(body.n_modes)
-    off = [path[1] + 0.3 * r[1] * e[1], path[2] - 0.3 * r[2] * e[2]]
+    off = [path[1] + 0.3 * r[1] * e[1], path[2] - 0.3 * r[1] * e[1]]  # the tilt about y, both ways
     points = path + off
     g_fe = sail.condensed_restoring_force(body, np.array(points))
     for q, g in zip(points, g_fe):
@@ -125,7 +128,7 @@ def test_the_rust_right_hand_side_is_the_numpy_polynomial(body):
     """With the frame held (prescribed zero rotation) and nothing else acting, q̈ = −g(q)
     minus the rigid coupling, which is zero here: compare one step's start with the oracle."""
     sim = sailcore.Simulator(body, formulation="nonlinear", prescribed_omega=lambda t: np.zeros(3))
-    q0 = 0.3 * body.fitted_range * np.array([1, -1, 0.5, 1, -0.5, 0.8, 0.6])
+    q0 = 0.3 * body.fitted_range * np.array([1, -1, 0.5, 1, -0.5, 0.8, 0.6])[:body.n_modes]
     sim.set_state(q=q0)
     dt = 1e-4
     sim.step(dt, substeps=1)
@@ -135,7 +138,7 @@ def test_the_rust_right_hand_side_is_the_numpy_polynomial(body):
 
 def test_free_motion_conserves_energy_and_momenta(body):
     sim = sailcore.Simulator(body, formulation="nonlinear")
-    sim.set_state(q=0.2 * body.fitted_range * np.array([1, 0.5, -0.5, 1, 0.3, 1, -0.4]), omega=[0.001, -0.002, 0.003])
+    sim.set_state(q=0.2 * body.fitted_range * np.array([1, 0.5, -0.5, 1, 0.3, 1, -0.4])[:body.n_modes], omega=[0.001, -0.002, 0.003])
     res = sim.run(300.0, rtol=1e-10, atol=1e-12, t_eval=np.linspace(0, 300, 61))
     e = res.energy
     assert np.max(np.abs(e - e[0])) < 1e-7 * abs(e[0])
@@ -212,6 +215,41 @@ def test_it_saves_loads_pickles_steps_linearises_and_checkpoints(body, loads, tm
     np.testing.assert_allclose(batch[0].q[-1], fresh.run(10.0).q[-1], rtol=1e-9, atol=1e-12)
 
 
+def test_linearize_at_a_deformed_state_is_the_difference_of_the_right_hand_side(body, loads):
+    """A, the dual-number derivative of the right-hand side with the polynomial g(q) and the
+    quadratic expansion in it, against central differences of that right-hand side's values
+    (the nominal accelerations ``residual`` at states moved by ±h), about a deformed,
+    spinning, moving state under the paper's loads: the rows of the accelerations, the
+    columns of q, ω and q̇ (where the nonlinear terms enter)."""
+    n = body.n_modes
+    rng = np.random.default_rng(7)
+    state = dict(q=0.4 * body.fitted_range * rng.uniform(-1, 1, n), qdot=1e-3 * body.fitted_range * rng.uniform(-1, 1, n),
+                 omega=np.array([2e-3, -1e-3, 3e-3]))
+    sim = sailcore.Simulator(body, formulation="nonlinear", loads=loads)
+    sim.set_state(**state)
+    lin = sim.linearize(inputs=(), outputs=())
+    acc = slice(6 + n, 12 + 2 * n)  # rows of [v̇, ω̇, q̈]
+    columns = [("q", k, 6 + k, 1e-4 * body.fitted_range[k]) for k in range(n)]
+    columns += [("omega", k, 9 + n + k, 1e-6) for k in range(3)]
+    columns += [("qdot", k, 12 + n + k, 1e-4 * body.fitted_range[k]) for k in range(n)]
+    scale = np.abs(lin.A[acc]).max(axis=1)
+    nonlinear_part = 0.0
+    for name, k, col, h in columns:
+        moved = []
+        for sign in (1.0, -1.0):
+            s = {key: np.array(v, dtype=float) for key, v in state.items()}
+            s[name][k] += sign * h
+            moved.append(np.asarray(sim.linearize(inputs=(), outputs=(), state=s).residual))
+        fd = (moved[0] - moved[1]) / (2 * h)
+        np.testing.assert_array_less(np.abs(fd - lin.A[acc, col]), 1e-5 * scale + 1e-14, err_msg=f"column {name}[{k}]")
+        if name == "q":
+            # how far the stiffness column is from the linear −Ω² e_k: the polynomial's share
+            lin_col = np.zeros(len(scale))
+            lin_col[6 + k] = -body.omega[k] ** 2
+            nonlinear_part = max(nonlinear_part, np.max(np.abs(lin.A[acc, col] - lin_col)) / body.omega[k] ** 2)
+    assert nonlinear_part > 0.05  # the deformed state's tangent is not the linear one
+
+
 def test_a_nonlinear_body_under_a_linear_formulation_says_its_fit_is_unused(body):
     with pytest.warns(UserWarning, match="formulation='nonlinear'"):
         sailcore.Simulator(body, formulation="foreshortening")
@@ -256,14 +294,41 @@ def test_static_corrections_in_analyze(sail):
         sail.analyze(P, 3, static_correction=("nowhere",))
 
 
-def test_scenarios_run_the_nonlinear_formulation(tmp_path):
+def test_scenarios_run_the_nonlinear_formulation(sail):
+    """The TOML scenario's "nonlinear" variant is the fit of its own sail over its own loads,
+    run as Simulator runs it: the same body through Simulator directly gives the same run, and
+    the deflection has the size of the FE's static solution (a free undamped sail released
+    under a step of pressure swings between about zero and a little over twice it)."""
     from sailcore.scenario import parse_scenario
 
     sc = parse_scenario({"body": {"kind": "square_sail", "n_modes": 3, "parameters": MESH},
                          "model": {"formulations": ["nonlinear", "foreshortening"]},
                          "loads": [{"type": "solar_pressure", "pressure": P}],
-                         "integrator": {"t_end": 50.0}, "output": {"dt": 5.0}})
+                         "integrator": {"t_end": 120.0}, "output": {"dt": 2.0}})
     runs = sc.run()
-    assert runs.results["nonlinear"].q.shape[1] == 5  # 3 modes + pressure + inertia z (no point force)
-    w = runs.results["nonlinear"].probe("tip1")[:, 2]
-    assert np.max(w) > 0.1
+    res = runs.results["nonlinear"]
+    body = sail.nonlinear_body(3, [sailcore.SolarPressure(P)])
+    assert res.q.shape[1] == body.n_modes
+    direct = sailcore.Simulator(body, formulation="nonlinear", loads=[sailcore.SolarPressure(P)])
+    ref = direct.run(120.0, rtol=1e-6, atol=1e-9, t_eval=sc.sample_times())
+    np.testing.assert_allclose(res.probe("tip1"), ref.probe("tip1"), rtol=0, atol=1e-9 * np.max(np.abs(ref.probe("tip1"))))
+    w = res.probe("tip1")[:, 2]
+    tip = body.probes["tip1"]
+    static = (sail.analyze(P, 1, reference="loaded").body.nodes[tip] - sail.analyze(0.0, 1).body.nodes[tip])[2]
+    # measured on this mesh: peak / static 2.11, the mean over the first period 1.01
+    assert 1.9 < np.max(w) / static < 2.3, (np.max(w), static)
+    period = res.t <= 1.0 / body.frequencies_hz[0]
+    assert abs(np.mean(w[period]) / static - 1.0) < 0.1, (np.mean(w[period]), static)
+    # and the foreshortening variant ran the linear body of the loaded state beside it
+    assert runs.results["foreshortening"].q.shape[1] == 3
+
+
+def test_inertia_correction_without_a_pressure_warns_that_it_adds_nothing(sail):
+    tip = [sailcore.PointForce("tip3", [0.0, 0.0, 0.01], follower=True)]
+    with pytest.warns(UserWarning, match="inertia_correction=True adds nothing"):
+        a = sail.nonlinear_body(1, tip, inertia_correction=True)
+    with warnings.catch_warnings():
+        warnings.simplefilter("error", UserWarning)
+        b = sail.nonlinear_body(1, tip)  # the default: only where there is a pressure
+        sail.nonlinear_body(1, inertia_correction=True)  # the default loads: the pressure
+    assert a.n_modes == b.n_modes

@@ -412,8 +412,11 @@ class SquareSail:
         loads: Optional[Sequence[Union[SolarPressure, PointForce]]] = None,
         *,
         amplitude: float = 2.5,
-        inertia_correction: bool = True,
+        inertia_correction: Optional[bool] = None,
         rotational_inertia_correction: bool = True,
+        boom_tip_correction: bool = False,
+        modes: str = "excited",
+        combined: bool = True,
         patterns: str = "loads",
         verbose: bool = False,
     ) -> ModalBody: ...

@@ -226,6 +226,19 @@ pub struct NonlinearOptions {
     /// enter through their projection `M V Vᵀ F`.  With `false`, the loads' patterns and
     /// `K V a` are applied as they are.
     pub modal_patterns: bool,
+    /// Keep only the modes that the loads (and their corrections) excite: of the `n_modes`
+    /// lowest (a degenerate pair cut by `n_modes` completed and aligned with the tips
+    /// first), those whose linear response to every pattern is below 1e-6 of the largest
+    /// are dropped (the paper's tip-3 force drives the tilt about y, never the one about x).
+    pub excited_modes_only: bool,
+    /// Add, with a pressure among the loads, the static response to equal forces along z at
+    /// the four boom tips (the symmetric boom-tip shape: the booms' own bending under the
+    /// film's pull at their tips, which the pressure and its mode leave out).
+    pub boom_tip_correction: bool,
+    /// Combined rays: each load other than the pressure (±) on top of the pressure
+    /// at 1 and 2 × its level, in five steps to `amplitude` × its level, so the couplings are
+    /// fitted where the loads act together.
+    pub combined_rays: bool,
     /// Static solver of the load cases.
     pub statics: StaticOptions,
     /// Eigensolver of the modes.
@@ -241,6 +254,9 @@ impl Default for NonlinearOptions {
             amplitude: 2.5,
             floor: 0.2,
             modal_patterns: false,
+            excited_modes_only: true,
+            boom_tip_correction: false,
+            combined_rays: true,
             statics: StaticOptions { increments: 1, initial_regularization: 1e-5, ..Default::default() },
             modes: ModeOptions::default(),
         }
@@ -344,6 +360,49 @@ fn least_squares(a: &DMatrix<f64>, b: &DMatrix<f64>) -> Result<DMatrix<f64>> {
     svd.solve(b, 1e-12 * smax).map_err(|e| FeError::Factorization { context: "the least-squares fit of the nonlinear body".into(), message: e.to_string() })
 }
 
+/// The modes of the nonlinear body's basis: the `n_modes` lowest hub-fixed modes of the
+/// pretensioned state `u0` (one more when `n_modes` cuts a degenerate pair, so that the
+/// pair is aligned with the tips before any is chosen), without those that no pattern
+/// excites when `opts.excited_modes_only` (linear response `|φᵀ F| / ω²` times the mode's
+/// largest displacement below 1e-6 of the largest over modes and patterns).  Returns the
+/// modes and their names ("mode k", k counted among all modes).
+fn excited_modes(model: &Model, solver: &mut Solver<'_>, u0: &[f64], opts: &NonlinearOptions, patterns: &[Pattern]) -> Result<(Modes, Vec<String>)> {
+    let n_ask = opts.n_modes + 1;
+    let mut all = prestressed_modes(model, solver, u0, n_ask, &opts.modes).map_err(|e| e.in_step("modes of the pretensioned state"))?;
+    let tips: Vec<usize> = (1..=4).filter_map(|i| model.probe(&format!("tip{i}"))).collect();
+    let rel_gap = 1e-6;
+    align(model, &mut all, &tips, rel_gap);
+    let last = opts.n_modes - 1;
+    let (w0, w1) = (all.omega[last], all.omega[last + 1]);
+    let mut keep: Vec<usize> = (0..opts.n_modes).collect();
+    if (w1 - w0).abs() <= rel_gap * w1 {
+        keep.push(last + 1);
+    }
+    if opts.excited_modes_only {
+        let mass = model.dof_mass();
+        let response = |k: usize| -> f64 {
+            let shape = all.shape(k);
+            let largest = shape.iter().zip(&mass).filter(|(_, m)| **m > 0.0).fold(0.0f64, |a, (v, _)| a.max(v.abs()));
+            patterns.iter().map(|p| (dot(shape, &p.force) / (all.omega[k] * all.omega[k])).abs() * largest).fold(0.0, f64::max)
+        };
+        let r: Vec<f64> = keep.iter().map(|&k| response(k)).collect();
+        let top = r.iter().cloned().fold(0.0, f64::max);
+        let excited: Vec<usize> = keep.iter().zip(&r).filter(|(_, &v)| v > 1e-6 * top).map(|(&k, _)| k).collect();
+        if !excited.is_empty() {
+            keep = excited;
+        }
+    } else {
+        keep.truncate(opts.n_modes);
+    }
+    let n_dof = all.n_dof;
+    let modes = Modes {
+        omega: keep.iter().map(|&k| all.omega[k]).collect(),
+        shapes: keep.iter().flat_map(|&k| all.shapes[k * n_dof..(k + 1) * n_dof].iter().copied()).collect(),
+        n_dof,
+    };
+    Ok((modes, keep.iter().map(|k| format!("mode {}", k + 1)).collect()))
+}
+
 /// The nonlinear reduced body of the pretensioned sail for `loads_` (their patterns at
 /// their reference levels, and the range of the fit): ICE (module docs, docs/formulation.md
 /// §14).
@@ -382,24 +441,29 @@ pub fn nonlinear_body(params: &SailParams, loads_: &[LoadSpec], opts: &Nonlinear
     let pre = StaticOptions { increments: 1, initial_regularization: 1.0, ..Default::default() };
     solver.solve_step("pretension", &mut u0, &zero, &zero, 0.0, &pre, progress)?;
 
-    // 1. the basis
-    let mut modes = prestressed_modes(&model, &mut solver, &u0, opts.n_modes, &opts.modes).map_err(|e| e.in_step("modes of the pretensioned state"))?;
-    let tips: Vec<usize> = (1..=4).filter_map(|i| model.probe(&format!("tip{i}"))).collect();
-    align(&model, &mut modes, &tips, 1e-6);
+    // 1. the basis: the loads' patterns and their corrections first, since they choose the modes
     let patterns = load_patterns(&model, loads_)?;
+    let has_pressure = patterns.iter().any(|p| p.name == "pressure");
+    let hub: [f64; 3] = std::array::from_fn(|c| model.nodes[model.hub][c] + u0[model.dof(model.hub, c)]);
+    let x = |n: usize| nalgebra::Vector3::from_fn(|c, _| model.nodes[n][c] + u0[model.dof(n, c)] - hub[c]);
     let mut corrections = patterns.clone();
-    if opts.inertia_correction && patterns.iter().any(|p| p.name == "pressure") {
+    if opts.inertia_correction && has_pressure {
         let mut f = vec![0.0; n_dof];
         for (n, &m) in model.mass.iter().enumerate() {
             f[model.dof(n, 2)] = -m;
         }
         corrections.push(Pattern { name: "inertia z".into(), force: f });
     }
+    if opts.boom_tip_correction && has_pressure {
+        let mut f = vec![0.0; n_dof];
+        for tip in (1..=4).filter_map(|i| model.probe(&format!("tip{i}"))) {
+            f[model.dof(tip, 2)] = 1.0;
+        }
+        corrections.push(Pattern { name: "boom tips".into(), force: f });
+    }
     if opts.rotational_inertia_correction {
         // the free sail's angular acceleration under each point force's torque about the hub
         // loads it like a body force m (α × x): its pattern for the unit axis of that torque
-        let hub: [f64; 3] = std::array::from_fn(|c| model.nodes[model.hub][c] + u0[model.dof(model.hub, c)]);
-        let x = |n: usize| nalgebra::Vector3::from_fn(|c, _| model.nodes[n][c] + u0[model.dof(n, c)] - hub[c]);
         for p in patterns.iter().filter(|p| p.name != "pressure") {
             let mut torque = nalgebra::Vector3::zeros();
             for n in 0..model.n_nodes() {
@@ -416,7 +480,7 @@ pub fn nonlinear_body(params: &SailParams, loads_: &[LoadSpec], opts: &Nonlinear
             corrections.push(Pattern { name: format!("inertia rotation ({})", p.name), force: f });
         }
     }
-    let mut coordinates: Vec<String> = (1..=opts.n_modes).map(|k| format!("mode {k}")).collect();
+    let (mut modes, mut coordinates) = excited_modes(&model, &mut solver, &u0, opts, &corrections)?;
     coordinates.extend(add_static_corrections(&model, &mut solver, &u0, &mut modes, &corrections)?);
     let n = modes.n_modes();
     let mass = model.dof_mass();
@@ -500,11 +564,25 @@ pub fn nonlinear_body(params: &SailParams, loads_: &[LoadSpec], opts: &Nonlinear
             let dir: Vec<f64> = force.iter().map(|v| sign * v).collect();
             let states = ray(&format!("{} {}", p.name, if sign > 0.0 { "+" } else { "-" }), &dir, None, &levels5, &mut solver, &mut samples)?;
             if p.name == "pressure" && sign > 0.0 {
-                // the states at 1 and 2 × the reference level (levels 2 and 4 of 5 at amplitude 2.5)
+                // the states nearest 1 and 2 × the reference level (levels 2 and 4 of 5 at
+                // amplitude 2.5), distinct
                 for want in [1.0, 2.0] {
-                    if let Some(i) = levels5.iter().position(|l| (l - want).abs() < 1e-9) {
+                    let i = (0..levels5.len()).min_by(|&a, &b| (levels5[a] - want).abs().total_cmp(&(levels5[b] - want).abs())).unwrap_or(0);
+                    if !pressure_states.iter().any(|(f, _): &(Vec<f64>, Vec<f64>)| f == &states[i].0) {
                         pressure_states.push(states[i].clone());
                     }
+                }
+            }
+        }
+    }
+    if opts.combined_rays {
+        // the other loads on top of the pressure, where the maneuvers apply them
+        for base in &pressure_states {
+            for p in patterns.iter().filter(|p| p.name != "pressure") {
+                let force = applied(p);
+                for sign in [1.0, -1.0] {
+                    let dir: Vec<f64> = force.iter().map(|v| sign * v).collect();
+                    ray(&format!("pressure and {} {}", p.name, if sign > 0.0 { "+" } else { "-" }), &dir, Some(base), &levels5, &mut solver, &mut samples)?;
                 }
             }
         }

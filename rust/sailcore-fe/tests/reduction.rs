@@ -66,9 +66,12 @@ fn the_fit_is_orthogonal_to_its_basis_and_spans_its_samples() {
     let body = &fit.body;
     let nl = body.nonlinear().expect("nonlinear terms");
     let n = body.n_modes();
-    assert_eq!(n, 7);
-    assert_eq!(fit.coordinates[..3], ["mode 1", "mode 2", "mode 3"]);
-    let mut corrections = fit.coordinates[3..].to_vec();
+    // of the three lowest modes the tip-3 force and the pressure excite two: mode 1 and the
+    // tilt about y (mode 2 once the degenerate pair is aligned with the tips); the tilt about
+    // x is left out
+    assert_eq!(n, 6);
+    assert_eq!(fit.coordinates[..2], ["mode 1", "mode 2"]);
+    let mut corrections = fit.coordinates[2..].to_vec();
     corrections.sort();
     assert_eq!(corrections, ["inertia rotation (tip3)", "inertia z", "pressure", "tip3"]);
     // Φᵀ M E = 0 (q stays the modal projection)
@@ -88,8 +91,25 @@ fn the_fit_is_orthogonal_to_its_basis_and_spans_its_samples() {
         }
     }
     assert!(fit.force_residual < 0.1 && fit.expansion_residual < 0.05, "{} {}", fit.force_residual, fit.expansion_residual);
-    // 2 × 5 per load, 2 × 2 per coordinate, 4 per pair, 2 × 2 per coordinate on the pressure
-    assert_eq!(fit.samples.len(), 2 * 5 * 2 + 4 * n + 4 * n * (n - 1) / 2 + 4 * n);
+    // 2 × 5 per load, 2 × 2 per coordinate, 4 per pair, 2 × 2 per coordinate on the pressure,
+    // and the tip force ± in five steps on the pressure at 1 and 2 × its level
+    assert_eq!(fit.samples.len(), 2 * 5 * 2 + 4 * n + 4 * n * (n - 1) / 2 + 4 * n + 2 * 2 * 5);
+    // the lowest three modes, all kept, and no combined rays: the fit of before
+    let lowest = NonlinearOptions { excited_modes_only: false, combined_rays: false, ..Default::default() };
+    let all = nonlinear_body(&coarse(), &loads, &lowest, None, None).unwrap();
+    assert_eq!(all.coordinates[..3], ["mode 1", "mode 2", "mode 3"]);
+    assert_eq!(all.body.n_modes(), 7);
+    assert_eq!(all.samples.len(), 2 * 5 * 2 + 4 * 7 + 4 * 7 * 6 / 2 + 4 * 7);
+    // the excited ones are the same modes (the tilt about y is aligned to leave tip 2 still)
+    for k in 0..2 {
+        for i in 0..body.n_nodes() {
+            for a in 0..3 {
+                assert!((body.mode(i, k)[a] - all.body.mode(i, k)[a]).abs() < 1e-9, "mode {k} node {i}");
+            }
+        }
+    }
+    let (tip2, tip3) = (body.probe("tip2").unwrap(), body.probe("tip3").unwrap());
+    assert!(body.mode(tip2, 1)[2].abs() < 1e-9 * body.mode(tip3, 1)[2].abs());
     // refusals
     let err = nonlinear_body(&coarse(), &[], &NonlinearOptions::default(), None, None).unwrap_err().to_string();
     assert!(err.contains("loads"), "{err}");

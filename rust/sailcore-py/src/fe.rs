@@ -190,21 +190,31 @@ impl PySquareSail {
     /// solutions under the loads' patterns, to `amplitude` times their levels, and under
     /// each coordinate and pair of coordinates over the range they reach.  q = 0 is the
     /// pretensioned state (the full model's start); `fitted_range` travels with the body.
-    /// `inertia_correction=False` leaves out the inertia-relief coordinate of the pressure,
-    /// `rotational_inertia_correction=False` those of the point forces' torques.  `patterns`:
+    /// `inertia_correction=False` leaves out the inertia-relief coordinate of the pressure
+    /// (None, the default: there when a pressure is among the loads; True without a pressure
+    /// warns that it adds nothing), `rotational_inertia_correction=False` those of the point
+    /// forces' torques.  `boom_tip_correction=True` adds, with a pressure, the static response to
+    /// equal z forces at the four boom tips (the symmetric boom-tip shape).  `modes`: "excited" (default) keeps, of the `n_modes` lowest modes (a
+    /// degenerate pair cut by `n_modes` completed), those the loads excite; "lowest" the
+    /// `n_modes` lowest.  `combined=True` adds rays of each other load on top of the
+    /// pressure at 1 and 2 times its level (the couplings where the loads act together).  `patterns`:
     /// "loads" (default) applies the loads' own patterns and K Φ a, so the fit passes
     /// through the FE's equilibria under the real loads; "modal" applies only modal patterns
     /// M Φ f, so that every static solution lies on the condensed manifold (the loads then
     /// enter through their modal projection; the route `condensed_restoring_force` checks).
-    #[pyo3(signature = (n_modes=Whole(3), loads=None, *, amplitude=2.5, inertia_correction=true, rotational_inertia_correction=true, patterns="loads", verbose=false))]
+    #[pyo3(signature = (n_modes=Whole(3), loads=None, *, amplitude=2.5, inertia_correction=None, rotational_inertia_correction=true, boom_tip_correction=false, modes="excited", combined=true, patterns="loads", verbose=false))]
+    #[allow(clippy::too_many_arguments)]
     fn nonlinear_body<'py>(
         &self,
         py: Python<'py>,
         n_modes: Whole,
         loads: Option<&Bound<'py, PyAny>>,
         amplitude: f64,
-        inertia_correction: bool,
+        inertia_correction: Option<bool>,
         rotational_inertia_correction: bool,
+        boom_tip_correction: bool,
+        modes: &str,
+        combined: bool,
         patterns: &str,
         verbose: bool,
     ) -> PyResult<Py<PyModalBody>> {
@@ -218,7 +228,18 @@ impl PySquareSail {
             None => vec![sailcore_core::LoadSpec::SolarPressure { law: sailcore_core::PressureLaw::Constant(PAPER_PRESSURE), reference_pressure: PAPER_PRESSURE }],
             Some(l) => l.try_iter()?.enumerate().map(|(i, h)| load_spec(i, &h?)).collect::<PyResult<Vec<_>>>()?,
         };
-        let opts = sailcore_fe::NonlinearOptions { n_modes, amplitude, inertia_correction, rotational_inertia_correction, modal_patterns, ..Default::default() };
+        let excited_modes_only = match modes {
+            "excited" => true,
+            "lowest" => false,
+            other => return Err(invalid("modes", "\"excited\" or \"lowest\"", format!("{other:?}"))),
+        };
+        let has_pressure = specs.iter().any(|l| matches!(l, LoadSpec::SolarPressure { .. }));
+        if inertia_correction == Some(true) && !has_pressure {
+            let category = py.get_type::<pyo3::exceptions::PyUserWarning>();
+            PyErr::warn(py, &category, c"nonlinear_body: inertia_correction=True adds nothing without a SolarPressure among the loads (it is the relief of the pressure's acceleration)", 1)?;
+        }
+        let inertia_correction = inertia_correction.unwrap_or(true);
+        let opts = sailcore_fe::NonlinearOptions { n_modes, amplitude, inertia_correction, rotational_inertia_correction, modal_patterns, excited_modes_only, boom_tip_correction, combined_rays: combined, ..Default::default() };
         let params = &self.params;
         let signals = SignalCheck::new();
         let hook: Arc<dyn Interrupt> = signals.clone();
