@@ -314,11 +314,12 @@ def test_scenarios_run_the_nonlinear_formulation(sail):
     np.testing.assert_allclose(res.probe("tip1"), ref.probe("tip1"), rtol=0, atol=1e-9 * np.max(np.abs(ref.probe("tip1"))))
     w = res.probe("tip1")[:, 2]
     tip = body.probes["tip1"]
-    static = (sail.analyze(P, 1, reference="loaded").body.nodes[tip] - sail.analyze(0.0, 1).body.nodes[tip])[2]
-    # measured on this mesh: peak / static 2.11, the mean over the first period 1.01
-    assert 1.9 < np.max(w) / static < 2.3, (np.max(w), static)
-    period = res.t <= 1.0 / body.frequencies_hz[0]
-    assert abs(np.mean(w[period]) / static - 1.0) < 0.1, (np.mean(w[period]), static)
+    # the FE's own static deflection of the free sail (inertia relief), a separate solve
+    static = (sail.analyze(P, 1, reference="loaded", inertia_relief=True).body.nodes[tip] - sail.analyze(0.0, 1).body.nodes[tip])[2]
+    # measured on this mesh: peak / static 2.03 (the full model's: 2.03), back to -0.006 m at 98 s
+    assert 1.95 < np.max(w) / static < 2.2, (np.max(w), static)
+    later = res.t > 0.5 / body.frequencies_hz[0]
+    assert np.min(w[later]) < 0.05 * static, (np.min(w[later]), static)
     # and the foreshortening variant ran the linear body of the loaded state beside it
     assert runs.results["foreshortening"].q.shape[1] == 3
 

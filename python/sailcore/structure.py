@@ -52,11 +52,13 @@ def default_sail(n_modes: int = 3, nonlinear: bool = False):
     modes as a ``ModalBody`` (computed on first use, about a second; cached).
 
     With ``nonlinear=True``, the body of the "nonlinear" formulation instead
-    (``SquareSail().nonlinear_body``): the ``n_modes`` lowest modes of the flat pretensioned
-    sail plus the static corrections of the paper's loads (the reference pressure, the
-    0.01 N follower force at tip 3, and the translational and rotational inertia relief they
-    drive), with the restoring force and displacement expansion fitted to the FE's nonlinear
-    statics over 2.5 times those loads (``n_modes + 4`` coordinates; about 25 CPU s; cached)."""
+    (``SquareSail().nonlinear_body``): those of the ``n_modes`` lowest modes of the flat
+    pretensioned sail that the paper's loads excite (mode 1 and the tilt about y for
+    ``n_modes`` 2 or 3) plus the static corrections of those loads (the reference pressure,
+    the 0.01 N follower force at tip 3, and the translational and rotational inertia relief
+    they drive), with the restoring force and displacement expansion fitted to the FE's
+    nonlinear statics over 2.5 times those loads, alone and together (6 coordinates for
+    ``n_modes=3``; about 25 CPU s; cached)."""
     if not isinstance(nonlinear, bool):
         raise TypeError(f"invalid nonlinear: expected True or False, got {type(nonlinear).__name__} {_show(nonlinear)}")
     try:
