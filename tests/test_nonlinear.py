@@ -57,6 +57,18 @@ def rom_static(body, pressure):
     return q
 
 
+def test_n_modes_2_completes_the_tilting_pair_and_gives_the_same_body(sail, loads, body):
+    # the two lowest modes cut the degenerate tilting pair: it is completed and turned to the
+    # tips before the excited modes are chosen, so the body is the one of n_modes=3
+    two = sail.nonlinear_body(2, loads)
+    np.testing.assert_array_equal(two.modes, body.modes)
+    np.testing.assert_array_equal(two.restoring_cubic, body.restoring_cubic)
+    lowest = sail.nonlinear_body(3, loads, modes="lowest", combined=False)
+    assert lowest.n_modes == 7  # the tilt about x kept
+    with pytest.raises(ValueError, match="modes"):
+        sail.nonlinear_body(3, loads, modes="all")
+
+
 def test_the_body_has_the_modes_and_the_load_corrections_as_coordinates(body):
     # the two of the 3 lowest modes these loads excite (mode 1, the tilt about y) + pressure,
     # tip3, inertia z, the rotational inertia of the tip-3 force's torque
