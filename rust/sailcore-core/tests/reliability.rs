@@ -262,7 +262,7 @@ fn a_run_without_t_eval_stops_at_its_stored_bytes_cap_and_keeps_what_it_stored()
     assert!(matches!(&err, CoreError::Integration { .. }), "{err:?}");
     assert!(msg.contains("output limit reached") && msg.contains("50 samples") && msg.contains("give t_eval"), "{msg}");
     // The estimate and the limit, in bytes of the samples stored.
-    let estimate = sailcore_core::limits::human_bytes(50 * per_sample);
+    let estimate = sailcore_core::error::human_bytes(50 * per_sample);
     assert!(msg.contains(&format!("about {estimate} at {per_sample} bytes each")) && msg.contains(&format!("the limit is {estimate}")), "{msg}");
     // Nothing computed is lost: the 50 samples, the outputs of each, and the state reached.
     let traj = &out.trajectory;

@@ -11,7 +11,7 @@ use pyo3::prelude::*;
 use pyo3::types::PyDict;
 use sailcore_core::{CoreError, Input, Interrupt, Method, Output, PrescribedMotion, RunOptions, Simulator};
 
-use crate::convert::{count, read_array, read_vec3, Whole};
+use crate::convert::{array, count, read_array, read_vec3, Whole};
 use crate::errors::{guarded, invalid, to_py, SailcoreError};
 use crate::linear::PyLinearModel;
 use crate::model::PyModel;
