@@ -278,8 +278,12 @@ def test_default_path_tree(formulation):
     assert not np.array_equal(d_default["parents"], d["parents"])
     init = initial(d, scale=0.5, omega=(0.3, -0.2, 0.4))
     kw = {k: d[k] for k in ("rotations", "area", "normals", "probes")}
-    sim = sailcore.Simulator(sailcore.ModalBody(d["nodes"], d["mass"], d["modes"], d["omega"],
-                                                **kw), formulation=formulation)
+    guessed = sailcore.ModalBody(d["nodes"], d["mass"], d["modes"], d["omega"], **kw)
+    if formulation == "foreshortening":  # the foreshortening terms follow the guessed tree: warned
+        with pytest.warns(sailcore.GuessedPathTreeWarning):
+            sim = sailcore.Simulator(guessed, formulation=formulation)
+    else:
+        sim = sailcore.Simulator(guessed, formulation=formulation)
     sim.set_state(**init)
     t = np.linspace(0.0, 8.0, 9)
     res = sim.run(8.0, t_eval=t, **RUST_TOL)

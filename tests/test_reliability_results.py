@@ -48,7 +48,8 @@ def test_a_neutral_npz_with_bad_parents_is_refused(tmp_path, body):
 
 # -- 8. loads that would silently do nothing ------------------------------------------------------
 def test_a_solar_pressure_on_a_body_without_area_is_refused(body):
-    bare = ModalBody(body.nodes, body.mass, body.modes, body.omega, rotations=body.rotations, probes=body.probes)
+    bare = ModalBody(body.nodes, body.mass, body.modes, body.omega, rotations=body.rotations, probes=body.probes,
+                     parents=body.parents)
     with pytest.raises(InputError, match=r"invalid loads\[0\]: .*pressure areas.*area is 0 at all \d+ nodes"):
         Simulator(bare, loads=[SolarPressure()])
     Simulator(bare, loads=[SolarPressure(0.0)])  # a zero pressure does nothing by definition

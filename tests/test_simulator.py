@@ -62,7 +62,7 @@ def test_modal_body_validation_and_file_round_trip(body, tmp_path):
     scaled = sailcore.ModalBody(d["nodes"], d["mass"], 2.0 * d["modes"], d["omega"], normalize=True)
     assert np.allclose(scaled.modal_mass, np.eye(2), atol=1e-12)
     line = np.column_stack([np.arange(5.0), np.zeros(5), np.zeros(5)])
-    beam = sailcore.ModalBody(line, np.ones(5), np.zeros((5, 3, 0)), np.zeros(0))  # valid: a prescribed spin-up needs no rigid inertia
+    beam = sailcore.ModalBody(line, np.ones(5), np.zeros((5, 3, 0)), np.zeros(0), parents=np.arange(-1, 4))  # valid: a prescribed spin-up needs no rigid inertia
     with pytest.raises(ValueError, match="one line"):
         sailcore.Simulator(beam)  # free rigid motion does
     sailcore.Simulator(beam, prescribed_omega=lambda t: (0.0, 0.0, 0.1))

@@ -45,7 +45,7 @@ class Result:
     >>> from sailcore import examples
     >>> sim = sailcore.Simulator(examples.boom_cross(n_modes=2))
     >>> sim.set_controls(torque=[0.0, 0.0, 1e-3])
-    >>> r = sim.run(20.0, t_eval=[0.0, 10.0, 20.0])
+    >>> r = sim.run(20.0, t_eval=[0.0, 10.0, 20.0], method="LAWSON45")
     >>> r.success, r.status, r.message
     (True, 0, 'The solver successfully reached the end of the integration interval.')
     >>> r.torque[-1].tolist(), r.probe("tip1").shape
