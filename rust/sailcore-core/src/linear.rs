@@ -17,11 +17,15 @@
 //! relative to the nominal trajectory through x0; [`LinearModel::residual`] gives the
 //! nominal accelerations so that a caller can tell.
 
+use std::ops::Range;
+
 use nalgebra::{DMatrix, Quaternion, Vector3};
 use num_dual::Dual64;
 
 use crate::dynamics::{self, Controls, Drive, Workspace};
 use crate::error::CoreError;
+use crate::integrals::NodeTerms;
+use crate::layout::Layout;
 use crate::loads::GeneralisedForce;
 use crate::model::Model;
 
@@ -78,6 +82,13 @@ impl Input {
             Input::ModalForce => (1..=n).map(|k| format!("modal_force{k}")).collect(),
         }
     }
+    /// The number of this channel's columns: n for the modal forces, else 3.
+    fn width(&self, n: usize) -> usize {
+        match self {
+            Input::ModalForce => n,
+            _ => 3,
+        }
+    }
 }
 
 impl Output {
@@ -106,32 +117,63 @@ impl Output {
     }
 }
 
-/// Offsets of the minimal state `[δR_O, δθ, q, δṘ_O, δω, q̇]` (12 + 2n).
+/// Offsets of the minimal state `[δR_O, δθ, q, δṘ_O, δω, q̇]` (12 + 2n, module docs): the
+/// only place they are written, as [`Layout`](crate::Layout) is for the full state.
 #[derive(Clone, Copy, Debug)]
 struct MinimalLayout(usize);
 
 impl MinimalLayout {
+    /// δR_O (3).
+    fn position(self) -> Range<usize> {
+        0..3
+    }
+    /// δθ (3).
+    fn attitude(self) -> Range<usize> {
+        3..6
+    }
+    /// q (n).
+    fn q(self) -> Range<usize> {
+        6..6 + self.0
+    }
+    /// δṘ_O (3).
+    fn velocity(self) -> Range<usize> {
+        6 + self.0..9 + self.0
+    }
+    /// δω (3).
+    fn omega(self) -> Range<usize> {
+        9 + self.0..12 + self.0
+    }
+    /// q̇ (n).
+    fn qdot(self) -> Range<usize> {
+        12 + self.0..12 + 2 * self.0
+    }
+    /// Length of the minimal state, 12 + 2n.
     fn dim(self) -> usize {
         12 + 2 * self.0
     }
-    fn block(self, output: &Output) -> Option<std::ops::Range<usize>> {
-        let n = self.0;
+    /// The rows of a state output; `None` for a probe.
+    fn block(self, output: &Output) -> Option<Range<usize>> {
         Some(match output {
-            Output::Position => 0..3,
-            Output::Attitude => 3..6,
-            Output::Q => 6..6 + n,
-            Output::Velocity => 6 + n..9 + n,
-            Output::Omega => 9 + n..12 + n,
-            Output::Qdot => 12 + n..12 + 2 * n,
+            Output::Position => self.position(),
+            Output::Attitude => self.attitude(),
+            Output::Q => self.q(),
+            Output::Velocity => self.velocity(),
+            Output::Omega => self.omega(),
+            Output::Qdot => self.qdot(),
             Output::Probe(_) => return None,
         })
+    }
+    /// The blocks the minimal and the full state ([`Layout`]) share, value for value: every
+    /// block but the attitude, as (minimal, full) ranges of the same length.
+    fn shared_blocks(self, lay: Layout) -> [(Range<usize>, Range<usize>); 5] {
+        [(self.position(), lay.position()), (self.q(), lay.q()), (self.velocity(), lay.velocity()), (self.omega(), lay.omega()), (self.qdot(), lay.qdot())]
     }
 }
 
 /// Names of the minimal state's entries: "position_x", "attitude_x", "q1", "velocity_x",
 /// "omega_x", "qdot1", ...
 pub fn state_names(n: usize) -> Vec<String> {
-    let mut names = Vec::with_capacity(12 + 2 * n);
+    let mut names = Vec::with_capacity(MinimalLayout(n).dim());
     for block in ["position", "attitude"] {
         names.extend(AXES.iter().map(|a| format!("{block}_{a}")));
     }
@@ -243,147 +285,232 @@ fn quat(l: &[f64]) -> Quaternion<f64> {
 /// (no output listed here feeds an input through).  Probe names are resolved against the
 /// model's probes; an unknown name is an [`CoreError::InvalidInput`] naming the channel.
 pub fn linearize(model: &Model, t: f64, y0: &[f64], controls: &Controls, inputs: &[Input], outputs: &[Output]) -> Result<LinearModel, CoreError> {
-    let n = model.n_modes();
-    let lay = model.layout();
+    check_state(model.layout(), y0)?;
+    // Validate every channel before computing anything.
+    for input in inputs {
+        if let Input::ProbeForce(p) = input {
+            probe_node(model, "inputs", p)?;
+        }
+    }
+    for output in outputs {
+        if let Output::Probe(p) = output {
+            probe_node(model, "outputs", p)?;
+        }
+    }
+    let mut eval = DualRhs::new(model, t, y0, controls);
+    let a = eval.a_matrix()?;
+    // The nominal accelerations: the real parts of the last evaluation (every one has them).
+    let residual = eval.residual();
+    let (b, input_names) = eval.b_matrix(inputs)?;
+    let (c, output_names) = c_matrix(model, &y0[model.layout().q()], outputs)?;
+    let d = DMatrix::zeros(c.nrows(), b.ncols());
+    Ok(LinearModel { a, b, c, d, state_names: state_names(model.n_modes()), input_names, output_names, residual, dt: None })
+}
+
+/// `y0` has the length of `lay` and finite values.
+fn check_state(lay: Layout, y0: &[f64]) -> Result<(), CoreError> {
     if y0.len() != lay.dim() {
         return Err(CoreError::InvalidInput { field: "state".into(), expected: format!("{} values", lay.dim()), got: format!("{}", y0.len()) });
     }
     if let Some(i) = y0.iter().position(|v| !v.is_finite()) {
         return Err(CoreError::InvalidInput { field: "state".into(), expected: "finite values".into(), got: format!("{} at index {i}", y0[i]) });
     }
-    let probe = |field: &str, name: &str| {
-        model.probes.iter().find(|(p, _)| p == name).map(|(_, node)| node).ok_or_else(|| CoreError::InvalidInput {
-            field: field.into(),
-            expected: format!("a probe of the body ({})", model.probe_names().collect::<Vec<_>>().join(", ")),
-            got: name.to_string(),
-        })
-    };
-    // Validate every channel before computing anything.
-    for input in inputs {
-        if let Input::ProbeForce(p) = input {
-            probe("inputs", p)?;
-        }
-    }
-    for output in outputs {
-        if let Output::Probe(p) = output {
-            probe("outputs", p)?;
+    Ok(())
+}
+
+/// The node terms of the probe `name`; an unknown name is an error on `field`.
+fn probe_node<'m>(model: &'m Model, field: &str, name: &str) -> Result<&'m NodeTerms, CoreError> {
+    model.probes.iter().find(|(p, _)| p == name).map(|(_, node)| node).ok_or_else(|| CoreError::InvalidInput {
+        field: field.into(),
+        expected: format!("a probe of the body ({})", model.probe_names().collect::<Vec<_>>().join(", ")),
+        got: name.to_string(),
+    })
+}
+
+/// The right-hand side in dual numbers about (t, y0, controls): one evaluation per column
+/// of A and B, the state moved along a direction of the minimal coordinates or the inputs
+/// along a generalised force, the derivative of δẋ read back in minimal coordinates.
+struct DualRhs<'a> {
+    model: &'a Model,
+    t: f64,
+    y0: &'a [f64],
+    lay: Layout,
+    ml: MinimalLayout,
+    /// The nominal attitude Λ0, normalised.
+    l0: Quaternion<f64>,
+    /// The nominal body rates ω0 (3), rad/s.
+    omega0: Vector3<f64>,
+    ws: Workspace<Dual64>,
+    /// The dual state (13 + 2n) and its rate.
+    yd: Vec<Dual64>,
+    fd: Vec<Dual64>,
+    /// The held inputs, their derivative parts the input direction of a B column.
+    controls_d: Controls<Dual64>,
+}
+
+impl<'a> DualRhs<'a> {
+    fn new(model: &'a Model, t: f64, y0: &'a [f64], controls: &Controls) -> Self {
+        let n = model.n_modes();
+        let lay = model.layout();
+        let mut l0 = quat(&y0[lay.quaternion()]);
+        l0 /= l0.norm();
+        let omega0 = Vector3::new(y0[lay.omega().start], y0[lay.omega().start + 1], y0[lay.omega().start + 2]);
+        let controls_d: Controls<Dual64> = Controls {
+            force: controls.force.map(|v| dual(v, 0.0)),
+            torque: controls.torque.map(|v| dual(v, 0.0)),
+            modal_force: (0..n).map(|k| dual(controls.modal_force.get(k).copied().unwrap_or(0.0), 0.0)).collect(),
+            probe_forces: controls.probe_forces.iter().map(|f| f.map(|v| dual(v, 0.0))).collect(),
+        };
+        DualRhs {
+            model,
+            t,
+            y0,
+            lay,
+            ml: MinimalLayout(n),
+            l0,
+            omega0,
+            ws: Workspace::new(model),
+            yd: vec![dual(0.0, 0.0); lay.dim()],
+            fd: vec![dual(0.0, 0.0); lay.dim()],
+            controls_d,
         }
     }
 
+    /// The dual state: y0 moved along the minimal direction `dx` (12 + 2n; `None`: not at
+    /// all), the attitude as Λ = Λ0 ⊗ (1, δθ/2), so dΛ = ½ Λ0 ⊗ (0, δθ).  Returns dΛ.
+    fn load_state(&mut self, dx: Option<&[f64]>) -> Quaternion<f64> {
+        let dx_or_zero = |i: usize| dx.map_or(0.0, |d| d[i]);
+        for (v, &y) in self.yd.iter_mut().zip(self.y0) {
+            *v = dual(y, 0.0);
+        }
+        for (minimal, full) in self.ml.shared_blocks(self.lay) {
+            for (i, j) in minimal.zip(full) {
+                self.yd[j].eps = dx_or_zero(i);
+            }
+        }
+        let th = self.ml.attitude().start;
+        let dtheta = Vector3::new(dx_or_zero(th), dx_or_zero(th + 1), dx_or_zero(th + 2));
+        let dl = self.l0 * Quaternion::from_imag(dtheta) * 0.5;
+        let ql = self.lay.quaternion().start;
+        for (i, v) in [self.l0.w, self.l0.i, self.l0.j, self.l0.k].into_iter().enumerate() {
+            self.yd[ql + i] = dual(v, [dl.w, dl.i, dl.j, dl.k][i]);
+        }
+        dl
+    }
+
+    /// The derivative of the rate `fd` in minimal coordinates into `col` (12 + 2n), dΛ the
+    /// attitude direction of [`load_state`](Self::load_state):
+    /// δθ̇ = 2 vec(Λ0* ⊗ dΛ̇) − vec((0, ω0) ⊗ Λ0* ⊗ dΛ)  (docs/formulation.md §7).
+    fn minimal_rate(&self, dl: Quaternion<f64>, col: &mut [f64]) {
+        let (fd, ql) = (&self.fd, self.lay.quaternion().start);
+        let dldot = Quaternion::new(fd[ql].eps, fd[ql + 1].eps, fd[ql + 2].eps, fd[ql + 3].eps);
+        let conj = self.l0.conjugate();
+        let dtheta_dot = (conj * dldot).imag() * 2.0 - (Quaternion::from_imag(self.omega0) * conj * dl).imag();
+        for (a, i) in self.ml.attitude().enumerate() {
+            col[i] = dtheta_dot[a];
+        }
+        for (minimal, full) in self.ml.shared_blocks(self.lay) {
+            for (i, j) in minimal.zip(full) {
+                col[i] = fd[j].eps;
+            }
+        }
+    }
+
+    /// One dual evaluation: the state along `dx` (see [`load_state`](Self::load_state)) and
+    /// the inputs along the derivative parts of `controls_d`; the derivative of δẋ into `col`.
+    fn column(&mut self, dx: Option<&[f64]>, col: &mut [f64]) -> Result<(), CoreError> {
+        let dl = self.load_state(dx);
+        dynamics::rhs_generic(self.model, &mut self.ws, self.t, &self.yd, &Drive::free(&self.controls_d), &mut self.fd)?;
+        self.minimal_rate(dl, col);
+        Ok(())
+    }
+
+    /// A (12 + 2n square): one column per unit direction of the minimal state.
+    fn a_matrix(&mut self) -> Result<DMatrix<f64>, CoreError> {
+        let dim = self.ml.dim();
+        let mut a = DMatrix::zeros(dim, dim);
+        let mut col = vec![0.0; dim];
+        let mut dx = vec![0.0; dim];
+        for j in 0..dim {
+            dx.fill(0.0);
+            dx[j] = 1.0;
+            self.column(Some(&dx), &mut col)?;
+            a.column_mut(j).copy_from_slice(&col);
+        }
+        Ok(a)
+    }
+
+    /// The real parts of the accelerations of the last evaluation,
+    /// `[R̈_O (3), ω̇ (3), q̈ (n)]` ([`LinearModel::residual`]).
+    fn residual(&self) -> Vec<f64> {
+        let lay = self.lay;
+        lay.velocity().chain(lay.omega()).chain(lay.qdot()).map(|i| self.fd[i].re).collect()
+    }
+
+    /// B (12 + 2n × inputs) and its column names: each input column is a generalised force
+    /// (F_t, F_r, F_f) at O and in the modes ([`generalised_input`]).
+    fn b_matrix(&mut self, inputs: &[Input]) -> Result<(DMatrix<f64>, Vec<String>), CoreError> {
+        let (n, y0) = (self.ml.0, self.y0);
+        let q0 = &y0[self.lay.q()];
+        let mut col = vec![0.0; self.ml.dim()];
+        let mut input_names = Vec::new();
+        let mut b_cols: Vec<Vec<f64>> = Vec::new();
+        for input in inputs {
+            input_names.extend(input.names(n));
+            for e in 0..input.width(n) {
+                let (force, torque, modal) = generalised_input(self.model, input, e, q0)?;
+                for a in 0..3 {
+                    self.controls_d.force[a].eps = force[a];
+                    self.controls_d.torque[a].eps = torque[a];
+                }
+                for k in 0..n {
+                    self.controls_d.modal_force[k].eps = modal[k];
+                }
+                self.column(None, &mut col)?;
+                b_cols.push(col.clone());
+            }
+        }
+        for a in 0..3 {
+            self.controls_d.force[a].eps = 0.0;
+            self.controls_d.torque[a].eps = 0.0;
+        }
+        for f in &mut self.controls_d.modal_force {
+            f.eps = 0.0;
+        }
+        let b = DMatrix::from_fn(self.ml.dim(), b_cols.len(), |r, c| b_cols[c][r]);
+        Ok((b, input_names))
+    }
+}
+
+/// The generalised force (F_t (3), F_r (3), F_f (n)) of the unit input `e` of `input` at
+/// the modal coordinates `q0`.
+fn generalised_input(model: &Model, input: &Input, e: usize, q0: &[f64]) -> Result<(Vector3<f64>, Vector3<f64>, Vec<f64>), CoreError> {
+    let n = model.n_modes();
+    let (mut force, mut torque, mut modal) = (Vector3::zeros(), Vector3::zeros(), vec![0.0; n]);
+    match input {
+        Input::Torque => torque[e] = 1.0,
+        Input::Force => force[e] = 1.0,
+        Input::ModalForce => modal[e] = 1.0,
+        Input::ProbeForce(p) => {
+            // A force at the node: its generalised force at q0 (Eqs. 19-22), exact because
+            // it is linear in the force.
+            let node = probe_node(model, "inputs", p)?;
+            let mut unit = Vector3::zeros();
+            unit[e] = 1.0;
+            let mut gf = GeneralisedForce { force, torque, modal: &mut modal };
+            node.generalised_force(n, q0, unit, false, &mut gf);
+            (force, torque) = (gf.force, gf.torque);
+        }
+    }
+    Ok((force, torque, modal))
+}
+
+/// C (outputs × 12 + 2n) and its row names: state blocks are rows of the identity; a
+/// probe's rows are [`probe_rows`].
+fn c_matrix(model: &Model, q0: &[f64], outputs: &[Output]) -> Result<(DMatrix<f64>, Vec<String>), CoreError> {
+    let n = model.n_modes();
     let ml = MinimalLayout(n);
     let dim = ml.dim();
-    let mut l0 = quat(&y0[lay.quaternion()]);
-    l0 /= l0.norm();
-    let omega0 = Vector3::new(y0[lay.omega().start], y0[lay.omega().start + 1], y0[lay.omega().start + 2]);
-    let mut ws: Workspace<Dual64> = Workspace::new(model);
-    let mut yd = vec![dual(0.0, 0.0); lay.dim()];
-    let mut fd = vec![dual(0.0, 0.0); lay.dim()];
-    let mut controls_d: Controls<Dual64> = Controls {
-        force: controls.force.map(|v| dual(v, 0.0)),
-        torque: controls.torque.map(|v| dual(v, 0.0)),
-        modal_force: (0..n).map(|k| dual(controls.modal_force.get(k).copied().unwrap_or(0.0), 0.0)).collect(),
-        probe_forces: controls.probe_forces.iter().map(|f| f.map(|v| dual(v, 0.0))).collect(),
-    };
-
-    // One dual evaluation: y0 moved along the minimal direction `dx` (dim) and the inputs
-    // along `du` (applied to `controls_d` by the caller); the derivative of δẋ into `col`.
-    let mut column = |yd: &mut [Dual64], fd: &mut [Dual64], controls_d: &Controls<Dual64>, dx: Option<&[f64]>, col: &mut [f64]| -> Result<(), CoreError> {
-        let dx_or_zero = |i: usize| dx.map_or(0.0, |d| d[i]);
-        for (i, v) in yd.iter_mut().enumerate() {
-            *v = dual(y0[i], 0.0);
-        }
-        for a in 0..3 {
-            yd[lay.position().start + a].eps = dx_or_zero(a);
-            yd[lay.velocity().start + a].eps = dx_or_zero(6 + n + a);
-            yd[lay.omega().start + a].eps = dx_or_zero(9 + n + a);
-        }
-        for k in 0..n {
-            yd[lay.q().start + k].eps = dx_or_zero(6 + k);
-            yd[lay.qdot().start + k].eps = dx_or_zero(12 + n + k);
-        }
-        // Λ = Λ0 ⊗ (1, δθ/2): dΛ = ½ Λ0 ⊗ (0, δθ).
-        let dtheta = Vector3::new(dx_or_zero(3), dx_or_zero(4), dx_or_zero(5));
-        let dl = l0 * Quaternion::from_imag(dtheta) * 0.5;
-        let ql = lay.quaternion().start;
-        for (i, v) in [l0.w, l0.i, l0.j, l0.k].into_iter().enumerate() {
-            yd[ql + i] = dual(v, [dl.w, dl.i, dl.j, dl.k][i]);
-        }
-        dynamics::rhs_generic(model, &mut ws, t, yd, &Drive::free(controls_d), fd)?;
-        // δθ̇ = 2 vec(Λ0* ⊗ dΛ̇) − vec((0, ω0) ⊗ Λ0* ⊗ dΛ)  (docs/formulation.md §7).
-        let dldot = Quaternion::new(fd[ql].eps, fd[ql + 1].eps, fd[ql + 2].eps, fd[ql + 3].eps);
-        let conj = l0.conjugate();
-        let dtheta_dot = (conj * dldot).imag() * 2.0 - (Quaternion::from_imag(omega0) * conj * dl).imag();
-        for a in 0..3 {
-            col[a] = fd[lay.position().start + a].eps;
-            col[3 + a] = dtheta_dot[a];
-            col[6 + n + a] = fd[lay.velocity().start + a].eps;
-            col[9 + n + a] = fd[lay.omega().start + a].eps;
-        }
-        for k in 0..n {
-            col[6 + k] = fd[lay.q().start + k].eps;
-            col[12 + n + k] = fd[lay.qdot().start + k].eps;
-        }
-        Ok(())
-    };
-
-    let mut a = DMatrix::zeros(dim, dim);
-    let mut col = vec![0.0; dim];
-    let mut dx = vec![0.0; dim];
-    for j in 0..dim {
-        dx.fill(0.0);
-        dx[j] = 1.0;
-        column(&mut yd, &mut fd, &controls_d, Some(&dx), &mut col)?;
-        a.column_mut(j).copy_from_slice(&col);
-    }
-    // The nominal accelerations: the real parts of the last evaluation (every one has them).
-    let residual: Vec<f64> = lay.velocity().chain(lay.omega()).chain(lay.qdot()).map(|i| fd[i].re).collect();
-
-    // B: each input column is a generalised force (F_t, F_r, F_f) at O and in the modes.
-    let q0 = &y0[lay.q()];
-    let mut input_names = Vec::new();
-    let mut b_cols: Vec<Vec<f64>> = Vec::new();
-    for input in inputs {
-        input_names.extend(input.names(n));
-        let width = match input {
-            Input::ModalForce => n,
-            _ => 3,
-        };
-        for e in 0..width {
-            let (mut force, mut torque, mut modal) = (Vector3::zeros(), Vector3::zeros(), vec![0.0; n]);
-            match input {
-                Input::Torque => torque[e] = 1.0,
-                Input::Force => force[e] = 1.0,
-                Input::ModalForce => modal[e] = 1.0,
-                Input::ProbeForce(p) => {
-                    // A force at the node: its generalised force at q0 (Eqs. 19-22), exact
-                    // because it is linear in the force.
-                    let node = probe("inputs", p)?;
-                    let mut unit = Vector3::zeros();
-                    unit[e] = 1.0;
-                    let mut gf = GeneralisedForce { force, torque, modal: &mut modal };
-                    node.generalised_force(n, q0, unit, false, &mut gf);
-                    (force, torque) = (gf.force, gf.torque);
-                }
-            }
-            for a in 0..3 {
-                controls_d.force[a].eps = force[a];
-                controls_d.torque[a].eps = torque[a];
-            }
-            for k in 0..n {
-                controls_d.modal_force[k].eps = modal[k];
-            }
-            column(&mut yd, &mut fd, &controls_d, None, &mut col)?;
-            b_cols.push(col.clone());
-        }
-    }
-    for a in 0..3 {
-        controls_d.force[a].eps = 0.0;
-        controls_d.torque[a].eps = 0.0;
-    }
-    let b = DMatrix::from_fn(dim, b_cols.len(), |r, c| b_cols[c][r]);
-
-    // C: state blocks are rows of the identity; a probe's displacement is differentiated
-    // along each q direction (Φ − [q0ᵀ H^a]_a in the foreshortening formulation).
     let mut output_names = Vec::new();
     let mut c_rows: Vec<Vec<f64>> = Vec::new();
     for output in outputs {
@@ -398,22 +525,26 @@ pub fn linearize(model: &Model, t: f64, y0: &[f64], controls: &Controls, inputs:
             }
             None => {
                 let Output::Probe(p) = output else { unreachable!("only probes are not state blocks") };
-                let node = probe("outputs", p)?;
-                let mut rows = vec![vec![0.0; dim]; 3];
-                let mut qd: Vec<Dual64> = q0.iter().map(|&v| dual(v, 0.0)).collect();
-                for k in 0..n {
-                    qd[k].eps = 1.0;
-                    let u = node.displacement(&qd);
-                    qd[k].eps = 0.0;
-                    for (a, row) in rows.iter_mut().enumerate() {
-                        row[6 + k] = u[a].eps;
-                    }
-                }
-                c_rows.extend(rows);
+                c_rows.extend(probe_rows(ml, probe_node(model, "outputs", p)?, q0));
             }
         }
     }
     let c = DMatrix::from_fn(c_rows.len(), dim, |r, col| c_rows[r][col]);
-    let d = DMatrix::zeros(c_rows.len(), b_cols.len());
-    Ok(LinearModel { a, b, c, d, state_names: state_names(n), input_names, output_names, residual, dt: None })
+    Ok((c, output_names))
+}
+
+/// The three rows (12 + 2n each) of a probe's displacement u_f (Eq. 10) at `q0`,
+/// differentiated along each q direction: Φ − [q0ᵀ H^a]_a in the foreshortening formulation.
+fn probe_rows(ml: MinimalLayout, node: &NodeTerms, q0: &[f64]) -> Vec<Vec<f64>> {
+    let mut rows = vec![vec![0.0; ml.dim()]; 3];
+    let mut qd: Vec<Dual64> = q0.iter().map(|&v| dual(v, 0.0)).collect();
+    for (k, col) in ml.q().enumerate() {
+        qd[k].eps = 1.0;
+        let u = node.displacement(&qd);
+        qd[k].eps = 0.0;
+        for (a, row) in rows.iter_mut().enumerate() {
+            row[col] = u[a].eps;
+        }
+    }
+    rows
 }
