@@ -12,7 +12,7 @@ use nalgebra::{Matrix3, Vector3};
 
 use crate::body::ModalBody;
 use crate::scalar::{c, cv, Real};
-use crate::nonlinear::RestoringForce;
+use crate::nonlinear::{NonlinearTerms, RestoringForce};
 use crate::pair_sums::PairTable;
 
 /// Which displacement field the reduced model uses (Sec. II.A).
@@ -203,26 +203,47 @@ fn topological_order(parents: &[Option<usize>]) -> Vec<usize> {
     order
 }
 
-impl ModalIntegrals {
-    /// Compute all integral constants of `body` for `formulation`: O(N n²) time, O(n²) memory.
-    pub fn new(body: &ModalBody, formulation: Formulation) -> Self {
+/// The sums over the nodes of the undeformed body and of the linear modes (Eqs. 31-47, the
+/// parts that do not depend on the formulation), named as in [`ModalIntegrals`] and
+/// [`ModeCoefficients`]; per-mode vectors (n), per-pair ones (n × n).
+struct NodeSums {
+    mass: f64,
+    s0: Vector3<f64>,
+    j0: Matrix3<f64>,
+    a0: Vector3<f64>,
+    ar: Vector3<f64>,
+    g: Vec<Vector3<f64>>,
+    j1: Vec<Matrix3<f64>>,
+    cr0: Vec<Vector3<f64>>,
+    aphi: Vec<Vector3<f64>>,
+    bq: Vec<f64>,
+    /// J2 of the linear modes (the second-order displacement adds to it, [`SecondOrderSums::pair_terms`]).
+    j2: Vec<Matrix3<f64>>,
+    w: Vec<Vector3<f64>>,
+}
+
+impl NodeSums {
+    /// One pass over the nodes: the mass terms of the nodes with mass, the pressure terms of
+    /// the nodes with area.
+    fn new(body: &ModalBody) -> Self {
         let n = body.n_modes();
         let nn = n * n;
-        let mut mass = 0.0;
-        let mut s0 = Vector3::zeros();
-        let mut g = vec![Vector3::zeros(); n];
-        let mut j0 = Matrix3::zeros();
-        let mut j1 = vec![Matrix3::zeros(); n];
-        let mut j2 = vec![Matrix3::zeros(); nn];
-        let mut cr0 = vec![Vector3::zeros(); n];
-        let mut w = vec![Vector3::zeros(); nn];
-        let mut a0 = Vector3::zeros();
-        let mut ar = Vector3::zeros();
-        let mut aphi = vec![Vector3::zeros(); n];
-        let mut bq = vec![0.0; n];
+        let mut s = NodeSums {
+            mass: 0.0,
+            s0: Vector3::zeros(),
+            j0: Matrix3::zeros(),
+            a0: Vector3::zeros(),
+            ar: Vector3::zeros(),
+            g: vec![Vector3::zeros(); n],
+            j1: vec![Matrix3::zeros(); n],
+            cr0: vec![Vector3::zeros(); n],
+            aphi: vec![Vector3::zeros(); n],
+            bq: vec![0.0; n],
+            j2: vec![Matrix3::zeros(); nn],
+            w: vec![Vector3::zeros(); nn],
+        };
         let eye = Matrix3::identity();
         let mut phi = vec![Vector3::zeros(); n];
-
         for i in 0..body.n_nodes() {
             let m = body.mass()[i];
             let r = body.node(i);
@@ -232,94 +253,134 @@ impl ModalIntegrals {
                 *p = body.mode(i, k);
             }
             if m != 0.0 {
-                mass += m;
-                s0 += m * r;
-                j0 += m * (r.norm_squared() * eye - r * r.transpose());
+                s.mass += m;
+                s.s0 += m * r;
+                s.j0 += m * (r.norm_squared() * eye - r * r.transpose());
                 for k in 0..n {
                     let pk = phi[k];
-                    g[k] += m * pk;
-                    j1[k] += m * (2.0 * r.dot(&pk) * eye - r * pk.transpose() - pk * r.transpose());
-                    cr0[k] += m * r.cross(&pk);
+                    s.g[k] += m * pk;
+                    s.j1[k] += m * (2.0 * r.dot(&pk) * eye - r * pk.transpose() - pk * r.transpose());
+                    s.cr0[k] += m * r.cross(&pk);
                     for l in k..n {
                         let pl = phi[l];
                         let sym = pk.dot(&pl) * eye - 0.5 * (pk * pl.transpose() + pl * pk.transpose());
-                        j2[k * n + l] += m * sym;
+                        s.j2[k * n + l] += m * sym;
                         let cx = m * pk.cross(&pl);
-                        w[k * n + l] += cx;
+                        s.w[k * n + l] += cx;
                         if l != k {
-                            j2[l * n + k] += m * sym;
-                            w[l * n + k] -= cx;
+                            s.j2[l * n + k] += m * sym;
+                            s.w[l * n + k] -= cx;
                         }
                     }
                 }
             }
             if area != 0.0 {
-                a0 += area * nrm;
-                ar += area * r.cross(&nrm);
+                s.a0 += area * nrm;
+                s.ar += area * r.cross(&nrm);
                 for k in 0..n {
-                    aphi[k] += area * phi[k].cross(&nrm);
-                    bq[k] += area * phi[k].dot(&nrm);
+                    s.aphi[k] += area * phi[k].cross(&nrm);
+                    s.bq[k] += area * phi[k].dot(&nrm);
                 }
             }
         }
+        s
+    }
+}
 
-        // Foreshortening sums by subtree accumulation: H_i = Σ_{segments above i} e_a B_seg, so
-        // Σ_i w_i H_i^a = Σ_seg e_a B_seg · (Σ_{i in subtree(child)} w_i).
-        let mut c = [vec![0.0; nn], vec![0.0; nn], vec![0.0; nn]];
-        // d^a[kl] = Σ_i m_i r_i H^a_i,kl and nvec^a[kl] = Σ_i A_i n_i H^a_i,kl (vectors).
-        let mut dvec = [vec![Vector3::zeros(); nn], vec![Vector3::zeros(); nn], vec![Vector3::zeros(); nn]];
-        let mut nvec = [vec![Vector3::zeros(); nn], vec![Vector3::zeros(); nn], vec![Vector3::zeros(); nn]];
-        if formulation == Formulation::Foreshortening && n > 0 {
-            let nodes = body.n_nodes();
-            let mut sub_m = body.mass().to_vec();
-            let mut sub_mr: Vec<Vector3<f64>> = (0..nodes).map(|i| body.mass()[i] * body.node(i)).collect();
-            let mut sub_an: Vec<Vector3<f64>> = (0..nodes).map(|i| body.area()[i] * body.normals()[i]).collect();
-            let order = topological_order(body.parents());
-            for &i in order.iter().rev() {
-                if let Some(p) = body.parents()[i] {
-                    sub_m[p] += sub_m[i];
-                    let (mr, an) = (sub_mr[i], sub_an[i]);
-                    sub_mr[p] += mr;
-                    sub_an[p] += an;
-                }
-            }
-            for seg in segments(body) {
-                let (sm, smr, san) = (sub_m[seg.child], sub_mr[seg.child], sub_an[seg.child]);
-                for a in 0..3 {
-                    let ea = seg.e[a];
-                    if ea == 0.0 {
-                        continue;
-                    }
-                    for kl in 0..nn {
-                        let v = ea * seg.b[kl];
-                        c[a][kl] += sm * v;
-                        dvec[a][kl] += smr * v;
-                        nvec[a][kl] += san * v;
-                    }
-                }
-            }
+/// The sums over the nodes of the second-order displacement −½ qᵀ H q (n × n each, per axis
+/// a): C_a[kl] = Σ_i m_i H^a_i,kl, d^a[kl] = Σ_i m_i r_i H^a_i,kl and nvec^a[kl] =
+/// Σ_i A_i n_i H^a_i,kl (vectors); zero in the conventional formulation.
+struct SecondOrderSums {
+    c: [Vec<f64>; 3],
+    dvec: [Vec<Vector3<f64>>; 3],
+    nvec: [Vec<Vector3<f64>>; 3],
+}
+
+/// The pair constants of the second-order displacement: X[kl] = ∂C_r[:, k]/∂q_l, the
+/// quadratic pressure torque aquad[kl] and bh[kl] (n × n each).
+struct PairTerms {
+    x: Vec<Vector3<f64>>,
+    aquad: Vec<Vector3<f64>>,
+    bh: Vec<f64>,
+}
+
+impl SecondOrderSums {
+    /// The sums of `formulation`: along the path tree (foreshortening), from the body's
+    /// expansion E (nonlinear), or zero (conventional).
+    fn new(body: &ModalBody, formulation: Formulation) -> Self {
+        let nn = body.n_modes() * body.n_modes();
+        let mut s = SecondOrderSums {
+            c: [vec![0.0; nn], vec![0.0; nn], vec![0.0; nn]],
+            dvec: [vec![Vector3::zeros(); nn], vec![Vector3::zeros(); nn], vec![Vector3::zeros(); nn]],
+            nvec: [vec![Vector3::zeros(); nn], vec![Vector3::zeros(); nn], vec![Vector3::zeros(); nn]],
+        };
+        if formulation == Formulation::Foreshortening && body.n_modes() > 0 {
+            s.add_path_tree(body);
         }
-
-        // Nonlinear formulation: H_i^a = −E_i^a node by node (no path tree).
         if let (Formulation::Nonlinear, Some(nl)) = (formulation, body.nonlinear()) {
-            for i in 0..body.n_nodes() {
-                let (m, area) = (body.mass()[i], body.area()[i]);
-                if m == 0.0 && area == 0.0 {
+            s.add_expansion(body, nl);
+        }
+        s
+    }
+
+    /// Foreshortening sums by subtree accumulation: H_i = Σ_{segments above i} e_a B_seg, so
+    /// Σ_i w_i H_i^a = Σ_seg e_a B_seg · (Σ_{i in subtree(child)} w_i).
+    fn add_path_tree(&mut self, body: &ModalBody) {
+        let nn = body.n_modes() * body.n_modes();
+        let nodes = body.n_nodes();
+        let mut sub_m = body.mass().to_vec();
+        let mut sub_mr: Vec<Vector3<f64>> = (0..nodes).map(|i| body.mass()[i] * body.node(i)).collect();
+        let mut sub_an: Vec<Vector3<f64>> = (0..nodes).map(|i| body.area()[i] * body.normals()[i]).collect();
+        let order = topological_order(body.parents());
+        for &i in order.iter().rev() {
+            if let Some(p) = body.parents()[i] {
+                sub_m[p] += sub_m[i];
+                let (mr, an) = (sub_mr[i], sub_an[i]);
+                sub_mr[p] += mr;
+                sub_an[p] += an;
+            }
+        }
+        for seg in segments(body) {
+            let (sm, smr, san) = (sub_m[seg.child], sub_mr[seg.child], sub_an[seg.child]);
+            for a in 0..3 {
+                let ea = seg.e[a];
+                if ea == 0.0 {
                     continue;
                 }
-                let (mr, an) = (m * body.node(i), area * body.normals()[i]);
-                for a in 0..3 {
-                    for (kl, &e) in nl.expansion_block(i, a).iter().enumerate() {
-                        let h = -e;
-                        c[a][kl] += m * h;
-                        dvec[a][kl] += mr * h;
-                        nvec[a][kl] += an * h;
-                    }
+                for kl in 0..nn {
+                    let v = ea * seg.b[kl];
+                    self.c[a][kl] += sm * v;
+                    self.dvec[a][kl] += smr * v;
+                    self.nvec[a][kl] += san * v;
                 }
             }
         }
+    }
 
-        // Assemble the foreshortening parts of J2, X and the pressure constants.
+    /// Nonlinear formulation: H_i^a = −E_i^a node by node (no path tree).
+    fn add_expansion(&mut self, body: &ModalBody, nl: &NonlinearTerms) {
+        for i in 0..body.n_nodes() {
+            let (m, area) = (body.mass()[i], body.area()[i]);
+            if m == 0.0 && area == 0.0 {
+                continue;
+            }
+            let (mr, an) = (m * body.node(i), area * body.normals()[i]);
+            for a in 0..3 {
+                for (kl, &e) in nl.expansion_block(i, a).iter().enumerate() {
+                    let h = -e;
+                    self.c[a][kl] += m * h;
+                    self.dvec[a][kl] += mr * h;
+                    self.nvec[a][kl] += an * h;
+                }
+            }
+        }
+    }
+
+    /// The pair constants X, aquad and bh from the linear modes' W (n × n) and these sums,
+    /// adding the second-order part of J2 to `j2` (n × n).
+    fn pair_terms(&self, n: usize, w: &[Vector3<f64>], j2: &mut [Matrix3<f64>]) -> PairTerms {
+        let nn = n * n;
+        let eye = Matrix3::identity();
         let mut x = vec![Vector3::zeros(); nn];
         let mut aquad = vec![Vector3::zeros(); nn];
         let mut bh = vec![0.0; nn];
@@ -332,24 +393,36 @@ impl ModalIntegrals {
                 let mut tq = Vector3::zeros();
                 for a in 0..3 {
                     let ea = Vector3::ith(a, 1.0);
-                    let d = dvec[a][kl];
+                    let d = self.dvec[a][kl];
                     xv -= d.cross(&ea);
                     // J from ρ = r + u_s: −½ Σ_a h_a (2 r_a I − r e_aᵀ − e_a rᵀ).
                     jfs += -0.5 * (2.0 * d[a] * eye - d * ea.transpose() - ea * d.transpose());
                     // Torque of the pressure: −½ Σ_a e_a × Σ_i A_i H^a_i n_i.
-                    tq += -0.5 * ea.cross(&nvec[a][kl]);
-                    bh[kl] += nvec[a][kl][a];
+                    tq += -0.5 * ea.cross(&self.nvec[a][kl]);
+                    bh[kl] += self.nvec[a][kl][a];
                 }
                 x[kl] = xv;
                 j2[kl] += jfs;
                 aquad[kl] = tq;
             }
         }
+        PairTerms { x, aquad, bh }
+    }
+}
 
+impl ModalIntegrals {
+    /// Compute all integral constants of `body` for `formulation`: O(N n²) time, O(n²) memory.
+    pub fn new(body: &ModalBody, formulation: Formulation) -> Self {
+        let n = body.n_modes();
+        let mut sums = NodeSums::new(body);
+        let second = SecondOrderSums::new(body, formulation);
+        let pair_terms = second.pair_terms(n, &sums.w, &mut sums.j2);
         let modes = (0..n)
-            .map(|k| ModeCoefficients { g: g[k].into(), cr0: cr0[k].into(), j1: sym3(&j1[k]), aphi: aphi[k].into(), bq: bq[k] })
+            .map(|k| ModeCoefficients { g: sums.g[k].into(), cr0: sums.cr0[k].into(), j1: sym3(&sums.j1[k]), aphi: sums.aphi[k].into(), bq: sums.bq[k] })
             .collect();
         // The components in the order of `pair_sums::COMPONENTS`.
+        let (c, j2, w) = (&second.c, &sums.j2, &sums.w);
+        let PairTerms { x, aquad, bh } = &pair_terms;
         let pairs = PairTable::new(n, |k, l| {
             let kl = k * n + l;
             let (j, xv, wv, aq) = (sym3(&j2[kl]), x[kl], w[kl], aquad[kl]);
@@ -359,6 +432,7 @@ impl ModalIntegrals {
             Formulation::Nonlinear => body.nonlinear().map(RestoringForce::new),
             _ => None,
         };
+        let NodeSums { mass, s0, j0, a0, ar, .. } = sums;
         ModalIntegrals { n, formulation, mass, s0, j0, a0, ar, modes, pairs, restoring }
     }
 
