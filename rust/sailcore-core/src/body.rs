@@ -177,6 +177,106 @@ fn field_error(field: &str, expected: impl Into<String>, got: impl Into<String>)
     CoreError::InvalidInput { field: field.to_string(), expected: expected.into(), got: got.into() }
 }
 
+/// The sizes of `data` (n_nodes, n_modes), after checking the shapes of the nodes, masses
+/// and modes and the values of those and of the frequencies.
+fn check_arrays(data: &BodyData) -> Result<(usize, usize), CoreError> {
+    let n_nodes = data.nodes.len();
+    if n_nodes == 0 {
+        return Err(field_error("nodes", "at least one node, shape (N, 3)", "0 nodes"));
+    }
+    if data.mass.len() != n_nodes {
+        return Err(field_error("mass", format!("shape ({n_nodes},)"), format!("shape ({},)", data.mass.len())));
+    }
+    let n_modes = data.omega.len();
+    if data.modes.len() != n_nodes * 3 * n_modes {
+        return Err(field_error(
+            "modes",
+            format!("shape ({n_nodes}, 3, {n_modes}) = {} values", n_nodes * 3 * n_modes),
+            format!("{} values", data.modes.len()),
+        ));
+    }
+    for (i, p) in data.nodes.iter().enumerate() {
+        if p.iter().any(|v| !v.is_finite()) {
+            return Err(field_error("nodes", "finite coordinates", format!("{p:?} at node {i}")));
+        }
+    }
+    for (i, &m) in data.mass.iter().enumerate() {
+        if !(m.is_finite() && m >= 0.0) {
+            return Err(field_error("mass", "finite masses >= 0 kg", format!("{m} at node {i}")));
+        }
+    }
+    for (k, &w) in data.omega.iter().enumerate() {
+        if !(w.is_finite() && w >= 0.0) {
+            return Err(field_error("omega", "finite frequencies > 0 rad/s", format!("{w} for mode {k}")));
+        }
+        // A zero-frequency elastic mode duplicates a rigid-body mode (the body's own
+        // six are the reference motion): the free body's mass system is then singular.
+        if w == 0.0 {
+            return Err(field_error(
+                "omega",
+                "finite frequencies > 0 rad/s (a zero-frequency mode duplicates a rigid-body mode, which the floating frame already carries, and makes the free body's mass/stiffness system singular: drop the rigid-body modes)",
+                format!("0 for mode {k}"),
+            ));
+        }
+    }
+    if let Some(i) = data.modes.iter().position(|v| !v.is_finite()) {
+        return Err(field_error("modes", "finite values", format!("non-finite at node {}", i / (3 * n_modes.max(1)))));
+    }
+    Ok((n_nodes, n_modes))
+}
+
+/// Nodal rotations (n_nodes × 3 × n_modes), checked for shape and finite values.
+fn checked_rotations(r: Vec<f64>, n_nodes: usize, n_modes: usize) -> Result<Vec<f64>, CoreError> {
+    if r.len() != n_nodes * 3 * n_modes {
+        return Err(field_error("rotations", format!("shape ({n_nodes}, 3, {n_modes})"), format!("{} values", r.len())));
+    }
+    if r.iter().any(|v| !v.is_finite()) {
+        return Err(field_error("rotations", "finite values", "a non-finite value"));
+    }
+    Ok(r)
+}
+
+/// Nodal areas (n_nodes), checked: finite and ≥ 0 m².
+fn checked_area(a: Vec<f64>, n_nodes: usize) -> Result<Vec<f64>, CoreError> {
+    if a.len() != n_nodes {
+        return Err(field_error("area", format!("shape ({n_nodes},)"), format!("shape ({},)", a.len())));
+    }
+    if let Some(i) = a.iter().position(|v| !(v.is_finite() && *v >= 0.0)) {
+        return Err(field_error("area", "finite areas >= 0 m^2", format!("{} at node {i}", a[i])));
+    }
+    Ok(a)
+}
+
+/// Nodal normals (n_nodes), each non-zero and finite, scaled to unit length.
+fn unit_normals(ns: &[[f64; 3]], n_nodes: usize) -> Result<Vec<Vector3<f64>>, CoreError> {
+    if ns.len() != n_nodes {
+        return Err(field_error("normals", format!("shape ({n_nodes}, 3)"), format!("shape ({}, 3)", ns.len())));
+    }
+    let mut out = Vec::with_capacity(n_nodes);
+    for (i, n) in ns.iter().enumerate() {
+        let v = Vector3::from(*n);
+        let norm = v.norm();
+        if !(norm.is_finite() && norm > 0.0) {
+            return Err(field_error("normals", "non-zero finite vectors", format!("{n:?} at node {i}")));
+        }
+        out.push(v / norm);
+    }
+    Ok(out)
+}
+
+/// The named nodes, each index checked against `n_nodes` (a later name of the same probe
+/// replaces an earlier one).
+fn checked_probes(probes: Vec<(String, usize)>, n_nodes: usize) -> Result<BTreeMap<String, usize>, CoreError> {
+    let mut out = BTreeMap::new();
+    for (name, idx) in probes {
+        if idx >= n_nodes {
+            return Err(field_error(&format!("probes[{name:?}]"), format!("a node index < {n_nodes}"), idx.to_string()));
+        }
+        out.insert(name, idx);
+    }
+    Ok(out)
+}
+
 impl ModalBody {
     /// Validate `data` and build the body.
     ///
@@ -187,101 +287,17 @@ impl ModalBody {
     /// free rigid motion needs it regular, which [`check_free_rigid_inertia`](Self::check_free_rigid_inertia)
     /// tests (a prescribed reference motion never uses it).
     pub fn new(data: BodyData) -> Result<Self, CoreError> {
-        let n_nodes = data.nodes.len();
-        if n_nodes == 0 {
-            return Err(field_error("nodes", "at least one node, shape (N, 3)", "0 nodes"));
-        }
-        if data.mass.len() != n_nodes {
-            return Err(field_error("mass", format!("shape ({n_nodes},)"), format!("shape ({},)", data.mass.len())));
-        }
-        let n_modes = data.omega.len();
-        if data.modes.len() != n_nodes * 3 * n_modes {
-            return Err(field_error(
-                "modes",
-                format!("shape ({n_nodes}, 3, {n_modes}) = {} values", n_nodes * 3 * n_modes),
-                format!("{} values", data.modes.len()),
-            ));
-        }
-        for (i, p) in data.nodes.iter().enumerate() {
-            if p.iter().any(|v| !v.is_finite()) {
-                return Err(field_error("nodes", "finite coordinates", format!("{p:?} at node {i}")));
-            }
-        }
-        for (i, &m) in data.mass.iter().enumerate() {
-            if !(m.is_finite() && m >= 0.0) {
-                return Err(field_error("mass", "finite masses >= 0 kg", format!("{m} at node {i}")));
-            }
-        }
-        for (k, &w) in data.omega.iter().enumerate() {
-            if !(w.is_finite() && w >= 0.0) {
-                return Err(field_error("omega", "finite frequencies > 0 rad/s", format!("{w} for mode {k}")));
-            }
-            // A zero-frequency elastic mode duplicates a rigid-body mode (the body's own
-            // six are the reference motion): the free body's mass system is then singular.
-            if w == 0.0 {
-                return Err(field_error(
-                    "omega",
-                    "finite frequencies > 0 rad/s (a zero-frequency mode duplicates a rigid-body mode, which the floating frame already carries, and makes the free body's mass/stiffness system singular: drop the rigid-body modes)",
-                    format!("0 for mode {k}"),
-                ));
-            }
-        }
-        if let Some(i) = data.modes.iter().position(|v| !v.is_finite()) {
-            return Err(field_error("modes", "finite values", format!("non-finite at node {}", i / (3 * n_modes.max(1)))));
-        }
-        let rotations = match data.rotations {
-            None => None,
-            Some(r) => {
-                if r.len() != n_nodes * 3 * n_modes {
-                    return Err(field_error(
-                        "rotations",
-                        format!("shape ({n_nodes}, 3, {n_modes})"),
-                        format!("{} values", r.len()),
-                    ));
-                }
-                if r.iter().any(|v| !v.is_finite()) {
-                    return Err(field_error("rotations", "finite values", "a non-finite value"));
-                }
-                Some(r)
-            }
-        };
+        let (n_nodes, n_modes) = check_arrays(&data)?;
+        let rotations = data.rotations.map(|r| checked_rotations(r, n_nodes, n_modes)).transpose()?;
         let area = match data.area {
             None => vec![0.0; n_nodes],
-            Some(a) => {
-                if a.len() != n_nodes {
-                    return Err(field_error("area", format!("shape ({n_nodes},)"), format!("shape ({},)", a.len())));
-                }
-                if let Some(i) = a.iter().position(|v| !(v.is_finite() && *v >= 0.0)) {
-                    return Err(field_error("area", "finite areas >= 0 m^2", format!("{} at node {i}", a[i])));
-                }
-                a
-            }
+            Some(a) => checked_area(a, n_nodes)?,
         };
         let normals = match data.normals {
             None => vec![Vector3::z(); n_nodes],
-            Some(ns) => {
-                if ns.len() != n_nodes {
-                    return Err(field_error("normals", format!("shape ({n_nodes}, 3)"), format!("shape ({}, 3)", ns.len())));
-                }
-                let mut out = Vec::with_capacity(n_nodes);
-                for (i, n) in ns.iter().enumerate() {
-                    let v = Vector3::from(*n);
-                    let norm = v.norm();
-                    if !(norm.is_finite() && norm > 0.0) {
-                        return Err(field_error("normals", "non-zero finite vectors", format!("{n:?} at node {i}")));
-                    }
-                    out.push(v / norm);
-                }
-                out
-            }
+            Some(ns) => unit_normals(&ns, n_nodes)?,
         };
-        let mut probes = BTreeMap::new();
-        for (name, idx) in data.probes {
-            if idx >= n_nodes {
-                return Err(field_error(&format!("probes[{name:?}]"), format!("a node index < {n_nodes}"), idx.to_string()));
-            }
-            probes.insert(name, idx);
-        }
+        let probes = checked_probes(data.probes, n_nodes)?;
         if let Some(c) = &data.connectivity {
             c.validate(n_nodes)?;
         }
@@ -320,24 +336,30 @@ impl ModalBody {
             return Err(field_error("mass", "a positive total mass", format!("{}", props.total_mass)));
         }
         body.check_mass_normalisation(data.normalize, data.orthonormalize)?;
-        body.parents = match data.parents {
+        body.set_parents(data.parents)?;
+        Ok(body)
+    }
+
+    /// The given path tree, checked, or (`None`) one guessed along the mesh when it connects
+    /// every node (shortest paths from the hub), never by geometry alone then; else the
+    /// nearest-node tree ([`parents_guess`](Self::parents_guess) says which).
+    fn set_parents(&mut self, parents: Option<Vec<Option<usize>>>) -> Result<(), CoreError> {
+        self.parents = match parents {
             Some(p) => {
-                validate_parents(&p, n_nodes)?;
+                validate_parents(&p, self.n_nodes)?;
                 p
             }
-            // Along the mesh when it connects every node (shortest paths from the hub), never
-            // by geometry alone then; else the nearest-node tree.
             None => {
-                let hub = body.probes.get("hub").copied();
-                let (guess, parents) = match body.connectivity.as_ref().and_then(|c| mesh_parents(&body.nodes, c, hub)) {
+                let hub = self.probes.get("hub").copied();
+                let (guess, parents) = match self.connectivity.as_ref().and_then(|c| mesh_parents(&self.nodes, c, hub)) {
                     Some(p) => (PathTreeGuess::Mesh, p),
-                    None => (PathTreeGuess::Geometry, default_parents(&body.nodes, hub)),
+                    None => (PathTreeGuess::Geometry, default_parents(&self.nodes, hub)),
                 };
-                body.parents_guess = Some(guess);
+                self.parents_guess = Some(guess);
                 parents
             }
         };
-        Ok(body)
+        Ok(())
     }
 
     /// Number of nodes N.
