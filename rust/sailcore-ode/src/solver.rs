@@ -315,10 +315,47 @@ impl<M: RkMethod> ExplicitRk<M> {
                 sys.dim(),
             ));
         }
-        let n = self.n;
         let nfev0 = self.stats.nfev;
         let t = self.t;
-        // k_0 = f(t, y): fresh, or the FSAL stage of the last step.
+        self.first_stage(sys, t)?;
+        let min_step = min_step(t).max(self.min_step_floor);
+        let mut h_abs = match self.first_attempt_size(sys, min_step) {
+            Ok(h) => h,
+            Err(e) => return self.fail(e),
+        };
+        let mut n_rejected = 0;
+        let mut trial_nonfinite = false;
+        loop {
+            if h_abs < min_step {
+                return self.fail(if trial_nonfinite {
+                    OdeError::NonFiniteState { t }
+                } else {
+                    OdeError::StepSizeTooSmall { t, h: h_abs }
+                });
+            }
+            let trial = match self.attempt(sys, t, h_abs) {
+                Ok(trial) => trial,
+                Err(e) => return self.fail(e),
+            };
+            let error_norm = self.trial_error_norm(trial.h);
+            if error_norm < 1.0 {
+                if self.y_new.iter().any(|v| !v.is_finite()) {
+                    return self.fail(OdeError::NonFiniteState { t });
+                }
+                return Ok(self.accept(t, trial, error_norm, n_rejected, nfev0));
+            }
+            trial_nonfinite = !error_norm.is_finite();
+            h_abs = trial.h.abs() * reject_factor(error_norm, self.error_exponent);
+            n_rejected += 1;
+            self.stats.nrejected += 1;
+        }
+    }
+
+    /// `k_0 = f(t, y)` into row 0: fresh (at the start, after a stop time or a change of
+    /// the right-hand side), or the FSAL stage of the last step; the last step's dense
+    /// output is no longer valid afterwards.
+    fn first_stage<S: OdeSystem>(&mut self, sys: &mut S, t: f64) -> Result<(), OdeError> {
+        let n = self.n;
         if self.need_f {
             self.has_step = false;
             self.eval(sys, t, Arg::Y, 0)?;
@@ -332,103 +369,101 @@ impl<M: RkMethod> ExplicitRk<M> {
         }
         self.has_step = false;
         self.dense_ready = false;
+        Ok(())
+    }
+
+    /// The size of the first attempt: the proposal of the last step (or, before the first
+    /// step, [`select_initial_step`](Self::select_initial_step)'s, kept), clipped to
+    /// `[min_step, max_step]`.
+    fn first_attempt_size<S: OdeSystem>(&mut self, sys: &mut S, min_step: f64) -> Result<f64, OdeError> {
         let mut h_abs = match self.h_abs {
             Some(h) => h,
-            None => match self.select_initial_step(sys) {
-                Ok(h) => {
-                    self.h_abs = Some(h);
-                    h
-                }
-                Err(e) => return self.fail(e),
-            },
+            None => {
+                let h = self.select_initial_step(sys)?;
+                self.h_abs = Some(h);
+                h
+            }
         };
         let max_step = self.options.max_step;
-        let min_step = min_step(t).max(self.min_step_floor);
         if h_abs > max_step {
             h_abs = max_step;
         } else if h_abs < min_step {
             h_abs = min_step;
         }
-        let mut n_rejected = 0;
-        let mut trial_nonfinite = false;
-        loop {
-            if h_abs < min_step {
-                return self.fail(if trial_nonfinite {
-                    OdeError::NonFiniteState { t }
-                } else {
-                    OdeError::StepSizeTooSmall { t, h: h_abs }
-                });
-            }
-            let h_unclipped = h_abs;
-            let mut t_new = t + h_abs;
-            let mut stop_reached = false;
-            if let Some(ts) = self.stop_time {
-                if t_new >= ts {
-                    t_new = ts;
-                    stop_reached = true;
-                }
-            }
-            if !t_new.is_finite() {
-                return self.fail(OdeError::NonFiniteState { t });
-            }
-            let h = t_new - t;
-            h_abs = h.abs();
-
-            if let Err(e) = self.rk_stages(sys, t, h) {
-                return self.fail(e);
-            }
-            if let Err(e) = self.eval(sys, t_new, Arg::YNew, M::N_STAGES) {
-                return self.fail(e);
-            }
-            for (((s, a), y), yn) in self
-                .scale
-                .iter_mut()
-                .zip(&self.atol)
-                .zip(&self.y)
-                .zip(&self.y_new)
-            {
-                *s = a + y.abs().max(yn.abs()) * self.rtol;
-            }
-            let error_norm = M::error_norm(&self.k, n, h, &self.scale, &mut self.err);
-
-            if error_norm < 1.0 {
-                if self.y_new.iter().any(|v| !v.is_finite()) {
-                    return self.fail(OdeError::NonFiniteState { t });
-                }
-                h_abs *= accept_factor(error_norm, self.error_exponent, n_rejected > 0);
-                if stop_reached {
-                    // A step shortened to land on the stop time says little about the
-                    // next one: do not let a sliver step shrink it.
-                    h_abs = h_abs.max(h_unclipped);
-                }
-                std::mem::swap(&mut self.y_old, &mut self.y);
-                std::mem::swap(&mut self.y, &mut self.y_new);
-                self.t_old = t;
-                self.t = t_new;
-                self.h_abs = Some(h_abs);
-                self.stats.nsteps += 1;
-                self.has_step = true;
-                self.dense_ready = M::C_EXTRA.is_empty();
-                if stop_reached {
-                    self.stop_time = None;
-                    self.need_f = true;
-                }
-                return Ok(StepReport {
-                    t_old: t,
-                    t_new,
-                    h,
-                    n_rejected,
-                    error_norm,
-                    nfev: self.stats.nfev - nfev0,
-                    stop_reached,
-                });
-            }
-            trial_nonfinite = !error_norm.is_finite();
-            h_abs *= reject_factor(error_norm, self.error_exponent);
-            n_rejected += 1;
-            self.stats.nrejected += 1;
-        }
+        Ok(h_abs)
     }
+
+    /// One trial step of size `h_abs` from `(t, y)`, cut to land on the stop time: the
+    /// stages, `y_new` and `f(t_new, y_new)` (the FSAL row, `k_S`).
+    fn attempt<S: OdeSystem>(&mut self, sys: &mut S, t: f64, h_abs: f64) -> Result<Trial, OdeError> {
+        let mut t_new = t + h_abs;
+        let mut stop_reached = false;
+        if let Some(ts) = self.stop_time {
+            if t_new >= ts {
+                t_new = ts;
+                stop_reached = true;
+            }
+        }
+        if !t_new.is_finite() {
+            return Err(OdeError::NonFiniteState { t });
+        }
+        let h = t_new - t;
+        self.rk_stages(sys, t, h)?;
+        self.eval(sys, t_new, Arg::YNew, M::N_STAGES)?;
+        Ok(Trial { t_new, h, h_unclipped: h_abs, stop_reached })
+    }
+
+    /// The scaled error norm of the trial step of size `h`, with the scale
+    /// `atol + rtol max(|y|, |y_new|)`.
+    fn trial_error_norm(&mut self, h: f64) -> f64 {
+        for (((s, a), y), yn) in self
+            .scale
+            .iter_mut()
+            .zip(&self.atol)
+            .zip(&self.y)
+            .zip(&self.y_new)
+        {
+            *s = a + y.abs().max(yn.abs()) * self.rtol;
+        }
+        M::error_norm(&self.k, self.n, h, &self.scale, &mut self.err)
+    }
+
+    /// Accepts the trial step from `t`: the next step's size, `y_new` becomes `y` (the old
+    /// one kept for dense output), the counters; a stop time reached is cleared.
+    fn accept(&mut self, t: f64, trial: Trial, error_norm: f64, n_rejected: usize, nfev0: usize) -> StepReport {
+        let Trial { t_new, h, h_unclipped, stop_reached } = trial;
+        let mut h_abs = h.abs() * accept_factor(error_norm, self.error_exponent, n_rejected > 0);
+        if stop_reached {
+            // A step shortened to land on the stop time says little about the next one:
+            // do not let a sliver step shrink it.
+            h_abs = h_abs.max(h_unclipped);
+        }
+        std::mem::swap(&mut self.y_old, &mut self.y);
+        std::mem::swap(&mut self.y, &mut self.y_new);
+        self.t_old = t;
+        self.t = t_new;
+        self.h_abs = Some(h_abs);
+        self.stats.nsteps += 1;
+        // Dense output over the step: ready now unless the method has extra stages
+        // ([`prepare_dense`](Self::prepare_dense) computes them on demand).
+        self.has_step = true;
+        self.dense_ready = M::C_EXTRA.is_empty();
+        if stop_reached {
+            self.stop_time = None;
+            self.need_f = true;
+        }
+        StepReport { t_old: t, t_new, h, n_rejected, error_norm, nfev: self.stats.nfev - nfev0, stop_reached }
+    }
+}
+
+/// One trial step of [`ExplicitRk::step`]: its end, its size, the size before it was cut to
+/// land on the stop time, and whether it was.
+#[derive(Clone, Copy)]
+struct Trial {
+    t_new: f64,
+    h: f64,
+    h_unclipped: f64,
+    stop_reached: bool,
 }
 
 impl<M: RkMethod> Stepper for ExplicitRk<M> {
@@ -494,7 +529,6 @@ impl<M: RkMethod> ExplicitRk<M> {
     }
 }
 
-/// Which buffer a stage argument is read from.
 /// The checks of an initial state (t0, y0) for a system of dimension `n`: its length, a
 /// finite time, finite values.
 pub(crate) fn check_initial(n: usize, t0: f64, y0: &[f64]) -> Result<(), OdeError> {
@@ -510,6 +544,7 @@ pub(crate) fn check_initial(n: usize, t0: f64, y0: &[f64]) -> Result<(), OdeErro
     Ok(())
 }
 
+/// Which buffer a stage argument is read from.
 #[derive(Clone, Copy)]
 pub(crate) enum Arg {
     Y,
