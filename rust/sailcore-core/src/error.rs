@@ -56,6 +56,20 @@ impl CoreError {
     }
 }
 
+/// An [`CoreError::InvalidInput`] naming `field`, what it expected and what it got.
+pub(crate) fn invalid_input(field: &str, expected: impl Into<String>, got: impl Into<String>) -> CoreError {
+    CoreError::InvalidInput { field: field.to_string(), expected: expected.into(), got: got.into() }
+}
+
+/// `Ok` when `ok`, else an [`CoreError::InvalidInput`] naming `field`.
+pub(crate) fn require(ok: bool, field: &str, expected: &str, got: impl std::fmt::Display) -> Result<(), CoreError> {
+    if ok {
+        Ok(())
+    } else {
+        Err(invalid_input(field, expected, got.to_string()))
+    }
+}
+
 /// Run `f`, catching a panic: `Err(message)` with the panic's message (empty when its
 /// payload is not text) instead of an unwind.  The one panic guard under every entry into
 /// the core from outside Rust: the binding's `guarded` (a panic becomes Python's

@@ -8,6 +8,7 @@
 //! is `docs/formulation.md`; equation numbers in comments refer to the paper.
 
 pub mod batch;
+pub mod beam_fe;
 pub mod body;
 pub mod dynamics;
 pub mod error;

@@ -10,6 +10,7 @@
 //! `θ_z = v'` and `θ_y = −w'` in the element frame.
 
 use nalgebra::Vector3;
+use sailcore_core::beam_fe::hermite_stiffness;
 
 /// Pipe (annulus) section properties.
 #[derive(Clone, Copy, Debug)]
@@ -115,7 +116,9 @@ impl Beam {
         let s = &self.section;
         let ei = s.young * s.inertia;
         let mut k = [[0.0; 12]; 12];
-        let kb = [[12.0, 6.0 * l, -12.0, 6.0 * l], [6.0 * l, 4.0 * l * l, -6.0 * l, 2.0 * l * l], [-12.0, -6.0 * l, 12.0, -6.0 * l], [6.0 * l, 2.0 * l * l, -6.0 * l, 4.0 * l * l]];
+        // The Hermite element in each transverse plane (one definition with the core's
+        // example cantilevers).
+        let kb = hermite_stiffness(l);
         let v_dofs = [1, 5, 7, 11];
         let w_dofs = [2, 4, 8, 10];
         let w_sign = [1.0, -1.0, 1.0, -1.0];
