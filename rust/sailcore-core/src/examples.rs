@@ -275,12 +275,46 @@ const BOOM_DIRS: [[f64; 3]; 4] = [[1.0, 0.0, 0.0], [0.0, 1.0, 0.0], [-1.0, 0.0, 
 /// `tip_mass`, `hub_mass`, `payload_mass`, `mast_length`, `n_modes`, `ei_in_plane`,
 /// `sail_area`).
 pub fn boom_cross(p: &BoomCross) -> Result<ModalBody, CoreError> {
+    let families = boom_families(p)?;
+    let ne = p.n_elements;
+    let n_cols = families.len() * ne * 4;
+    require(p.n_modes <= n_cols, "n_modes", &format!("0 <= n_modes <= {n_cols}"), p.n_modes)?;
+    let frame = BoomFrame::new(p, &families[0]);
+    let n_nodes = frame.nodes.len();
+    let cols = boom_mode_order(&families, p.n_modes);
+    let (modes, rots, omega) = boom_mode_shapes(&families, &cols, ne, n_nodes);
+    let mut probes = vec![("hub".to_string(), 0), ("payload".to_string(), n_nodes - 1)];
+    for k in 0..4 {
+        probes.push((format!("tip{}", k + 1), (k + 1) * ne));
+    }
+    let BoomFrame { nodes, mass, parents, area } = frame;
+    // Viewers draw the booms along the path tree and the rigid mast to the payload.
+    let beams = (1..n_nodes).filter_map(|i| parents[i].map(|j| [j, i])).collect();
+    ModalBody::new(BodyData {
+        nodes,
+        connectivity: Some(Connectivity { beams, ..Default::default() }),
+        mass,
+        modes,
+        omega,
+        rotations: Some(rots),
+        area: Some(area),
+        normals: Some(vec![[0.0, 0.0, 1.0]; n_nodes]),
+        probes,
+        parents: Some(parents),
+        normalize: false,
+        orthonormalize: false,
+        nonlinear: None,
+    })
+}
+
+/// The checked parameters of [`boom_cross`] and its cantilever modes: out of plane, then
+/// (with `in_plane`) in plane.
+fn boom_families(p: &BoomCross) -> Result<Vec<CantileverModes>, CoreError> {
     let (pipe_ei, pipe_mu) = boom_pipe_section();
     let ei = p.ei.unwrap_or(pipe_ei);
     let mu = p.mass_per_length.unwrap_or(pipe_mu);
     let ei_ip = p.ei_in_plane.unwrap_or(ei);
-    let ne = p.n_elements;
-    let l = p.boom_length;
+    let (ne, l) = (p.n_elements, p.boom_length);
     if let (true, Some(v)) = (p.in_plane, p.ei_in_plane) {
         require(v.is_finite() && v > 0.0, "ei_in_plane", "a finite bending stiffness > 0 N m^2", v)?;
     }
@@ -295,39 +329,57 @@ pub fn boom_cross(p: &BoomCross) -> Result<ModalBody, CoreError> {
     if p.in_plane {
         families.push(cantilever_fe(l, ne, ei_ip, mu, p.tip_mass).map_err(|e| rename(e, "length", "boom_length"))?);
     }
-    let n_cols = families.len() * ne * 4;
-    require(p.n_modes <= n_cols, "n_modes", &format!("0 <= n_modes <= {n_cols}"), p.n_modes)?;
-    let fe = &families[0];
-    let n_nodes = 4 * ne + 2;
-    let mut nodes = vec![[0.0; 3]; n_nodes];
-    let mut mass = vec![0.0; n_nodes];
-    let mut parents: Vec<Option<usize>> = vec![None; n_nodes];
-    let mut area = vec![0.0; n_nodes];
-    mass[0] = p.hub_mass + 4.0 * fe.mass[0];
-    let mut trib = vec![l / ne as f64; ne];
-    trib[ne - 1] *= 0.5;
-    let trib_sum: f64 = trib.iter().sum();
-    let total_area = p.sail_area.unwrap_or(2.0 * l.powf(2.0));
-    for (k, d) in BOOM_DIRS.iter().enumerate() {
-        for (j, t) in trib.iter().enumerate() {
-            let i = 1 + k * ne + j;
-            let s = fe.s[j + 1];
-            nodes[i] = [s * d[0], s * d[1], s * d[2]];
-            mass[i] = fe.mass[j + 1];
-            parents[i] = Some(if j == 0 { 0 } else { i - 1 });
-            area[i] = total_area / 4.0 * t / trib_sum;
-        }
-    }
-    nodes[n_nodes - 1] = [0.0, 0.0, p.mast_length];
-    mass[n_nodes - 1] = p.payload_mass;
-    parents[n_nodes - 1] = Some(0);
+    Ok(families)
+}
 
-    // Candidates (family, mode j, pattern), sorted as numpy does in the reference:
-    // key (round(Ω, 9), j, family, pattern), the rounding being numpy's rint(Ω·1e9)/1e9.
+/// The nodes of [`boom_cross`] (N = 4 n_elements + 2) and what does not depend on the
+/// modes: positions (m), lumped masses (kg), the path tree, pressure areas (m²).
+struct BoomFrame {
+    nodes: Vec<[f64; 3]>,
+    mass: Vec<f64>,
+    parents: Vec<Option<usize>>,
+    area: Vec<f64>,
+}
+
+impl BoomFrame {
+    /// The hub, the four booms of the cantilever `fe` and the payload.
+    fn new(p: &BoomCross, fe: &CantileverModes) -> BoomFrame {
+        let (ne, l) = (p.n_elements, p.boom_length);
+        let n_nodes = 4 * ne + 2;
+        let mut nodes = vec![[0.0; 3]; n_nodes];
+        let mut mass = vec![0.0; n_nodes];
+        let mut parents: Vec<Option<usize>> = vec![None; n_nodes];
+        let mut area = vec![0.0; n_nodes];
+        mass[0] = p.hub_mass + 4.0 * fe.mass[0];
+        let mut trib = vec![l / ne as f64; ne];
+        trib[ne - 1] *= 0.5;
+        let trib_sum: f64 = trib.iter().sum();
+        let total_area = p.sail_area.unwrap_or(2.0 * l.powf(2.0));
+        for (k, d) in BOOM_DIRS.iter().enumerate() {
+            for (j, t) in trib.iter().enumerate() {
+                let i = 1 + k * ne + j;
+                let s = fe.s[j + 1];
+                nodes[i] = [s * d[0], s * d[1], s * d[2]];
+                mass[i] = fe.mass[j + 1];
+                parents[i] = Some(if j == 0 { 0 } else { i - 1 });
+                area[i] = total_area / 4.0 * t / trib_sum;
+            }
+        }
+        nodes[n_nodes - 1] = [0.0, 0.0, p.mast_length];
+        mass[n_nodes - 1] = p.payload_mass;
+        parents[n_nodes - 1] = Some(0);
+        BoomFrame { nodes, mass, parents, area }
+    }
+}
+
+/// The first `n_modes` candidates (Ω, family, mode j, pattern), sorted as numpy does in the
+/// reference: key (round(Ω, 9), j, family, pattern), the rounding being numpy's
+/// rint(Ω·1e9)/1e9.
+fn boom_mode_order(families: &[CantileverModes], n_modes: usize) -> Vec<(f64, usize, usize, usize)> {
     let round9 = |x: f64| (x * 1e9).round_ties_even() / 1e9;
-    let mut cols: Vec<(f64, usize, usize, usize)> = Vec::with_capacity(n_cols);
+    let mut cols: Vec<(f64, usize, usize, usize)> = Vec::with_capacity(families.len() * families[0].n_elements() * 4);
     for (fam, f) in families.iter().enumerate() {
-        for j in 0..ne {
+        for j in 0..f.n_elements() {
             for pat in 0..4 {
                 cols.push((f.omega[j], fam, j, pat));
             }
@@ -336,8 +388,15 @@ pub fn boom_cross(p: &BoomCross) -> Result<ModalBody, CoreError> {
     cols.sort_by(|a, b| {
         round9(a.0).total_cmp(&round9(b.0)).then(a.2.cmp(&b.2)).then(a.1.cmp(&b.1)).then(a.3.cmp(&b.3))
     });
-    cols.truncate(p.n_modes);
-    let n = p.n_modes;
+    cols.truncate(n_modes);
+    cols
+}
+
+/// Modes and rotations ([`BodyData`] layout, `n_nodes` × 3 × cols) and frequencies of the
+/// chosen candidates `cols`: pattern c_k of the cantilever mode j on boom k, deflecting
+/// along b_k (e_z for the out-of-plane family, e_z × d_k in plane), rotating about d_k × b_k.
+fn boom_mode_shapes(families: &[CantileverModes], cols: &[(f64, usize, usize, usize)], ne: usize, n_nodes: usize) -> (Vec<f64>, Vec<f64>, Vec<f64>) {
+    let n = cols.len();
     let patterns = boom_patterns();
     let ez = [0.0, 0.0, 1.0];
     let mut modes = vec![0.0; n_nodes * 3 * n];
@@ -360,27 +419,7 @@ pub fn boom_cross(p: &BoomCross) -> Result<ModalBody, CoreError> {
             }
         }
     }
-    let mut probes = vec![("hub".to_string(), 0), ("payload".to_string(), n_nodes - 1)];
-    for k in 0..4 {
-        probes.push((format!("tip{}", k + 1), (k + 1) * ne));
-    }
-    // Viewers draw the booms along the path tree and the rigid mast to the payload.
-    let beams = (1..n_nodes).filter_map(|i| parents[i].map(|j| [j, i])).collect();
-    ModalBody::new(BodyData {
-        nodes,
-        connectivity: Some(Connectivity { beams, ..Default::default() }),
-        mass,
-        modes,
-        omega,
-        rotations: Some(rots),
-        area: Some(area),
-        normals: Some(vec![ez; n_nodes]),
-        probes,
-        parents: Some(parents),
-        normalize: false,
-        orthonormalize: false,
-        nonlinear: None,
-    })
+    (modes, rots, omega)
 }
 
 // ---------------------------------------------------------------------------------------
@@ -422,84 +461,26 @@ pub fn try_skewed_cross(n_modes: usize, per_boom: usize, length: f64) -> Result<
     let bytes = crate::limits::f64_bytes(n_nodes64, 6u64.saturating_mul(n_modes as u64).saturating_add(8)).saturating_mul(3);
     let field = if (n_modes as u64) > n_nodes64 { "n_modes" } else { "per_boom" };
     crate::limits::check_bytes(field, format!("{n_nodes64} nodes x {n_modes} modes"), bytes)?;
-    let mut nodes = vec![[0.0, 0.0, 0.0], [0.0, 0.0, 2.0]];
-    let mut mass = vec![50.0, 200.0];
-    let dirs = [[1.0, 0.0], [0.0, 1.0], [-1.0, 0.0], [0.0, -1.0]];
-    let mut probes = vec![("hub".to_string(), 0)];
-    for (b, d) in dirs.iter().enumerate() {
-        for j in 1..=per_boom {
-            let s = length * j as f64 / per_boom as f64;
-            // Booms rise slightly out of the plane (a shallow cone, 0.05 and 0.02 rad) and
-            // the +y boom leans 0.1 rad towards −x, so no term vanishes by symmetry.
-            let lean = if b == 1 { -0.1 * s } else { 0.0 };
-            let rise = if b % 2 == 0 { 0.05 } else { 0.02 } * s;
-            // The −x boom runs 0.5 m off the axis: its path is not radial.
-            let offset = if b == 2 { 0.5 } else { 0.0 };
-            nodes.push([d[0] * s + lean, d[1] * s + offset, rise]);
-            mass.push(if j == per_boom { 1.0 } else { 0.5 });
-        }
-        probes.push((format!("tip{}", b + 1), nodes.len() - 1));
-    }
+    let (nodes, mass, probes) = skewed_cross_nodes(per_boom, length);
     let n_nodes = nodes.len();
-    // Candidate shapes: mode k bends boom b by c_kb (1 − cos(κ_k s/L)) out of plane, plus
-    // an in-plane component for k odd; the payload and hub stay fixed.
-    let shape = |k: usize, i: usize| -> ([f64; 3], [f64; 3]) {
-        if i < 2 {
-            return ([0.0; 3], [0.0; 3]);
-        }
-        let b = (i - 2) / per_boom;
-        let j = (i - 2) % per_boom + 1;
-        let xi = j as f64 / per_boom as f64;
-        let d = dirs[b];
-        let amp = ((k * 7 + b * 3) as f64 * 0.9).sin() + if b == k % 4 { 1.5 } else { 0.2 };
-        let wave = (k / 4 + 1) as f64 * std::f64::consts::FRAC_PI_2;
-        let w = amp * (1.0 - (wave * xi).cos());
-        let dw = amp * wave * (wave * xi).sin() / length;
-        let inplane = if k % 2 == 1 { 0.3 * amp * xi.powi(2) } else { 0.0 };
-        let dv = if k % 2 == 1 { 0.6 * amp * xi / length } else { 0.0 };
-        // Transverse in-plane direction (−d_y, d_x).
-        let u = [-d[1] * inplane, d[0] * inplane, w];
-        // Slopes: along the boom direction d, θ = d × (dw/ds e_z + dv/ds t) per FE convention.
-        let th = [d[1] * dw, -d[0] * dw, dv];
-        (u, th)
-    };
     let mut modes = vec![0.0; n_nodes * 3 * n_modes];
     let mut rots = vec![0.0; n_nodes * 3 * n_modes];
     for k in 0..n_modes {
         for i in 0..n_nodes {
-            let (u, th) = shape(k, i);
+            let (u, th) = skewed_cross_shape(k, i, per_boom, length);
             for a in 0..3 {
                 modes[(i * 3 + a) * n_modes + k] = u[a];
                 rots[(i * 3 + a) * n_modes + k] = th[a];
             }
         }
     }
-    // Mass Gram-Schmidt (modified), applied to translations and rotations alike.
-    let dot = |m: &[f64], k: usize, l: usize| -> f64 {
-        (0..n_nodes).map(|i| mass[i] * (0..3).map(|a| m[(i * 3 + a) * n_modes + k] * m[(i * 3 + a) * n_modes + l]).sum::<f64>()).sum()
-    };
-    for k in 0..n_modes {
-        let norm0 = dot(&modes, k, k).sqrt();
-        for l in 0..k {
-            let c = dot(&modes, k, l);
-            for idx in 0..n_nodes * 3 {
-                modes[idx * n_modes + k] -= c * modes[idx * n_modes + l];
-                rots[idx * n_modes + k] -= c * rots[idx * n_modes + l];
-            }
-        }
-        let norm = dot(&modes, k, k).sqrt();
-        if !(norm > 1e-6 * norm0) {
-            return Err(invalid(
-                "n_modes",
-                format!("at most {k} modes for per_boom = {per_boom} (the synthetic shapes beyond are linearly dependent)"),
-                n_modes.to_string(),
-            ));
-        }
-        for idx in 0..n_nodes * 3 {
-            modes[idx * n_modes + k] /= norm;
-            rots[idx * n_modes + k] /= norm;
-        }
-    }
+    mass_gram_schmidt(&mass, &mut modes, &mut rots, n_modes).map_err(|k| {
+        invalid(
+            "n_modes",
+            format!("at most {k} modes for per_boom = {per_boom} (the synthetic shapes beyond are linearly dependent)"),
+            n_modes.to_string(),
+        )
+    })?;
     let omega = (0..n_modes).map(|k| 0.05 * (1.0 + k as f64)).collect();
     let area = (0..n_nodes).map(|i| if i < 2 { 0.0 } else { 1.0 }).collect();
     let tree = crate::body::default_parents(&nodes.iter().map(|p| nalgebra::Vector3::from(*p)).collect::<Vec<_>>(), Some(0));
@@ -515,6 +496,84 @@ pub fn try_skewed_cross(n_modes: usize, per_boom: usize, length: f64) -> Result<
         ..Default::default()
     })
     .map_err(|e| rename(e, "modes", "n_modes"))
+}
+
+/// The boom directions of [`skewed_cross`] in the plane: +x, +y, −x, −y.
+const SKEWED_DIRS: [[f64; 2]; 4] = [[1.0, 0.0], [0.0, 1.0], [-1.0, 0.0], [0.0, -1.0]];
+
+/// The nodes (m), masses (kg) and probes of [`skewed_cross`]: hub, payload, then the booms.
+fn skewed_cross_nodes(per_boom: usize, length: f64) -> (Vec<[f64; 3]>, Vec<f64>, Vec<(String, usize)>) {
+    let mut nodes = vec![[0.0, 0.0, 0.0], [0.0, 0.0, 2.0]];
+    let mut mass = vec![50.0, 200.0];
+    let mut probes = vec![("hub".to_string(), 0)];
+    for (b, d) in SKEWED_DIRS.iter().enumerate() {
+        for j in 1..=per_boom {
+            let s = length * j as f64 / per_boom as f64;
+            // Booms rise slightly out of the plane (a shallow cone, 0.05 and 0.02 rad) and
+            // the +y boom leans 0.1 rad towards −x, so no term vanishes by symmetry.
+            let lean = if b == 1 { -0.1 * s } else { 0.0 };
+            let rise = if b % 2 == 0 { 0.05 } else { 0.02 } * s;
+            // The −x boom runs 0.5 m off the axis: its path is not radial.
+            let offset = if b == 2 { 0.5 } else { 0.0 };
+            nodes.push([d[0] * s + lean, d[1] * s + offset, rise]);
+            mass.push(if j == per_boom { 1.0 } else { 0.5 });
+        }
+        probes.push((format!("tip{}", b + 1), nodes.len() - 1));
+    }
+    (nodes, mass, probes)
+}
+
+/// The candidate shape k of [`skewed_cross`] at node i: (translation, rotation) per unit q.
+/// It bends boom b by c_kb (1 − cos(κ_k s/L)) out of plane, plus an in-plane component for
+/// k odd; the payload and hub stay fixed.
+fn skewed_cross_shape(k: usize, i: usize, per_boom: usize, length: f64) -> ([f64; 3], [f64; 3]) {
+    if i < 2 {
+        return ([0.0; 3], [0.0; 3]);
+    }
+    let b = (i - 2) / per_boom;
+    let j = (i - 2) % per_boom + 1;
+    let xi = j as f64 / per_boom as f64;
+    let d = SKEWED_DIRS[b];
+    let amp = ((k * 7 + b * 3) as f64 * 0.9).sin() + if b == k % 4 { 1.5 } else { 0.2 };
+    let wave = (k / 4 + 1) as f64 * std::f64::consts::FRAC_PI_2;
+    let w = amp * (1.0 - (wave * xi).cos());
+    let dw = amp * wave * (wave * xi).sin() / length;
+    let inplane = if k % 2 == 1 { 0.3 * amp * xi.powi(2) } else { 0.0 };
+    let dv = if k % 2 == 1 { 0.6 * amp * xi / length } else { 0.0 };
+    // Transverse in-plane direction (−d_y, d_x).
+    let u = [-d[1] * inplane, d[0] * inplane, w];
+    // Slopes: along the boom direction d, θ = d × (dw/ds e_z + dv/ds t) per FE convention.
+    let th = [d[1] * dw, -d[0] * dw, dv];
+    (u, th)
+}
+
+/// Modified Gram-Schmidt of the `n_modes` columns of `modes` (n_nodes × 3 × n_modes) in the
+/// lumped-mass inner product, the same combinations applied to `rots`.  `Err(k)`: column k
+/// is (numerically) dependent on the ones before it.
+fn mass_gram_schmidt(mass: &[f64], modes: &mut [f64], rots: &mut [f64], n_modes: usize) -> Result<(), usize> {
+    let n_nodes = mass.len();
+    let dot = |m: &[f64], k: usize, l: usize| -> f64 {
+        (0..n_nodes).map(|i| mass[i] * (0..3).map(|a| m[(i * 3 + a) * n_modes + k] * m[(i * 3 + a) * n_modes + l]).sum::<f64>()).sum()
+    };
+    for k in 0..n_modes {
+        let norm0 = dot(modes, k, k).sqrt();
+        for l in 0..k {
+            let c = dot(modes, k, l);
+            for idx in 0..n_nodes * 3 {
+                modes[idx * n_modes + k] -= c * modes[idx * n_modes + l];
+                rots[idx * n_modes + k] -= c * rots[idx * n_modes + l];
+            }
+        }
+        let norm = dot(modes, k, k).sqrt();
+        if !(norm > 1e-6 * norm0) {
+            return Err(k);
+        }
+        for idx in 0..n_nodes * 3 {
+            modes[idx * n_modes + k] /= norm;
+            rots[idx * n_modes + k] /= norm;
+        }
+    }
+    Ok(())
 }
 
 /// The (unnormalised) exact first bending mode of a uniform clamped-free beam of `length`
