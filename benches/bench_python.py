@@ -87,9 +87,11 @@ def main(argv=None):
         sim.set_state(**rest)
         return sim.run(t_end, rtol=RTOL, atol=ATOL, t_eval=t_eval, method=method)
 
+    options = sailcore._core.RunOptions(rtol=RTOL, atol=ATOL, t_eval=[t_end])
+
     def core_run():
         sim.set_state(**rest)
-        return sim._core.run(t_end, rtol=RTOL, atol=ATOL, t_eval=[t_end])
+        return sim._core.run(t_end, options)
 
     w_sc, c_sc, res = timed(sailcore_run, reps)
     w_core, _, _ = timed(core_run, reps)

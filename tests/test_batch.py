@@ -1,5 +1,7 @@
 """sailcore.run_batch: many runs of one model in parallel in Rust."""
 
+import pickle
+
 import numpy as np
 import pytest
 
@@ -85,3 +87,52 @@ def test_method_dop853_gives_the_rk45_answer_in_fewer_evaluations(body):
         sailcore.run_batch(sim, states, 1.0, method="LSODA")
     with pytest.raises(ValueError, match="method"):
         sim.run(1.0, method="rk45")
+
+
+def test_run_options_are_checked_once_naming_the_keyword_and_pickle():
+    from sailcore import _core
+
+    opts = _core.RunOptions(rtol=1e-8, atol=1e-11, t_eval=[0.0, 1.0, 2.5], max_step=0.5, first_step=1e-3, max_steps=77,
+                            method="DOP853")
+    fields = ("rtol", "atol", "max_step", "first_step", "max_steps", "method")
+    assert [getattr(opts, k) for k in fields] == [1e-8, 1e-11, 0.5, 1e-3, 77, "DOP853"]
+    assert opts.t_eval.tolist() == [0.0, 1.0, 2.5]
+    default = _core.RunOptions()
+    assert [getattr(default, k) for k in fields] == [1e-6, 1e-9, None, None, None, "RK45"] and default.t_eval is None
+    back = pickle.loads(pickle.dumps(opts))
+    assert [getattr(back, k) for k in fields] == [getattr(opts, k) for k in fields]
+    assert back.t_eval.tolist() == opts.t_eval.tolist()
+    with pytest.raises(AttributeError):
+        opts.rtol = 1.0  # frozen
+    for kw, name in (({"rtol": 0.0}, "rtol"), ({"atol": float("nan")}, "atol"), ({"max_steps": 0}, "max_steps"),
+                     ({"method": "rk4"}, "method"), ({"t_eval": [[0.0, 1.0]]}, "t_eval")):
+        with pytest.raises(sailcore.InputError, match=f"^invalid {name}: "):
+            _core.RunOptions(**kw)
+    # The same keywords through Simulator.run, run_batch and sweep are read by this one object.
+    with pytest.raises(sailcore.InputError, match="^invalid atol: "):
+        sailcore.sweep([sailcore.sweeps.Case(examples.skewed_cross(), t_end=1.0)], atol=-1.0)
+    with pytest.raises(TypeError, match="^invalid max_steps: "):
+        sailcore.run_batch(examples.skewed_cross(), [{}], 1.0, max_steps=2.0)
+
+
+def test_a_batch_without_a_simulator_runs_each_run_on_its_model(body):
+    from sailcore import _core
+
+    a = sailcore.Model(body, loads=(sailcore.SolarPressure(),))
+    b = sailcore.Model(examples.skewed_cross(2, 4, 10.0), formulation="conventional")
+    opts = _core.RunOptions(rtol=1e-8, atol=1e-10, t_eval=[0.0, 5.0, 10.0])
+    out = _core.run_batch(None, [{"q": [0.01, 0.0, 0.0]}, {"omega": [0.0, 1e-3, 0.0]}], 10.0, opts, models=[a, b])
+    for tr, model, state in zip(out, (a, b), ({"q": [0.01, 0.0, 0.0]}, {"omega": [0.0, 1e-3, 0.0]})):
+        alone = sailcore.Simulator(model)
+        alone.set_state(**state)
+        ref = alone.run(10.0, rtol=1e-8, atol=1e-10, t_eval=[0.0, 5.0, 10.0])
+        for k in ("t", "position", "velocity", "quaternion", "omega", "q", "qdot", "energy", "angular_momentum"):
+            assert np.array_equal(getattr(tr, k), getattr(ref, k)), k
+    with pytest.raises(sailcore.InputError, match=r"models\[1\]: expected a sailcore.Model \(no simulator given\)") as e:
+        _core.run_batch(None, [{}, {}], 1.0, models=[a, None])
+    assert e.value.index == 1
+    with pytest.raises(sailcore.InputError, match="invalid models: "):
+        _core.run_batch(None, [{}], 1.0)
+    with pytest.raises(sailcore.InputError, match="invalid models: expected 2 entries"):
+        _core.run_batch(None, [{}, {}], 1.0, models=[a])
+    assert _core.run_batch(None, [], 1.0, models=[]) == []

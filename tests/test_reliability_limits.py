@@ -187,7 +187,8 @@ def test_a_cancel_token_stops_a_batch_from_another_thread(body):
     threading.Timer(0.3, token.cancel).start()
     t0 = time.perf_counter()
     with pytest.raises(KeyboardInterrupt, match="cancelled"):
-        sailcore._core.run_batch(sim._core, [{}, {}], 1e9, rtol=1e-12, atol=1e-14, n_threads=1, cancel=token)
+        sailcore._core.run_batch(sim._core, [{}, {}], 1e9, sailcore._core.RunOptions(rtol=1e-12, atol=1e-14), n_threads=1,
+                                 cancel=token)
     assert time.perf_counter() - t0 < 2.0 and token.cancelled
 
 

@@ -8,7 +8,7 @@ import numpy.typing as npt
 __all__ = [
     "SailcoreError", "InputError", "IntegrationError", "SingularMassError", "StructuralError",
     "PAPER_PRESSURE", "SOLAR_LUMINOSITY", "SPEED_OF_LIGHT",
-    "ModalBody", "MassProperties", "SolarPressure", "PointForce", "StiffnessTable", "Model", "Simulator", "LinearModel", "CancelToken",
+    "ModalBody", "MassProperties", "SolarPressure", "PointForce", "StiffnessTable", "Model", "RunOptions", "Simulator", "LinearModel", "CancelToken",
     "Trajectory", "SquareSail", "StructuralResult", "FilmStress", "attitude_matrices", "lumped_masses", "run_batch", "batch_thread_count",
     "example_boom_cross", "example_cantilever_beam", "example_skewed_cross",
     "fmu_archive",
@@ -264,6 +264,35 @@ class LinearModel:
     def to_statespace(self) -> Any: ...
 
 @final
+class RunOptions:
+    def __new__(
+        cls,
+        *,
+        rtol: float = 1e-6,
+        atol: float = 1e-9,
+        t_eval: Optional[npt.ArrayLike] = None,
+        max_step: Optional[float] = None,
+        first_step: Optional[float] = None,
+        max_steps: Optional[int] = None,
+        method: str = "RK45",
+    ) -> "RunOptions": ...
+    @property
+    def rtol(self) -> float: ...
+    @property
+    def atol(self) -> float: ...
+    @property
+    def t_eval(self) -> Optional[np.ndarray]: ...
+    @property
+    def max_step(self) -> Optional[float]: ...
+    @property
+    def first_step(self) -> Optional[float]: ...
+    @property
+    def max_steps(self) -> Optional[int]: ...
+    @property
+    def method(self) -> str: ...
+    def __reduce__(self) -> tuple[Any, tuple[Any, ...]]: ...
+
+@final
 class Simulator:
     def __new__(
         cls,
@@ -306,14 +335,8 @@ class Simulator:
     def run(
         self,
         t_end: float,
+        options: Optional[RunOptions] = None,
         *,
-        rtol: float = 1e-6,
-        atol: float = 1e-9,
-        t_eval: Optional[npt.ArrayLike] = None,
-        max_step: Optional[float] = None,
-        first_step: Optional[float] = None,
-        max_steps: Optional[int] = None,
-        method: str = "RK45",
         progress: Optional[Callable[[float], Any]] = None,
     ) -> Trajectory: ...
     def step(
@@ -468,17 +491,11 @@ class SquareSail:
 def attitude_matrices(quaternions: npt.ArrayLike) -> np.ndarray: ...
 def lumped_masses(n_nodes: int, elements: Sequence[tuple[str, Sequence[int], Sequence[float]]]) -> tuple[np.ndarray, np.ndarray]: ...
 def run_batch(
-    simulator: Simulator,
+    simulator: Optional[Simulator],
     initial_states: Any,
     t_end: Union[float, npt.ArrayLike],
+    options: Optional[RunOptions] = None,
     *,
-    rtol: float = 1e-6,
-    atol: float = 1e-9,
-    t_eval: Optional[npt.ArrayLike] = None,
-    max_step: Optional[float] = None,
-    first_step: Optional[float] = None,
-    max_steps: Optional[int] = None,
-    method: str = "RK45",
     controls: Optional[Sequence[dict[str, Any]]] = None,
     n_threads: int = ...,  # 0
     models: Optional[Sequence[Optional[Model]]] = None,

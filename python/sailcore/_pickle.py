@@ -1,4 +1,4 @@
-"""Rebuilders of the core's frozen objects for pickle (``__reduce__`` of ModalBody and Model):
+"""Rebuilders of the core's frozen objects for pickle (``__reduce__`` of ModalBody, Model and RunOptions):
 a pickled body is its constructor arrays, validated again when it is loaded."""
 
 from __future__ import annotations
@@ -20,3 +20,9 @@ def body(arrays: dict):
 def model(body, formulation: str, loads: tuple, stiffness_table, damping=None):
     """A Model from its body, formulation, loads, stiffness table and damping ratios."""
     return _core.Model(body, formulation=formulation, loads=loads, stiffness_table=stiffness_table, damping=damping)
+
+
+def run_options(rtol, atol, t_eval, max_step, first_step, max_steps, method):
+    """A RunOptions from its keywords (a sweep ships it to its executor's workers)."""
+    return _core.RunOptions(rtol=rtol, atol=atol, t_eval=t_eval, max_step=max_step, first_step=first_step,
+                            max_steps=max_steps, method=method)

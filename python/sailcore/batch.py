@@ -14,7 +14,7 @@ from . import _core
 from ._core import ModalBody
 from . import progress as _progress
 from .result import Result
-from .simulator import Simulator
+from .simulator import Simulator, _run_options
 
 __all__ = ["run_batch", "BatchResults"]
 
@@ -101,36 +101,39 @@ def run_batch(
         raise TypeError(f"invalid simulator_or_body: expected a sailcore.Simulator or ModalBody, got {type(simulator_or_body).__name__}")
     if n_threads is not None and (isinstance(n_threads, bool) or not isinstance(n_threads, int) or n_threads < 1):
         raise ValueError(f"invalid n_threads: expected an integer >= 1 or None, got {n_threads!r}")
+    options = _run_options(rtol=rtol, atol=atol, t_eval=t_eval, max_step=max_step, first_step=first_step,
+                           max_steps=max_steps, method=method)
     with _progress.task(progress, total=100.0, desc="run_batch", unit="%") as bar:
-        results = _run(sim, initial_states, t_end, rtol=rtol, atol=atol, t_eval=t_eval, max_step=max_step,
-                       first_step=first_step, max_steps=max_steps, method=method, controls=controls, n_threads=n_threads,
-                       models=models, loads_per_run=loads_per_run, progress=bar)
+        results = _run(sim, initial_states, t_end, options, controls=controls, n_threads=n_threads, models=models,
+                       loads_per_run=loads_per_run, progress=bar)
     for err in results.errors:
         if err is not None:
             raise err
     return results
 
 
-def _run(sim: Simulator, initial_states, t_end, *, controls, n_threads, models, loads_per_run, progress=None, cancel=None,
-         **run_options) -> BatchResults:
-    """``run_batch`` on a Simulator without raising a run's numerical failure: it is kept in
-    ``errors`` (with ``.index``, ``.t``, ``.result``, ``.results``).  ``progress``: None or
-    a callable f(fraction of all runs' simulated time)."""
+def _run(sim: Simulator | None, initial_states, t_end, options: _core.RunOptions, *, controls, n_threads, models,
+         loads_per_run, progress=None, cancel=None) -> BatchResults:
+    """``run_batch`` with its ``options`` built, without raising a run's numerical failure: it
+    is kept in ``errors`` (with ``.index``, ``.t``, ``.result``, ``.results``).  ``sim``: the
+    runs' default model and state, or None when ``models`` names every run's (a sweep).
+    ``progress``: None or a callable f(fraction of all runs' simulated time)."""
     models = None if models is None else list(models)
-    formulations = ([sim.formulation if m is None else getattr(m, "formulation", sim.formulation) for m in models]
-                    if models is not None else None)
+
+    def formulation(i: int) -> str:
+        m = None if models is None or i >= len(models) else models[i]
+        return sim.formulation if m is None else getattr(m, "formulation", None) or sim.formulation
+
     try:
         trajectories = _core.run_batch(
-            sim._core, initial_states, t_end, **run_options,
+            None if sim is None else sim._core, initial_states, t_end, options,
             controls=None if controls is None else list(controls), n_threads=0 if n_threads is None else n_threads,
             models=models, loads=None if loads_per_run is None else list(loads_per_run), progress=progress, cancel=cancel,
         )
     except KeyboardInterrupt as e:  # Ctrl-C: every run's samples up to where it stopped
-        e.results = [Result._from_trajectory(tr, formulations[i] if formulations else sim.formulation)
-                     for i, tr in enumerate(getattr(e, "trajectories", ()))]
+        e.results = [Result._from_trajectory(tr, formulation(i)) for i, tr in enumerate(getattr(e, "trajectories", ()))]
         raise
-    results = BatchResults([Result._from_trajectory(tr, formulations[i] if formulations else sim.formulation)
-                            for i, tr in enumerate(trajectories)],
+    results = BatchResults([Result._from_trajectory(tr, formulation(i)) for i, tr in enumerate(trajectories)],
                            _core.batch_thread_count(len(trajectories), 0 if n_threads is None else n_threads),
                            [tr.error for tr in trajectories])
     for i, err in enumerate(results.errors):

@@ -46,14 +46,26 @@ _GUESSES = {
 }
 
 
-def _warn_if_tree_guessed(model) -> None:
+def _model_warnings(model, stacklevel: int) -> None:
+    """What a run of ``model`` warns about before it starts (``stacklevel`` as ``warnings.warn``'s
+    from the caller): a fitted nonlinear body under another formulation, which ignores the fit,
+    and a foreshortening model on a guessed path tree."""
+    if model.body.is_nonlinear and model.formulation != "nonlinear":
+        # the fit would silently do nothing: only the basis' modes and Ω are used
+        warnings.warn(f"the body carries the nonlinear terms of a fit, which the {model.formulation!r} formulation "
+                      f"ignores (it uses the body's modes and frequencies only): pass formulation='nonlinear' to "
+                      f"use them", UserWarning, stacklevel=stacklevel + 1)
+    _warn_if_tree_guessed(model, stacklevel + 1)
+
+
+def _warn_if_tree_guessed(model, stacklevel: int) -> None:
     """``GuessedPathTreeWarning`` for a foreshortening ``model`` whose body's tree was guessed."""
     how = model.body.parents_guessed
     if model.formulation == "foreshortening" and how is not None:
         warnings.warn(f"the foreshortening formulation integrates along the path tree of {model.body!r}, which was "
                       f"guessed {_GUESSES.get(how, how)} (parents_guessed={how!r}); pass ModalBody(..., parents=) "
                       f"from the structural model (or sailcore import a file that keeps them) if the guess is not "
-                      f"the structure's load paths", GuessedPathTreeWarning, stacklevel=3)
+                      f"the structure's load paths", GuessedPathTreeWarning, stacklevel=stacklevel + 1)
 
 
 def _check_fitted_range(q, fitted_range) -> None:
@@ -120,6 +132,18 @@ def _not_bool(name: str, value) -> None:
     """A count given as True/False is a mistake (True would run as 1): TypeError naming it."""
     if isinstance(value, bool):
         raise TypeError(f"invalid {name}: expected an integer, got bool {value!r}")
+
+
+def _run_options(*, rtol=1e-6, atol=1e-9, t_eval=None, max_step=None, first_step=None, max_steps=None,
+                 method="RK45") -> "_core.RunOptions":
+    """The run keywords of :meth:`Simulator.run` (and of ``run_batch`` and ``sweep``) as the one
+    ``_core.RunOptions`` the binding takes, checked once here; a TypeError names the keyword."""
+    _not_bool("max_steps", max_steps)
+    try:
+        return _core.RunOptions(rtol=rtol, atol=atol, t_eval=t_eval, max_step=max_step, first_step=first_step,
+                                max_steps=max_steps, method=method)
+    except TypeError as e:
+        raise _named(e) from None
 
 
 class _instance_or_class:
@@ -228,12 +252,7 @@ class Simulator:
             raise TypeError(f"invalid body: expected a sailcore.ModalBody or Model, got {type(body).__name__}")
         self.model = model
         self._fitted_range = model.body.fitted_range if model.formulation == "nonlinear" else None
-        if model.body.is_nonlinear and model.formulation != "nonlinear":
-            # the fit would silently do nothing: only the basis' modes and Ω are used
-            warnings.warn(f"the body carries the nonlinear terms of a fit, which the {model.formulation!r} formulation "
-                          f"ignores (it uses the body's modes and frequencies only): pass formulation='nonlinear' to "
-                          f"use them", UserWarning, stacklevel=2)
-        _warn_if_tree_guessed(model)
+        _model_warnings(model, stacklevel=2)
         self._prescribed = {k: v for k, v in (("prescribed_omega", prescribed_omega), ("prescribed_omega_dot", prescribed_omega_dot),
                                               ("prescribed_acceleration", prescribed_acceleration)) if v is not None}
         self._core = _core.Simulator(model, prescribed_omega=prescribed_omega, prescribed_omega_dot=prescribed_omega_dot,
@@ -314,7 +333,8 @@ class Simulator:
         ``message``)."""
         from . import progress as _progress
 
-        _not_bool("max_steps", max_steps)
+        options = _run_options(rtol=rtol, atol=atol, t_eval=t_eval, max_step=max_step, first_step=first_step,
+                               max_steps=max_steps, method=method)
         t0 = self._core.t
         held = self._core.controls
         try:
@@ -324,8 +344,7 @@ class Simulator:
         bar = _progress.bar(progress, total=span if span and span > 0 else None,
                             desc=f"Simulator.run ({self.formulation})", unit="s")
         try:
-            tr = self._core.run(t_end, rtol=rtol, atol=atol, t_eval=t_eval, max_step=max_step, first_step=first_step,
-                                max_steps=max_steps, method=method, progress=bar)
+            tr = self._core.run(t_end, options, progress=bar)
         except (IntegrationError, KeyboardInterrupt, SystemExit) as e:  # the samples reached come along
             if bar is not None:
                 bar.close(False)

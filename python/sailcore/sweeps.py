@@ -43,7 +43,7 @@ from . import progress as _progress
 from ._core import InputError, ModalBody, Model, PointForce, SolarPressure, StiffnessTable
 from .loads import PAPER_PRESSURE
 from .result import Result
-from .simulator import Simulator, _table
+from .simulator import _model_warnings, _run_options, _table
 from .structure import SquareSail, default_sail
 
 __all__ = ["Case", "SailStructure", "SweepResult", "FixedModesWarning", "grid", "monte_carlo", "from_scenario", "sweep"]
@@ -391,19 +391,18 @@ def _in_parallel(f: Callable, items: list, n_threads: int | None, progress: Call
     return out
 
 
-def _run_local(cases: Sequence[Case], options: dict, n_threads: int | None, progress: Callable | None = None,
+def _run_local(cases: Sequence[Case], options: _core.RunOptions, n_threads: int | None, progress: Callable | None = None,
                cancel=None) -> batch.BatchResults:
     """All ``cases`` in one Rust batch: one model per distinct (body, formulation, table,
-    damping), the loads of each case on it (``run_batch(models=, loads_per_run=)``).
-    ``progress(fraction)``: the FE analyses of the structures not yet built count for the
-    first half, the batch for the rest."""
+    damping), built here (the one place a sweep de-duplicates), each case's loads on it when
+    they are not that model's own (``run_batch(models=, loads_per_run=)``; the core's batch
+    puts them on the model, once per distinct loads object).  ``progress(fraction)``: the FE
+    analyses of the structures not yet built count for the first half, the batch for the rest."""
     # The structures' FE analyses first, side by side (each once per process).
     structures = list(dict.fromkeys(c.body for c in cases if isinstance(c.body, SailStructure)))
     split = 0.5 if structures else 0.0
     _in_parallel(SailStructure.body, structures, n_threads,
                  None if progress is None or not split else _progress.Scaled(progress, 0.0, split))
-    if progress is not None:
-        options = dict(options, progress=_progress.Scaled(progress, split, 1.0))
     models: dict = {}
     run_models, run_loads = [], []
     for case in cases:
@@ -413,15 +412,16 @@ def _run_local(cases: Sequence[Case], options: dict, n_threads: int | None, prog
             damping = None if case.damping is None else list(np.atleast_1d(case.damping))
             models[key] = (Model(body, formulation=case.formulation, loads=case.loads, stiffness_table=case.stiffness_table,
                                  damping=damping), case.loads)
+            _model_warnings(models[key][0], stacklevel=4)
         model, loads = models[key]
         run_models.append(model)
         run_loads.append(None if case.loads is loads else case.loads)
-    sim = Simulator(run_models[0])
     initial = [{k: np.asarray(v, dtype=float) for k, v in c.initial} for c in cases]
     controls = [{k: np.asarray(v, dtype=float) for k, v in c.controls} for c in cases]
-    return batch._run(sim, initial, np.array([float(c.t_end) for c in cases]), n_threads=n_threads, models=run_models,
-                      loads_per_run=run_loads if any(l is not None for l in run_loads) else None,
-                      controls=controls if any(controls) else None, cancel=cancel, **options)
+    return batch._run(None, initial, np.array([float(c.t_end) for c in cases]), options, n_threads=n_threads,
+                      models=run_models, loads_per_run=run_loads if any(l is not None for l in run_loads) else None,
+                      controls=controls if any(controls) else None, cancel=cancel,
+                      progress=None if progress is None else _progress.Scaled(progress, split, 1.0))
 
 
 def _cancel(futures: list, token) -> None:
@@ -432,7 +432,7 @@ def _cancel(futures: list, token) -> None:
         token.cancel()
 
 
-def _run_chunk(cases: list, options: dict, n_threads: int, cancel=None) -> list:
+def _run_chunk(cases: list, options: _core.RunOptions, n_threads: int, cancel=None) -> list:
     """An executor's task: one local batch; per run its Result and its failure (the
     exception, without the samples it carries: they are the Result).  ``cancel``: a
     ``_core.CancelToken`` shared with the waiting thread (thread executors only)."""
@@ -587,10 +587,10 @@ def sweep(variants: Iterable[Case], *, executor: Executor | None = None, rtol: f
     for i, c in enumerate(cases):
         if not isinstance(c, Case):
             raise TypeError(f"invalid variants[{i}]: expected a sailcore.sweep.Case, got {type(c).__name__}")
+    options = _run_options(rtol=rtol, atol=atol, t_eval=t_eval, max_step=max_step, first_step=first_step,
+                           max_steps=max_steps, method=method)
     cases = _fe_tables(cases)
     _check_modes_pressure(cases)
-    options = dict(rtol=rtol, atol=atol, t_eval=t_eval, max_step=max_step, first_step=first_step, max_steps=max_steps,
-                   method=method)
     metrics = dict(metrics or {})
     with _progress.task(progress, total=100.0, desc=f"sweep ({len(cases)} cases)", unit="%") as bar:
         results, errors, n_used, n_tasks = _sweep_runs(cases, options, executor, n_threads, chunk_size, bar)

@@ -2,24 +2,27 @@
 //! controls, Monte Carlo), in parallel on scoped threads.
 //!
 //! Each run gets its own [`Simulator`] (state + workspace) on the batch's immutable
-//! `Arc<Model>`, or on a model of its own ([`BatchRun::model`]: other loads, damping,
-//! stiffness table or body, for sweeps), in free motion (a prescribed motion belongs to a
-//! simulator); threads take the next unstarted run from an atomic counter, longest
+//! `Arc<Model>`, or on a model of its own ([`BatchRun::model`]: other damping, stiffness
+//! table or body, for sweeps), with other loads if it names them ([`BatchRun::loads`]);
+//! [`RunModels`] resolves each run's model once, before any run starts.  Runs are in free
+//! motion (a prescribed motion belongs to a simulator); threads take the next unstarted run from an atomic counter, longest
 //! simulated span first, so long and short runs balance themselves, and keep their
 //! simulator from run to run while the model stays the same.  Results come back in the order of the runs, whatever
 //! thread ran them, and do not depend on the number of threads (each run is a pure
 //! function of its inputs).
 
+use std::collections::HashMap;
 use std::sync::atomic::{AtomicU64, AtomicUsize, Ordering};
 use std::sync::{Arc, Mutex};
 
 use crate::error::CoreError;
+use crate::loads::LoadSpec;
 use crate::model::Model;
 use crate::interrupt::Interrupt;
 use crate::simulator::{RunOptions, RunOutcome, Simulator, State, Trajectory};
 
 /// One run of a batch: its initial state (t, y, held controls), its end time and, if it
-/// differs from the batch's, its model.
+/// differs from the batch's, its model and its loads.
 #[derive(Clone, Debug)]
 pub struct BatchRun {
     /// Initial state; validated as by [`Simulator::set_state`] against the run's model.
@@ -30,12 +33,54 @@ pub struct BatchRun {
     /// batch's.  Runs that share a model should share the `Arc` (a worker keeps its
     /// simulator while consecutive runs have the same `Arc`).
     pub model: Option<Arc<Model>>,
+    /// Other loads in place of those of the run's model (its own or the batch's): the same
+    /// integral constants, stiffness table and damping ([`Model::with_loads`]); `None`: the
+    /// model's own.  Runs that share the `Arc` (and the model) share one model.
+    pub loads: Option<Arc<[LoadSpec]>>,
 }
 
 impl BatchRun {
     /// A run on the batch's model.
     pub fn new(state: State, t_end: f64) -> Self {
-        BatchRun { state, t_end, model: None }
+        BatchRun { state, t_end, model: None, loads: None }
+    }
+}
+
+/// The address of what an `Arc` points to, as a key (the `Arc`s are kept alive beside it).
+fn address<T: ?Sized>(a: &Arc<T>) -> usize {
+    Arc::as_ptr(a).cast::<()>() as usize
+}
+
+/// The models of a batch's runs, resolved once per distinct pair of model and loads: a run's
+/// own model (else the batch's) with its other loads ([`BatchRun::loads`]) through
+/// [`Model::with_loads`] (the model's stiffness table kept).  Runs given the same `Arc`s get
+/// the same `Arc<Model>`, so a worker keeps its simulator across them.
+pub struct RunModels {
+    batch: Arc<Model>,
+    /// (model, loads) by their addresses: the pair (kept alive, so no address is reused) and
+    /// the model made of it.
+    made: HashMap<(usize, usize), (Arc<Model>, Arc<[LoadSpec]>, Arc<Model>)>,
+}
+
+impl RunModels {
+    /// A resolver whose runs without a model of their own take `batch`.
+    pub fn new(batch: Arc<Model>) -> Self {
+        RunModels { batch, made: HashMap::new() }
+    }
+
+    /// The model of a run given `model` (its own, `None`: the batch's) and `loads` (other
+    /// loads, `None`: the model's).  A load the model cannot take (a probe it lacks, ...) is
+    /// an [`CoreError::InvalidInput`] naming it `loads[j]...`.
+    pub fn resolve(&mut self, model: Option<&Arc<Model>>, loads: Option<&Arc<[LoadSpec]>>) -> Result<Arc<Model>, CoreError> {
+        let base = model.unwrap_or(&self.batch);
+        let Some(loads) = loads else { return Ok(base.clone()) };
+        let key = (address(base), address(loads));
+        if let Some((_, _, made)) = self.made.get(&key) {
+            return Ok(made.clone());
+        }
+        let made = Arc::new(base.with_loads(loads, base.stiffness_table().cloned())?);
+        self.made.insert(key, (base.clone(), loads.clone(), made.clone()));
+        Ok(made)
     }
 }
 
@@ -60,8 +105,9 @@ pub fn thread_count(options: &BatchOptions, n_runs: usize) -> usize {
     wanted.min(n_runs).max(1)
 }
 
-/// Run every `runs[i]` on `model` and return its outcome at index `i`: `Err` when the
-/// run's input was rejected (bad state, t_end, t_eval), `Ok` with the trajectory (and
+/// Run every `runs[i]` on its model (`model` when it has none of its own, with its loads
+/// if it has other loads: [`RunModels`]) and return its outcome at index `i`: `Err` when the
+/// run's input was rejected (bad loads, state, t_end, t_eval), `Ok` with the trajectory (and
 /// `error` set on a numerical failure, as [`Simulator::run`]) otherwise.
 ///
 /// Runs execute in parallel on [`thread_count`] threads: the caller's and scoped ones.
@@ -76,6 +122,9 @@ pub fn run_batch(model: &Arc<Model>, runs: &[BatchRun], options: &BatchOptions) 
 /// `Interrupted { t: state.t }` (their initial time), so every index still has an outcome.
 pub fn run_batch_interruptible(model: &Arc<Model>, runs: &[BatchRun], options: &BatchOptions, interrupt: Option<&Arc<dyn Interrupt>>) -> Vec<Result<RunOutcome, CoreError>> {
     let n_runs = runs.len();
+    // Every run's model, resolved before any run starts (one model per distinct pair).
+    let mut resolver = RunModels::new(model.clone());
+    let models: Vec<Result<Arc<Model>, CoreError>> = runs.iter().map(|r| resolver.resolve(r.model.as_ref(), r.loads.as_ref())).collect();
     let slots: Vec<Mutex<Option<Result<RunOutcome, CoreError>>>> = (0..n_runs).map(|_| Mutex::new(None)).collect();
     // Longest runs first (by simulated time, the best guess of their cost before running
     // them), so that no long run is left alone at the end: the counter hands out `order`.
@@ -97,7 +146,17 @@ pub fn run_batch_interruptible(model: &Arc<Model>, runs: &[BatchRun], options: &
             }
             let i = order[k];
             let run = &runs[i];
-            let run_model = run.model.as_ref().unwrap_or(model);
+            let run_model = match &models[i] {
+                Ok(m) => m,
+                Err(e) => {
+                    // rejected: done, as far as the batch's progress goes
+                    if let Some(p) = &progress {
+                        RunProgress { batch: p.clone(), index: i }.progress(1.0);
+                    }
+                    *slots[i].lock().unwrap_or_else(|e| e.into_inner()) = Some(Err(e.clone()));
+                    continue;
+                }
+            };
             let sim = match &mut sim {
                 Some(s) if Arc::ptr_eq(s.model(), run_model) => s,
                 slot => slot.insert(Simulator::new(run_model.clone())),
@@ -284,6 +343,52 @@ mod tests {
         // A run's state is checked against its own model.
         let bad = vec![BatchRun { model: Some(other.clone()), ..BatchRun::new(at_rest(&base, 0.0), 1.0) }];
         assert!(matches!(&run_batch(&base, &bad, &options)[0], Err(CoreError::InvalidInput { field, .. }) if field == "state"));
+    }
+
+    #[test]
+    fn per_run_loads_resolve_once_per_pair_and_equal_models_built_with_them() {
+        // Runs naming other loads run on `with_loads` models, one per distinct (model, loads)
+        // pair of `Arc`s, bit-identical to serial runs on models built by Model::new; a load
+        // the model cannot take rejects that run alone, at its index.
+        let base = model();
+        let pressure = |p: f64| LoadSpec::SolarPressure { law: PressureLaw::Constant(p), reference_pressure: PAPER_PRESSURE };
+        let tip = LoadSpec::PointForce { node: "tip3".into(), force: nalgebra::Vector3::new(0.0, 0.0, 0.01), follower: true, scale: None };
+        let half: Arc<[LoadSpec]> = vec![pressure(0.5 * PAPER_PRESSURE), tip.clone()].into();
+        let double: Arc<[LoadSpec]> = vec![pressure(2.0 * PAPER_PRESSURE)].into();
+        let bad: Arc<[LoadSpec]> = vec![LoadSpec::PointForce { node: "tip9".into(), force: nalgebra::Vector3::z(), follower: false, scale: None }].into();
+        let damped = Arc::new(base.as_ref().clone().with_damping(&[0.02]).unwrap());
+        let mut runs = runs(&base, 5);
+        runs[1].loads = Some(half.clone());
+        runs[2].loads = Some(half.clone());
+        runs[3] = BatchRun { model: Some(damped.clone()), loads: Some(double.clone()), ..runs[3].clone() };
+        runs[4].loads = Some(bad.clone());
+        let options = BatchOptions { run: RunOptions { rtol: 1e-8, atol: 1e-10, ..Default::default() }, t_eval: None, n_threads: 2 };
+        let fresh = |loads: &[LoadSpec], damping: Option<&[f64]>| {
+            let m = Model::new(base.body().clone(), Formulation::Foreshortening, loads, None).unwrap();
+            Arc::new(match damping {
+                Some(z) => m.with_damping(z).unwrap(),
+                None => m,
+            })
+        };
+        let references = [base.clone(), fresh(&half, None), fresh(&half, None), fresh(&double, Some(&[0.02]))];
+        let out = run_batch(&base, &runs, &options);
+        for (i, m) in references.iter().enumerate() {
+            let mut sim = Simulator::new(m.clone());
+            sim.set_state(runs[i].state.clone()).unwrap();
+            let serial = sim.run(runs[i].t_end, &options.run, None).unwrap().trajectory.y;
+            assert_eq!(out[i].as_ref().unwrap().trajectory.y, serial, "run {i}");
+        }
+        assert!(matches!(&out[4], Err(CoreError::InvalidInput { field, .. }) if field == "loads[0].probe"));
+        // One model per pair: the same Arcs give the same model, another pair another.
+        let mut resolver = RunModels::new(base.clone());
+        let a = resolver.resolve(None, Some(&half)).unwrap();
+        assert!(Arc::ptr_eq(&a, &resolver.resolve(Some(&base), Some(&half)).unwrap()));
+        assert!(!Arc::ptr_eq(&a, &resolver.resolve(Some(&damped), Some(&half)).unwrap()));
+        let copy: Arc<[LoadSpec]> = half.to_vec().into();
+        assert!(!Arc::ptr_eq(&a, &resolver.resolve(None, Some(&copy)).unwrap()));
+        assert!(Arc::ptr_eq(&resolver.resolve(None, None).unwrap(), &base));
+        assert!(Arc::ptr_eq(&resolver.resolve(Some(&damped), None).unwrap(), &damped));
+        assert_eq!(resolver.resolve(Some(&damped), Some(&half)).unwrap().damping(), Some(&[0.02; 3][..]));
     }
 
     #[test]

@@ -28,6 +28,16 @@ pub struct State {
     pub controls: Controls,
 }
 
+impl State {
+    /// At rest at t = 0 in `layout`: O at the origin and still, identity attitude, undeformed,
+    /// no inputs held (where [`Simulator::new`] starts).
+    pub fn at_rest(layout: Layout) -> State {
+        let mut y = vec![0.0; layout.dim()];
+        y[layout.quaternion().start] = 1.0;
+        State { t: 0.0, y, controls: Controls { modal_force: vec![0.0; layout.n_modes()], ..Default::default() } }
+    }
+}
+
 /// Integrator settings of one `run` (scipy's names).
 #[derive(Clone, Debug, PartialEq)]
 pub struct RunOptions {
@@ -351,13 +361,11 @@ impl Simulator {
     /// refuses it up front).
     pub fn new(model: Arc<Model>) -> Self {
         let lay = model.layout();
-        let mut y = vec![0.0; lay.dim()];
-        y[lay.quaternion().start] = 1.0;
         let ws = Workspace::new(&model);
         let rk45 = Dopri5::new(lay.dim(), Options::default()).expect("default options are valid");
         let fixed = FixedSteppers { method: Method::Rk45, rk45, dop853: None, lawson45: None };
         Simulator {
-            state: State { t: 0.0, y, controls: Controls { modal_force: vec![0.0; lay.n_modes()], ..Default::default() } },
+            state: State::at_rest(lay),
             model,
             prescribed: None,
             ws,

@@ -15,6 +15,7 @@ mod fmu;
 mod linear;
 mod loads;
 mod model;
+mod options;
 mod signals;
 mod simulator;
 mod state;
@@ -49,6 +50,7 @@ fn _core(m: &Bound<'_, PyModule>) -> PyResult<()> {
     m.add_class::<loads::PyPointForce>()?;
     m.add_class::<loads::PyStiffnessTable>()?;
     m.add_class::<model::PyModel>()?;
+    m.add_class::<options::PyRunOptions>()?;
     m.add_class::<simulator::PySimulator>()?;
     m.add_class::<trajectory::PyTrajectory>()?;
     m.add_class::<linear::PyLinearModel>()?;

@@ -9,12 +9,13 @@ use nalgebra::Vector3;
 use numpy::{PyArray1, PyArrayMethods};
 use pyo3::prelude::*;
 use pyo3::types::PyDict;
-use sailcore_core::{CoreError, Input, Interrupt, Method, Output, PrescribedMotion, RunOptions, Simulator};
+use sailcore_core::{CoreError, Input, Interrupt, Output, PrescribedMotion, Simulator};
 
 use crate::convert::{array, count, read_array, read_vec3, Whole};
 use crate::errors::{guarded, invalid, to_py, SailcoreError};
 use crate::linear::PyLinearModel;
 use crate::model::PyModel;
+use crate::options::{parse_method, PyRunOptions};
 use crate::signals::{progress_callback, SignalCheck};
 use crate::state::{overwrite, overwrite_from_dict};
 use crate::trajectory::{warn_large_deformation, PyTrajectory};
@@ -59,38 +60,6 @@ impl PrescribedMotion for PyPrescribed {
             None => Ok(Vector3::zeros()),
         }
     }
-}
-
-/// Integrator settings from the Python arguments (`None`: the defaults).
-pub(crate) fn run_options(
-    rtol: f64,
-    atol: f64,
-    max_step: Option<f64>,
-    first_step: Option<f64>,
-    max_steps: Option<usize>,
-    method: &str,
-) -> PyResult<RunOptions> {
-    for (field, v) in [("rtol", rtol), ("atol", atol)] {
-        if !(v.is_finite() && v > 0.0) {
-            return Err(invalid(field, "a finite tolerance > 0", v));
-        }
-    }
-    let method = parse_method(method)?;
-    let defaults = RunOptions::default();
-    Ok(RunOptions {
-        rtol,
-        atol,
-        first_step,
-        max_step: max_step.unwrap_or(f64::INFINITY),
-        max_steps: max_steps.unwrap_or(defaults.max_steps),
-        method,
-        ..defaults
-    })
-}
-
-/// An integrator's name ("RK45", "DOP853", "LAWSON45").
-pub(crate) fn parse_method(method: &str) -> PyResult<Method> {
-    Method::from_name(method).ok_or_else(|| invalid("method", "\"RK45\", \"DOP853\" or \"LAWSON45\"", format!("{method:?}")))
 }
 
 /// The Python exception of a run's numerical failure (`.t` set by the error map), with a
@@ -432,36 +401,29 @@ impl PySimulator {
         array(py, f.iter().flat_map(|v| [v.x, v.y, v.z]).collect(), &[f.len(), 3])
     }
 
-    /// Integrate adaptively from the current state to exactly `t_end`; returns the
-    /// Trajectory.  A numerical failure raises IntegrationError with `.t` (time reached)
+    /// Integrate adaptively from the current state to exactly `t_end` with `options` (a
+    /// RunOptions; None: its defaults); returns the Trajectory.  A numerical failure raises IntegrationError with `.t` (time reached)
     /// and `.trajectory` (the samples up to it); the simulator stays there.  `progress`: a
     /// callable given the fraction of `[t, t_end]` done (NaN before the first report),
     /// called from this thread about every 50 ms while the run lasts (the interrupt poll's
     /// hook); an exception it raises stops the run like Ctrl-C.
-    #[pyo3(signature = (t_end, *, rtol=1e-6, atol=1e-9, t_eval=None, max_step=None, first_step=None, max_steps=None, method="RK45", progress=None))]
-    #[allow(clippy::too_many_arguments)]
-    fn run(
-        &self,
-        py: Python<'_>,
-        t_end: f64,
-        rtol: f64,
-        atol: f64,
-        t_eval: Option<&Bound<'_, PyAny>>,
-        max_step: Option<f64>,
-        first_step: Option<f64>,
-        max_steps: Option<Whole>,
-        method: &str,
-        progress: Option<&Bound<'_, PyAny>>,
-    ) -> PyResult<PyTrajectory> {
-        let max_steps = max_steps.map(|m| count("max_steps", m, 1)).transpose()?;
-        let options = run_options(rtol, atol, max_step, first_step, max_steps, method)?;
-        let t_eval = t_eval.map(|te| read_array("t_eval", te, &[None]).map(|v| v.0)).transpose()?;
+    #[pyo3(signature = (t_end, options=None, *, progress=None))]
+    fn run(&self, py: Python<'_>, t_end: f64, options: Option<PyRef<'_, PyRunOptions>>, progress: Option<&Bound<'_, PyAny>>) -> PyResult<PyTrajectory> {
+        let defaults;
+        let options = match &options {
+            Some(o) => &**o,
+            None => {
+                defaults = PyRunOptions::default();
+                &defaults
+            }
+        };
+        let (t_eval, options) = (options.t_eval.as_deref(), &options.run);
         let progress = progress_callback(progress)?;
         let mut guard = self.lock()?;
         // set under the simulator's lock, with the GIL held: no run is polling the hook now
         self.signals.set_callback(progress);
         let sim = &mut *guard;
-        let outcome = py.detach(|| guarded("run", || Ok(sim.run(t_end, &options, t_eval.as_deref()))));
+        let outcome = py.detach(|| guarded("run", || Ok(sim.run(t_end, options, t_eval))));
         self.signals.set_callback(None);
         let outcome = outcome?.map_err(to_py)?;
         let model = guard.model().clone();
