@@ -51,15 +51,18 @@ fn address<T: ?Sized>(a: &Arc<T>) -> usize {
     Arc::as_ptr(a).cast::<()>() as usize
 }
 
+/// A pair of model and loads (kept alive, so that no address is reused) and the model made
+/// of them.
+type Made = (Arc<Model>, Arc<[LoadSpec]>, Arc<Model>);
+
 /// The models of a batch's runs, resolved once per distinct pair of model and loads: a run's
 /// own model (else the batch's) with its other loads ([`BatchRun::loads`]) through
 /// [`Model::with_loads`] (the model's stiffness table kept).  Runs given the same `Arc`s get
 /// the same `Arc<Model>`, so a worker keeps its simulator across them.
 pub struct RunModels {
     batch: Arc<Model>,
-    /// (model, loads) by their addresses: the pair (kept alive, so no address is reused) and
-    /// the model made of it.
-    made: HashMap<(usize, usize), (Arc<Model>, Arc<[LoadSpec]>, Arc<Model>)>,
+    /// (model, loads) by their addresses.
+    made: HashMap<(usize, usize), Made>,
 }
 
 impl RunModels {
