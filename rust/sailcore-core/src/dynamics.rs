@@ -105,6 +105,14 @@ pub struct Workspace<T: Real = f64> {
     /// force (empty for the linear formulations).
     mono2: Vec<T>,
     mono3: Vec<T>,
+    /// Quasi-static coordinates (empty without): the state at the root, the accelerations
+    /// of one evaluation, the residual and its Newton matrix (m, m × m, m × m for the
+    /// factors), the step (m).
+    qs_y: Vec<f64>,
+    qs_dy: Vec<f64>,
+    qs_r: Vec<f64>,
+    qs_jac: Vec<f64>,
+    qs_step: Vec<f64>,
 }
 
 impl<T: Real> Workspace<T> {
@@ -121,6 +129,11 @@ impl<T: Real> Workspace<T> {
             backward: false,
             mono2: vec![T::zero(); model.ints.restoring.as_ref().map_or(0, |r| r.scratch_len().0)],
             mono3: vec![T::zero(); model.ints.restoring.as_ref().map_or(0, |r| r.scratch_len().1)],
+            qs_y: if model.quasi_static.is_empty() { Vec::new() } else { vec![0.0; model.state_dim()] },
+            qs_dy: if model.quasi_static.is_empty() { Vec::new() } else { vec![0.0; model.state_dim()] },
+            qs_r: vec![0.0; model.quasi_static.len()],
+            qs_jac: vec![0.0; model.quasi_static.len() * model.quasi_static.len()],
+            qs_step: vec![0.0; model.quasi_static.len()],
         }
     }
 }
@@ -236,9 +249,128 @@ fn modal_pass<T: PairSums>(ints: &ModalIntegrals, ws: &mut Workspace<T>, q: &[T]
 /// `drive.controls.modal_force`: (n) or empty.  With `drive.prescribed`, ω and ω̇ come from
 /// the prescribed motion and only q responds.  Allocates nothing.
 /// [`rhs_generic`] in `f64`.
+/// With quasi-static coordinates ([`Model::with_quasi_static`]) their q_c is first solved
+/// for ([`quasi_static_root`], from the q_c of `y`), and their rows of dy/dt are zero.
 #[inline]
 pub fn rhs(model: &Model, ws: &mut Workspace, t: f64, y: &[f64], drive: &Drive<'_>, dydt: &mut [f64]) -> Result<(), CoreError> {
-    rhs_generic(model, ws, t, y, drive, dydt)
+    if model.quasi_static.is_empty() {
+        return rhs_generic(model, ws, t, y, drive, dydt);
+    }
+    let mut root = std::mem::take(&mut ws.qs_y);
+    root.copy_from_slice(y);
+    let result = quasi_static_root(model, ws, t, &mut root, drive).and_then(|()| rhs_generic(model, ws, t, &root, drive, dydt));
+    ws.qs_y = root;
+    result?;
+    let lay = model.layout();
+    for &k in &model.quasi_static {
+        dydt[lay.q().start + k] = 0.0;
+        dydt[lay.qdot().start + k] = 0.0;
+    }
+    Ok(())
+}
+
+/// Largest Newton iterations of [`quasi_static_root`].
+const QUASI_STATIC_ITERATIONS: usize = 30;
+
+/// Put the quasi-static coordinates of `y` at their root: q̇_c = 0 and q_c such that the
+/// full model's q̈_c vanishes, i.e. the c rows of the mass system (Eq. 26) with q̈_c = 0,
+/// `Q_f,c(q) − C_t,cᵀ a_b − C_r,cᵀ ω̇ = 0`: the restoring force g_c(q) (§14) balances the
+/// applied and inertial forces, the rigid and dynamic accelerations being those of the
+/// system without q̈_c (docs/formulation.md §14, "Quasi-static corrections").  Newton from
+/// the q_c of `y`, the matrix by forward differences (step 1e-7 of each coordinate's
+/// fitted range, or of 1 where that is not finite), to a step below 1e-12 of it.  Does nothing without quasi-static
+/// coordinates.  Allocates nothing.
+pub fn quasi_static_root(model: &Model, ws: &mut Workspace, t: f64, y: &mut [f64], drive: &Drive<'_>) -> Result<(), CoreError> {
+    let qs = &model.quasi_static;
+    let m = qs.len();
+    if m == 0 {
+        return Ok(());
+    }
+    let lay = model.layout();
+    let fitted = model.body.nonlinear().expect("quasi-static coordinates need a nonlinear body (Model::with_quasi_static)").fitted_range();
+    // The scale of coordinate k: its fitted range, or 1 where the range is not finite.
+    let scale = |k: usize| if fitted[k].is_finite() && fitted[k] > 0.0 { fitted[k] } else { 1.0 };
+    for &k in qs {
+        y[lay.qdot().start + k] = 0.0;
+    }
+    let (mut dy, mut r, mut jac, mut step) =
+        (std::mem::take(&mut ws.qs_dy), std::mem::take(&mut ws.qs_r), std::mem::take(&mut ws.qs_jac), std::mem::take(&mut ws.qs_step));
+    let acc = lay.qdot().start;
+    let mut result = Err(CoreError::Integration { t, reason: String::new() });
+    'newton: for _ in 0..QUASI_STATIC_ITERATIONS {
+        if let Err(e) = rhs_generic(model, ws, t, y, drive, &mut dy) {
+            result = Err(e);
+            break;
+        }
+        for (ri, &k) in r.iter_mut().zip(qs) {
+            *ri = dy[acc + k];
+        }
+        for (j, &kj) in qs.iter().enumerate() {
+            let h = 1e-7 * scale(kj);
+            let old = y[lay.q().start + kj];
+            y[lay.q().start + kj] = old + h;
+            let e = rhs_generic(model, ws, t, y, drive, &mut dy);
+            y[lay.q().start + kj] = old;
+            if let Err(e) = e {
+                result = Err(e);
+                break 'newton;
+            }
+            for (i, &ki) in qs.iter().enumerate() {
+                jac[i * m + j] = (dy[acc + ki] - r[i]) / h;
+            }
+        }
+        // The step: jac step = r by Gaussian elimination with partial pivoting (m ≤ n).
+        step.copy_from_slice(&r);
+        for col in 0..m {
+            let pivot = (col..m).max_by(|&a, &b| jac[a * m + col].abs().total_cmp(&jac[b * m + col].abs())).unwrap_or(col);
+            if !(jac[pivot * m + col].abs() > 0.0) || !jac[pivot * m + col].is_finite() {
+                result = Err(CoreError::Integration { t, reason: format!("the quasi-static coordinates {qs:?} have a singular Newton matrix (their restoring force does not depend on them)") });
+                break 'newton;
+            }
+            if pivot != col {
+                for c in 0..m {
+                    jac.swap(col * m + c, pivot * m + c);
+                }
+                step.swap(col, pivot);
+            }
+            for row in col + 1..m {
+                let f = jac[row * m + col] / jac[col * m + col];
+                for c in col..m {
+                    jac[row * m + c] -= f * jac[col * m + c];
+                }
+                step[row] -= f * step[col];
+            }
+        }
+        for row in (0..m).rev() {
+            let mut v = step[row];
+            for c in row + 1..m {
+                v -= jac[row * m + c] * step[c];
+            }
+            step[row] = v / jac[row * m + row];
+        }
+        let mut converged = true;
+        for (&k, &d) in qs.iter().zip(step.iter()) {
+            y[lay.q().start + k] -= d;
+            converged &= d.abs() <= 1e-12 * scale(k);
+        }
+        if !y[lay.q()].iter().all(|v| v.is_finite()) {
+            break;
+        }
+        if converged {
+            result = Ok(());
+            break;
+        }
+    }
+    if let Err(CoreError::Integration { reason, .. }) = &mut result {
+        if reason.is_empty() {
+            *reason = format!(
+                "the quasi-static coordinates {qs:?} found no root in {QUASI_STATIC_ITERATIONS} Newton iterations (q = {:?}; their restoring force may have no equilibrium for these loads)",
+                &y[lay.q()]
+            );
+        }
+    }
+    (ws.qs_dy, ws.qs_r, ws.qs_jac, ws.qs_step) = (dy, r, jac, step);
+    result
 }
 
 /// The right-hand side of Eq. 51 in any scalar [`Real`]: `f64` for simulation ([`rhs`]), a

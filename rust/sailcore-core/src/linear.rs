@@ -245,6 +245,13 @@ fn quat(l: &[f64]) -> Quaternion<f64> {
 pub fn linearize(model: &Model, t: f64, y0: &[f64], controls: &Controls, inputs: &[Input], outputs: &[Output]) -> Result<LinearModel, CoreError> {
     let n = model.n_modes();
     let lay = model.layout();
+    if !model.quasi_static.is_empty() {
+        return Err(CoreError::InvalidInput {
+            field: "quasi_static".into(),
+            expected: "a model without quasi-static coordinates for linearize (the derivatives are those of the dynamic right-hand side)".into(),
+            got: format!("quasi_static = {:?}", model.quasi_static),
+        });
+    }
     if y0.len() != lay.dim() {
         return Err(CoreError::InvalidInput { field: "state".into(), expected: format!("{} values", lay.dim()), got: format!("{}", y0.len()) });
     }

@@ -30,6 +30,9 @@ pub struct Model {
     pub(crate) probes: Vec<(String, NodeTerms)>,
     /// Modal damping ratios ζ (n), or `None` for the undamped model (the paper's).
     pub(crate) damping: Option<Vec<f64>>,
+    /// Coordinates kept quasi-static (their inertia dropped, docs/formulation.md §14,
+    /// "Quasi-static corrections"), ascending; empty for none.
+    pub(crate) quasi_static: Vec<usize>,
 }
 
 /// A stiffness table resolved against the loads.
@@ -194,7 +197,7 @@ impl Model {
         let probes: Vec<(String, NodeTerms)> = body.probes().keys().cloned().zip(ints.nodes_terms(&body, &nodes)).collect();
         let (terms, stiffness) = resolve_loads(&body, &ints, &probes, loads, stiffness_table)?;
         let k_base = body.omega().iter().map(|w| w * w).collect();
-        Ok(Model { body, ints, specs: loads.to_vec(), loads: terms, k_base, stiffness, probes, damping: None })
+        Ok(Model { body, ints, specs: loads.to_vec(), loads: terms, k_base, stiffness, probes, damping: None, quasi_static: Vec::new() })
     }
 
     /// This model with other loads and stiffness table (its body, formulation, integral
@@ -277,6 +280,38 @@ impl Model {
         self.damping = if zeta.iter().all(|z| *z == 0.0) { None } else { Some(zeta) };
         Ok(self)
     }
+    /// The model with the coordinates `coords` (indices < n, distinct) quasi-static: no
+    /// kinetic energy of their own (q̇_c = q̈_c = 0), q_c at every evaluation the root of
+    /// their rows of the mass system (docs/formulation.md §14, "Quasi-static corrections").
+    /// Only for the nonlinear formulation (whose body knows its fitted range, the Newton
+    /// iteration's scale).  Empty: none (the default).
+    pub fn with_quasi_static(mut self, coords: &[usize]) -> Result<Model, CoreError> {
+        let n = self.ints.n;
+        if coords.is_empty() {
+            self.quasi_static = Vec::new();
+            return Ok(self);
+        }
+        if self.ints.formulation != Formulation::Nonlinear || self.body.nonlinear().is_none() {
+            return Err(invalid("quasi_static".into(), "no coordinates (None) except with the nonlinear formulation", format!("{coords:?} with a linear formulation")));
+        }
+        let mut sorted = coords.to_vec();
+        sorted.sort_unstable();
+        sorted.dedup();
+        if sorted.len() != coords.len() || sorted.iter().any(|&k| k >= n) {
+            return Err(invalid("quasi_static".into(), format!("distinct coordinate indices < {n}"), format!("{coords:?}")));
+        }
+        if sorted.len() == n {
+            return Err(invalid("quasi_static".into(), format!("fewer than all {n} coordinates (at least one must stay dynamic)"), format!("{coords:?}")));
+        }
+        self.quasi_static = sorted;
+        Ok(self)
+    }
+
+    /// The quasi-static coordinates (ascending), empty for none.
+    pub fn quasi_static(&self) -> &[usize] {
+        &self.quasi_static
+    }
+
     /// Modal damping ratios ζ (n), or `None` when undamped.
     pub fn damping(&self) -> Option<&[f64]> {
         self.damping.as_deref()

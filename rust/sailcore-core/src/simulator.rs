@@ -294,6 +294,14 @@ fn check_finite_controls(force: Option<&[f64]>, torque: Option<&[f64]>, modal_fo
     Ok(())
 }
 
+fn quasi_static_lawson(model: &Model) -> CoreError {
+    CoreError::InvalidInput {
+        field: "method".into(),
+        expected: "\"RK45\" or \"DOP853\" for a model with quasi-static coordinates (LAWSON45 would propagate them as oscillators)".into(),
+        got: format!("\"LAWSON45\" with quasi_static = {:?}", model.quasi_static),
+    }
+}
+
 /// Append the sample of the integrated state `y` (position relative to `origin`) at `t` to
 /// `traj.t`, `traj.y`: absolute position, unit quaternion and, with a prescribed motion,
 /// its ω(t) (the truth; the integrated copy only carries ω̇).  Allocates nothing within
@@ -576,6 +584,7 @@ impl Simulator {
             Method::Rk45 => self.run_method(Dopri5::new(dim, opts).map_err(|e| map_ode_error(e, None))?, t_end, t_eval, options.max_stored_bytes),
             Method::Dop853 => self.run_method(Dop853::new(dim, opts).map_err(|e| map_ode_error(e, None))?, t_end, t_eval, options.max_stored_bytes),
             Method::Lawson45 => {
+                self.lawson_allowed()?;
                 let flow = ModalFlow::new(&self.model, &mut self.ws, self.prescribed.is_some())?;
                 self.run_method(Lawson45::new(dim, opts, flow).map_err(|e| map_ode_error(e, None))?, t_end, t_eval, options.max_stored_bytes)
             }
@@ -663,6 +672,9 @@ impl Simulator {
             Err(e) => (e.stats, Some(map_ode_error(e.source, failure))),
         };
         (traj.nfev, traj.nsteps, traj.nrejected) = (stats.nfev, stats.nsteps, stats.nrejected);
+        if let Err(e) = self.quasi_static_samples(&mut traj) {
+            error.get_or_insert(e);
+        }
         fill_outputs(&self.model, &mut self.ws, &mut traj);
         self.state.t = rk.t();
         self.state.y.copy_from_slice(rk.y());
@@ -676,6 +688,12 @@ impl Simulator {
                 Err(e) => {
                     error.get_or_insert(e);
                 }
+            }
+        }
+        if !self.model.quasi_static.is_empty() {
+            let drive = Drive { controls: &self.state.controls, prescribed: self.prescribed.as_deref(), origin: Vector3::zeros() };
+            if let Err(e) = dynamics::quasi_static_root(&self.model, &mut self.ws, self.state.t, &mut self.state.y, &drive) {
+                error.get_or_insert(e);
             }
         }
         // Every failure reports the time the simulator (and the trajectory) reached.
@@ -697,6 +715,9 @@ impl Simulator {
             Method::Rk45 => {}
             Method::Dop853 if f.dop853.is_none() => f.dop853 = Some(Dop853::new(dim, Options::default()).map_err(|e| map_ode_error(e, None))?),
             Method::Lawson45 if f.lawson45.is_none() => {
+                if !self.model.quasi_static.is_empty() {
+                    return Err(quasi_static_lawson(&self.model));
+                }
                 let flow = ModalFlow::new(&self.model, &mut self.ws, self.prescribed.is_some())?;
                 f.lawson45 = Some(Lawson45::new(dim, Options::default(), flow).map_err(|e| map_ode_error(e, None))?);
             }
@@ -741,6 +762,31 @@ impl Simulator {
             });
         }
         self.step_unchecked(dt, substeps).map_err(|e| self.blame_the_step(e.at_time(t), dt, substeps))
+    }
+
+    /// LAWSON45 propagates every elastic oscillator exactly, quasi-static ones included:
+    /// refused for a model with quasi-static coordinates.
+    fn lawson_allowed(&self) -> Result<(), CoreError> {
+        if self.model.quasi_static.is_empty() {
+            Ok(())
+        } else {
+            Err(quasi_static_lawson(&self.model))
+        }
+    }
+
+    /// Put the quasi-static coordinates of every sample of `traj` (absolute states) at
+    /// their root ([`dynamics::quasi_static_root`]): the integrated state carries q_c only
+    /// as the Newton iteration's starting point.
+    fn quasi_static_samples(&mut self, traj: &mut Trajectory) -> Result<(), CoreError> {
+        if self.model.quasi_static.is_empty() {
+            return Ok(());
+        }
+        let dim = self.model.state_dim();
+        let drive = Drive { controls: &self.state.controls, prescribed: self.prescribed.as_deref(), origin: Vector3::zeros() };
+        for (&t, sample) in traj.t.iter().zip(traj.y.chunks_exact_mut(dim)) {
+            dynamics::quasi_static_root(&self.model, &mut self.ws, t, sample, &drive)?;
+        }
+        Ok(())
     }
 
     /// A fixed step longer than the explicit method's stability limit for the highest mode
@@ -793,6 +839,10 @@ impl Simulator {
             self.scratch[lay.omega()].copy_from_slice(w.as_slice());
         }
         normalise_quaternion(&mut self.scratch[lay.quaternion()]);
+        if !self.model.quasi_static.is_empty() {
+            let drive = Drive { controls: &self.state.controls, prescribed: self.prescribed.as_deref(), origin: Vector3::zeros() };
+            dynamics::quasi_static_root(&self.model, &mut self.ws, t_new, &mut self.scratch, &drive)?;
+        }
         std::mem::swap(&mut self.state.y, &mut self.scratch);
         self.state.t = t_new;
         if let Some(rec) = &mut self.recording {

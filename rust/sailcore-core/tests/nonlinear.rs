@@ -181,3 +181,87 @@ fn the_nonlinear_formulation_needs_a_nonlinear_body_and_refuses_a_stiffness_tabl
     let err = body.with_nonlinear(NonlinearData { expansion: vec![0.0; 5], quadratic: vec![0.0; n * n * n], cubic: vec![0.0; n.pow(4)], fitted_range: vec![1.0; n] }).unwrap_err().to_string();
     assert!(err.contains("expansion"), "{err}");
 }
+
+/// A nonlinear skewed cross with a small polynomial (the test data of the conservation test).
+fn nonlinear_cross() -> ModalBody {
+    let body = skewed_cross(3, 6, 20.0);
+    let n = body.n_modes();
+    let data = NonlinearData { expansion: path_tree_expansion(&body), quadratic: symmetric_tensor(n, 3, 0.01), cubic: symmetric_tensor(n, 4, 0.04), fitted_range: vec![0.5; n] };
+    body.with_nonlinear(data).unwrap()
+}
+
+#[test]
+fn quasi_static_coordinates_sit_at_the_root_of_their_rows_at_every_sample() {
+    // docs/formulation.md §14, "Quasi-static corrections": at every sample q̇_c = 0 and the
+    // dynamic model's q̈_c at that state vanishes; the other coordinates move.
+    let body = Arc::new(nonlinear_cross());
+    let n = body.n_modes();
+    let loads = vec![
+        LoadSpec::SolarPressure { law: PressureLaw::Constant(9.12e-4), reference_pressure: 9.12e-4 },
+        LoadSpec::PointForce { node: sailcore_core::NodeRef::Index(5), force: nalgebra::Vector3::new(0.0, 0.0, 0.05), follower: false, scale: None },
+    ];
+    let dynamic = Model::new(body.clone(), Formulation::Nonlinear, &loads, None).unwrap();
+    let qs = vec![1, 2];
+    let model = Arc::new(dynamic.clone().with_quasi_static(&qs).unwrap());
+    assert_eq!(model.quasi_static(), &qs[..]);
+    let lay = model.layout();
+    let mut sim = Simulator::new(model.clone());
+    let mut st = sim.state().clone();
+    st.y[lay.omega()].copy_from_slice(&[0.0, 0.01, 0.02]);
+    sim.set_state(st).unwrap();
+    let t_eval: Vec<f64> = (0..=40).map(|i| 200.0 * i as f64 / 40.0).collect();
+    let out = sim.run(200.0, &RunOptions { rtol: 1e-9, atol: 1e-12, ..Default::default() }, Some(&t_eval)).unwrap();
+    assert!(out.error.is_none(), "{:?}", out.error);
+    let tr = out.trajectory;
+    let (mut largest_q, mut largest_acc, mut largest_qc) = (0.0f64, 0.0f64, 0.0f64);
+    for sample in tr.y.chunks_exact(lay.dim()) {
+        let dydt = rhs_of(&dynamic, sample);
+        for k in 0..n {
+            let acc = dydt[lay.qdot().start + k].abs();
+            if qs.contains(&k) {
+                assert_eq!(sample[lay.qdot().start + k], 0.0);
+                largest_qc = largest_qc.max(acc);
+                largest_q = largest_q.max(sample[lay.q().start + k].abs());
+            } else {
+                largest_acc = largest_acc.max(acc);
+            }
+        }
+    }
+    assert!(largest_q > 1e-6, "the quasi-static coordinates stayed at {largest_q:e}");
+    assert!(largest_acc > 1e-8, "the dynamic coordinates did not move ({largest_acc:e})");
+    assert!(largest_qc < 1e-9 * largest_acc, "q̈_c at the samples {largest_qc:e} against {largest_acc:e} of the dynamic coordinates");
+    // The simulator's state is at the root too, and the run continues from it.
+    let y = sim.state().y.clone();
+    assert!(rhs_of(&dynamic, &y)[lay.qdot().start + 1].abs() < 1e-9 * largest_acc);
+    // Without quasi-static coordinates the model is the dynamic one, bit for bit.
+    let same = dynamic.clone().with_quasi_static(&[]).unwrap();
+    assert_eq!(rhs_of(&same, &y), rhs_of(&dynamic, &y));
+}
+
+#[test]
+fn quasi_static_coordinates_are_refused_where_they_have_no_meaning() {
+    let body = Arc::new(nonlinear_cross());
+    let n = body.n_modes();
+    let field = |e: sailcore_core::CoreError| match e {
+        sailcore_core::CoreError::InvalidInput { field, .. } => field,
+        other => panic!("not an input error: {other}"),
+    };
+    let linear = Model::new(body.clone(), Formulation::Conventional, &[], None).unwrap();
+    assert_eq!(field(linear.with_quasi_static(&[1]).unwrap_err()), "quasi_static");
+    let model = Model::new(body.clone(), Formulation::Nonlinear, &pressure(), None).unwrap();
+    for bad in [vec![n], vec![1, 1], (0..n).collect::<Vec<_>>()] {
+        let err = model.clone().with_quasi_static(&bad).unwrap_err();
+        assert!(err.to_string().contains("quasi_static"), "{err}");
+    }
+    let model = Arc::new(model.with_quasi_static(&[2]).unwrap());
+    let mut sim = Simulator::new(model.clone());
+    assert_eq!(field(sim.set_step_method(sailcore_core::Method::Lawson45).unwrap_err()), "method");
+    let opts = RunOptions { method: sailcore_core::Method::Lawson45, ..Default::default() };
+    assert_eq!(field(sim.run(1.0, &opts, None).unwrap_err()), "method");
+    assert_eq!(field(sim.linearize(None, &[], &[]).unwrap_err()), "quasi_static");
+    // The fixed step roots the state it reaches.
+    sim.step(5.0, 10).unwrap();
+    let lay = model.layout();
+    assert!(sim.state().y[lay.q().start + 2] != 0.0);
+    assert_eq!(sim.state().y[lay.qdot().start + 2], 0.0);
+}
