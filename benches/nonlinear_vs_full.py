@@ -14,6 +14,11 @@ Writes ``summary.json`` and ``summary.md`` into ``--out``.
 
     python benches/nonlinear_vs_full.py [--out DIR] [--meshes coarse,default,fine]
         [--cases m1,m2,long,spin03,spin05] [--n-modes 3] [--fresh] [--fit JSON] [--paper-fit]
+        [--quasi-static JSON]
+
+``--quasi-static '{"paper": [3, 4, 5]}'`` keeps those coordinates of the body fitted over
+"paper" (or "pressure") quasi-static (``Simulator(..., quasi_static=...)``,
+docs/formulation.md §14); the coordinates' names: ``nonlinear_body(..., verbose=True)``.
 """
 
 from __future__ import annotations
@@ -85,12 +90,15 @@ def main() -> None:
     ap.add_argument("--fresh", action="store_true")
     ap.add_argument("--fit", default="{}", help="extra nonlinear_body keywords, JSON (e.g. '{\"combined\": false}')")
     ap.add_argument("--paper-fit", action="store_true", help="fit every case over the paper's loads (pressure and tip-3 force)")
+    ap.add_argument("--quasi-static", default="{}", help="fit key -> quasi-static coordinates, JSON (e.g. '{\"paper\": [3, 4, 5]}')")
+    ap.add_argument("--label", default="nonlinear", help="the reduced run's label in the summary")
     args = ap.parse_args()
     out = Path(args.out)
     out.mkdir(parents=True, exist_ok=True)
     summary_path = out / "summary.json"
     summary = json.loads(summary_path.read_text()) if summary_path.exists() else {}
     extra = json.loads(args.fit)
+    quasi_static = json.loads(args.quasi_static)
     for mesh in args.meshes.split(","):
         sail = sailcore.SquareSail(**MESHES[mesh])
         linear = sail.analyze(P, args.n_modes).body
@@ -106,9 +114,11 @@ def main() -> None:
             f1 = float(body.frequencies_hz[0])  # mode 1 of the flat pretensioned sail, the same in every fit
             t = np.arange(0.0, case["t_end"] + 0.5 * args.dt, args.dt)
             full, meta = full_run(out, mesh, name, case, t, args.fresh)
-            entry = {"full": meta, "fit": key, "fit_cpu_seconds": fit_cpu, "coordinates": body.n_modes}
-            for label, b, form in (("nonlinear", body, "nonlinear"), ("linear (foreshortening, loaded modes)", linear, "foreshortening")):
-                sim = sailcore.Simulator(b, formulation=form, loads=case["loads"])
+            entry = summary.get(f"{mesh}/{name}", {})
+            entry.update({"full": meta, "fit": key, "fit_cpu_seconds": fit_cpu, "coordinates": body.n_modes})
+            qs = quasi_static.get(key)
+            for label, b, form in ((args.label, body, "nonlinear"), ("linear (foreshortening, loaded modes)", linear, "foreshortening")):
+                sim = sailcore.Simulator(b, formulation=form, loads=case["loads"], quasi_static=qs if form == "nonlinear" else None)
                 if case["state"]:
                     sim.set_state(**case["state"])
                 c = time.process_time()

@@ -33,6 +33,11 @@ def body(sail, loads):
     return sail.nonlinear_body(3, loads)
 
 
+#: the tip-3 rotational-inertia, tip-3 and inertia-z corrections of ``body`` (its coordinates:
+#: mode 1, mode 2, pressure, inertia rotation (tip3), tip3, inertia z)
+QUASI_STATIC = [3, 4, 5]
+
+
 def restoring_force(body, q):
     """g(q) = Ω² q + B qq + A qqq from the body's arrays (the NumPy oracle of the Rust path)."""
     B, A = body.restoring_quadratic, body.restoring_cubic
@@ -186,6 +191,14 @@ def test_against_the_full_fe_model_over_400_s(sail, body, loads):
     assert e["deflection_rms"] < 0.05 * e["deflection_full_peak"]
     assert abs(e["phase_deg"]) < 5.0
     assert e["stretching_rel"] < 0.25
+    # the tip force's and inertia corrections quasi-static (docs/formulation.md §14): closer
+    # to the full model in RMS and stretching (measured 2.0 against 2.5 %, 7 against 10 %)
+    qs = sailcore.Simulator(body, formulation="nonlinear", loads=loads, quasi_static=QUASI_STATIC).run(
+        400.0, rtol=1e-8, atol=1e-10, t_eval=t)
+    eq = errors(full, qs, kind="rotational", frequency_hz=float(body.frequencies_hz[0]))
+    assert eq["deflection_rms"] < 0.9 * e["deflection_rms"]
+    assert eq["stretching_rel"] < 0.85 * e["stretching_rel"]
+    assert abs(eq["phase_deg"]) < 5.0
 
 
 def test_a_run_beyond_the_fitted_range_warns(body):
@@ -345,3 +358,51 @@ def test_inertia_correction_without_a_pressure_warns_that_it_adds_nothing(sail):
         b = sail.nonlinear_body(1, tip)  # the default: only where there is a pressure
         sail.nonlinear_body(1, inertia_correction=True)  # the default loads: the pressure
     assert a.n_modes == b.n_modes
+
+
+def test_quasi_static_coordinates_are_the_prototype_s_and_sit_at_their_root(body, loads):
+    """The Rust quasi-static coordinates (``Simulator(..., quasi_static=...)``) against the
+    NumPy/SciPy prototype of benches/nonlinear_quasi_static.py (Newton on the dynamic
+    model's q̈_c through ``linearize``, DOP853 on the rest), and q̈_c = 0 at every sample."""
+    import sys
+    from pathlib import Path
+    sys.path.insert(0, str(Path(__file__).parent.parent / "benches"))
+    import nonlinear_quasi_static as prototype
+
+    t = np.arange(0.0, 60.25, 0.5)
+    red = sailcore.Simulator(body, formulation="nonlinear", loads=loads, quasi_static=QUASI_STATIC).run(
+        60.0, rtol=1e-10, atol=1e-12, t_eval=t)
+    ref, q_ref, _ = prototype.quasi_static_run(body, loads, {}, t, QUASI_STATIC, rtol=1e-10, atol=1e-12)
+    peak = np.max(np.abs(ref.probe("tip1")[:, 2]))
+    assert np.max(np.abs(red.probe("tip1") - ref.probe("tip1"))) < 1e-6 * peak
+    np.testing.assert_allclose(red.q, q_ref, rtol=0, atol=1e-6 * np.max(np.abs(q_ref)))
+    assert np.all(red.qdot[:, QUASI_STATIC] == 0.0)
+    assert np.max(np.abs(red.q[:, QUASI_STATIC])) > 0.01 * np.max(np.abs(red.q))  # measured 0.023
+    dynamic = sailcore.Simulator(body, formulation="nonlinear", loads=loads)
+    for i in (10, 60, 120):
+        state = {"position": red.position[i], "quaternion": red.quaternion[i], "q": red.q[i],
+                 "velocity": red.velocity[i], "omega": red.omega[i], "qdot": red.qdot[i]}
+        acc = np.asarray(dynamic.linearize(inputs=(), outputs=(), state=state).residual)[6:]
+        assert np.max(np.abs(acc[QUASI_STATIC])) < 1e-9 * np.max(np.abs(acc))
+    # without quasi-static coordinates the run is the shipped model's, bit for bit
+    a = sailcore.Simulator(body, formulation="nonlinear", loads=loads).run(20.0, t_eval=t[:41])
+    b = sailcore.Simulator(body, formulation="nonlinear", loads=loads, quasi_static=[]).run(20.0, t_eval=t[:41])
+    assert np.array_equal(a.q, b.q)
+
+
+def test_quasi_static_coordinates_are_refused_where_they_have_no_meaning(body, loads):
+    with pytest.raises(sailcore.InputError, match="quasi_static"):
+        sailcore.Simulator(body, formulation="conventional", quasi_static=[3])
+    for bad in ([6], [3, 3], list(range(6)), [-1], "3", [1.5]):
+        with pytest.raises(sailcore.InputError, match="quasi_static"):
+            sailcore.Simulator(body, formulation="nonlinear", loads=loads, quasi_static=bad)
+    sim = sailcore.Simulator(body, formulation="nonlinear", loads=loads, quasi_static=QUASI_STATIC)
+    assert sim.model.quasi_static == QUASI_STATIC
+    with pytest.raises(sailcore.InputError, match="quasi_static"):
+        sim.linearize()
+    with pytest.raises(sailcore.InputError, match="LAWSON45"):
+        sim.run(1.0, method="LAWSON45")
+    again = pickle.loads(pickle.dumps(sim.model))
+    assert again.quasi_static == QUASI_STATIC
+    sim.step(1.0)
+    assert sim.state["qdot"][3] == 0.0 and sim.state["q"][4] != 0.0

@@ -17,6 +17,8 @@ def body(arrays: dict):
     return b if guessed is None else b._with_parents_guessed(guessed)
 
 
-def model(body, formulation: str, loads: tuple, stiffness_table, damping=None):
-    """A Model from its body, formulation, loads, stiffness table and damping ratios."""
-    return _core.Model(body, formulation=formulation, loads=loads, stiffness_table=stiffness_table, damping=damping)
+def model(body, formulation: str, loads: tuple, stiffness_table, damping=None, quasi_static=None):
+    """A Model from its body, formulation, loads, stiffness table, damping ratios and
+    quasi-static coordinates."""
+    return _core.Model(body, formulation=formulation, loads=loads, stiffness_table=stiffness_table, damping=damping,
+                       quasi_static=quasi_static)

@@ -178,6 +178,16 @@ def _explain_singular(e, result: Result, sim) -> None:
     e.args = (f"{e}: {cause}{where}; the modes describe small deformations, about 5 % of the size at most",)
 
 
+def _coordinates(field: str, value):
+    """None, or a list of coordinate indices (ints >= 0), else InputError naming ``field``."""
+    if value is None:
+        return None
+    items = list(value) if isinstance(value, (list, tuple, range, np.ndarray)) else None
+    if items is None or not all(isinstance(k, (int, np.integer)) and not isinstance(k, bool) and k >= 0 for k in items):
+        raise InputError(f"invalid {field}: expected a sequence of coordinate indices >= 0, got {value!r}")
+    return [int(k) for k in items]
+
+
 class Simulator:
     """The reduced floating-frame model of ``body`` (Li, Ma & Wang 2011, Eqs. 26-53).
 
@@ -194,6 +204,11 @@ class Simulator:
         makes K_f follow the solar pressure by Lagrange interpolation (Sec. IV.C).
     damping : modal viscous damping ratio ζ (of critical), one for all modes or one per mode;
         adds −2 ζ_k Ω_k q̇_k to the modal equations.  None (default): undamped, as the paper.
+    quasi_static : indices of coordinates kept quasi-static (nonlinear formulation only):
+        no inertia of their own, q_c at every evaluation the root of their rows of the mass
+        system (docs/formulation.md §14, "Quasi-static corrections"), e.g. the static
+        corrections of a ``nonlinear_body`` (its coordinates: the modes, then the corrections
+        in ascending Ritz frequency, named by ``verbose=True``).  None (default): all dynamic.
     prescribed_omega : callable t -> (3,) body-frame angular velocity driving the frame;
         O stays at rest and only q responds.  ``prescribed_omega_dot`` gives its derivative,
         else the core differentiates it (fourth-order central difference).
@@ -213,17 +228,19 @@ class Simulator:
         loads: Iterable = (),
         stiffness_table=None,
         damping=None,
+        quasi_static=None,
         prescribed_omega: Callable | None = None,
         prescribed_omega_dot: Callable | None = None,
         prescribed_acceleration: Callable | None = None,
         method: str = "RK45",
     ):
         if isinstance(body, Model):
-            if formulation != "foreshortening" or tuple(loads) or stiffness_table is not None or damping is not None:
-                raise TypeError("invalid arguments: a Model fixes formulation, loads, stiffness_table and damping; pass a ModalBody to set them")
+            if formulation != "foreshortening" or tuple(loads) or stiffness_table is not None or damping is not None or quasi_static is not None:
+                raise TypeError("invalid arguments: a Model fixes formulation, loads, stiffness_table, damping and quasi_static; pass a ModalBody to set them")
             model = body
         elif isinstance(body, _core.ModalBody):
-            model = Model(body, formulation=formulation, loads=tuple(loads), stiffness_table=_table(stiffness_table), damping=damping)
+            model = Model(body, formulation=formulation, loads=tuple(loads), stiffness_table=_table(stiffness_table), damping=damping,
+                          quasi_static=_coordinates("quasi_static", quasi_static))
         else:
             raise TypeError(f"invalid body: expected a sailcore.ModalBody or Model, got {type(body).__name__}")
         self.model = model

@@ -38,9 +38,10 @@ pub(crate) fn load_spec(i: usize, load: &Bound<'_, PyAny>) -> PyResult<LoadSpec>
 impl PyModel {
     /// `formulation`: "foreshortening" (Eqs. 4-12, geometric stiffening) or
     /// "conventional"; `loads`: SolarPressure and PointForce handles; `stiffness_table`:
-    /// a StiffnessTable or None (constant Ω).
+    /// a StiffnessTable or None (constant Ω); `quasi_static`: indices of coordinates kept
+    /// quasi-static (nonlinear formulation only; docs/formulation.md §14).
     #[new]
-    #[pyo3(signature = (body, *, formulation="foreshortening", loads=None, stiffness_table=None, damping=None))]
+    #[pyo3(signature = (body, *, formulation="foreshortening", loads=None, stiffness_table=None, damping=None, quasi_static=None))]
     fn new(
         py: Python<'_>,
         body: Bound<'_, PyModalBody>,
@@ -48,6 +49,7 @@ impl PyModel {
         loads: Option<&Bound<'_, PyAny>>,
         stiffness_table: Option<Bound<'_, PyStiffnessTable>>,
         damping: Option<&Bound<'_, PyAny>>,
+        quasi_static: Option<Vec<usize>>,
     ) -> PyResult<Self> {
         let formulation = Formulation::from_name(formulation)
             .ok_or_else(|| invalid("formulation", "\"foreshortening\", \"conventional\" or \"nonlinear\"", format!("{formulation:?}")))?;
@@ -64,6 +66,9 @@ impl PyModel {
                 _ => read_array("damping", d, &[None])?.0,
             };
             inner = guarded("Model", || Ok(inner.with_damping(&ratios)))?.map_err(to_py)?;
+        }
+        if let Some(qs) = quasi_static {
+            inner = guarded("Model", || Ok(inner.with_quasi_static(&qs)))?.map_err(to_py)?;
         }
         Ok(PyModel {
             inner: Arc::new(inner),
@@ -107,6 +112,12 @@ impl PyModel {
     #[getter]
     fn damping<'py>(&self, py: Python<'py>) -> PyResult<Option<Bound<'py, PyAny>>> {
         self.inner.damping().map(|z| array(py, z.to_vec(), &[z.len()])).transpose()
+    }
+    /// The quasi-static coordinates (ascending indices), or None.
+    #[getter]
+    fn quasi_static(&self) -> Option<Vec<usize>> {
+        let qs = self.inner.quasi_static();
+        (!qs.is_empty()).then(|| qs.to_vec())
     }
     /// Probe names in output order.
     #[getter]
@@ -153,10 +164,10 @@ impl PyModel {
     #[allow(clippy::type_complexity)]
     fn __reduce__<'py>(
         slf: &Bound<'py, Self>,
-    ) -> PyResult<(Bound<'py, PyAny>, (Py<PyModalBody>, &'static str, Py<PyTuple>, Option<Py<PyStiffnessTable>>, Option<Py<PyAny>>))> {
+    ) -> PyResult<(Bound<'py, PyAny>, (Py<PyModalBody>, &'static str, Py<PyTuple>, Option<Py<PyStiffnessTable>>, Option<Py<PyAny>>, Option<Vec<usize>>))> {
         let py = slf.py();
         let m = slf.get();
-        Ok((py.import("sailcore._pickle")?.getattr("model")?, (m.body(py), m.formulation(), m.loads(py), m.stiffness_table(py), m.damping(py)?.map(Bound::unbind))))
+        Ok((py.import("sailcore._pickle")?.getattr("model")?, (m.body(py), m.formulation(), m.loads(py), m.stiffness_table(py), m.damping(py)?.map(Bound::unbind), m.quasi_static())))
     }
     fn __repr__(&self) -> String {
         format!("Model({}, n_modes={}, {} loads)", self.formulation(), self.inner.n_modes(), Python::attach(|py| self.loads.bind(py).len()))
