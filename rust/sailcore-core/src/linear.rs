@@ -285,6 +285,13 @@ fn quat(l: &[f64]) -> Quaternion<f64> {
 /// (no output listed here feeds an input through).  Probe names are resolved against the
 /// model's probes; an unknown name is an [`CoreError::InvalidInput`] naming the channel.
 pub fn linearize(model: &Model, t: f64, y0: &[f64], controls: &Controls, inputs: &[Input], outputs: &[Output]) -> Result<LinearModel, CoreError> {
+    if !model.quasi_static.is_empty() {
+        return Err(CoreError::InvalidInput {
+            field: "quasi_static".into(),
+            expected: "a model without quasi-static coordinates for linearize (the derivatives are those of the dynamic right-hand side)".into(),
+            got: format!("quasi_static = {:?}", model.quasi_static),
+        });
+    }
     check_state(model.layout(), y0)?;
     // Validate every channel before computing anything.
     for input in inputs {
