@@ -14,7 +14,10 @@ output at t_end (maneuver 1).  For each n, in one process:
 * every final state against sailcore RK45 at rtol 1e-12 (the reference): the largest error
   of q relative to max |q|, and of the quaternion;
 * the ratios RK45/RK45 (the same steps) and best/best (each side's fastest method whose
-  answer is within 1e-6 of the reference).
+  answer is within 1e-6 of the reference);
+* the check: every sailcore method within 1e-6 of the reference, and SciPy's RK45 within 1e-6
+  of sailcore's RK45 (the same answer); the script ends with status 1 when one misses, after
+  printing the peers table of docs/performance.md (a method that misses is marked ``!``).
 
 Medians of the CPU time of repeats (sailcore: 7, SciPy: 1 or 3), with NumPy's BLAS on one
 thread (``OPENBLAS_NUM_THREADS=1``, set below: its threads only spin at these sizes); on a
@@ -72,6 +75,7 @@ def main(argv=None):
     ap.add_argument("--scipy-methods", nargs="+", default=["RK45", "DOP853", "LSODA"])
     args = ap.parse_args(argv)
     t_end = args.t_end
+    table, missed = [], []
     for n in args.modes:
         body = examples.boom_cross(n_modes=n, in_plane=True)
         data = {k: getattr(body, k) for k in ("nodes", "mass", "modes", "omega", "rotations", "area", "normals", "probes", "parents")}
@@ -120,13 +124,35 @@ def main(argv=None):
             ok = [(w, m) for (h, m), (w, _, eq, el) in rows.items() if h == who and max(eq, el) <= 1e-6]
             return min(ok)
 
+        for (who, method), (w, nfev, eq, el) in rows.items():
+            if who == "sailcore" and max(eq, el) > 1e-6:
+                missed.append(f"n = {n}: sailcore {method} error {max(eq, el):.1e} > 1e-6")
+        if same > 1e-6:
+            missed.append(f"n = {n}: SciPy RK45 differs from sailcore RK45 by {same:.1e} > 1e-6")
         ws, ms = best("scipy")
         wc, mc = best("sailcore")
+        table.append((n, rows, ws / wc, ms, mc))
         print(f"RATIO n = {n}: scipy RK45 / sailcore RK45 {rows[('scipy', 'RK45')][0] / rows[('sailcore', 'RK45')][0]:8.0f}x "
               f"(nfev {rows[('scipy', 'RK45')][1]} vs {rows[('sailcore', 'RK45')][1]}); "
               f"scipy RK45 / sailcore {mc} {rows[('scipy', 'RK45')][0] / wc:8.0f}x; "
               f"best/best: scipy {ms} / sailcore {mc} {ws / wc:8.0f}x")
 
+    methods = [("scipy", m) for m in args.scipy_methods] + [("sailcore", m) for m in ("RK45", "DOP853", "LAWSON45")]
+    print("\n| n | " + " | ".join(f"{who} {m} ms CPU (nfev)" for who, m in methods) + " | RK45 / RK45 | best / best |")
+    print("|" + " --- |" * (len(methods) + 3))
+    for n, rows, bb, ms, mc in table:
+        cells = []
+        for key in methods:
+            w, nfev, eq, el = rows[key]
+            cells.append(f"{w * 1e3:.4g} ({nfev}){'' if max(eq, el) <= 1e-6 else ' !'}")
+        rr = rows[("scipy", "RK45")][0] / rows[("sailcore", "RK45")][0]
+        print(f"| {n} | " + " | ".join(cells) + f" | {rr:.0f}x | {bb:.0f}x ({mc} against {ms}) |")
+    if missed:
+        print("\n".join(["NOT THE SAME ANSWER:"] + missed))
+        return 1
+    print("every sailcore method within 1e-6 of the reference; SciPy RK45 within 1e-6 of sailcore RK45")
+    return 0
+
 
 if __name__ == "__main__":
-    main()
+    sys.exit(main())

@@ -1,14 +1,16 @@
 //! Right-hand side of the reduced model (`sailcore_core::dynamics`): assemble M(q) and Q,
 //! solve by the 6 × 6 Schur complement, Euler-parameter kinematics.  Foreshortening
 //! formulation, the paper's pressure load, a generic seeded state; n = 3, 10, 30, 100; the
-//! nonlinear formulation at n = 3 and 6 beside foreshortening at the same n.
+//! nonlinear formulation at n = 3 and 6 beside foreshortening at the same n; `linearize` of
+//! both at 6 coordinates (`linear/linearize`).
 
 use std::hint::black_box;
 
 use criterion::{criterion_group, criterion_main, BenchmarkId, Criterion};
 use sailcore_benches::{generic_state, nonlinear_rhs_model, rhs_model, rotational_model, MODE_COUNTS};
 use sailcore_core::dynamics::{mass_matrix, rhs};
-use sailcore_core::{Controls, Drive, Formulation, Workspace};
+use sailcore_core::linear::linearize;
+use sailcore_core::{Controls, Drive, Formulation, Input, Output, Workspace};
 
 fn bench_rhs(c: &mut Criterion) {
     let mut group = c.benchmark_group("dynamics/rhs");
@@ -65,5 +67,24 @@ fn bench_mass_matrix(c: &mut Criterion) {
     c.bench_function("dynamics/mass_matrix/10", |b| b.iter(|| mass_matrix(&model, &mut ws, black_box(q))));
 }
 
-criterion_group!(benches, bench_rhs, bench_mass_matrix);
+/// Issue 24 item 3: the linear model (A, B, C, D by dual numbers) of the nonlinear model and of
+/// the foreshortening one on the same random body, n = 6, at the generic state; a torque and a
+/// tip force in, the attitude, the rates and the tip's displacement out (what the Python
+/// `Simulator.linearize` example of docs/performance.md asks for).
+fn bench_linearize(c: &mut Criterion) {
+    let mut group = c.benchmark_group("linear/linearize");
+    let n = 6;
+    let inputs = [Input::Torque, Input::ProbeForce("tip1".into())];
+    let outputs = [Output::Attitude, Output::Omega, Output::Probe("tip1".into())];
+    for (label, model) in [("nonlinear", nonlinear_rhs_model(n)), ("foreshortening", rhs_model(n, Formulation::Foreshortening))] {
+        let y = generic_state(&model, 1);
+        let controls = Controls { modal_force: vec![0.0; n], ..Controls::default() };
+        group.bench_with_input(BenchmarkId::new(label, n), &n, |b, _| {
+            b.iter(|| linearize(&model, 0.0, black_box(&y), &controls, &inputs, &outputs).unwrap());
+        });
+    }
+    group.finish();
+}
+
+criterion_group!(benches, bench_rhs, bench_mass_matrix, bench_linearize);
 criterion_main!(benches);

@@ -1,14 +1,17 @@
 //! The integrator on the real right-hand side and the simulator's two entry points:
 //! one adaptive Dormand-Prince 5(4) (RK45) step, the whole 1000 s translational maneuver
 //! (the default sail of sailcore-fe and the fixture cross, n = 3, rtol 1e-8, atol 1e-10), the fixed-step control path `Simulator::step` and a
-//! batch of maneuvers on 1 and 2 threads (`sailcore_core::batch`).
+//! batch of maneuvers on 1 and 2 threads (`sailcore_core::batch`); `step(0.1)` of the
+//! nonlinear model against the foreshortening one at the same number of coordinates
+//! (`simulator/step_nonlinear`).
 
 use std::hint::black_box;
+use std::time::{Duration, Instant};
 
 use criterion::{criterion_group, criterion_main, BatchSize, Criterion};
 use sailcore_benches::{
-    control_simulator, cross_model, default_sail, generic_state, maneuver_model, maneuver_options, pressure_model, run_maneuver, run_maneuver_with,
-    ModelSystem,
+    control_simulator, cross_model, default_sail, generic_state, maneuver_model, maneuver_options, nonlinear_rhs_model, pressure_model, rhs_model,
+    run_maneuver, run_maneuver_with, ModelSystem,
 };
 use sailcore_core::batch::{run_batch, BatchOptions, BatchRun};
 use sailcore_core::{Controls, Formulation, Method, State};
@@ -76,6 +79,42 @@ fn bench_step(c: &mut Criterion) {
     group.finish();
 }
 
+/// Issue 24 item 3: `Simulator::step(0.1, 1)` of the nonlinear model (the benches' seeded
+/// nonlinear random body, n = 3 and 6) beside the foreshortening model of the same random body
+/// and n, RK45 and LAWSON45, a torque and a force held.  The state is put back every 1000
+/// steps (outside the timing) so that the held inputs never spin the body up far from the
+/// generic state.
+fn bench_nonlinear_step(c: &mut Criterion) {
+    let mut group = c.benchmark_group("simulator/step_nonlinear");
+    for n in [3usize, 6] {
+        for (label, model) in [("nonlinear", nonlinear_rhs_model(n)), ("foreshortening", rhs_model(n, Formulation::Foreshortening))] {
+            for method in [Method::Rk45, Method::Lawson45] {
+                let mut sim = control_simulator(&model, 3);
+                sim.set_step_method(method).unwrap();
+                let start = sim.state().clone();
+                group.bench_function(format!("dt0.1/{label}/{n}/{}", method.name()), |b| {
+                    b.iter_custom(|iters| {
+                        let mut total = Duration::ZERO;
+                        let mut left = iters;
+                        while left > 0 {
+                            let chunk = left.min(1000);
+                            sim.restore(start.clone()).unwrap();
+                            let t0 = Instant::now();
+                            for _ in 0..chunk {
+                                sim.step(black_box(0.1), 1).unwrap();
+                            }
+                            total += t0.elapsed();
+                            left -= chunk;
+                        }
+                        total
+                    })
+                });
+            }
+        }
+    }
+    group.finish();
+}
+
 fn bench_batch(c: &mut Criterion) {
     // 8 maneuvers of 200 s from seeded modal states, on 1 and 2 threads (the ratio is the
     // parallel scaling; on a shared machine read it from one run).
@@ -98,5 +137,5 @@ fn bench_batch(c: &mut Criterion) {
     group.finish();
 }
 
-criterion_group!(benches, bench_rk45_step, bench_maneuver, bench_cross_maneuver, bench_step, bench_batch);
+criterion_group!(benches, bench_rk45_step, bench_maneuver, bench_cross_maneuver, bench_step, bench_nonlinear_step, bench_batch);
 criterion_main!(benches);
