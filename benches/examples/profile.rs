@@ -10,13 +10,22 @@
 //! ```
 //! (`maneuver-sail`, `step-sail`: the same on sailcore-fe's default sail; the FE analysis
 //! is in the count, so subtract a run with 0 repetitions.)
+//! The nonlinear model against the foreshortening one on the same random body (issue 24
+//! item 3): `rhs-nonlinear n reps` (beside `rhs n reps`), `rhs-nonlinear-min n reps`,
+//! `step-random n reps [RK45|LAWSON45]` and `step-nonlinear n reps [RK45|LAWSON45]` (held
+//! torque and force, `step(0.1, 1)`), `linearize n reps` and `linearize-nonlinear n reps`
+//! (torque and tip-1 force in; attitude, rates and tip 1 out; `linearize-min`,
+//! `linearize-nonlinear-min`: wall clock, the fastest of `reps` single calls).
 //! Prints nothing but a checksum (so the work is not optimised away) and the counters.
 
 use std::hint::black_box;
 
-use sailcore_benches::{control_simulator, cross_model, default_sail, generic_state, maneuver_model, pressure_model, rhs_model, run_maneuver, run_maneuver_with};
+use sailcore_benches::{
+    control_simulator, cross_model, default_sail, generic_state, maneuver_model, nonlinear_rhs_model, pressure_model, rhs_model, run_maneuver,
+    run_maneuver_with,
+};
 use sailcore_core::dynamics::rhs;
-use sailcore_core::{Controls, Drive, Formulation, Workspace};
+use sailcore_core::{Controls, Drive, Formulation, Input, Method, Output, Workspace};
 
 fn main() {
     #[cfg(target_arch = "x86_64")]
@@ -33,9 +42,12 @@ fn main() {
     let n: usize = args.get(2).and_then(|s| s.parse().ok()).unwrap_or(3);
     let reps: usize = args.get(3).and_then(|s| s.parse().ok()).unwrap_or(10_000);
     match what {
-        "rhs" | "rhs-conventional" | "rhs-min" => {
-            let f = if what == "rhs-conventional" { Formulation::Conventional } else { Formulation::Foreshortening };
-            let model = rhs_model(n, f);
+        "rhs" | "rhs-conventional" | "rhs-min" | "rhs-nonlinear" | "rhs-nonlinear-min" => {
+            let model = match what {
+                "rhs-conventional" => rhs_model(n, Formulation::Conventional),
+                "rhs-nonlinear" | "rhs-nonlinear-min" => nonlinear_rhs_model(n),
+                _ => rhs_model(n, Formulation::Foreshortening),
+            };
             let mut ws = Workspace::new(&model);
             let y = generic_state(&model, 1);
             let controls = Controls { modal_force: vec![0.0; n], ..Controls::default() };
@@ -45,7 +57,7 @@ fn main() {
                 rhs(&model, &mut ws, 0.0, black_box(&y), &drive, &mut dydt).unwrap();
                 dydt[model.state_dim() - 1]
             };
-            if what == "rhs-min" {
+            if what.ends_with("-min") {
                 // Wall clock on a shared machine: the fastest of 200 batches of `reps`
                 // evaluations (interference only ever adds time), in ns per evaluation.
                 let mut best = f64::INFINITY;
@@ -56,7 +68,7 @@ fn main() {
                     }
                     best = best.min(start.elapsed().as_secs_f64() * 1e9 / reps as f64);
                 }
-                println!("rhs-min n={n} {best:.1} ns per evaluation (fastest of 200 batches of {reps})");
+                println!("{what} n={n} {best:.1} ns per evaluation (fastest of 200 batches of {reps})");
             } else {
                 let sum: f64 = (0..reps).map(|_| evaluate()).sum();
                 println!("rhs n={n} reps={reps} checksum={sum:e}");
@@ -76,6 +88,40 @@ fn main() {
                 sim.step(0.1, 1).unwrap();
             }
             println!("step n={n} reps={reps} z={:e}", sim.state().y[model.layout().position()][2]);
+        }
+        "step-random" | "step-nonlinear" => {
+            let model = if what == "step-nonlinear" { nonlinear_rhs_model(n) } else { rhs_model(n, Formulation::Foreshortening) };
+            let method = match args.get(4).map(String::as_str).unwrap_or("RK45") {
+                "LAWSON45" => Method::Lawson45,
+                "RK45" => Method::Rk45,
+                other => panic!("method {other:?}: RK45 | LAWSON45"),
+            };
+            let mut sim = control_simulator(&model, 3);
+            sim.set_step_method(method).unwrap();
+            for _ in 0..reps {
+                sim.step(0.1, 1).unwrap();
+            }
+            println!("{what} n={n} reps={reps} {} z={:e}", method.name(), sim.state().y[model.layout().position()][2]);
+        }
+        "linearize" | "linearize-nonlinear" | "linearize-min" | "linearize-nonlinear-min" => {
+            let model = if what.starts_with("linearize-nonlinear") { nonlinear_rhs_model(n) } else { rhs_model(n, Formulation::Foreshortening) };
+            let y = generic_state(&model, 1);
+            let controls = Controls { modal_force: vec![0.0; n], ..Controls::default() };
+            let inputs = [Input::Torque, Input::ProbeForce("tip1".into())];
+            let outputs = [Output::Attitude, Output::Omega, Output::Probe("tip1".into())];
+            let (mut sum, mut best) = (0.0, f64::INFINITY);
+            for _ in 0..reps {
+                // each call is far shorter than a time slice: its fastest is an unloaded one
+                let start = std::time::Instant::now();
+                let lin = sailcore_core::linear::linearize(&model, 0.0, black_box(&y), &controls, &inputs, &outputs).unwrap();
+                best = best.min(start.elapsed().as_secs_f64() * 1e6);
+                sum += lin.a[(0, 0)];
+            }
+            if what.ends_with("-min") {
+                println!("{what} n={n} {best:.1} us per linearization (fastest of {reps})");
+            } else {
+                println!("{what} n={n} reps={reps} checksum={sum:e}");
+            }
         }
         "time-sail" => {
             // Wall-clock medians in this process (not for callgrind): the default sail's
