@@ -3,7 +3,7 @@
 //! Python anywhere); beside it, in the same process and interleaved round by round, the
 //! baseline `Simulator::step_with` of the core on the model of the same resources (what
 //! `Simulator.step` runs under Python), so that the ratio holds on a noisy machine.
-//! docs/_incoming/fmu-dostep.md records the figures.
+//! docs/performance.md ("The FMU") records the figures.
 //!
 //!     python -c "import sailcore, sailcore.fmu; sailcore.fmu.build(sailcore.default_sail(3), 'sail.fmu')"
 //!     mkdir sail && cd sail && unzip ../sail.fmu && cd ..
