@@ -1,4 +1,4 @@
-"""An FMU co-simulation step beside Simulator.step, in one process (docs/_incoming/fmu-dostep.md):
+"""An FMU co-simulation step beside Simulator.step, in one process (docs/performance.md, "The FMU"):
 
     python benches/fmu_dostep.py both 100000      # wall clock, rounds interleaved: ratios
     valgrind --tool=callgrind python benches/fmu_dostep.py step 2000   # (and 12000: the

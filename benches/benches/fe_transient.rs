@@ -8,7 +8,7 @@
 //!   before the force pass did it (`force_pass::serial_reference`: one loop over the element
 //!   kernels scattering into the nodes), the baseline of the ratio.
 //!
-//! Thread counts 1 and 2 run in their own rayon pools.  Ratios: docs/_incoming/fe-transient-speed.md.
+//! Thread counts 1 and 2 run in their own rayon pools.  Ratios: docs/performance.md ("The full-order FE transient").
 
 use std::hint::black_box;
 use std::time::Instant;

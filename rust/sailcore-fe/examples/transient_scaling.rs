@@ -17,7 +17,7 @@
 //! − work of the loads, docs/validation.md); tip 1's peak displacement.  With `--dump DIR`
 //! the tip-1 displacements (T × 3, little-endian f64) go to `DIR/<mesh>.tip1` for comparing
 //! two builds sample by sample.  Uses only the API of sailcore-fe at commit 6114923, so that
-//! the same file builds the baseline (docs/_incoming/fe-transient-speed.md).
+//! the same file builds the baseline (docs/performance.md ("The full-order FE transient")).
 
 use sailcore_core::{LoadSpec, NodeRef, PressureLaw};
 use sailcore_fe::{FreeSail, SailParams, TransientOptions, PAPER_PRESSURE};
