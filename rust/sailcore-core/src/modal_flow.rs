@@ -62,7 +62,7 @@ pub struct ModalFlow {
     /// Scratch (n each): η, ζ, a, b, u1, u2.
     scratch: Vec<f64>,
     /// The oscillator coefficients of the last [`CACHED_TAUS`] step fractions τ (a step of
-    /// LAWSON45 asks for twelve, a fixed step the same twelve every time): τ's bits, and
+    /// LAWSON45 asks for twelve, a fixed step the same eleven every time): τ's bits, and
     /// `oscillator(μ_j, τ)` per mode (n), filled round-robin.
     taus: [u64; CACHED_TAUS],
     coefficients: Vec<[f64; 5]>,

@@ -712,7 +712,7 @@ impl Simulator {
     /// The method of [`step`](Self::step) from now on: RK45 (the default; Dormand-Prince 5,
     /// six evaluations a substep), DOP853 (order 8, twelve) or LAWSON45 (Lawson's
     /// Dormand-Prince 5 on the exact flow of the free-free elastic oscillators, six
-    /// evaluations and twelve flows a substep: no stability limit from the highest mode,
+    /// evaluations and eleven flows a substep: no stability limit from the highest mode,
     /// docs/formulation.md, "The Lawson integrator").  Builds that method's integrator the
     /// first time (LAWSON45: the flow of the model's linear part, O((6 + n)³) once); the
     /// state is untouched.

@@ -172,8 +172,9 @@ impl<L: LinearFlow> Lawson45<L> {
         h0.min(interval).min(self.options.max_step)
     }
 
-    /// One trial step of size h from (t, y): fills `y_new`, `k`, `fs` (= f(y_new)) and
-    /// returns the scaled error norm (0 without `estimate`).
+    /// One trial step of size h from (t, y): fills `y_new` and, with `estimate`, `k`, `fs`
+    /// (= f(y_new)) and returns the scaled error norm (without: 0, after five evaluations
+    /// and eleven flows).
     fn trial<S: OdeSystem>(&mut self, sys: &mut S, h: f64, estimate: bool) -> Result<f64, OdeError> {
         let n = self.n;
         let t = self.t;
@@ -190,6 +191,11 @@ impl<L: LinearFlow> Lawson45<L> {
             }
             if s == STAGES - 1 {
                 self.y_new.copy_from_slice(&self.stage);
+                if !estimate {
+                    // f(y_new) only serves the error estimate and the next step's FSAL,
+                    // which a fixed step (new inputs at the next) does not use.
+                    return Ok(0.0);
+                }
             }
             self.eval(sys, t + c * h, Which::Stage)?;
             // Ñ_s = f(Y_s) − f_n − L (Y_s − y_n); K_s = e^{−c h L} Ñ_s.
@@ -354,7 +360,8 @@ impl<L: LinearFlow> Stepper for Lawson45<L> {
         result.map(|()| &self.dense[..])
     }
     /// Uses the adaptive state as scratch: call [`init`](Stepper::init) before adaptive
-    /// steps again.  Six evaluations and twelve applications of the flow per substep.
+    /// steps again.  Six evaluations (as a fixed RK45 substep) and eleven applications of
+    /// the flow per substep.
     fn step_fixed_substeps<S: OdeSystem>(&mut self, sys: &mut S, t: f64, y: &mut [f64], h: f64, n_substeps: usize) -> Result<(), OdeError> {
         if n_substeps == 0 {
             return Err(OdeError::invalid("n_substeps", ">= 1", 0));
