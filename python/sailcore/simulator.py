@@ -450,9 +450,7 @@ class Simulator:
         pays at many modes); ``None``: the simulator's (``Simulator(..., method=...)``,
         RK45 by default)."""
         _not_bool("substeps", substeps)
-        if method is not None and not isinstance(method, str):
-            raise TypeError(f"invalid method: expected a str, got {type(method).__name__}")
-        try:
+        try:  # a method that is not a str: the binding's TypeError, named by _named
             self._core.step(dt, substeps, force, torque, modal_force, method)
         except TypeError as e:
             raise _named(e) from None
