@@ -373,6 +373,20 @@ pub fn quasi_static_root(model: &Model, ws: &mut Workspace, t: f64, y: &mut [f64
     result
 }
 
+/// The held probe forces of the controls as point forces at their nodes (Eqs. 19-22 at the
+/// current q): their Ψᵀ f added to `modal`, their resultant force and torque at O returned.
+/// Out of line and apart from the loads' accumulator: written inline, its call with that
+/// accumulator cost every evaluation, probe forces or not, about 35 instructions of
+/// `rhs_generic`'s code (docs/performance.md, "Against the round's start").
+#[inline(never)]
+fn probe_force_terms<T: Real>(model: &Model, n: usize, q: &[T], forces: &[Vector3<T>], modal: &mut [T]) -> (Vector3<T>, Vector3<T>) {
+    let mut out = GeneralisedForce { force: Vector3::zeros(), torque: Vector3::zeros(), modal };
+    for ((_, node), f) in model.probe_terms().iter().zip(forces) {
+        node.generalised_force(n, q, *f, false, &mut out);
+    }
+    (out.force, out.torque)
+}
+
 /// The right-hand side of Eq. 51 in any scalar [`Real`]: `f64` for simulation ([`rhs`]), a
 /// dual number for its exact derivatives (the Jacobians of [`crate::linear`]).  The one
 /// definition of the equations of motion.
@@ -436,8 +450,10 @@ pub fn rhs_generic<T: PairSums>(model: &Model, ws: &mut Workspace<T>, t: f64, y:
         load.accumulate(ints, &a, &pos, q, &mut gf);
     }
     // Held forces at the probe nodes (tip vanes): point forces of the controls.
-    for ((_, node), f) in model.probe_terms().iter().zip(&controls.probe_forces) {
-        node.generalised_force(n, q, *f, false, &mut gf);
+    if !controls.probe_forces.is_empty() {
+        let (probe_force, probe_torque) = probe_force_terms(model, n, q, &controls.probe_forces, &mut *gf.modal);
+        gf.force += probe_force;
+        gf.torque += probe_torque;
     }
     let (force, torque) = (gf.force, gf.torque);
 
