@@ -60,23 +60,7 @@ impl<M: RkMethod> ExplicitRk<M> {
     }
 
     fn check_fixed<S: OdeSystem>(&mut self, sys: &S, y: &[f64], h: f64) -> Result<(), OdeError> {
-        if sys.dim() != self.n {
-            return Err(OdeError::invalid(
-                "sys.dim()",
-                format!("{}", self.n),
-                sys.dim(),
-            ));
-        }
-        if y.len() != self.n {
-            return Err(OdeError::invalid(
-                "y",
-                format!("{} values", self.n),
-                format!("{} values", y.len()),
-            ));
-        }
-        if !h.is_finite() {
-            return Err(OdeError::invalid("h", "a finite step", h));
-        }
+        check_fixed_args(self.n, sys.dim(), y.len(), h)?;
         // The stage scratch is about to be overwritten; the FSAL row is kept.
         self.has_step = false;
         self.dense_ready = false;
@@ -117,4 +101,19 @@ impl<M: RkMethod> ExplicitRk<M> {
         }
         Ok(())
     }
+}
+
+/// The arguments of a fixed step of any [`Stepper`](crate::Stepper) of dimension `n`: the
+/// system's and the state's dimension, and a finite step `h`.
+pub(crate) fn check_fixed_args(n: usize, sys_dim: usize, y_len: usize, h: f64) -> Result<(), OdeError> {
+    if sys_dim != n {
+        return Err(OdeError::invalid("sys.dim()", format!("{n}"), sys_dim));
+    }
+    if y_len != n {
+        return Err(OdeError::invalid("y", format!("{n} values"), format!("{y_len} values")));
+    }
+    if !h.is_finite() {
+        return Err(OdeError::invalid("h", "a finite step", h));
+    }
+    Ok(())
 }

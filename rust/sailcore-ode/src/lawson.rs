@@ -30,6 +30,7 @@
 
 use crate::controller::{accept_factor, min_step, reject_factor, rms_ratio};
 use crate::error::OdeError;
+use crate::fixed::check_fixed_args;
 use crate::options::Options;
 use crate::solver::check_initial;
 use crate::stats::Stats;
@@ -366,12 +367,7 @@ impl<L: LinearFlow> Stepper for Lawson45<L> {
         if n_substeps == 0 {
             return Err(OdeError::invalid("n_substeps", ">= 1", 0));
         }
-        if sys.dim() != self.n || y.len() != self.n {
-            return Err(OdeError::invalid("y", format!("{} values", self.n), format!("{} values", y.len())));
-        }
-        if !h.is_finite() {
-            return Err(OdeError::invalid("h", "a finite step", h));
-        }
+        check_fixed_args(self.n, sys.dim(), y.len(), h)?;
         self.initialised = false;
         self.have_f = false;
         let hs = h / n_substeps as f64;
